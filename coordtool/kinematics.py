@@ -1,0 +1,245 @@
+"""Kinematics of the nonholonomic mobile manipulator (eq. 1-10): FK, J_m, manipulability."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from coordtool.config import RobotConfig, load_robot_config
+from coordtool.errors import BadConfigError
+
+__all__ = ["ArmKinematics", "MobileManipulator", "base_transform", "rpy_from_rotation"]
+
+_REVOLUTE_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
+
+
+def base_transform(base: np.ndarray) -> np.ndarray:
+    """T_world_base (4x4) of a planar base pose (x_b [m], y_b [m], theta_b [rad])."""
+    c, s = np.cos(base[2]), np.sin(base[2])
+    T = np.eye(4)
+    T[0, 0], T[0, 1], T[1, 0], T[1, 1] = c, -s, s, c
+    T[0, 3], T[1, 3] = base[0], base[1]
+    return T
+
+
+def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
+    """Roll, pitch, yaw [rad] (R = Rz(yaw) Ry(pitch) Rx(roll)) of a 3x3 rotation."""
+    return np.asarray(pin.rpy.matrixToRpy(R))
+
+
+@dataclass(frozen=True, slots=True)
+class ArmKinematics:
+    """The arm's end-effector pose and Jacobian in the arm base frame, for one q.
+
+    Attributes:
+        T_arm_ee: (4, 4) pose of the end-effector in the arm base frame (eq. 1).
+        J_a: (6, n) geometric Jacobian [v; omega] at the end-effector, aligned with the arm
+            base frame.
+    """
+
+    T_arm_ee: np.ndarray
+    J_a: np.ndarray
+
+
+class MobileManipulator:
+    """A skid-steer base carrying a serial arm (Pinocchio for the arm, closed form for the base).
+
+    Generalised velocity u = [u_l, u_r, q1dot..qn_dot]: wheel speeds [rad/s] of the left and
+    right sides (eq. 9) then arm joint velocities [rad/s] (eq. 8).
+    """
+
+    def __init__(self, config: RobotConfig) -> None:
+        self.config = config
+        self.name = config.name
+        try:
+            self.model = pin.buildModelFromUrdf(str(config.urdf_path))
+        except (RuntimeError, ValueError) as err:
+            raise BadConfigError(f"{config.urdf_path}: not a valid URDF ({err})") from err
+        self.urdf_text = Path(config.urdf_path).read_text()
+        self._data = self.model.createData()
+        if not self.model.existFrame(config.ee_frame):
+            frames = [f.name for f in self.model.frames if f.name != "universe"]
+            raise BadConfigError(
+                f"{config.source}: ee_frame {config.ee_frame!r} is not a frame of "
+                f"{config.urdf_path.name}; frames are {', '.join(frames)}"
+            )
+        self._ee_id = self.model.getFrameId(config.ee_frame)
+        for joint in list(self.model.joints)[1:]:
+            if joint.shortname() not in _REVOLUTE_JOINTS:
+                raise BadConfigError(
+                    f"{config.urdf_path}: joint of type {joint.shortname()} is not supported; "
+                    "expected revolute arm joints only"
+                )
+        self.n_joints = int(self.model.nq)
+        self.joint_names: tuple[str, ...] = tuple(self.model.names[1:])
+        if len(config.home) != self.n_joints:
+            raise BadConfigError(
+                f"{config.source}: home has {len(config.home)} values, the arm has "
+                f"{self.n_joints} joints"
+            )
+        self.q_min = np.asarray(self.model.lowerPositionLimit, dtype=float).copy()
+        self.q_max = np.asarray(self.model.upperPositionLimit, dtype=float).copy()
+        self.qd_max = np.asarray(self.model.velocityLimit, dtype=float).copy()
+        self.home = np.asarray(config.home, dtype=float)
+        if np.any(self.home < self.q_min) or np.any(self.home > self.q_max):
+            raise BadConfigError(f"{config.source}: home posture is outside the joint limits")
+        base = config.base
+        self.wheel_radius = base.wheel_radius_m
+        self.track_width = base.track_width_m
+        self.wheelbase = base.wheelbase_m
+        self.wheel_speed_limit = base.wheel_speed_limit_rad_s
+        self.wheel_joint_names = config.wheel_joints
+        R_mount = pin.rpy.rpyToMatrix(*config.mount.rpy_rad)
+        self.T_base_arm = np.eye(4)
+        self.T_base_arm[:3, :3] = R_mount
+        self.T_base_arm[:3, 3] = config.mount.xyz_m
+        r, W = self.wheel_radius, self.track_width
+        self.J_bu = np.array([[r / 2, r / 2], [-r / W, r / W]])
+        self.J_bu_inv = np.linalg.inv(self.J_bu)
+
+    @classmethod
+    def default(cls) -> MobileManipulator:
+        """The shipped "msu" robot (Schunk LWA3-like arm on a Segway RMP 440-like base)."""
+        return cls(load_robot_config())
+
+    @classmethod
+    def load(cls, toml_path: str | Path) -> MobileManipulator:
+        """A robot from a TOML file naming its URDF, end-effector frame, base and mount."""
+        return cls(load_robot_config(Path(toml_path)))
+
+    @property
+    def n_u(self) -> int:
+        """Size of u: two wheel speeds plus the arm joints."""
+        return 2 + self.n_joints
+
+    # --- arm (eq. 1, J_a) -------------------------------------------------------------
+    def arm(self, q: np.ndarray) -> ArmKinematics:
+        """End-effector pose and Jacobian of the arm in its base frame.
+
+        Args:
+            q: (n,) joint positions [rad].
+        """
+        model, data = self.model, self._data
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacement(model, data, self._ee_id)
+        J = pin.getFrameJacobian(model, data, self._ee_id, pin.LOCAL_WORLD_ALIGNED)
+        return ArmKinematics(T_arm_ee=data.oMf[self._ee_id].homogeneous, J_a=np.array(J))
+
+    def arm_link_poses(self, q: np.ndarray) -> list[tuple[str, str, np.ndarray]]:
+        """(parent link, child link, T_parent_child) of every arm joint, for /tf.
+
+        Args:
+            q: (n,) joint positions [rad].
+        """
+        model, data = self.model, self._data
+        pin.forwardKinematics(model, data, q)
+        pin.updateFramePlacements(model, data)
+        out: list[tuple[str, str, np.ndarray]] = []
+        for frame in list(model.frames)[1:]:
+            if frame.type not in (pin.FrameType.BODY,):
+                continue
+            parent = model.frames[frame.parentFrame]
+            parent_body = parent
+            while parent_body.type != pin.FrameType.BODY and parent_body.parentFrame != 0:
+                parent_body = model.frames[parent_body.parentFrame]
+            T_world_parent = data.oMf[model.getFrameId(parent_body.name)] if (
+                parent_body.type == pin.FrameType.BODY
+            ) else pin.SE3.Identity()
+            parent_name = parent_body.name if parent_body.type == pin.FrameType.BODY else "arm_root"
+            T = T_world_parent.inverse() * data.oMf[model.getFrameId(frame.name)]
+            out.append((parent_name, frame.name, T.homogeneous))
+        return out
+
+    def manipulability(self, J_a: np.ndarray) -> float:
+        """Yoshikawa manipulability sqrt(det(J_a J_a^T)) of the arm."""
+        return float(np.sqrt(max(np.linalg.det(J_a @ J_a.T), 0.0)))
+
+    def manipulability_gradient(self, J_a: np.ndarray) -> tuple[float, np.ndarray]:
+        """Manipulability w of the arm and its gradient dw/dq, in closed form.
+
+        For revolute joints the Jacobian's derivative is dJ_i/dq_k = z_k x J_i for k < i and
+        [z_i x Jv_k; 0] for k >= i (z: joint axes, J's angular rows), and
+        dw/dq_k = w tr(J^+ dJ/dq_k) with J^+ = J^T (J J^T)^-1.
+
+        Args:
+            J_a: (6, n) arm Jacobian at the end-effector, any fixed alignment.
+
+        Returns:
+            (w, (n,) gradient).
+        """
+        A = J_a @ J_a.T
+        det = np.linalg.det(A)
+        if det <= 0.0:
+            return 0.0, np.zeros(J_a.shape[1])
+        w = float(np.sqrt(det))
+        G = np.linalg.solve(A, J_a)  # (6, n) = (J^+)^T
+        Jv, Jw = J_a[:3], J_a[3:]
+        Gv, Gw = G[:3], G[3:]
+        n = J_a.shape[1]
+        # T[k, i] = sum over rows of G[:, i] * dJ[:, i]/dq_k
+        # k < i:  Gv_i . (z_k x Jv_i) + Gw_i . (z_k x Jw_i) = z_k . (Jv_i x Gv_i + Jw_i x Gw_i)
+        # k >= i: Gv_i . (z_i x Jv_k) = Jv_k . (Gv_i x z_i)
+        C = np.cross(Jv.T, Gv.T) + np.cross(Jw.T, Gw.T)  # (n, 3) rows i
+        upper = Jw.T @ C.T  # (k, i) = z_k . C_i
+        D = np.cross(Gv.T, Jw.T)  # (n, 3) rows i: Gv_i x z_i
+        lower = Jv.T @ D.T  # (k, i) = Jv_k . D_i
+        k_idx, i_idx = np.indices((n, n))
+        T = np.where(k_idx < i_idx, upper, lower)
+        return w, w * T.sum(axis=1)
+
+    # --- base (eq. 4-9) ---------------------------------------------------------------
+    @staticmethod
+    def admissible_map(theta: float) -> np.ndarray:
+        """J_b^adm (3x2): [v, omega] -> (x_b dot, y_b dot, theta_b dot) (eq. 7, cos/sin order)."""
+        return np.array([[np.cos(theta), 0.0], [np.sin(theta), 0.0], [0.0, 1.0]])
+
+    # --- whole robot (eq. 2, 3, 10) ---------------------------------------------------
+    def fk(self, base: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """T_world_ee (4x4): world pose of the end-effector (eq. 2).
+
+        Args:
+            base: (3,) base pose (x_b [m], y_b [m], theta_b [rad]) in the world.
+            q: (n,) joint positions [rad].
+        """
+        return base_transform(np.asarray(base, float)) @ self.T_base_arm @ self.arm(q).T_arm_ee
+
+    def base_jacobian(self, base: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """J_b = dh/d(x_b, y_b, theta_b) (6x3) of eq. 3, world-aligned twist at the end-effector."""
+        T = self.fk(base, q)
+        dx, dy = T[0, 3] - base[0], T[1, 3] - base[1]
+        J_b = np.zeros((6, 3))
+        J_b[0, 0] = J_b[1, 1] = 1.0
+        J_b[0, 2], J_b[1, 2], J_b[5, 2] = -dy, dx, 1.0
+        return J_b
+
+    def jacobian(self, base: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """J_m (6 x (2+n)) of eq. 10: u -> world-aligned end-effector twist [v; omega]."""
+        return self.whole_body(np.asarray(base, float), np.asarray(q, float))[1]
+
+    def whole_body(
+        self, base: np.ndarray, q: np.ndarray, arm: ArmKinematics | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """T_world_ee (4x4) and J_m (6 x (2+n)) from one kinematics pass.
+
+        J_m = [J_b J_b^adm J_b^u, R J_a]: the base columns in closed form, the arm columns
+        rotated from the arm base frame to the world.
+        """
+        if arm is None:
+            arm = self.arm(q)
+        T_world_arm = base_transform(base) @ self.T_base_arm
+        T = T_world_arm @ arm.T_arm_ee
+        R = T_world_arm[:3, :3]
+        c, s = np.cos(base[2]), np.sin(base[2])
+        dx, dy = T[0, 3] - base[0], T[1, 3] - base[1]
+        # columns [v, omega] of J_b J_b^adm, then times J_b^u
+        J_adm = np.zeros((6, 2))
+        J_adm[0, 0], J_adm[1, 0] = c, s
+        J_adm[0, 1], J_adm[1, 1], J_adm[5, 1] = -dy, dx, 1.0
+        J = np.empty((6, self.n_u))
+        J[:, :2] = J_adm @ self.J_bu
+        J[:3, 2:] = R @ arm.J_a[:3]
+        J[3:, 2:] = R @ arm.J_a[3:]
+        return T, J
