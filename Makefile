@@ -1,0 +1,40 @@
+# coordtool: `make demo` and `make test` set everything up on a fresh machine.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+OUT := out
+
+.PHONY: demo test lint bench results browser clean
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[dev,sweep]'
+	touch $(STAMP)
+
+# Debian's Chromium and ChromeDriver drive the HTML report test in a real browser.
+browser:
+	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver >/dev/null)
+
+demo: $(STAMP)
+	$(VENV)/bin/coordtool simulate --scenario straight-line --out $(OUT)/straight-line
+	$(VENV)/bin/coordtool simulate --scenario spaceball --out $(OUT)/spaceball
+
+test: $(STAMP) browser
+	$(PY) -m pytest
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check coordtool tests
+	$(VENV)/bin/ruff format --check coordtool tests
+	$(VENV)/bin/mypy
+
+bench: $(STAMP)
+	$(PY) -m coordtool.bench --out bench.json
+
+results: $(STAMP)
+	$(PY) -m coordtool.analysis.results --out docs/results.md
+
+clean:
+	rm -rf $(OUT) bench.json .pytest_cache
