@@ -1,0 +1,43 @@
+"""Robot logs: read MCAP files and ROS 1/2 bags into typed arrays, write runs as MCAP."""
+
+from coordtool.logs.decoders import JoyScale
+from coordtool.logs.reader import (
+    DEFAULT_ARM_JOINTS,
+    DEFAULT_WHEEL_JOINTS,
+    ReadOptions,
+    read_joint_states,
+    read_recording,
+)
+from coordtool.logs.series import (
+    BasePoseSeries,
+    JointSeries,
+    LogFormat,
+    PoseSeries,
+    Recording,
+    TimeSource,
+    TwistSeries,
+)
+from coordtool.logs.source import LogSource, TopicInfo, open_log
+from coordtool.logs.topics import Role, TopicChoice, select_topic
+
+__all__ = [
+    "DEFAULT_ARM_JOINTS",
+    "DEFAULT_WHEEL_JOINTS",
+    "BasePoseSeries",
+    "JointSeries",
+    "JoyScale",
+    "LogFormat",
+    "LogSource",
+    "PoseSeries",
+    "ReadOptions",
+    "Recording",
+    "Role",
+    "TimeSource",
+    "TopicChoice",
+    "TopicInfo",
+    "TwistSeries",
+    "open_log",
+    "read_joint_states",
+    "read_recording",
+    "select_topic",
+]

@@ -1,0 +1,47 @@
+"""Growing numpy buffers that samples are appended to while a log streams past."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["RowBuffer"]
+
+
+class RowBuffer:
+    """Times (int64 ns) and fixed-width float64 rows, grown by doubling.
+
+    Memory is bounded by the rows kept, not by the size of the log.
+    """
+
+    __slots__ = ("_n", "rows", "t_ns")
+
+    def __init__(self, width: int, capacity: int = 1024) -> None:
+        capacity = max(int(capacity), 16)
+        self.t_ns = np.empty(capacity, dtype=np.int64)
+        self.rows = np.empty((capacity, width), dtype=np.float64)
+        self._n = 0
+
+    def __len__(self) -> int:
+        return self._n
+
+    def next_row(self, t_ns: int) -> np.ndarray:
+        """Append a sample at t_ns and return its (width,) row view for the caller to fill."""
+        n = self._n
+        if n == self.t_ns.size:
+            self.t_ns = np.resize(self.t_ns, 2 * n)
+            self.rows = np.resize(self.rows, (2 * n, self.rows.shape[1]))
+        self.t_ns[n] = t_ns
+        self._n = n + 1
+        return self.rows[n]
+
+    def append(self, t_ns: int, row: np.ndarray | list[float] | tuple[float, ...]) -> None:
+        """Append one sample: a time [ns] and a (width,) row."""
+        self.next_row(t_ns)[:] = row
+
+    def times(self) -> np.ndarray:
+        """(N,) sample times [ns], a view."""
+        return self.t_ns[: self._n]
+
+    def values(self) -> np.ndarray:
+        """(N, width) rows, a view."""
+        return self.rows[: self._n]

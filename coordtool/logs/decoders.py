@@ -1,0 +1,347 @@
+"""Per-role sinks that turn decoded ROS messages into rows of numpy buffers."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from coordtool.errors import BadLogError
+from coordtool.logs.buffers import RowBuffer
+from coordtool.logs.series import TimeSource
+from coordtool.logs.topics import (
+    JOY,
+    ODOMETRY,
+    TF1,
+    TF2,
+    TWIST,
+    TWIST_STAMPED,
+)
+from coordtool.logs.validate import check_finite, check_times
+
+__all__ = ["BaseSink", "JointSink", "JoyScale", "PoseSink", "Sink", "TwistSink", "pose_matrix"]
+
+# rosbags builds message classes at run time, so messages are typed Any here and nowhere
+# else: every sink turns them into numpy rows at once.
+Msg = Any
+_NS = 1_000_000_000
+
+
+class Sink(Protocol):
+    """Collects the samples of one topic while the log streams past."""
+
+    topic: str
+
+    def push(self, msg: Msg, log_ns: int) -> None:
+        """Take one decoded message logged at log_ns."""
+
+    def __len__(self) -> int:
+        """Number of samples kept."""
+
+
+def _stamp(header: Msg, log_ns: int, source: TimeSource) -> int:
+    """Message time [ns]: the header stamp when non-zero (and wanted), else the log time."""
+    if source is TimeSource.LOG:
+        return log_ns
+    t = header.stamp.sec * _NS + header.stamp.nanosec
+    return t if t else log_ns
+
+
+def _yaw(q: Msg) -> float:
+    """Yaw [rad] of a geometry_msgs/Quaternion (z-y-x Euler convention)."""
+    return float(np.arctan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
+
+
+def pose_matrix(position: Msg, q: Msg) -> np.ndarray:
+    """(4, 4) homogeneous matrix of a geometry_msgs position and quaternion."""
+    x, y, z, w = q.x, q.y, q.z, q.w
+    n = x * x + y * y + z * z + w * w
+    s = 2.0 / n if n > 0 else 0.0
+    T = np.eye(4)
+    T[:3, :3] = [
+        [1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
+        [s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)],
+        [s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)],
+    ]
+    T[:3, 3] = position.x, position.y, position.z
+    if n == 0 or not np.isfinite(n):
+        T[:3, :3] = np.nan  # a zero or NaN quaternion is no rotation; flagged by check_finite
+    return T
+
+
+@dataclass(frozen=True, slots=True)
+class JoyScale:
+    """Scale from spacenav Joy axes (-1..1) to a twist.
+
+    Attributes:
+        linear_mps: m/s per unit of axes 0-2.
+        angular_rad_s: rad/s per unit of axes 3-5.
+    """
+
+    linear_mps: float = 0.1
+    angular_rad_s: float = 0.3
+
+
+_TWIST_FIELDS = ("linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z")
+
+
+def _twist_row(tw: Msg, row: np.ndarray) -> None:
+    row[:] = tw.linear.x, tw.linear.y, tw.linear.z, tw.angular.x, tw.angular.y, tw.angular.z
+
+
+class TwistSink:
+    """Operator twists from Twist, TwistStamped or spacenav Joy messages."""
+
+    def __init__(
+        self,
+        source: Path,
+        topic: str,
+        *,
+        msgtype: str,
+        time_source: TimeSource,
+        joy_scale: JoyScale,
+        capacity: int,
+    ) -> None:
+        self.source, self.topic, self.time_source = source, topic, time_source
+        self.buffer = RowBuffer(6, capacity)
+        self.frame_id = ""
+        self._scale = np.repeat([joy_scale.linear_mps, joy_scale.angular_rad_s], 3)
+        self._decode = _TWIST_DECODERS[msgtype]
+        self._count = 0
+
+    def __len__(self) -> int:
+        return len(self.buffer)
+
+    def push(self, msg: Msg, log_ns: int) -> None:
+        self._decode(self, msg, log_ns)
+        self._count += 1
+
+    def _twist(self, msg: Msg, log_ns: int) -> None:
+        _twist_row(msg, self.buffer.next_row(log_ns))
+
+    def _twist_stamped(self, msg: Msg, log_ns: int) -> None:
+        self.frame_id = self.frame_id or msg.header.frame_id
+        _twist_row(msg.twist, self.buffer.next_row(_stamp(msg.header, log_ns, self.time_source)))
+
+    def _joy(self, msg: Msg, log_ns: int) -> None:
+        axes = np.asarray(msg.axes, dtype=float)
+        if axes.size < 6:
+            raise BadLogError(
+                f"{self.source}: {self.topic}: message {self._count} has {axes.size} axes; "
+                "expected at least 6 (spacenav x y z rx ry rz)"
+            )
+        self.frame_id = self.frame_id or msg.header.frame_id
+        self.buffer.next_row(_stamp(msg.header, log_ns, self.time_source))[:] = (
+            axes[:6] * self._scale
+        )
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """Validated (N,) times [ns] and (N, 6) twists."""
+        t_ns, rows = self.buffer.times(), self.buffer.values()
+        check_times(self.source, self.topic, t_ns)
+        check_finite(self.source, self.topic, rows, _TWIST_FIELDS)
+        return t_ns, rows
+
+
+_TWIST_DECODERS: Mapping[str, Callable[[TwistSink, Msg, int], None]] = {
+    TWIST: TwistSink._twist,
+    TWIST_STAMPED: TwistSink._twist_stamped,
+    JOY: TwistSink._joy,
+}
+
+
+class JointSink:
+    """Joint states of two named groups (arm, wheels), matched by name in any order.
+
+    A message contributes to a group when it names every joint of that group, so that
+    arm and wheels may come in one message or in separate ones; other joints are ignored.
+    """
+
+    def __init__(
+        self,
+        source: Path,
+        topic: str,
+        *,
+        time_source: TimeSource,
+        arm_names: Sequence[str],
+        wheel_names: Sequence[str],
+        capacity: int,
+    ) -> None:
+        self.source, self.topic, self.time_source = source, topic, time_source
+        self.arm_names, self.wheel_names = tuple(arm_names), tuple(wheel_names)
+        # Columns: q then qd, so one row write per message; qd is NaN when absent.
+        self.arm = RowBuffer(2 * len(arm_names), capacity)
+        self.wheels = RowBuffer(2 * len(wheel_names), capacity if wheel_names else 16)
+        self.first_names: tuple[str, ...] | None = None
+        self._index: dict[tuple[str, ...], tuple[np.ndarray | None, np.ndarray | None]] = {}
+        self._count = 0
+
+    def __len__(self) -> int:
+        return len(self.arm) + len(self.wheels)
+
+    def _lookup(self, key: tuple[str, ...]) -> tuple[np.ndarray | None, np.ndarray | None]:
+        if self.first_names is None:
+            self.first_names = key
+        where = {name: i for i, name in enumerate(key)}
+        groups = []
+        for wanted in (self.arm_names, self.wheel_names):
+            ok = bool(wanted) and all(n in where for n in wanted)
+            groups.append(np.array([where[n] for n in wanted]) if ok else None)
+        self._index[key] = (groups[0], groups[1])
+        return groups[0], groups[1]
+
+    def push(self, msg: Msg, log_ns: int) -> None:
+        key = tuple(msg.name)
+        arm_idx, wheel_idx = self._index.get(key) or self._lookup(key)
+        pos, vel = msg.position, msg.velocity
+        if len(pos) != len(key) or len(vel) not in (0, len(key)):
+            raise BadLogError(
+                f"{self.source}: {self.topic}: message {self._count} has {len(key)} names, "
+                f"{len(pos)} positions and {len(vel)} velocities; expected one position "
+                "(and none or one velocity) per name"
+            )
+        self._count += 1
+        if arm_idx is None and wheel_idx is None:
+            return
+        t = _stamp(msg.header, log_ns, self.time_source)
+        for idx, buf in ((arm_idx, self.arm), (wheel_idx, self.wheels)):
+            if idx is None:
+                continue
+            row = buf.next_row(t)
+            n = idx.size
+            row[:n] = pos[idx]
+            row[n:] = vel[idx] if len(vel) else np.nan
+
+    def arrays(
+        self, group: str
+    ) -> tuple[np.ndarray, tuple[str, ...], np.ndarray, np.ndarray] | None:
+        """Validated (times [ns], names, (N, n) q, (N, n) qd) of "arm" or "wheels", or None."""
+        buf, names = (
+            (self.arm, self.arm_names) if group == "arm" else (self.wheels, self.wheel_names)
+        )
+        if not len(buf):
+            return None
+        t_ns, rows = buf.times(), buf.values()
+        n = len(names)
+        check_times(self.source, self.topic, t_ns)
+        fields = [f"position of {j}" for j in names] + [f"velocity of {j}" for j in names]
+        # A whole-NaN velocity block is a message without velocities; a single NaN is bad data.
+        absent = np.zeros(rows.shape, dtype=bool)
+        absent[:, n:] = np.isnan(rows[:, n:]).all(axis=1, keepdims=True)
+        check_finite(self.source, self.topic, rows, fields, allow_nan=absent)
+        return t_ns, names, rows[:, :n], rows[:, n:]
+
+
+_BASE_FIELDS = (
+    "pose.position.x",
+    "pose.position.y",
+    "orientation (yaw)",
+    "twist.linear.x",
+    "twist.angular.z",
+)
+
+
+class BaseSink:
+    """Planar base pose from nav_msgs/Odometry, or from the base frame's transforms in /tf."""
+
+    def __init__(
+        self,
+        source: Path,
+        topic: str,
+        *,
+        msgtype: str,
+        time_source: TimeSource,
+        base_frame: str,
+        capacity: int,
+    ) -> None:
+        self.source, self.topic, self.time_source = source, topic, time_source
+        self.base_frame = base_frame.lstrip("/")
+        # Columns: x, y, yaw, v, omega.
+        self.buffer = RowBuffer(5, capacity)
+        self.frame_id = ""
+        self.child_frame_id = ""
+        self.child_frames: set[str] = set()
+        self._decode = _BASE_DECODERS[msgtype]
+
+    def __len__(self) -> int:
+        return len(self.buffer)
+
+    def push(self, msg: Msg, log_ns: int) -> None:
+        self._decode(self, msg, log_ns)
+
+    def _odometry(self, msg: Msg, log_ns: int) -> None:
+        if not self.frame_id:
+            self.frame_id, self.child_frame_id = msg.header.frame_id, msg.child_frame_id
+        pose, tw = msg.pose.pose, msg.twist.twist
+        self.buffer.next_row(_stamp(msg.header, log_ns, self.time_source))[:] = (
+            pose.position.x,
+            pose.position.y,
+            _yaw(pose.orientation),
+            tw.linear.x,
+            tw.angular.z,
+        )
+
+    def _tf(self, msg: Msg, log_ns: int) -> None:
+        for tf in msg.transforms:
+            child = tf.child_frame_id.lstrip("/")
+            self.child_frames.add(child)
+            if child != self.base_frame:
+                continue
+            parent = tf.header.frame_id.lstrip("/")
+            if not self.frame_id:
+                self.frame_id, self.child_frame_id = parent, child
+            elif parent != self.frame_id:
+                continue  # the first parent seen fixes the frame; others would mix frames
+            tr = tf.transform
+            self.buffer.next_row(_stamp(tf.header, log_ns, self.time_source))[:] = (
+                tr.translation.x,
+                tr.translation.y,
+                _yaw(tr.rotation),
+                np.nan,
+                np.nan,
+            )
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """Validated (N,) times [ns] and (N, 5) rows x, y, yaw (unwrapped), v, omega."""
+        t_ns, rows = self.buffer.times(), self.buffer.values()
+        check_times(self.source, self.topic, t_ns)
+        allow = np.zeros(rows.shape, dtype=bool)
+        allow[:, 3:] = self._decode is BaseSink._tf  # /tf carries no velocities
+        check_finite(self.source, self.topic, rows, _BASE_FIELDS, allow_nan=allow)
+        rows[:, 2] = np.unwrap(rows[:, 2])
+        return t_ns, rows
+
+
+_BASE_DECODERS: Mapping[str, Callable[[BaseSink, Msg, int], None]] = {
+    ODOMETRY: BaseSink._odometry,
+    TF2: BaseSink._tf,
+    TF1: BaseSink._tf,
+}
+
+
+class PoseSink:
+    """Measured poses from geometry_msgs/PoseStamped."""
+
+    def __init__(self, source: Path, topic: str, time_source: TimeSource, capacity: int) -> None:
+        self.source, self.topic, self.time_source = source, topic, time_source
+        self.buffer = RowBuffer(16, capacity)
+        self.frame_id = ""
+
+    def __len__(self) -> int:
+        return len(self.buffer)
+
+    def push(self, msg: Msg, log_ns: int) -> None:
+        self.frame_id = self.frame_id or msg.header.frame_id
+        T = pose_matrix(msg.pose.position, msg.pose.orientation)
+        self.buffer.next_row(_stamp(msg.header, log_ns, self.time_source))[:] = T.ravel()
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """Validated (N,) times [ns] and (N, 4, 4) poses."""
+        t_ns, rows = self.buffer.times(), self.buffer.values()
+        check_times(self.source, self.topic, t_ns)
+        fields = [f"pose element T[{i // 4},{i % 4}]" for i in range(16)]
+        check_finite(self.source, self.topic, rows, fields)
+        return t_ns, rows.reshape(-1, 4, 4)

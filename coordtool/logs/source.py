@@ -1,0 +1,198 @@
+"""Open an MCAP file, a ROS 1 bag or a ROS 2 bag folder through rosbags' AnyReader."""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Callable, Collection, Iterator
+from contextlib import AbstractContextManager
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.interfaces import Connection
+from rosbags.serde import SerdeError
+from rosbags.typesys import Stores, TypesysError, get_typestore
+
+from coordtool.errors import BadLogError
+from coordtool.logs.series import LogFormat
+
+__all__ = ["DEFAULT_TYPESTORE", "LogSource", "TopicInfo", "detect_format", "open_log"]
+
+# Bags that embed no message definitions (rosbag2 before Iron) are decoded with these.
+DEFAULT_TYPESTORE = Stores.ROS2_HUMBLE
+
+_MCAP_MAGIC = b"\x89MCAP0\r\n"
+_ROS1_MAGIC = b"#ROSBAG V2.0\n"
+
+# What rosbags and the standard library raise on damaged input, as seen on truncated and
+# random files; anything else is a bug in coordtool and keeps its traceback.
+_LIBRARY_ERRORS = (
+    AnyReaderError,
+    SerdeError,
+    TypesysError,
+    struct.error,
+    EOFError,
+    OSError,
+    ValueError,
+    KeyError,
+    IndexError,
+    AssertionError,
+)
+
+
+@dataclass(frozen=True, slots=True)
+class TopicInfo:
+    """One topic of a log.
+
+    Attributes:
+        name: topic name, e.g. ``/spacenav/twist``.
+        msgtype: ROS 2 style type name, e.g. ``geometry_msgs/msg/Twist``.
+        count: number of messages, from the log's index.
+    """
+
+    name: str
+    msgtype: str
+    count: int
+
+
+def _head(path: Path, size: int) -> bytes:
+    with path.open("rb") as f:
+        return f.read(size)
+
+
+def detect_format(path: Path) -> LogFormat:
+    """The container format of a log, by its magic bytes (or metadata.yaml for folders).
+
+    Raises:
+        BadLogError: the path does not exist or is no log coordtool reads.
+    """
+    if not path.exists():
+        raise BadLogError(f"{path}: no such file or folder; expected an .mcap, .bag or bag folder")
+    if path.is_dir():
+        if not (path / "metadata.yaml").is_file():
+            raise BadLogError(f"{path}: folder has no metadata.yaml; expected a ROS 2 bag folder")
+        return LogFormat.ROS2_BAG
+    try:
+        head = _head(path, 16)
+    except OSError as err:
+        raise BadLogError(f"{path}: cannot be read ({err.strerror})") from err
+    if not head:
+        raise BadLogError(f"{path}: file is empty; expected an MCAP file or a ROS 1 bag")
+    if head.startswith(_MCAP_MAGIC):
+        if path.suffix != ".mcap":
+            raise BadLogError(f"{path}: an MCAP file must be named *.mcap to be read")
+        return LogFormat.MCAP
+    if head.startswith(_ROS1_MAGIC):
+        if path.suffix != ".bag":
+            raise BadLogError(f"{path}: a ROS 1 bag must be named *.bag to be read")
+        return LogFormat.ROS1_BAG
+    raise BadLogError(
+        f"{path}: starts with {head[:8]!r}, not with the MCAP or ROS 1 bag magic; "
+        "expected an .mcap file, a ROS 1 .bag or a ROS 2 bag folder"
+    )
+
+
+class LogSource(AbstractContextManager["LogSource"]):
+    """An open log: its topics and a single pass over its messages.
+
+    Library errors of rosbags are turned into BadLogError naming the file.
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.format = detect_format(path)
+        try:
+            self._reader = AnyReader([path], default_typestore=get_typestore(DEFAULT_TYPESTORE))
+            self._reader.open()
+        except _LIBRARY_ERRORS as err:
+            raise self._error(err) from err
+        self._by_topic: dict[str, list[Connection]] = {}
+        for conn in self._reader.connections:
+            self._by_topic.setdefault(conn.topic, []).append(conn)
+
+    def _error(self, err: BaseException) -> BadLogError:
+        what = {
+            LogFormat.MCAP: "an MCAP file",
+            LogFormat.ROS1_BAG: "a ROS 1 bag",
+            LogFormat.ROS2_BAG: "a ROS 2 bag folder",
+        }[self.format]
+        detail = " ".join(str(a) for a in err.args) or type(err).__name__
+        detail = detail.replace("\n", " ").strip()
+        return BadLogError(f"{self.path}: damaged or not {what} ({detail})")
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc_val: BaseException | None,
+        exc_tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Release the file handles."""
+        if self._reader.stack is not None:
+            self._reader.close()
+
+    @property
+    def topics(self) -> tuple[TopicInfo, ...]:
+        """Every topic with its type and message count, sorted by name."""
+        out = []
+        for name in sorted(self._by_topic):
+            conns = self._by_topic[name]
+            out.append(TopicInfo(name, conns[0].msgtype, sum(c.msgcount for c in conns)))
+        return tuple(out)
+
+    @property
+    def message_count(self) -> int:
+        """Number of messages in the log, from its index."""
+        return int(self._reader.message_count)
+
+    @property
+    def time_range_ns(self) -> tuple[int, int]:
+        """Log time [ns] of the first and of the last message."""
+        return int(self._reader.start_time), int(self._reader.end_time) - 1
+
+    def deserializer(self, msgtype: str) -> Callable[[bytes | memoryview], object]:
+        """A function raw bytes -> message object, for one message type."""
+        store = self._reader.typestore
+        if self._reader.is2:
+            return lambda raw: store.deserialize_cdr(raw, msgtype)
+        return lambda raw: store.deserialize_ros1(raw, msgtype)
+
+    def raw_messages(self, topics: Collection[str] = ()) -> Iterator[tuple[str, int, bytes]]:
+        """(topic, log time [ns], raw bytes) of every message on topics (all when empty)."""
+        conns = [c for t in topics for c in self._by_topic.get(t, [])]
+        if topics and not conns:
+            return
+        try:
+            for conn, log_ns, raw in self._reader.messages(connections=conns):
+                yield conn.topic, log_ns, raw
+        except _LIBRARY_ERRORS as err:
+            raise self._error(err) from err
+
+    def messages(self, topics: Collection[str]) -> Iterator[tuple[str, int, object]]:
+        """(topic, log time [ns], decoded message) of every message on topics, in log order."""
+        decode = {t: self.deserializer(self._by_topic[t][0].msgtype) for t in topics}
+        it = self.raw_messages(topics)
+        while True:
+            try:
+                topic, log_ns, raw = next(it)
+                msg = decode[topic](raw)
+            except StopIteration:
+                return
+            except _LIBRARY_ERRORS as err:
+                raise self._error(err) from err
+            yield topic, log_ns, msg
+
+
+def open_log(path: str | Path) -> LogSource:
+    """Open a log for reading; use it as a context manager.
+
+    Args:
+        path: an ``.mcap`` file, a ROS 1 ``.bag`` or a ROS 2 bag folder (sqlite3 or mcap).
+
+    Raises:
+        BadLogError: the path is no log, or the log is damaged.
+    """
+    return LogSource(Path(path))
