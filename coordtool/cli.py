@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from pathlib import Path
 from typing import Annotated
 
 import typer
@@ -62,3 +63,68 @@ def main() -> None:
         raise
 
 
+
+
+def _progress_hooks() -> tuple[object, object, object]:
+    """A rich progress bar on a terminal (and its hooks), nothing when piped."""
+    from rich.progress import BarColumn, Progress, TimeElapsedColumn
+
+    if not progress_enabled():
+        return None, None, None
+    bar = Progress("[progress.description]{task.description}", BarColumn(),
+                   TimeElapsedColumn(), console=err_console, transient=True)
+    task = bar.add_task("simulating", total=None)
+    return (bar, lambda n: bar.update(task, advance=n), lambda total: bar.update(task, total=total))
+
+
+def print_metrics(result: object) -> None:
+    """The metrics table of a run, one column per controller."""
+    from rich.table import Table
+
+    from coordtool.results import RunResult
+
+    assert isinstance(result, RunResult)
+    table = Table(title=f"{result.inputs.scenario}: metrics over the session "
+                  f"{result.inputs.window_s[0]:.2f}-{result.inputs.window_s[1]:.2f} s")
+    table.add_column("metric")
+    names = list(result.metrics)
+    for name in names:
+        table.add_column(name, justify="right")
+    rows = next(iter(result.metrics.values())).to_json().keys()
+    for row in rows:
+        cells = []
+        for name in names:
+            value = result.metrics[name].to_json()[row]
+            cells.append("-" if value is None else f"{value:.4g}" if isinstance(value, float) else str(value))
+        table.add_row(row, *cells)
+    console.print(table)
+
+
+@app.command()
+def simulate(
+    out: Annotated[Path, typer.Option("--out", help="Result directory to write.")],
+    scenario: Annotated[str, typer.Option(help="straight-line, spaceball, or a TOML file.")] = "straight-line",
+    duration: Annotated[float | None, typer.Option(help="Session length [s].")] = None,
+    seed: Annotated[int | None, typer.Option(help="Seed of the operator and the plant noise.")] = None,
+    block: Annotated[list[str] | None, typer.Option(help="Obstacle TARGET:START-END, e.g. base:6.5-8.0 (repeatable).")] = None,
+    no_events: Annotated[bool, typer.Option("--no-events", help="No obstacles.")] = False,
+    ideal: Annotated[bool, typer.Option("--ideal", help="No lag, slip, noise or events.")] = False,
+    rate: Annotated[float | None, typer.Option(help="Control rate [Hz].")] = None,
+    robot: Annotated[Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")] = None,
+) -> None:
+    """Simulate both controllers on a scenario; write metrics.json, timeseries.parquet, log.mcap."""
+    from coordtool.jobs import EventOptions, SimulateOptions, simulate_to_dir
+
+    options = SimulateOptions(
+        scenario=scenario, duration_s=duration, seed=seed,
+        events=EventOptions(blocks=tuple(block or ()), no_events=no_events, ideal=ideal,
+                            rate_hz=rate, robot=robot),
+    )
+    bar, on_step, on_total = _progress_hooks()
+    if bar is not None:
+        with bar:  # type: ignore[attr-defined]
+            result = simulate_to_dir(options, out, on_step, on_total)  # type: ignore[arg-type]
+    else:
+        result = simulate_to_dir(options, out)
+    print_metrics(result)
+    console.print(f"wrote {out}/metrics.json, timeseries.parquet")

@@ -114,11 +114,14 @@ class ControllerSettings:
         w_base: weights W_b of eq. 15 on (travelled distance [m], heading [rad]).
         w_arm_pos, w_arm_rot: weights W_a of eq. 15 on the arm's position and rotation.
         window_back, window_ahead: plan segments searched around the previous s (eq. 15).
+        arm_reference: "plan" tracks the arm's planned pose r_a^d(s*) in the arm base frame
+            (eq. 16 as printed); "world" tracks the desired end-effector pose at s* seen from
+            the measured base, so the fast arm also corrects the slow base's drift.
     """
 
-    k_r: float = 2.0
-    k_b: float = 2.0
-    k_a: float = 2.0
+    k_r: float = 5.0
+    k_b: float = 5.0
+    k_a: float = 5.0
     k_null: float = 1.0
     damping: float = 1e-3
     rho_m: float = 0.3
@@ -127,6 +130,7 @@ class ControllerSettings:
     w_arm_rot: float = 0.09
     window_back: int = 50
     window_ahead: int = 400
+    arm_reference: str = "plan"
 
     def __post_init__(self) -> None:
         for name in ("k_r", "k_b", "k_a"):
@@ -134,6 +138,10 @@ class ControllerSettings:
         _check_range("controller.k_null", self.k_null, 0.0, 1e3)
         _check_range("controller.damping", self.damping, 0.0, 1.0)
         _check_range("controller.rho_m", self.rho_m, 0.0, 10.0)
+        if self.arm_reference not in ("world", "plan"):
+            raise BadConfigError(
+                f"controller.arm_reference = {self.arm_reference!r}: expected 'world' or 'plan'"
+            )
         if self.window_back < 1 or self.window_ahead < 1:
             raise BadConfigError("controller.window_back and window_ahead: expected >= 1")
 

@@ -11,7 +11,13 @@ import pinocchio as pin
 from coordtool.config import RobotConfig, load_robot_config
 from coordtool.errors import BadConfigError
 
-__all__ = ["ArmKinematics", "MobileManipulator", "base_transform", "rpy_from_rotation"]
+__all__ = [
+    "ArmKinematics",
+    "MobileManipulator",
+    "base_transform",
+    "integrate_base",
+    "rpy_from_rotation",
+]
 
 _REVOLUTE_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
 
@@ -243,3 +249,28 @@ class MobileManipulator:
         J[:3, 2:] = R @ arm.J_a[:3]
         J[3:, 2:] = R @ arm.J_a[3:]
         return T, J
+
+
+def integrate_base(
+    base: np.ndarray, d_m: float, v_mps: float, omega_rad_s: float, dt_s: float
+) -> tuple[np.ndarray, float]:
+    """Exact motion of the unicycle (eq. 7) over dt with v and omega held.
+
+    Args:
+        base: (3,) pose (x_b, y_b, theta_b) at the start.
+        d_m: signed travelled distance at the start.
+
+    Returns:
+        ((3,) pose at the end, travelled distance at the end).
+    """
+    x, y, th = base
+    dth = omega_rad_s * dt_s
+    if abs(dth) > 1e-9:
+        radius = v_mps / omega_rad_s
+        x_new = x + radius * (np.sin(th + dth) - np.sin(th))
+        y_new = y - radius * (np.cos(th + dth) - np.cos(th))
+    else:  # second-order expansion of the arc: exact to rounding for tiny turns
+        mid = th + 0.5 * dth
+        x_new = x + v_mps * dt_s * np.cos(mid)
+        y_new = y + v_mps * dt_s * np.sin(mid)
+    return np.array([x_new, y_new, th + dth]), d_m + v_mps * dt_s

@@ -1,0 +1,70 @@
+"""What every controller takes and returns: measurements in, motor velocities out."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from coordtool.config import ControllerSettings
+from coordtool.kinematics import MobileManipulator
+
+__all__ = ["ControlOutput", "Controller", "Measurement"]
+
+
+@dataclass(frozen=True, slots=True)
+class Measurement:
+    """Measured outputs of the robot at one instant.
+
+    Attributes:
+        base: (3,) base pose (x_b [m], y_b [m], theta_b [rad], unwrapped) in the world.
+        d_b: signed distance the base has travelled [m] (r_b = [d_b, theta_b]).
+        q: (n,) arm joint positions [rad].
+    """
+
+    base: np.ndarray
+    d_b: float
+    q: np.ndarray
+
+
+@dataclass(frozen=True, slots=True)
+class ControlOutput:
+    """One control step.
+
+    Attributes:
+        u: (2+n,) commanded motor velocities [u_l, u_r, u_1..u_n] (rad/s), pre-saturation.
+        p_ref: (3,) the controller's own end-effector reference position (world) [m].
+        R_ref: (3, 3) its reference orientation (world).
+        s_star, s_b, s_a: perceptive references [m] (NaN for a time-based controller).
+    """
+
+    u: np.ndarray
+    p_ref: np.ndarray
+    R_ref: np.ndarray
+    s_star: float = float("nan")
+    s_b: float = float("nan")
+    s_a: float = float("nan")
+
+
+class Controller(Protocol):
+    """A controller of the mobile manipulator, stepped at the control rate."""
+
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        settings: ControllerSettings,
+        initial: Measurement,
+        t0_s: float,
+    ) -> None: ...
+
+    def step(self, twist: np.ndarray, meas: Measurement, dt_s: float) -> ControlOutput:
+        """Motor velocities for the coming step.
+
+        Args:
+            twist: (6,) operator command [v; omega] (world-aligned at the end-effector),
+                held over the coming dt_s.
+            meas: what the robot measured now.
+            dt_s: control period [s].
+        """
+        ...

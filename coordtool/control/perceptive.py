@@ -1,0 +1,72 @@
+"""Planning and control in the perceptive reference frame (eq. 15-16)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from coordtool.config import ControllerSettings
+from coordtool.control.base import ControlOutput, Measurement
+from coordtool.control.plan import MotionPlan
+from coordtool.control.redundancy import resolve
+from coordtool.kinematics import MobileManipulator, base_transform
+
+__all__ = ["PerceptiveController"]
+
+
+class PerceptiveController:
+    """Eq. 16 at s* = min(s_b, s_a), with the plan extended online from the commands.
+
+    u_b = (J_b^u)^-1 (rdot_b^d(s*) + k_b (r_b^d(s*) - r_b))
+    u_a = J_a^+ (rdot_a^d(s*) + k_a (r_a^d(s*) - r_a)) + (I - J_a^+ J_a) u_a^d(s*)
+
+    The null-space term (not in the paper) keeps the arm on the plan's posture, so on an
+    ideal robot the arm follows the plan exactly instead of only its end-effector.
+    """
+
+    name = "perceptive"
+
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        settings: ControllerSettings,
+        initial: Measurement,
+        t0_s: float,
+    ) -> None:
+        self.robot = robot
+        self.settings = settings
+        self.plan = MotionPlan(robot, settings, initial, t0_s)
+        self._k_b = 0
+        self._k_a = 0
+
+    def step(self, twist: np.ndarray, meas: Measurement, dt_s: float) -> ControlOutput:
+        """Extend the plan by the new command, locate s* from the measurement, apply eq. 16."""
+        plan, robot, settings = self.plan, self.robot, self.settings
+        # s* for this instant uses the plan up to the newest command, never beyond it.
+        plan.extend(twist, dt_s)
+        arm = robot.arm(meas.q)
+        proj_b = plan.project_base(meas, self._k_b)
+        proj_a = plan.project_arm(arm.T_arm_ee, self._k_a)
+        self._k_b, self._k_a = proj_b.k, proj_a.k
+        s_star = min(proj_b.s, proj_a.s)
+        ref = plan.at(s_star)
+
+        p_ref, R_ref = plan.desired.pose_at(ref.k, ref.alpha)
+        if settings.arm_reference == "world":
+            T_arm_world = np.linalg.inv(base_transform(meas.base) @ robot.T_base_arm)
+            p_a = T_arm_world[:3, :3] @ p_ref + T_arm_world[:3, 3]
+            R_a = T_arm_world[:3, :3] @ R_ref
+        else:
+            p_a, R_a = ref.p_a, ref.R_a
+
+        u = np.empty(robot.n_u)
+        e_b = ref.r_b - np.array([meas.d_b, meas.base[2]])
+        u[:2] = robot.J_bu_inv @ (ref.rdot_b + settings.k_b * e_b)
+        T_a = arm.T_arm_ee
+        xdot = np.empty(6)
+        xdot[:3] = ref.twist_a[:3] + settings.k_a * (p_a - T_a[:3, 3])
+        xdot[3:] = ref.twist_a[3:] + settings.k_a * pin.log3(R_a @ T_a[:3, :3].T)
+        u[2:] = resolve(arm.J_a, xdot, ref.u_a, settings.damping)
+
+        return ControlOutput(u=u, p_ref=p_ref, R_ref=R_ref,
+                             s_star=s_star, s_b=proj_b.s, s_a=proj_a.s)

@@ -1,0 +1,138 @@
+"""Motion plans indexed by s (eq. 13-14) and the perceptive references s_b, s_a, s* (eq. 15)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from coordtool.config import ControllerSettings
+from coordtool.control.base import Measurement
+from coordtool.control.polyline import GrowingArray, Polyline, Projection
+from coordtool.control.reference import DesiredPath, pose_embedding
+from coordtool.control.traditional import task_space_command
+from coordtool.kinematics import MobileManipulator, integrate_base
+
+__all__ = ["MotionPlan", "PlanPoint"]
+
+
+class PlanPoint:
+    """The plan at one progress s: references and feed-forward of both subsystems.
+
+    Attributes:
+        k: node index; the point lies at fraction alpha of the segment from node k.
+        r_b: (2,) base reference [d_b, theta_b]; rdot_b: (2,) its velocity [v, omega].
+        p_a, R_a: end-effector reference in the arm base frame; twist_a: (6,) its velocity.
+        u_a: (n,) planned joint velocities (the plan's own null-space motion).
+    """
+
+    __slots__ = ("R_a", "alpha", "k", "p_a", "r_b", "rdot_b", "twist_a", "u_a")
+
+    def __init__(self, k: int, alpha: float, r_b: np.ndarray, rdot_b: np.ndarray,
+                 p_a: np.ndarray, R_a: np.ndarray, twist_a: np.ndarray, u_a: np.ndarray) -> None:
+        self.k, self.alpha = k, alpha
+        self.r_b, self.rdot_b = r_b, rdot_b
+        self.p_a, self.R_a, self.twist_a, self.u_a = p_a, R_a, twist_a, u_a
+
+
+class MotionPlan:
+    """r_b^d(s), r_a^d(s) and their velocities, made as the operator's commands arrive.
+
+    The nominal task-space controller (eq. 11-12) runs on the ideal model of the robot
+    (no lag, slip or obstacles; exact integration). A step is taken only when the desired
+    path advances (ds > 0), so a hold has zero length in s: the hold point's outgoing
+    velocity is the one with which motion resumes, and the last point is at rest.
+
+    Per node i: s_i, base r_b = [d_b, theta_b] and rdot_b = J_b^u u_b, arm pose in the arm
+    base frame and its twist J_a u_a, and u_a (eq. 14).
+    """
+
+    def __init__(self, robot: MobileManipulator, settings: ControllerSettings,
+                 initial: Measurement, t0_s: float) -> None:
+        self.robot = robot
+        self.settings = settings
+        self.desired = DesiredPath(robot.fk(initial.base, initial.q), t0_s, settings.rho_m,
+                                   settings.window_back, settings.window_ahead)
+        self._base = initial.base.astype(float).copy()
+        self._d = float(initial.d_b)
+        self._q = initial.q.astype(float).copy()
+        self._arm = robot.arm(self._q)
+        n = robot.n_joints
+        self._sqrt_wb = np.sqrt(np.asarray(settings.w_base, dtype=float))
+        self.base_line = Polyline(2, settings.window_back, settings.window_ahead)
+        self.arm_line = Polyline(12, settings.window_back, settings.window_ahead)
+        self._r_b = GrowingArray(2)
+        self._rdot_b = GrowingArray(2)
+        self._p_a = GrowingArray(3)
+        self._R_a = GrowingArray(9)
+        self._twist_a = GrowingArray(6)
+        self._u_a = GrowingArray(n)
+        self._zero_u_a = np.zeros(n)
+        self._append_node()
+
+    # --- building (eq. 13-14) -----------------------------------------------------------
+    def base_embedding(self, d_b: float, theta_b: float) -> np.ndarray:
+        """(2,) r_b = [d_b, theta_b] weighted by sqrt(W_b)."""
+        return self._sqrt_wb * np.array([d_b, theta_b])
+
+    def arm_embedding(self, T_arm_ee: np.ndarray) -> np.ndarray:
+        """(12,) arm output r_a weighted by W_a (see pose_embedding)."""
+        return pose_embedding(T_arm_ee[:3, 3], T_arm_ee[:3, :3],
+                              self.settings.w_arm_pos, self.settings.w_arm_rot)
+
+    def _append_node(self) -> None:
+        s = self.desired.s
+        T_a = self._arm.T_arm_ee
+        self._r_b.append((self._d, self._base[2]))
+        self._rdot_b.append(0.0)
+        self._p_a.append(T_a[:3, 3])
+        self._R_a.append(T_a[:3, :3].reshape(9))
+        self._twist_a.append(0.0)
+        self._u_a.append(self._zero_u_a)
+        self.base_line.append(s, self.base_embedding(self._d, self._base[2]))
+        self.arm_line.append(s, self.arm_embedding(T_a))
+
+    def extend(self, twist: np.ndarray, dt_s: float) -> None:
+        """Take the operator's newest command (6,), held for dt_s, into the plan."""
+        p_d, R_d = self.desired.p, self.desired.R
+        if not self.desired.advance(twist, dt_s):
+            return  # a hold: no length in s, nothing to plan
+        robot = self.robot
+        u = task_space_command(robot, self.settings, self._base, self._q, self._arm,
+                               p_d, R_d, twist)
+        rdot_b = robot.J_bu @ u[:2]
+        self._rdot_b.set_last(rdot_b)
+        self._twist_a.set_last(self._arm.J_a @ u[2:])
+        self._u_a.set_last(u[2:])
+        self._base, self._d = integrate_base(self._base, self._d, rdot_b[0], rdot_b[1], dt_s)
+        self._q = self._q + u[2:] * dt_s
+        self._arm = robot.arm(self._q)
+        self._append_node()
+
+    def __len__(self) -> int:
+        return len(self.base_line)
+
+    # --- perceptive references (eq. 15) ----------------------------------------------
+    def project_base(self, meas: Measurement, k_prev: int) -> Projection:
+        """s_b = argmin_s (r_b^d(s) - r_b)^T W_b (r_b^d(s) - r_b), windowed."""
+        return self.base_line.project(self.base_embedding(meas.d_b, meas.base[2]), k_prev)
+
+    def project_arm(self, T_arm_ee: np.ndarray, k_prev: int) -> Projection:
+        """s_a = argmin_s (r_a^d(s) - r_a)^T W_a (r_a^d(s) - r_a), windowed."""
+        return self.arm_line.project(self.arm_embedding(T_arm_ee), k_prev)
+
+    def at(self, s: float) -> PlanPoint:
+        """The plan at progress s: interpolated references, the segment's feed-forward."""
+        k, alpha = self.base_line.locate(s)
+        if alpha >= 1.0:
+            k, alpha = k + 1, 0.0
+        r_b = self._r_b.view
+        p_a, R_a = self._p_a.view, self._R_a.view
+        R_k = R_a[k].reshape(3, 3)
+        if alpha > 0.0:
+            rb = r_b[k] + alpha * (r_b[k + 1] - r_b[k])
+            pa = p_a[k] + alpha * (p_a[k + 1] - p_a[k])
+            Ra = R_k @ pin.exp3(alpha * pin.log3(R_k.T @ R_a[k + 1].reshape(3, 3)))
+        else:
+            rb, pa, Ra = r_b[k].copy(), p_a[k].copy(), R_k.copy()
+        return PlanPoint(k, alpha, rb, self._rdot_b.view[k], pa, Ra,
+                         self._twist_a.view[k], self._u_a.view[k])

@@ -1,0 +1,31 @@
+"""Redundancy resolution (eq. 11): damped pseudo-inverse and null-space motion."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["damped_pinv", "resolve"]
+
+
+def damped_pinv(J: np.ndarray, damping: float) -> np.ndarray:
+    """J^+ = J^T (J J^T + damping^2 I)^-1, (n, m) for an (m, n) J with m <= n.
+
+    With damping = 0 this is the Moore-Penrose pseudo-inverse of a full-row-rank J.
+    """
+    A = J @ J.T
+    A[np.diag_indices_from(A)] += damping * damping
+    return np.linalg.solve(A, J).T
+
+
+def resolve(J: np.ndarray, xdot: np.ndarray, u0: np.ndarray, damping: float) -> np.ndarray:
+    """u = J^+ xdot + (I - J^+ J) u0 of eq. 11, as u0 + J^+ (xdot - J u0): one m x m solve.
+
+    Args:
+        J: (m, n) task Jacobian.
+        xdot: (m,) desired task velocity.
+        u0: (n,) secondary-task velocity, projected into the null space of J.
+        damping: damping of the pseudo-inverse (0 for Moore-Penrose).
+    """
+    A = J @ J.T
+    A[np.diag_indices_from(A)] += damping * damping
+    return u0 + J.T @ np.linalg.solve(A, xdot - J @ u0)

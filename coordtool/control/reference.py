@@ -1,0 +1,107 @@
+"""The operator's desired end-effector path: twists integrated in time, indexed by progress s."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from coordtool.control.polyline import GrowingArray, Polyline
+
+__all__ = ["DesiredPath", "arc_length_rate", "pose_embedding"]
+
+
+def arc_length_rate(twist: np.ndarray, rho_m: float) -> float:
+    """Generalised arc-length rate ds/dt = sqrt(|v|^2 + (rho |omega|)^2) [m/s].
+
+    rho = 0 is the paper's exact definition (distance travelled by the end-effector).
+    """
+    v2 = twist[0] ** 2 + twist[1] ** 2 + twist[2] ** 2
+    w2 = twist[3] ** 2 + twist[4] ** 2 + twist[5] ** 2
+    return float(np.sqrt(v2 + rho_m * rho_m * w2))
+
+
+def pose_embedding(p: np.ndarray, R: np.ndarray, w_pos: float, w_rot: float) -> np.ndarray:
+    """A pose as a Euclidean vector: squared distances are w_pos |dp|^2 + w_rot theta^2.
+
+    The rotation enters through its matrix: |R1 - R2|_F^2 = 4 (1 - cos theta) ~ 2 theta^2,
+    so sqrt(w_rot / 2) vec(R) weighs a small rotation theta by w_rot theta^2.
+    """
+    out = np.empty(12)
+    out[:3] = np.sqrt(w_pos) * p
+    out[3:] = np.sqrt(0.5 * w_rot) * R.reshape(9)
+    return out
+
+
+class DesiredPath:
+    """r_d: the desired end-effector pose, integrated from world-aligned twists.
+
+    Over a step dt with twist [v; omega] held: p += v dt, R = exp(omega dt) R (world-frame
+    angular velocity). Progress s grows by the generalised arc length. A node is kept only
+    when s grows, so an operator's hold collapses to one point of the path.
+
+    Attributes (per node): s, p (3), R (3x3), t_arrive_s, t_depart_s (last time the
+    desired pose was at that node: during a hold it is the time the hold ends).
+    """
+
+    def __init__(self, T_world_ee: np.ndarray, t0_s: float, rho_m: float,
+                 window_back: int = 50, window_ahead: int = 400) -> None:
+        self.rho_m = rho_m
+        self.p = T_world_ee[:3, 3].copy()
+        self.R = T_world_ee[:3, :3].copy()
+        self.s = 0.0
+        self.t_s = t0_s
+        self._nodes_p = GrowingArray(3)
+        self._nodes_R = GrowingArray(9)
+        self._t = GrowingArray(2)
+        self.polyline = Polyline(12, window_back, window_ahead)
+        self._append_node()
+
+    def _append_node(self) -> None:
+        self._nodes_p.append(self.p)
+        self._nodes_R.append(self.R.reshape(9))
+        self._t.append((self.t_s, self.t_s))
+        self.polyline.append(self.s, pose_embedding(self.p, self.R, 1.0, self.rho_m**2))
+
+    def advance(self, twist: np.ndarray, dt: float) -> bool:
+        """Integrate one step of the held twist (6,); True when a new node was added."""
+        ds = arc_length_rate(twist, self.rho_m) * dt
+        self.t_s += dt
+        if ds <= 0.0:
+            self._t.set_last((self._t.view[-1, 0], self.t_s))
+            return False
+        self.p = self.p + twist[:3] * dt
+        self.R = pin.exp3(twist[3:] * dt) @ self.R
+        self.s += ds
+        self._append_node()
+        return True
+
+    def __len__(self) -> int:
+        return len(self.polyline)
+
+    @property
+    def node_s(self) -> np.ndarray:
+        """(n,) progress of the nodes [m]."""
+        return self.polyline.s
+
+    @property
+    def length(self) -> float:
+        """Total progress s of the path so far [m]."""
+        return self.s
+
+    def pose_at(self, k: int, alpha: float) -> tuple[np.ndarray, np.ndarray]:
+        """Desired (p (3,), R (3, 3)) at fraction alpha of segment k."""
+        P, Rs = self._nodes_p.view, self._nodes_R.view
+        R_k = Rs[k].reshape(3, 3)
+        if alpha <= 0.0 or k + 1 >= len(P):
+            return P[k].copy(), R_k.copy()
+        R_next = Rs[k + 1].reshape(3, 3)
+        p = P[k] + alpha * (P[k + 1] - P[k])
+        R = R_k @ pin.exp3(alpha * pin.log3(R_k.T @ R_next))
+        return p, R
+
+    def depart_time(self, k: int, alpha: float) -> float:
+        """Last time [s] the desired pose was at fraction alpha of segment k."""
+        T = self._t.view
+        if alpha <= 0.0 or k + 1 >= len(T):
+            return float(T[k, 1])
+        return float(T[k, 1] + alpha * (T[k + 1, 0] - T[k, 1]))

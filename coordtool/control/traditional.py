@@ -1,0 +1,74 @@
+"""The traditional time-based task-space controller (eq. 11-12)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from coordtool.config import ControllerSettings
+from coordtool.control.base import ControlOutput, Measurement
+from coordtool.control.redundancy import resolve
+from coordtool.control.reference import DesiredPath
+from coordtool.kinematics import ArmKinematics, MobileManipulator
+
+__all__ = ["TraditionalController", "task_space_command"]
+
+
+def task_space_command(
+    robot: MobileManipulator,
+    settings: ControllerSettings,
+    base: np.ndarray,
+    q: np.ndarray,
+    arm: ArmKinematics,
+    p_d: np.ndarray,
+    R_d: np.ndarray,
+    twist_d: np.ndarray,
+) -> np.ndarray:
+    """u = J_m^+ (rdot_d + K_r (r_d - r)) + (I - J_m^+ J_m) u0 (eq. 11-12).
+
+    The pose error is [p_d - p; log(R_d R^T)] (world-aligned) and u0 moves the arm along
+    the gradient of its manipulability, scaled by settings.k_null.
+
+    Args:
+        base: (3,) base pose (x_b, y_b, theta_b); q: (n,) joints.
+        arm: robot.arm(q), computed once by the caller.
+        p_d, R_d: desired end-effector position (3,) and orientation (3, 3), world.
+        twist_d: (6,) desired end-effector twist, world-aligned.
+
+    Returns:
+        (2+n,) motor velocities [u_l, u_r, u_1..u_n].
+    """
+    T, J = robot.whole_body(base, q, arm)
+    xdot = np.empty(6)
+    xdot[:3] = twist_d[:3] + settings.k_r * (p_d - T[:3, 3])
+    xdot[3:] = twist_d[3:] + settings.k_r * pin.log3(R_d @ T[:3, :3].T)
+    u0 = np.zeros(robot.n_u)
+    if settings.k_null > 0.0:
+        u0[2:] = settings.k_null * robot.manipulability_gradient(arm.J_a)[1]
+    return resolve(J, xdot, u0, settings.damping)
+
+
+class TraditionalController:
+    """Tracks r_d(t), the operator's commands integrated in time, with eq. 11-12."""
+
+    name = "traditional"
+
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        settings: ControllerSettings,
+        initial: Measurement,
+        t0_s: float,
+    ) -> None:
+        self.robot = robot
+        self.settings = settings
+        self.desired = DesiredPath(robot.fk(initial.base, initial.q), t0_s, settings.rho_m)
+
+    def step(self, twist: np.ndarray, meas: Measurement, dt_s: float) -> ControlOutput:
+        """Eq. 11-12 against the time-based reference r_d(t), then advance r_d by dt."""
+        p_d, R_d = self.desired.p, self.desired.R
+        u = task_space_command(
+            self.robot, self.settings, meas.base, meas.q, self.robot.arm(meas.q), p_d, R_d, twist
+        )
+        self.desired.advance(twist, dt_s)
+        return ControlOutput(u=u, p_ref=p_d, R_ref=R_d)

@@ -1,0 +1,125 @@
+"""Operator command streams: a constant twist (Fig. 4) and a seeded spaceball operator (Fig. 5)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from coordtool.commands import CommandStream
+from coordtool.errors import BadConfigError
+
+__all__ = ["GENERATORS", "ConstantCommands", "SpaceballCommands", "generate"]
+
+
+@dataclass(frozen=True, slots=True)
+class ConstantCommands:
+    """One twist [vx vy vz wx wy wz] (m/s, rad/s, world-aligned) for the whole session."""
+
+    twist: tuple[float, float, float, float, float, float] = (0.0, 0.08, 0.0, 0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True, slots=True)
+class SpaceballCommands:
+    """A seeded operator moving a spaceball: motion segments, holds, sudden changes.
+
+    Attributes:
+        max_speed_mps: translation speed of a motion segment, at most.
+        max_rate_rad_s: rotation rate of a motion segment, at most (yaw; roll and pitch
+            get a third of it).
+        segment_s: (shortest, longest) duration of one segment.
+        hold_probability: chance that a segment is a hold (the ball released).
+        hand_tau_s: time constant with which the hand reaches a new command.
+        max_z_m, max_tilt_rad: bands the end-effector height and tilt are kept in.
+        deadband: twist norm below which a released ball reads exactly zero.
+    """
+
+    max_speed_mps: float = 0.12
+    max_rate_rad_s: float = 0.3
+    segment_s: tuple[float, float] = (0.6, 3.0)
+    hold_probability: float = 0.25
+    hand_tau_s: float = 0.08
+    max_z_m: float = 0.15
+    max_tilt_rad: float = 0.3
+    deadband: float = 1e-4
+
+    def __post_init__(self) -> None:
+        lo, hi = self.segment_s
+        if not (0 < lo <= hi):
+            raise BadConfigError(f"commands.segment_s = {self.segment_s}: expected 0 < min <= max")
+        if not (0.0 <= self.hold_probability < 1.0):
+            raise BadConfigError(
+                f"commands.hold_probability = {self.hold_probability}: expected [0, 1)"
+            )
+        for name in ("max_speed_mps", "max_rate_rad_s", "hand_tau_s", "max_z_m", "max_tilt_rad"):
+            if not getattr(self, name) > 0:
+                raise BadConfigError(f"commands.{name} = {getattr(self, name)}: expected > 0")
+
+
+def _grid(duration_s: float, rate_hz: float) -> np.ndarray:
+    return np.arange(max(1, math.ceil(duration_s * rate_hz - 1e-9))) / rate_hz
+
+
+def constant(spec: ConstantCommands, duration_s: float, rate_hz: float, seed: int) -> CommandStream:
+    """The same twist from t = 0 to duration_s."""
+    del rate_hz, seed  # one sample holds for the whole session
+    return CommandStream(np.zeros(1), np.array([spec.twist], dtype=float), duration_s)
+
+
+def spaceball(spec: SpaceballCommands, duration_s: float, rate_hz: float, seed: int) -> CommandStream:
+    """Seeded operator-like 6-D commands sampled at rate_hz over [0, duration_s)."""
+    rng = np.random.default_rng(seed)
+    t = _grid(duration_s, rate_hz)
+    dt = 1.0 / rate_hz
+    out = np.zeros((t.size, 6))
+    smooth = 1.0 - math.exp(-dt / spec.hand_tau_s)
+    target = np.zeros(6)
+    seg_end = 0.0
+    first = True
+    z = tilt_x = tilt_y = 0.0
+    twist = np.zeros(6)
+    for i, ti in enumerate(t):
+        if ti >= seg_end:
+            seg_end = ti + rng.uniform(*spec.segment_s)
+            if not first and rng.random() < spec.hold_probability:
+                target = np.zeros(6)
+            else:
+                direction = rng.normal(size=3) * (1.0, 1.0, 0.4)
+                direction /= np.linalg.norm(direction)
+                target = np.empty(6)
+                target[:3] = direction * spec.max_speed_mps * rng.uniform(0.25, 1.0)
+                target[3:5] = rng.uniform(-1, 1, 2) * spec.max_rate_rad_s / 3.0
+                target[5] = rng.uniform(-1, 1) * spec.max_rate_rad_s
+            first = False
+        # keep the end-effector in its height and tilt bands: turn back at the edges
+        for idx, value, band in ((2, z, spec.max_z_m), (3, tilt_x, spec.max_tilt_rad),
+                                 (4, tilt_y, spec.max_tilt_rad)):
+            if abs(value) > band and np.sign(target[idx]) == np.sign(value):
+                target[idx] = -target[idx]
+        twist = twist + (target - twist) * smooth
+        if not target.any() and np.linalg.norm(twist) < spec.deadband:
+            twist = np.zeros(6)
+        out[i] = twist
+        z += twist[2] * dt
+        tilt_x += twist[3] * dt
+        tilt_y += twist[4] * dt
+    return CommandStream(t, out, duration_s)
+
+
+Generator = Callable[[Any, float, float, int], CommandStream]
+
+GENERATORS: Mapping[str, tuple[type, Generator]] = MappingProxyType(
+    {"constant": (ConstantCommands, constant), "spaceball": (SpaceballCommands, spaceball)}
+)
+
+
+def generate(spec: object, duration_s: float, rate_hz: float, seed: int) -> CommandStream:
+    """The command stream of a generator settings object (ConstantCommands, ...)."""
+    for cls, fn in GENERATORS.values():
+        if isinstance(spec, cls):
+            return fn(spec, duration_s, rate_hz, seed)
+    raise BadConfigError(f"commands: unknown generator settings {type(spec).__name__}")

@@ -1,0 +1,176 @@
+"""Scenario TOML files: command generator, events, initial state, plant and controller settings."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from coordtool.commands import BlockEvent, BlockTarget, InitialState
+from coordtool.config import ControllerSettings, PlantSettings, read_toml, settings_from_table
+from coordtool.errors import BadConfigError
+from coordtool.kinematics import MobileManipulator
+from coordtool.scenarios.generators import GENERATORS, ConstantCommands, SpaceballCommands, generate
+from coordtool.sim import SimInputs
+
+__all__ = ["BUILTIN_SCENARIOS", "Scenario", "build_inputs", "load_scenario"]
+
+SCENARIO_DIR = Path(__file__).parent
+BUILTIN_SCENARIOS = ("straight-line", "spaceball")
+_KEYS = {"name", "duration_s", "seed", "rate_hz", "tail_max_s", "commands", "events", "initial",
+         "plant", "controller"}
+
+
+@dataclass(frozen=True, slots=True)
+class Scenario:
+    """A validated scenario file.
+
+    Attributes:
+        initial_base: (x_b, y_b, theta_b) start pose; initial_q: joints, None = robot home.
+    """
+
+    name: str
+    source: Path
+    duration_s: float
+    seed: int
+    rate_hz: float
+    tail_max_s: float
+    commands: ConstantCommands | SpaceballCommands
+    events: tuple[BlockEvent, ...]
+    initial_base: tuple[float, float, float]
+    initial_q: tuple[float, ...] | None
+    plant: PlantSettings
+    controller: ControllerSettings
+
+
+def _number(data: dict[str, Any], key: str, default: float, where: str) -> float:
+    value = data.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise BadConfigError(f"{where}: {key} = {value!r}: expected a number")
+    return float(value)
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """A built-in scenario by name (straight-line, spaceball) or a user's TOML file."""
+    text = str(name_or_path)
+    path = SCENARIO_DIR / f"{text}.toml" if text in BUILTIN_SCENARIOS else Path(text)
+    if not path.exists():
+        raise BadConfigError(
+            f"--scenario {text!r}: no such file; built-in scenarios are "
+            f"{', '.join(BUILTIN_SCENARIOS)}"
+        )
+    data = read_toml(path)
+    where = str(path)
+    for key in data:
+        if key not in _KEYS:
+            raise BadConfigError(f"{where}: unknown key {key!r}; expected one of {', '.join(sorted(_KEYS))}")
+    duration = _number(data, "duration_s", 15.0, where)
+    rate = _number(data, "rate_hz", 100.0, where)
+    tail = _number(data, "tail_max_s", 20.0, where)
+    if duration <= 0:
+        raise BadConfigError(f"{where}: duration_s = {duration}: expected a positive number")
+    if rate <= 0:
+        raise BadConfigError(f"{where}: rate_hz = {rate}: expected a positive number")
+    seed = data.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise BadConfigError(f"{where}: seed = {seed!r}: expected a non-negative integer")
+
+    commands_table = dict(data.get("commands", {}))
+    kind = commands_table.pop("kind", None)
+    if kind not in GENERATORS:
+        raise BadConfigError(
+            f"{where} [commands] kind = {kind!r}: expected one of {', '.join(GENERATORS)}"
+        )
+    spec_cls = GENERATORS[kind][0]
+    commands = settings_from_table(spec_cls, commands_table, f"{where} [commands]")
+
+    events_list = data.get("events", [])
+    if not isinstance(events_list, list):
+        raise BadConfigError(f"{where}: events must be an array of tables [[events]]")
+    events = tuple(_event(e, f"{where} [[events]] #{i + 1}") for i, e in enumerate(events_list))
+
+    initial = data.get("initial", {})
+    if not isinstance(initial, dict) or set(initial) - {"base", "q"}:
+        raise BadConfigError(f"{where} [initial]: expected keys 'base' and/or 'q'")
+    base = _vector(initial.get("base", [0.0, 0.0, 0.0]), 3, f"{where} [initial] base")
+    q = initial.get("q")
+    q_tuple = None if q is None else _vector(q, None, f"{where} [initial] q")
+
+    return Scenario(
+        name=str(data.get("name", path.stem)),
+        source=path,
+        duration_s=duration,
+        seed=seed,
+        rate_hz=rate,
+        tail_max_s=tail,
+        commands=commands,  # type: ignore[arg-type]
+        events=events,
+        initial_base=base,  # type: ignore[arg-type]
+        initial_q=q_tuple,
+        plant=settings_from_table(PlantSettings, data.get("plant", {}), f"{where} [plant]"),
+        controller=settings_from_table(
+            ControllerSettings, data.get("controller", {}), f"{where} [controller]"
+        ),
+    )
+
+
+def _vector(value: Any, n: int | None, where: str) -> tuple[float, ...]:
+    if not isinstance(value, list) or (n is not None and len(value) != n) or not all(
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in value
+    ):
+        size = f"{n} " if n is not None else ""
+        raise BadConfigError(f"{where} = {value!r}: expected a list of {size}numbers")
+    return tuple(float(v) for v in value)
+
+
+def _event(table: Any, where: str) -> BlockEvent:
+    if not isinstance(table, dict) or set(table) != {"target", "start", "end"}:
+        raise BadConfigError(f"{where}: expected target, start and end")
+    try:
+        target = BlockTarget(table["target"])
+    except ValueError as err:
+        raise BadConfigError(
+            f"{where}: target = {table['target']!r}: expected 'base' or 'arm'"
+        ) from err
+    return BlockEvent(target, _number(table, "start", 0, where), _number(table, "end", 0, where))
+
+
+def build_inputs(
+    scenario: Scenario,
+    robot: MobileManipulator,
+    *,
+    duration_s: float | None = None,
+    seed: int | None = None,
+    rate_hz: float | None = None,
+    events: tuple[BlockEvent, ...] | None = None,
+) -> SimInputs:
+    """The closed-loop inputs of a scenario, with command-line overrides applied."""
+    duration = scenario.duration_s if duration_s is None else duration_s
+    if not (math.isfinite(duration) and duration > 0):
+        raise BadConfigError(f"--duration {duration}: expected a positive number of seconds")
+    rate = scenario.rate_hz if rate_hz is None else rate_hz
+    if not (math.isfinite(rate) and rate > 0):
+        raise BadConfigError(f"--rate {rate}: expected a positive number of Hz")
+    seed = scenario.seed if seed is None else seed
+    if seed < 0:
+        raise BadConfigError(f"--seed {seed}: expected a non-negative integer")
+    q = robot.home if scenario.initial_q is None else np.asarray(scenario.initial_q)
+    if q.size != robot.n_joints:
+        raise BadConfigError(
+            f"{scenario.source} [initial] q has {q.size} values, the robot has {robot.n_joints} joints"
+        )
+    return SimInputs(
+        scenario=scenario.name,
+        source=str(scenario.source),
+        commands=generate(scenario.commands, duration, rate, seed),
+        initial=InitialState(np.asarray(scenario.initial_base, float), q.astype(float)),
+        events=scenario.events if events is None else events,
+        rate_hz=rate,
+        tail_max_s=scenario.tail_max_s,
+        seed=seed,
+    )
+
+

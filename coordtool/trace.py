@@ -1,0 +1,117 @@
+"""One controller's closed-loop run as typed arrays, and its timeseries table."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["TIMESERIES_COLUMNS", "ControllerTrace", "TraceRecorder"]
+
+POSE = ("x", "y", "z", "roll", "pitch", "yaw")
+
+
+def timeseries_columns(n_joints: int) -> list[str]:
+    """Column order of timeseries.parquet for an arm of n_joints."""
+    return [
+        "controller", "t", *POSE, *(f"{c}_d" for c in POSE),
+        "e_pos", "e_yaw", "e_rot", "e_contour", "lag", "s_d", "s_star", "s_a", "s_b",
+        "u_l", "u_r", *(f"u_{i + 1}" for i in range(n_joints)),
+        "base_x", "base_y", "base_theta", *(f"q_{i + 1}" for i in range(n_joints)),
+        "blocked_base", "blocked_arm",
+    ]
+
+
+TIMESERIES_COLUMNS = timeseries_columns(7)
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerTrace:
+    """Per-step arrays of one controller's run (N steps, n arm joints).
+
+    Attributes:
+        controller: its name ("traditional", "perceptive", "recorded", ...).
+        t_s: (N,) time [s].
+        pose, pose_ref: (N, 6) actual and reference end-effector pose, world,
+            x y z [m] roll pitch yaw [rad].
+        e_pos [m], e_yaw [rad, wrapped], e_rot [rad], e_contour [m], lag [s]: (N,) errors.
+        s_d, s_star, s_a, s_b: (N,) operator progress and perceptive references [m].
+        u: (N, 2+n) commanded motor velocities (pre-saturation) [rad/s].
+        base: (N, 3) measured base pose; q: (N, n) measured joints.
+        blocked_base, blocked_arm: (N,) obstacle flags.
+        progress: (N,) fraction of the desired path reached.
+        tail_s: time after the operator's last command until the path was completed and
+            the end-effector at rest; None if that did not happen within the run.
+    """
+
+    controller: str
+    t_s: np.ndarray
+    pose: np.ndarray
+    pose_ref: np.ndarray
+    e_pos: np.ndarray
+    e_yaw: np.ndarray
+    e_rot: np.ndarray
+    e_contour: np.ndarray
+    lag: np.ndarray
+    s_d: np.ndarray
+    s_star: np.ndarray
+    s_a: np.ndarray
+    s_b: np.ndarray
+    u: np.ndarray
+    base: np.ndarray
+    q: np.ndarray
+    blocked_base: np.ndarray
+    blocked_arm: np.ndarray
+    progress: np.ndarray
+    tail_s: float | None
+
+    @property
+    def steps(self) -> int:
+        """Number of control steps."""
+        return int(self.t_s.size)
+
+    def to_frame(self) -> pd.DataFrame:
+        """The rows of timeseries.parquet for this controller."""
+        n = self.q.shape[1]
+        cols = timeseries_columns(n)
+        data: dict[str, object] = {"controller": np.full(self.steps, self.controller), "t": self.t_s}
+        for i, c in enumerate(POSE):
+            data[c] = self.pose[:, i]
+            data[f"{c}_d"] = self.pose_ref[:, i]
+        for name in ("e_pos", "e_yaw", "e_rot", "e_contour", "lag", "s_d", "s_star", "s_a", "s_b"):
+            data[name] = getattr(self, name)
+        data["u_l"], data["u_r"] = self.u[:, 0], self.u[:, 1]
+        for i in range(n):
+            data[f"u_{i + 1}"] = self.u[:, 2 + i]
+            data[f"q_{i + 1}"] = self.q[:, i]
+        data["base_x"], data["base_y"], data["base_theta"] = self.base.T
+        data["blocked_base"], data["blocked_arm"] = self.blocked_base, self.blocked_arm
+        return pd.DataFrame(data, columns=cols)
+
+
+class TraceRecorder:
+    """Preallocated per-step buffers that become a ControllerTrace."""
+
+    def __init__(self, capacity: int, n_joints: int) -> None:
+        self.n = 0
+        self.f = np.full((capacity, 22), np.nan)  # t, pose 6, ref 6, errors 5, s 4
+        self.u = np.empty((capacity, 2 + n_joints))
+        self.base = np.empty((capacity, 3))
+        self.q = np.empty((capacity, n_joints))
+        self.blocked = np.zeros((capacity, 2), dtype=bool)
+        self.progress = np.empty(capacity)
+
+    def finish(self, controller: str, tail_s: float | None) -> ControllerTrace:
+        """Freeze the first n rows."""
+        n, f = self.n, self.f[: self.n]
+        return ControllerTrace(
+            controller=controller, t_s=f[:, 0].copy(), pose=f[:, 1:7].copy(),
+            pose_ref=f[:, 7:13].copy(), e_pos=f[:, 13].copy(), e_yaw=f[:, 14].copy(),
+            e_rot=f[:, 15].copy(), e_contour=f[:, 16].copy(), lag=f[:, 17].copy(),
+            s_d=f[:, 18].copy(), s_star=f[:, 19].copy(), s_a=f[:, 20].copy(),
+            s_b=f[:, 21].copy(), u=self.u[:n].copy(), base=self.base[:n].copy(),
+            q=self.q[:n].copy(), blocked_base=self.blocked[:n, 0].copy(),
+            blocked_arm=self.blocked[:n, 1].copy(), progress=self.progress[:n].copy(),
+            tail_s=tail_s,
+        )
