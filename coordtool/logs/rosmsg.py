@@ -1,0 +1,103 @@
+"""ROS 2 message definitions and builders of the messages coordtool writes."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from functools import cache
+
+import numpy as np
+from rosbags.typesys import get_typestore
+
+from coordtool.logs.source import DEFAULT_TYPESTORE
+
+__all__ = [
+    "WRITTEN_TYPES",
+    "header",
+    "message_definition",
+    "pose",
+    "quaternion_from_matrix",
+    "quaternion_from_rpy",
+    "transform_stamped",
+]
+
+# Every type coordtool writes; their definitions are embedded so any viewer decodes them.
+WRITTEN_TYPES = (
+    "geometry_msgs/msg/Twist",
+    "geometry_msgs/msg/PoseStamped",
+    "nav_msgs/msg/Odometry",
+    "sensor_msgs/msg/JointState",
+    "std_msgs/msg/String",
+    "tf2_msgs/msg/TFMessage",
+)
+
+_NS = 1_000_000_000
+
+# Plain dicts are what mcap_ros2's encoder reads fastest; they never leave this package.
+Message = dict[str, object]
+
+
+@cache
+def message_definition(msgtype: str) -> str:
+    """The ros2msg text of a type with its dependencies, from rosbags' ROS 2 type store."""
+    return get_typestore(DEFAULT_TYPESTORE).generate_msgdef(msgtype, ros_version=2)[0]
+
+
+def header(t_ns: int, frame_id: str) -> Message:
+    """std_msgs/Header at t_ns [ns] in frame_id."""
+    return {"stamp": {"sec": t_ns // _NS, "nanosec": t_ns % _NS}, "frame_id": frame_id}
+
+
+def quaternion_from_rpy(roll: float, pitch: float, yaw: float) -> tuple[float, ...]:
+    """(x, y, z, w) of R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    cr, sr = np.cos(roll / 2), np.sin(roll / 2)
+    cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
+    cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
+    return (
+        float(sr * cp * cy - cr * sp * sy),
+        float(cr * sp * cy + sr * cp * sy),
+        float(cr * cp * sy - sr * sp * cy),
+        float(cr * cp * cy + sr * sp * sy),
+    )
+
+
+def quaternion_from_matrix(R: np.ndarray) -> tuple[float, ...]:
+    """(x, y, z, w) of a (3, 3) rotation (Shepperd's method, stable near 180 degrees)."""
+    t = np.trace(R)
+    if t > 0:
+        s = 2.0 * np.sqrt(t + 1.0)
+        q = ((R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, s / 4)
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        v = [0.0, 0.0, 0.0]
+        v[i] = s / 4
+        v[j] = (R[j, i] + R[i, j]) / s
+        v[k] = (R[k, i] + R[i, k]) / s
+        q = (v[0], v[1], v[2], (R[k, j] - R[j, k]) / s)
+    return tuple(float(c) for c in q)
+
+
+def _xyz(v: Sequence[float]) -> Message:
+    return {"x": float(v[0]), "y": float(v[1]), "z": float(v[2])}
+
+
+def _xyzw(q: Sequence[float]) -> Message:
+    return {"x": q[0], "y": q[1], "z": q[2], "w": q[3]}
+
+
+def pose(position: Sequence[float], rpy: Sequence[float]) -> Message:
+    """geometry_msgs/Pose from a position [m] and roll, pitch, yaw [rad]."""
+    return {"position": _xyz(position), "orientation": _xyzw(quaternion_from_rpy(*rpy))}
+
+
+def transform_stamped(t_ns: int, parent: str, child: str, T: np.ndarray) -> Message:
+    """geometry_msgs/TransformStamped of T_parent_child (4, 4) at t_ns [ns]."""
+    return {
+        "header": header(t_ns, parent),
+        "child_frame_id": child,
+        "transform": {
+            "translation": _xyz(T[:3, 3]),
+            "rotation": _xyzw(quaternion_from_matrix(T[:3, :3])),
+        },
+    }

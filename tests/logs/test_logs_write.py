@@ -1,0 +1,131 @@
+"""write_run_log: a valid ROS 2 MCAP that mcap, mcap_ros2, rosbags and our reader all read."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.highlevel import AnyReader
+
+from coordtool.errors import BadResultError
+from coordtool.logs import ReadOptions, read_recording
+from coordtool.logs.mcap_writer import write_run_log
+
+from .conftest import CONTROLLERS
+
+EXPECTED_TOPICS = {
+    "/spacenav/twist": "geometry_msgs/msg/Twist",
+    "/tf": "tf2_msgs/msg/TFMessage",
+    "/robot_description": "std_msgs/msg/String",
+} | {
+    f"/{c}/{leaf}": msgtype
+    for c in CONTROLLERS
+    for leaf, msgtype in (
+        ("joint_states", "sensor_msgs/msg/JointState"),
+        ("odom", "nav_msgs/msg/Odometry"),
+        ("ee_pose", "geometry_msgs/msg/PoseStamped"),
+        ("ee_pose_desired", "geometry_msgs/msg/PoseStamped"),
+    )
+}
+
+
+def test_mcap_reader_validates_crcs_and_decodes_every_message(run_log: Path, run_data) -> None:
+    timeseries, commands = run_data
+    steps = len(timeseries) // len(CONTROLLERS)
+    counts: dict[str, int] = {}
+    with run_log.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()], validate_crcs=True)
+        summary = reader.get_summary()
+        assert summary is not None
+        schemas = {ch.topic: summary.schemas[ch.schema_id] for ch in summary.channels.values()}
+        assert {t: s.name for t, s in schemas.items()} == EXPECTED_TOPICS
+        assert all(s.encoding == "ros2msg" and s.data for s in schemas.values())
+        for _, channel, _, decoded in reader.iter_decoded_messages(log_time_order=False):
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            if channel.topic == "/robot_description":
+                assert "<robot" in decoded.data
+    assert counts["/robot_description"] == 1
+    assert counts["/spacenav/twist"] == commands.t_s.size + 1  # + the zero at t_end_s
+    assert counts["/tf"] == steps * len(CONTROLLERS)
+    for c in CONTROLLERS:
+        assert counts[f"/{c}/joint_states"] == steps
+
+
+def test_rosbags_reads_the_log(run_log: Path, robot, run_data) -> None:
+    timeseries, _ = run_data
+    with AnyReader([run_log]) as reader:
+        assert {t: i.msgtype for t, i in reader.topics.items()} == EXPECTED_TOPICS
+        conns = [c for c in reader.connections if c.topic in ("/traditional/joint_states", "/tf")]
+        joints, frames = [], set()
+        for conn, _, raw in reader.messages(connections=conns):
+            msg = reader.deserialize(raw, conn.msgtype)
+            if conn.topic == "/tf":
+                frames |= {(tf.header.frame_id, tf.child_frame_id) for tf in msg.transforms}
+            else:
+                joints.append(msg)
+    assert joints[0].name == [*robot.joint_names, *robot.wheel_joint_names]
+    trad = timeseries[timeseries["controller"] == "traditional"]
+    q = np.array([m.position[:7] for m in joints])
+    np.testing.assert_allclose(q, trad[[f"q_{i}" for i in range(1, 8)]].to_numpy())
+    for c in CONTROLLERS:
+        assert ("world", f"{c}/base_link") in frames
+        assert (f"{c}/base_link", f"{c}/arm_base_link") in frames
+        assert (f"{c}/arm_link_7", f"{c}/ee_link") in frames
+    assert len(frames) == len(CONTROLLERS) * 10
+
+
+def test_own_reader_round_trip(run_log: Path, robot, run_data) -> None:
+    timeseries, commands = run_data
+    rec = read_recording(run_log, ReadOptions.for_robot(robot))
+    # The perceptive namespace is the usual choice in coordtool's own logs, and it says so.
+    assert rec.arm is not None and rec.arm.topic == "/perceptive/joint_states"
+    assert any("/perceptive/joint_states" in n and "/traditional" in n for n in rec.notes)
+    perc = timeseries[timeseries["controller"] == "perceptive"]
+    np.testing.assert_allclose(rec.arm.q, perc[[f"q_{i}" for i in range(1, 8)]].to_numpy())
+    np.testing.assert_allclose(rec.arm.qd, perc[[f"u_{i}" for i in range(1, 8)]].to_numpy())
+    assert rec.arm.t_s == pytest.approx(perc["t"].to_numpy())
+    assert rec.wheels is not None
+    np.testing.assert_allclose(rec.wheels.qd, perc[["u_l", "u_r"]].to_numpy())
+    dt = np.diff(perc["t"].to_numpy())
+    np.testing.assert_allclose(np.diff(rec.wheels.q[:, 0]), perc["u_l"].to_numpy()[:-1] * dt)
+    assert rec.base is not None
+    np.testing.assert_allclose(rec.base.x_m, perc["base_x"].to_numpy())
+    np.testing.assert_allclose(rec.base.theta_rad, perc["base_theta"].to_numpy(), atol=1e-12)
+    assert np.all(rec.base.v_mps[1:] > 0)
+    np.testing.assert_allclose(rec.commands.t_s[:-1], commands.t_s, atol=1e-9)
+    np.testing.assert_allclose(rec.commands.twist[:-1], commands.twist)
+    assert not rec.commands.twist[-1].any()
+    assert rec.ee_pose is not None
+    k = 17
+    T = robot.fk(perc[["base_x", "base_y", "base_theta"]].to_numpy()[k], rec.arm.q[k])
+    np.testing.assert_allclose(rec.ee_pose.T[k], T, atol=1e-9)
+
+
+def test_other_controller_by_override(run_log: Path) -> None:
+    rec = read_recording(
+        run_log,
+        ReadOptions(joints_topic="/traditional/joint_states", odom_topic="/traditional/odom"),
+    )
+    assert rec.arm is not None and rec.arm.topic == "/traditional/joint_states"
+    assert rec.base is not None and rec.base.child_frame_id == "traditional/base_link"
+
+
+def test_missing_columns_leave_nothing_behind(tmp_path: Path, robot, run_data) -> None:
+    timeseries, commands = run_data
+    out = tmp_path / "log.mcap"
+    with pytest.raises(BadResultError, match="q_3"):
+        write_run_log(out, robot, timeseries.drop(columns=["q_3"]), commands)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_failure_at_the_rename_leaves_nothing_behind(tmp_path: Path, robot, run_data) -> None:
+    timeseries, commands = run_data
+    target = tmp_path / "log.mcap"
+    target.mkdir()  # the whole file is written, then cannot replace a folder
+    with pytest.raises(OSError):
+        write_run_log(target, robot, timeseries, commands)
+    assert [p.name for p in tmp_path.iterdir()] == ["log.mcap"]
+    assert target.is_dir() and not any(target.iterdir())
