@@ -13,13 +13,20 @@ from coordtool.analysis.contour import PathTracker
 from coordtool.commands import BlockEvent, BlockTarget, CommandStream, InitialState
 from coordtool.config import ControllerSettings, PlantSettings
 from coordtool.control import CONTROLLERS
-from coordtool.control.reference import DesiredPath, arc_length_rate
+from coordtool.control.reference import DesiredPath
 from coordtool.errors import BadConfigError
 from coordtool.kinematics import MobileManipulator, rpy_from_rotation
 from coordtool.plant import Plant
 from coordtool.trace import ControllerTrace, TraceRecorder
 
-__all__ = ["COMPLETE_FRACTION", "REST_SPEED_MPS", "SimInputs", "desired_path", "run_controller", "simulate"]
+__all__ = [
+    "COMPLETE_FRACTION",
+    "REST_SPEED_MPS",
+    "ClosedLoop",
+    "SimInputs",
+    "run_controller",
+    "simulate",
+]
 
 COMPLETE_FRACTION = 0.999
 REST_SPEED_MPS = 1e-3
@@ -72,70 +79,72 @@ def _command_grid(inputs: SimInputs) -> tuple[np.ndarray, np.ndarray]:
     return t, inputs.commands.sample(t)
 
 
-def desired_path(robot: MobileManipulator, inputs: SimInputs, rho_m: float) -> DesiredPath:
-    """The whole desired path of a session, for the metrics (controllers build their own)."""
-    _, twists = _command_grid(inputs)
-    path = DesiredPath(robot.fk(inputs.initial.base, inputs.initial.q), inputs.window_s[0], rho_m)
-    for twist in twists:
-        path.advance(twist, inputs.dt_s)
-    return path
-
-
 def _blocked(events: Sequence[BlockEvent], target: BlockTarget, t_s: float) -> bool:
     return any(e.target is target and e.active(t_s) for e in events)
 
 
-def run_controller(
-    name: str,
-    robot: MobileManipulator,
-    plant_settings: PlantSettings,
-    control: ControllerSettings,
-    inputs: SimInputs,
-    path: DesiredPath,
-    on_step: Callable[[int], None] | None = None,
-) -> ControllerTrace:
-    """Run one controller in closed loop with the plant over the session and its tail.
+class ClosedLoop:
+    """One controller driving the plant, one operator command at a time.
 
-    After the last command the run goes on until the end-effector has reached
-    COMPLETE_FRACTION of the desired path and is at rest (< REST_SPEED_MPS), or
-    inputs.tail_max_s has passed.
+    The same loop serves a known command stream (simulate, replay) and a live one
+    (record): nothing is used before it has been commanded. Each `step` records one row.
     """
-    try:
-        cls = CONTROLLERS[name]
-    except KeyError as err:
-        raise BadConfigError(
-            f"controller {name!r}: unknown; expected one of {', '.join(CONTROLLERS)}"
-        ) from err
-    dt = inputs.dt_s
-    t_grid, twists = _command_grid(inputs)
-    n_cmd = t_grid.size
-    n_max = n_cmd + math.ceil(inputs.tail_max_s * inputs.rate_hz - 1e-9) + 1
-    t0 = float(t_grid[0])
-    t_end = inputs.window_s[1]
-    s_d = np.concatenate(([0.0], np.cumsum([arc_length_rate(w, control.rho_m) * dt for w in twists])))
-    length = float(s_d[-1])
 
-    plant = Plant(robot, plant_settings, inputs.initial.base, inputs.initial.q, dt, inputs.seed)
-    meas = plant.measure()
-    ctrl = cls(robot, control, meas, t0)
-    tracker = PathTracker(path)
-    rec = TraceRecorder(n_max, robot.n_joints)
-    events = () if plant_settings.ideal else inputs.events
-    zero = np.zeros(6)
-    p_prev = None
-    tail_s: float | None = None
-    for k in range(n_max):
-        t = t0 + k * dt
-        twist = twists[k] if k < n_cmd else zero
-        b_base = _blocked(events, BlockTarget.BASE, t)
-        b_arm = _blocked(events, BlockTarget.ARM, t)
-        out = ctrl.step(twist, meas, dt)
+    def __init__(
+        self,
+        name: str,
+        robot: MobileManipulator,
+        plant_settings: PlantSettings,
+        control: ControllerSettings,
+        initial: InitialState,
+        t0_s: float,
+        dt_s: float,
+        seed: int,
+        capacity: int = 4096,
+    ) -> None:
+        try:
+            cls = CONTROLLERS[name]
+        except KeyError as err:
+            raise BadConfigError(
+                f"controller {name!r}: unknown; expected one of {', '.join(CONTROLLERS)}"
+            ) from err
+        self.name = name
+        self.robot = robot
+        self.dt_s = dt_s
+        self.t0_s = t0_s
+        self.k = 0  # steps taken; time is t0 + k dt, exactly as the command grid's
+        self.rho_m = control.rho_m
+        self.plant = Plant(robot, plant_settings, initial.base, initial.q, dt_s, seed)
+        self.meas = self.plant.measure()
+        self.controller = cls(robot, control, self.meas, t0_s)
+        self.path = DesiredPath(robot.fk(initial.base, initial.q), t0_s, control.rho_m,
+                                control.window_back, control.window_ahead)
+        self._tracker = PathTracker(self.path)
+        self._rec = TraceRecorder(capacity, robot.n_joints)
+        self._p_prev: np.ndarray | None = None
+        self.speed_mps = float("nan")
+        self.progress = 0.0
 
-        T = robot.fk(plant.base, plant.q)
+    def step(self, twist: np.ndarray, blocked_base: bool, blocked_arm: bool) -> np.ndarray:
+        """Control, record and advance the plant over one period under the command (6,).
+
+        Returns:
+            (9,) the row of trace fields (see TraceRecorder) just recorded.
+        """
+        robot, dt, t = self.robot, self.dt_s, self.t_s
+        s_d = self.path.length
+        out = self.controller.step(twist, self.meas, dt)
+        self.path.advance(twist, dt)
+        T = robot.fk(self.plant.base, self.plant.q)
         p, R = T[:3, 3], T[:3, :3]
-        contour, s_ee, lag = tracker.update(p, R, t)
-        progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
-        row = rec.f[k]
+        contour, s_ee, lag = self._tracker.update(p, R, t)
+        length = self.path.length
+        self.progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
+        self.speed_mps = (float("nan") if self._p_prev is None
+                          else float(np.linalg.norm(p - self._p_prev)) / dt)
+        self._p_prev = p
+        rec = self._rec
+        row = rec.next_row()
         row[0] = t
         row[1:4] = p
         row[4:7] = rpy_from_rotation(R)
@@ -144,26 +153,59 @@ def run_controller(
         row[13] = np.linalg.norm(out.p_ref - p)
         row[14] = (row[12] - row[6] + np.pi) % (2 * np.pi) - np.pi
         row[15] = np.linalg.norm(pin.log3(out.R_ref @ R.T))
-        row[16], row[17] = contour, lag
-        row[18] = s_d[min(k, n_cmd)]
+        row[16], row[17], row[18] = contour, lag, s_d
         row[19], row[20], row[21] = out.s_star, out.s_a, out.s_b
-        rec.u[k] = out.u
-        rec.base[k] = meas.base
-        rec.q[k] = meas.q
-        rec.blocked[k] = (b_base, b_arm)
-        rec.progress[k] = progress
-        rec.n = k + 1
+        rec.record(out.u, self.meas.base, self.meas.q, blocked_base, blocked_arm, self.progress)
+        self.plant.step(out.u, blocked_base, blocked_arm)
+        self.meas = self.plant.measure()
+        self.k += 1
+        return row
+
+    @property
+    def t_s(self) -> float:
+        """Time of the next step [s]."""
+        return self.t0_s + self.k * self.dt_s
+
+    def done(self) -> bool:
+        """The end-effector has completed the path so far and is at rest."""
+        return self.progress >= COMPLETE_FRACTION and self.speed_mps < REST_SPEED_MPS
+
+    def trace(self, tail_s: float | None = None) -> ControllerTrace:
+        """The rows recorded so far."""
+        return self._rec.finish(self.name, tail_s)
+
+
+def run_controller(
+    name: str,
+    robot: MobileManipulator,
+    plant_settings: PlantSettings,
+    control: ControllerSettings,
+    inputs: SimInputs,
+    on_step: Callable[[int], None] | None = None,
+) -> ControllerTrace:
+    """Run one controller in closed loop with the plant over the session and its tail.
+
+    After the last command the run goes on until the end-effector has reached
+    COMPLETE_FRACTION of the desired path and is at rest (< REST_SPEED_MPS), or
+    inputs.tail_max_s has passed.
+    """
+    t_grid, twists = _command_grid(inputs)
+    n_cmd = t_grid.size
+    n_max = n_cmd + math.ceil(inputs.tail_max_s * inputs.rate_hz - 1e-9) + 1
+    t_end = inputs.window_s[1]
+    loop = ClosedLoop(name, robot, plant_settings, control, inputs.initial, float(t_grid[0]),
+                      inputs.dt_s, inputs.seed, capacity=n_max)
+    events = () if plant_settings.ideal else inputs.events
+    zero = np.zeros(6)
+    for k in range(n_max):
+        t = loop.t_s
+        loop.step(twists[k] if k < n_cmd else zero,
+                  _blocked(events, BlockTarget.BASE, t), _blocked(events, BlockTarget.ARM, t))
         if on_step is not None:
             on_step(1)
-        if k >= n_cmd and p_prev is not None and progress >= COMPLETE_FRACTION and (
-            np.linalg.norm(p - p_prev) / dt < REST_SPEED_MPS
-        ):
-            tail_s = t - t_end
-            break
-        p_prev = p
-        plant.step(out.u, b_base, b_arm)
-        meas = plant.measure()
-    return rec.finish(name, tail_s)
+        if k >= n_cmd and loop.done():
+            return loop.trace(tail_s=t - t_end)
+    return loop.trace(tail_s=None)
 
 
 def simulate(
@@ -175,8 +217,7 @@ def simulate(
     on_step: Callable[[int], None] | None = None,
 ) -> tuple[ControllerTrace, ...]:
     """Run every named controller on the same inputs and plant (same noise seed)."""
-    path = desired_path(robot, inputs, control.rho_m)
     return tuple(
-        run_controller(name, robot, plant_settings, control, inputs, path, on_step)
+        run_controller(name, robot, plant_settings, control, inputs, on_step)
         for name in controllers
     )

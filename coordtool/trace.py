@@ -102,6 +102,30 @@ class TraceRecorder:
         self.blocked = np.zeros((capacity, 2), dtype=bool)
         self.progress = np.empty(capacity)
 
+    def next_row(self) -> np.ndarray:
+        """The float row (22,) of the next step, growing the buffers when full."""
+        if self.n == self.f.shape[0]:
+            self._grow()
+        return self.f[self.n]
+
+    def record(self, u: np.ndarray, base: np.ndarray, q: np.ndarray, blocked_base: bool,
+               blocked_arm: bool, progress: float) -> None:
+        """Fill the rest of the row started by next_row and close it."""
+        n = self.n
+        self.u[n] = u
+        self.base[n] = base
+        self.q[n] = q
+        self.blocked[n] = (blocked_base, blocked_arm)
+        self.progress[n] = progress
+        self.n = n + 1
+
+    def _grow(self) -> None:
+        for name in ("f", "u", "base", "q", "blocked", "progress"):
+            old = getattr(self, name)
+            new = np.empty((2 * old.shape[0], *old.shape[1:]), dtype=old.dtype)
+            new[: old.shape[0]] = old
+            setattr(self, name, new)
+
     def finish(self, controller: str, tail_s: float | None) -> ControllerTrace:
         """Freeze the first n rows."""
         n, f = self.n, self.f[: self.n]
