@@ -128,3 +128,25 @@ def simulate(
         result = simulate_to_dir(options, out)
     print_metrics(result)
     console.print(f"wrote {out}/metrics.json, timeseries.parquet")
+
+
+@app.command()
+def report(
+    dirs: Annotated[list[Path], typer.Argument(help="Result directories of simulate or replay.")],
+    html: Annotated[Path, typer.Option("--html", help="The HTML file to write.")],
+    png: Annotated[
+        Path | None, typer.Option("--png", help="Also write every figure as 300 dpi PNG here.")
+    ] = None,
+) -> None:
+    """Write one self-contained HTML report of one or more result directories."""
+    from coordtool.report import write_report
+
+    summary = write_report(dirs, html, png_dir=png)
+    if summary.png_paths:
+        console.print(f"wrote {len(summary.png_paths)} PNG figures to {png}", highlight=False)
+    console.print(
+        f"wrote {summary.html_path} ({summary.html_bytes / 1e6:.2f} MB, "
+        f"{summary.figure_count} figures)",
+        highlight=False,
+        soft_wrap=True,
+    )

@@ -1,0 +1,105 @@
+"""The typed context the HTML template is rendered from."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from markupsafe import Markup
+
+from coordtool.report.model import SettingsGroup
+
+__all__ = [
+    "Cell",
+    "ComparisonSection",
+    "FigureBlock",
+    "PageContext",
+    "RunSection",
+    "Table",
+    "TableRow",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class Cell:
+    """One table cell; ``best`` marks the better value of its row (or group)."""
+
+    text: str
+    best: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class TableRow:
+    """A labelled table row."""
+
+    label: str
+    unit: str
+    cells: tuple[Cell, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Table:
+    """A table: an optional group header row, a header row and rows.
+
+    Attributes:
+        groups: (title, span) pairs over the data columns, or empty for none.
+        header: one title per data column.
+        rows: the rows.
+        note: a short line under the table.
+    """
+
+    groups: tuple[tuple[str, int], ...]
+    header: tuple[str, ...]
+    rows: tuple[TableRow, ...]
+    note: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class FigureBlock:
+    """A rendered figure on the page.
+
+    Attributes:
+        key: identifier (also the PNG file stem).
+        title: heading.
+        caption: one or two sentences saying what is drawn.
+        svg: inline SVG markup.
+    """
+
+    key: str
+    title: str
+    caption: str
+    svg: Markup
+
+
+@dataclass(frozen=True, slots=True)
+class RunSection:
+    """Everything the page shows about one result directory."""
+
+    anchor: str
+    label: str
+    directory: str
+    scenario: str
+    source: str
+    source_sha256: str
+    coordtool_version: str
+    facts: tuple[tuple[str, str], ...]
+    metrics: Table
+    figures: tuple[FigureBlock, ...]
+    settings: tuple[SettingsGroup, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class ComparisonSection:
+    """The cross-run part of the page (only with several directories)."""
+
+    table: Table
+    figures: tuple[FigureBlock, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class PageContext:
+    """The whole page."""
+
+    title: str
+    report_version: str
+    runs: tuple[RunSection, ...]
+    comparison: ComparisonSection | None

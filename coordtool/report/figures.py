@@ -1,0 +1,217 @@
+"""The five per-run figures (object-oriented matplotlib, no pyplot)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from coordtool.report.decimate import path_decimate
+from coordtool.report.model import ControllerSeries, Run
+from coordtool.report.style import (
+    MAX_POINTS,
+    color_of,
+    draw_series,
+    mark_window,
+    new_figure,
+    pretty_name,
+    shade_events,
+)
+
+__all__ = [
+    "commands_figure",
+    "contour_lag_figure",
+    "error_figure",
+    "progress_figure",
+    "topdown_figure",
+]
+
+_POS_COLOR = "#1f4e9c"
+_YAW_COLOR = "#c8511b"
+
+
+def error_figure(run: Run) -> Figure:
+    """Position and yaw error over time, one block per controller, same scales (Figs. 4-5).
+
+    Traditional is drawn above, perceptive below, a recorded run (if any) under them;
+    blocking intervals are shaded and labelled.
+    """
+    series = run.series
+    fig = new_figure(9.0, 3.0 * len(series) + 0.2, left_in=1.0, top_in=0.3, hspace=0.28)
+    blocks = [cell.subgridspec(2, 1, hspace=0.12) for cell in fig.add_gridspec(len(series), 1)]
+    pos_axes: list[Axes] = []
+    yaw_axes: list[Axes] = []
+    for block, s in zip(blocks, series, strict=True):
+        pos_ax, yaw_ax = block.subplots()
+        pos_ax.set_title(pretty_name(s.name), loc="left", fontsize=10, color=color_of(s.name))
+        for ax in (pos_ax, yaw_ax):
+            shade_events(ax, run.info.events, label=ax is pos_ax)
+            mark_window(ax, run.info.window_s)
+            ax.grid(alpha=0.3)
+        draw_series(pos_ax, s.t, s.e_pos, color=_POS_COLOR, lw=1.1)
+        draw_series(yaw_ax, s.t, s.e_yaw, color=_YAW_COLOR, lw=1.1)
+        pos_ax.set_ylabel("position\nerror [m]")
+        yaw_ax.set_ylabel("yaw\nerror [rad]")
+        pos_axes.append(pos_ax)
+        yaw_axes.append(yaw_ax)
+    for group in (pos_axes, yaw_axes):
+        for ax in group[1:]:
+            ax.sharey(group[0])
+    for ax in [*pos_axes, *yaw_axes][1:]:
+        ax.sharex(pos_axes[0])
+    for ax in [*pos_axes, *yaw_axes[:-1]]:
+        ax.tick_params(labelbottom=False)
+    yaw_axes[-1].set_xlabel("time [s]")
+    return fig
+
+
+def progress_figure(run: Run) -> Figure | None:
+    """s*, s_b and s_a of the perceptive controller with the operator's progress s_d.
+
+    Returns:
+        The figure, or None when the run has no perceptive references to draw.
+    """
+    s = run.series_of("perceptive")
+    if s is None or not np.any(np.isfinite(s.s_star)):
+        return None
+    fig = new_figure(9.0, 3.4)
+    ax = fig.subplots()
+    shade_events(ax, run.info.events)
+    mark_window(ax, run.info.window_s)
+    draw_series(ax, s.t, s.s_d, color="#000000", lw=1.0, ls=":", label="operator $s_d$")
+    draw_series(ax, s.t, s.s_b, color="#ff7f0e", lw=1.0, label="$s_b$ (base)")
+    draw_series(ax, s.t, s.s_a, color="#9467bd", lw=1.0, ls="--", label="$s_a$ (arm)")
+    draw_series(ax, s.t, s.s_star, color=color_of("perceptive"), lw=1.8, label="$s^*$")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("progress s [m]")
+    ax.set_title("Perceptive reference", loc="left", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8)
+    return fig
+
+
+def topdown_figure(run: Run) -> Figure:
+    """Top-down view: desired end-effector path, actual end-effector and base paths."""
+    fig = new_figure(7.5, 6.0, left_in=0.8)
+    ax = fig.subplots()
+    ref = _desired_source(run.series)
+    xd, yd = _path(ref.x_d, ref.y_d)
+    ax.plot(xd, yd, color="#000000", lw=4.0, alpha=0.18, label="desired end-effector path")
+    for s in run.series:
+        color = color_of(s.name)
+        ex, ey = _path(s.x, s.y)
+        bx, by = _path(s.base_x, s.base_y)
+        ax.plot(ex, ey, color=color, lw=1.3, label=f"{s.name} end-effector")
+        ax.plot(bx, by, color=color, lw=1.0, ls="--", alpha=0.8, label=f"{s.name} base")
+        _ends(ax, ex, ey, color)
+        _ends(ax, bx, by, color)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title("Top-down view (○ start, ■ end)", loc="left", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=7)
+    return fig
+
+
+def commands_figure(run: Run) -> Figure:
+    """Commanded wheel and joint speeds (pre-saturation) of each controller, with limits."""
+    series = [
+        s for s in run.series if np.any(np.isfinite(s.u_wheel)) or np.any(np.isfinite(s.u_joint))
+    ]
+    series = series or list(run.series[:1])
+    fig = new_figure(10.0, 2.3 * len(series) + 0.5, left_in=0.8, hspace=0.35, wspace=0.22)
+    axes = fig.subplots(len(series), 2, sharex=True, squeeze=False)
+    wheel_limit = run.info.robot.wheel_speed_limit_rad_s
+    joint_limits = sorted(set(run.info.robot.joint_velocity_limit_rad_s))
+    for row, s in zip(axes, series, strict=True):
+        wheel_ax, joint_ax = row
+        for ax in row:
+            shade_events(ax, run.info.events, label=False)
+            mark_window(ax, run.info.window_s)
+            ax.grid(alpha=0.3)
+        for k, name in enumerate(("u_l", "u_r")):
+            draw_series(
+                wheel_ax, s.t, s.u_wheel[:, k], lw=0.9, color=("#1f77b4", "#d62728")[k], label=name
+            )
+        _limits(wheel_ax, [wheel_limit])
+        for k in range(s.u_joint.shape[1]):
+            draw_series(
+                joint_ax,
+                s.t,
+                s.u_joint[:, k],
+                max_points=MAX_POINTS // 3,
+                lw=0.8,
+                color=_joint_color(k),
+                label=f"u_{k + 1}",
+            )
+        _limits(joint_ax, joint_limits)
+        wheel_ax.set_ylabel("wheels [rad/s]")
+        joint_ax.set_ylabel("joints [rad/s]")
+        wheel_ax.set_title(pretty_name(s.name), loc="left", fontsize=10, color=color_of(s.name))
+    for col in (0, 1):
+        for ax in axes[1:, col]:
+            ax.sharey(axes[0, col])
+        axes[-1, col].set_xlabel("time [s]")
+    axes[0, 0].legend(loc="upper right", fontsize=7, ncols=3)
+    axes[0, 1].legend(loc="upper right", fontsize=6, ncols=4)
+    return fig
+
+
+def contour_lag_figure(run: Run) -> Figure:
+    """Contour error (distance to the desired path) and lag of every controller."""
+    fig = new_figure(9.0, 5.0, hspace=0.12)
+    contour_ax, lag_ax = fig.subplots(2, 1, sharex=True)
+    for ax in (contour_ax, lag_ax):
+        shade_events(ax, run.info.events)
+        mark_window(ax, run.info.window_s)
+        ax.grid(alpha=0.3)
+    for s in run.series:
+        style = {"color": color_of(s.name), "lw": 1.1, "label": pretty_name(s.name)}
+        draw_series(contour_ax, s.t, s.e_contour, **style)
+        draw_series(lag_ax, s.t, s.lag, **style)
+    contour_ax.set_ylabel("contour error [m]")
+    lag_ax.set_ylabel("lag [s]")
+    lag_ax.set_xlabel("time [s]")
+    contour_ax.legend(loc="upper right", fontsize=8)
+    return fig
+
+
+def _desired_source(series: Sequence[ControllerSeries]) -> ControllerSeries:
+    """The series whose reference covers the desired path: traditional's time-based one."""
+    return next((s for s in series if s.name == "traditional"), series[0])
+
+
+def _path(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return path_decimate(x, y, MAX_POINTS)
+
+
+def _ends(ax: Axes, x: np.ndarray, y: np.ndarray, color: str) -> None:
+    finite = np.flatnonzero(np.isfinite(x) & np.isfinite(y))
+    if finite.size:
+        ax.plot(x[finite[0]], y[finite[0]], "o", color=color, ms=5, mfc="white")
+        ax.plot(x[finite[-1]], y[finite[-1]], "s", color=color, ms=5)
+
+
+def _limits(ax: Axes, limits: Sequence[float]) -> None:
+    for lim in limits:
+        if np.isfinite(lim) and lim > 0:
+            for sign in (1.0, -1.0):
+                ax.axhline(sign * lim, color="#000000", lw=0.9, ls="--", alpha=0.7, zorder=1)
+    ax.text(
+        0.005,
+        0.98,
+        "-- limits",
+        transform=ax.transAxes,
+        fontsize=7,
+        va="top",
+        color="#000000",
+        alpha=0.7,
+    )
+
+
+def _joint_color(k: int) -> str:
+    palette = ("#440154", "#443983", "#31688e", "#21918c", "#35b779", "#90d743", "#e8b800")
+    return palette[k % len(palette)]

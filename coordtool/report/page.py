@@ -1,0 +1,228 @@
+"""Build the report page from result directories and write it (and optional PNGs)."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+
+from jinja2 import Environment, FileSystemLoader, StrictUndefined
+from markupsafe import Markup
+from matplotlib.figure import Figure
+
+from coordtool.report.compare import comparison_error_figure
+from coordtool.report.context import (
+    ComparisonSection,
+    FigureBlock,
+    PageContext,
+    RunSection,
+)
+from coordtool.report.figures import (
+    commands_figure,
+    contour_lag_figure,
+    error_figure,
+    progress_figure,
+    topdown_figure,
+)
+from coordtool.report.load import load_runs
+from coordtool.report.model import Run
+from coordtool.report.output import check_output_dir, check_output_file, write_atomic
+from coordtool.report.render import render_png, render_svg
+from coordtool.report.tables import comparison_table, metrics_table, run_facts
+
+__all__ = ["RenderedPage", "ReportSummary", "build_page", "report_version", "write_report"]
+
+TEMPLATE = "report.html.j2"
+_TEMPLATES = Path(__file__).parent / "templates"
+
+
+@dataclass(frozen=True, slots=True)
+class _FigureKind:
+    key: str
+    title: str
+    caption: str
+    build: Callable[[Run], Figure | None]
+
+
+_RUN_FIGURES = (
+    _FigureKind(
+        "errors",
+        "End-effector tracking errors",
+        "Position and yaw error of each controller against its own reference, traditional "
+        "above, perceptive below, on the same scales (the shape of the paper's Figs. 4-5). "
+        "Shaded: blocking intervals; dotted: the operator's last command.",
+        error_figure,
+    ),
+    _FigureKind(
+        "progress",
+        "Perceptive reference",
+        "s_b and s_a project the measured base and arm onto their plans (eq. 15); "
+        "s* = min(s_b, s_a) drives both (eq. 16). The operator's own progress s_d for scale.",
+        progress_figure,
+    ),
+    _FigureKind(
+        "topdown",
+        "Top-down view",
+        "Desired end-effector path (grey), actual end-effector (solid) and base (dashed) "
+        "paths of each controller.",
+        topdown_figure,
+    ),
+    _FigureKind(
+        "commands",
+        "Commanded speeds",
+        "Wheel and joint speeds as commanded (before saturation) with their limits (dashed).",
+        commands_figure,
+    ),
+    _FigureKind(
+        "contour",
+        "Contour error and lag",
+        "Contour error: distance from the end-effector to the desired path, fair to both "
+        "controllers. Lag: how far behind the operator's timing the end-effector is.",
+        contour_lag_figure,
+    ),
+)
+
+
+@dataclass(frozen=True, slots=True)
+class RenderedPage:
+    """A finished page in memory: the HTML and, if asked for, every figure as PNG."""
+
+    html: str
+    pngs: tuple[tuple[str, bytes], ...]
+    figure_count: int
+
+
+@dataclass(frozen=True, slots=True)
+class ReportSummary:
+    """What ``write_report`` wrote."""
+
+    html_path: Path
+    html_bytes: int
+    figure_count: int
+    png_paths: tuple[Path, ...]
+
+
+def report_version() -> str:
+    """The installed coordtool version (the one writing the report)."""
+    try:
+        return metadata.version("coordtool")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def write_report(
+    directories: Sequence[Path], html_path: Path, png_dir: Path | None = None
+) -> ReportSummary:
+    """Load result directories and write one self-contained HTML report.
+
+    Everything is loaded, drawn and rendered in memory first; then the PNGs (if any)
+    and last the HTML are written atomically, so a failure leaves no half-written page.
+
+    Args:
+        directories: result directories of ``coordtool simulate`` / ``coordtool replay``.
+        html_path: the HTML file to write; its folder must exist.
+        png_dir: if given, also write every figure there as a 300 dpi PNG (created if
+            missing; its parent must exist).
+
+    Returns:
+        What was written.
+
+    Raises:
+        BadResultError: bad or inconsistent input, or an output path that cannot be used.
+    """
+    html_path = check_output_file(Path(html_path))
+    if png_dir is not None:
+        png_dir = check_output_dir(Path(png_dir))
+    runs = load_runs([Path(d) for d in directories])
+    page = build_page(runs, with_png=png_dir is not None)
+    png_paths: list[Path] = []
+    if png_dir is not None:
+        png_dir.mkdir(exist_ok=True)
+        for name, data in page.pngs:
+            write_atomic(png_dir / name, data)
+            png_paths.append(png_dir / name)
+    data = page.html.encode("utf-8")
+    write_atomic(html_path, data)
+    return ReportSummary(html_path, len(data), page.figure_count, tuple(png_paths))
+
+
+def build_page(runs: Sequence[Run], *, with_png: bool = False) -> RenderedPage:
+    """Draw every figure and render the page from the template.
+
+    Args:
+        runs: loaded runs (at least one).
+        with_png: also render each figure as 300 dpi PNG.
+
+    Returns:
+        The HTML text and the PNGs as (file name, bytes).
+    """
+    pngs: list[tuple[str, bytes]] = []
+    sections = []
+    for i, run in enumerate(runs):
+        anchor = f"run-{i + 1}"
+        blocks = []
+        for kind in _RUN_FIGURES:
+            fig = kind.build(run)
+            if fig is None:
+                continue
+            blocks.append(_block(fig, f"{anchor}-{kind.key}", kind.title, kind.caption))
+            if with_png:
+                pngs.append((f"{_slug(run.label)}-{kind.key}.png", render_png(fig)))
+        sections.append(_section(run, anchor, tuple(blocks)))
+    comparison = None
+    if len(runs) > 1:
+        fig = comparison_error_figure(runs)
+        caption = (
+            "Position and yaw errors of every run overlaid, one row per controller, "
+            "shared scales per column; each run's blocking intervals lightly shaded."
+        )
+        block = _block(fig, "comparison-errors", "Errors across runs", caption)
+        if with_png:
+            pngs.append(("comparison-errors.png", render_png(fig)))
+        comparison = ComparisonSection(comparison_table(runs), (block,))
+    title = (
+        f"coordtool report: {runs[0].label}"
+        if len(runs) == 1
+        else f"coordtool report: {len(runs)} runs"
+    )
+    context = PageContext(title, report_version(), tuple(sections), comparison)
+    count = sum(len(s.figures) for s in sections) + (1 if comparison else 0)
+    return RenderedPage(_render(context), tuple(pngs), count)
+
+
+def _block(fig: Figure, key: str, title: str, caption: str) -> FigureBlock:
+    return FigureBlock(key, title, caption, Markup(render_svg(fig, salt=key)))
+
+
+def _section(run: Run, anchor: str, figures: tuple[FigureBlock, ...]) -> RunSection:
+    info = run.info
+    return RunSection(
+        anchor=anchor,
+        label=run.label,
+        directory=str(run.directory),
+        scenario=info.scenario,
+        source=info.source or "simulation",
+        source_sha256=info.source_sha256 or "",
+        coordtool_version=info.coordtool_version,
+        facts=run_facts(run),
+        metrics=metrics_table(run),
+        figures=figures,
+        settings=info.settings,
+    )
+
+
+def _render(context: PageContext) -> str:
+    env = Environment(
+        loader=FileSystemLoader(_TEMPLATES),
+        autoescape=True,
+        undefined=StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    return env.get_template(TEMPLATE).render(page=context)
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-") or "run"

@@ -1,0 +1,141 @@
+"""Metrics tables with the better value of each row marked, and the run facts list."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from coordtool.report.context import Cell, Table, TableRow
+from coordtool.report.model import ControllerMetrics, Run, controller_sort_key
+from coordtool.report.style import pretty_name
+
+__all__ = ["METRIC_ROWS", "MetricRow", "comparison_table", "metrics_table", "run_facts"]
+
+
+@dataclass(frozen=True, slots=True)
+class MetricRow:
+    """How one metric is shown: label, unit, which way is better, and its formatting.
+
+    Attributes:
+        key: attribute of ControllerMetrics.
+        label: row label.
+        unit: unit shown beside the label.
+        better: "lower", "higher", or "" when neither value is better.
+        scale: factor applied before display (100 for percentages).
+    """
+
+    key: str
+    label: str
+    unit: str
+    better: str = "lower"
+    scale: float = 1.0
+
+
+METRIC_ROWS = (
+    MetricRow("pos_rms_m", "position error, RMS", "m"),
+    MetricRow("pos_max_m", "position error, max", "m"),
+    MetricRow("yaw_rms_rad", "yaw error, RMS", "rad"),
+    MetricRow("yaw_max_rad", "yaw error, max", "rad"),
+    MetricRow("rot_rms_rad", "rotation error, RMS", "rad"),
+    MetricRow("rot_max_rad", "rotation error, max", "rad"),
+    MetricRow("contour_rms_m", "contour error, RMS", "m"),
+    MetricRow("contour_max_m", "contour error, max", "m"),
+    MetricRow("lag_max_s", "lag, max", "s"),
+    MetricRow("cmd_wheel_peak_rad_s", "commanded wheel speed, peak", "rad/s"),
+    MetricRow("cmd_joint_peak_rad_s", "commanded joint speed, peak", "rad/s"),
+    MetricRow("path_completed", "desired path completed", "%", "higher", 100.0),
+    MetricRow("tail_s", "tail after the operator stops", "s", ""),
+    MetricRow("steps", "control steps", "", ""),
+)
+_COMPARED = (
+    "pos_rms_m",
+    "pos_max_m",
+    "yaw_max_rad",
+    "contour_rms_m",
+    "lag_max_s",
+    "path_completed",
+)
+_BEST_NOTE = "Bold, green: the better value of the row (lower error, lag and peaks; more path)."
+
+
+def metrics_table(run: Run) -> Table:
+    """One row per metric, one column per controller, the better value marked."""
+    metrics = run.info.metrics
+    rows = tuple(TableRow(row.label, row.unit, _cells(row, metrics)) for row in METRIC_ROWS)
+    header = tuple(pretty_name(m.name) for m in metrics)
+    return Table(groups=(), header=header, rows=rows, note=_BEST_NOTE)
+
+
+def comparison_table(runs: Sequence[Run]) -> Table:
+    """One row per run; for each headline metric one column per controller, best marked."""
+    names = sorted({m.name for r in runs for m in r.info.metrics}, key=controller_sort_key)
+    specs = [r for r in METRIC_ROWS if r.key in _COMPARED]
+    groups = tuple((f"{r.label} [{r.unit}]", len(names)) for r in specs)
+    header = tuple(n for _ in specs for n in names)
+    rows = []
+    for run in runs:
+        present = {m.name: m for m in run.info.metrics}
+        cells: list[Cell] = []
+        for spec in specs:
+            group = [present.get(n) for n in names]
+            cells.extend(_cells(spec, group))
+        rows.append(TableRow(run.label, run.info.scenario, tuple(cells)))
+    return Table(groups=groups, header=header, rows=tuple(rows), note=_BEST_NOTE)
+
+
+def run_facts(run: Run) -> tuple[tuple[str, str], ...]:
+    """Label/value pairs describing the run: scenario, source, robot, timing, events."""
+    info = run.info
+    events = "; ".join(f"{e.target} blocked {e.start_s:g}-{e.end_s:g} s" for e in info.events)
+    return (
+        ("scenario", info.scenario),
+        ("source", info.source or "simulation"),
+        ("source SHA-256", info.source_sha256 or "none (simulated run)"),
+        ("robot", info.robot.name),
+        ("produced by coordtool", info.coordtool_version),
+        ("duration", f"{info.duration_s:g} s"),
+        ("operator window", f"{info.window_s[0]:g}-{info.window_s[1]:g} s"),
+        ("control rate", f"{info.rate_hz:g} Hz"),
+        ("seed", "none" if info.seed is None else str(info.seed)),
+        ("events", events or "none"),
+        ("controllers", ", ".join(run.controllers)),
+    )
+
+
+def _cells(row: MetricRow, metrics: Sequence[ControllerMetrics | None]) -> tuple[Cell, ...]:
+    values = [_value(m, row) for m in metrics]
+    shown = [_format(v, row) for v in values]
+    best = _best_flags(values, shown, row.better)
+    return tuple(Cell(text, flag) for text, flag in zip(shown, best, strict=True))
+
+
+def _value(metrics: ControllerMetrics | None, row: MetricRow) -> float:
+    if metrics is None:
+        return math.nan
+    return float(getattr(metrics, row.key)) * row.scale
+
+
+def _format(value: float, row: MetricRow) -> str:
+    if not math.isfinite(value):
+        return "—"
+    if row.key == "steps":
+        return f"{value:.0f}"
+    if row.unit == "%":
+        return f"{value:.1f}"
+    return f"{value:.4g}"
+
+
+def _best_flags(values: Sequence[float], shown: Sequence[str], better: str) -> list[bool]:
+    """Mark the best value(s), compared as displayed; nothing when all shown values tie."""
+    pick: Callable[[Sequence[float]], float] | None = {"lower": min, "higher": max}.get(better)
+    finite = [
+        (float(s), i)
+        for i, (v, s) in enumerate(zip(values, shown, strict=True))
+        if math.isfinite(v)
+    ]
+    if pick is None or len(finite) < 2 or len({v for v, _ in finite}) == 1:
+        return [False] * len(values)
+    target = pick([v for v, _ in finite])
+    winners = {i for v, i in finite if v == target}
+    return [i in winners for i in range(len(values))]
