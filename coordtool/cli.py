@@ -130,6 +130,61 @@ def simulate(
     console.print(f"wrote {out}/metrics.json, timeseries.parquet")
 
 
+def _print_log_summary(summary: object) -> None:
+    """Topics, time range, chosen topics and what a replay lacks, as rich tables."""
+    from rich.table import Table
+
+    from coordtool.logs.info import LogSummary
+
+    assert isinstance(summary, LogSummary)
+    start, end = summary.start_ns / 1e9, summary.end_ns / 1e9
+    console.print(f"[bold]{summary.path}[/bold] ({summary.format.value}): "
+                  f"{summary.message_count} messages, {summary.duration_s:.3f} s, "
+                  f"log time {start:.3f} .. {end:.3f} s", highlight=False)
+    table = Table("topic", "type", "messages", "rate [Hz]", "first [s]", "last [s]")
+    table.columns[0].no_wrap = True  # topic names must stay whole to be copied into flags
+    table.columns[1].overflow = "fold"
+    for t in summary.topics:
+        def fmt(v: float | None, spec: str) -> str:
+            return "-" if v is None else format(v, spec)
+        table.add_row(t.name, t.msgtype.replace("/msg/", "/"), str(t.count), fmt(t.rate_hz, ".1f"),
+                      fmt(t.first_s, ".3f"), fmt(t.last_s, ".3f"))
+    console.print(table)
+    uses = Table("coordtool uses", "topic", "why")
+    uses.columns[1].no_wrap = True
+    for c in summary.choices:
+        uses.add_row(c.role.value, c.topic or "-", c.reason)
+    console.print(uses)
+    for note in summary.notes:
+        console.print(f"note: {note}", markup=False, highlight=False)
+    if summary.replay_ready:
+        console.print("replay: everything it needs is here")
+    for item in summary.missing:
+        console.print(f"missing for replay: {item}", markup=False, highlight=False)
+
+
+@app.command()
+def info(
+    log: Annotated[Path, typer.Argument(help="An .mcap file, a ROS 1 .bag or a ROS 2 bag folder.")],
+    robot: Annotated[Path | None, typer.Option(help="Robot TOML naming the joints.")] = None,
+    twist_topic: Annotated[str | None, typer.Option(help="Spaceball topic.")] = None,
+    joints_topic: Annotated[str | None, typer.Option(help="JointState topic.")] = None,
+    odom_topic: Annotated[str | None, typer.Option(help="Odometry (or /tf) topic.")] = None,
+) -> None:
+    """Describe a log: topics, rates, time range, what coordtool would use, what is missing."""
+    from coordtool.logs import ReadOptions
+    from coordtool.logs.info import describe_log
+
+    topics = {"twist_topic": twist_topic, "joints_topic": joints_topic, "odom_topic": odom_topic}
+    if robot is None:
+        options = ReadOptions(**topics)
+    else:
+        from coordtool.kinematics import MobileManipulator
+
+        options = ReadOptions.for_robot(MobileManipulator.load(robot), **topics)
+    _print_log_summary(describe_log(log, options))
+
+
 @app.command()
 def report(
     dirs: Annotated[list[Path], typer.Argument(help="Result directories of simulate or replay.")],

@@ -34,6 +34,7 @@ class Sink(Protocol):
     """Collects the samples of one topic while the log streams past."""
 
     topic: str
+    messages: int  # messages pushed, whether or not they gave a sample
 
     def push(self, msg: Msg, log_ns: int) -> None:
         """Take one decoded message logged at log_ns."""
@@ -110,14 +111,14 @@ class TwistSink:
         self.frame_id = ""
         self._scale = np.repeat([joy_scale.linear_mps, joy_scale.angular_rad_s], 3)
         self._decode = _TWIST_DECODERS[msgtype]
-        self._count = 0
+        self.messages = 0
 
     def __len__(self) -> int:
         return len(self.buffer)
 
     def push(self, msg: Msg, log_ns: int) -> None:
         self._decode(self, msg, log_ns)
-        self._count += 1
+        self.messages += 1
 
     def _twist(self, msg: Msg, log_ns: int) -> None:
         _twist_row(msg, self.buffer.next_row(log_ns))
@@ -130,7 +131,7 @@ class TwistSink:
         axes = np.asarray(msg.axes, dtype=float)
         if axes.size < 6:
             raise BadLogError(
-                f"{self.source}: {self.topic}: message {self._count} has {axes.size} axes; "
+                f"{self.source}: {self.topic}: message {self.messages} has {axes.size} axes; "
                 "expected at least 6 (spacenav x y z rx ry rz)"
             )
         self.frame_id = self.frame_id or msg.header.frame_id
@@ -177,7 +178,7 @@ class JointSink:
         self.wheels = RowBuffer(2 * len(wheel_names), capacity if wheel_names else 16)
         self.first_names: tuple[str, ...] | None = None
         self._index: dict[tuple[str, ...], tuple[np.ndarray | None, np.ndarray | None]] = {}
-        self._count = 0
+        self.messages = 0
 
     def __len__(self) -> int:
         return len(self.arm) + len(self.wheels)
@@ -199,11 +200,11 @@ class JointSink:
         pos, vel = msg.position, msg.velocity
         if len(pos) != len(key) or len(vel) not in (0, len(key)):
             raise BadLogError(
-                f"{self.source}: {self.topic}: message {self._count} has {len(key)} names, "
+                f"{self.source}: {self.topic}: message {self.messages} has {len(key)} names, "
                 f"{len(pos)} positions and {len(vel)} velocities; expected one position "
                 "(and none or one velocity) per name"
             )
-        self._count += 1
+        self.messages += 1
         if arm_idx is None and wheel_idx is None:
             return
         t = _stamp(msg.header, log_ns, self.time_source)
@@ -265,12 +266,14 @@ class BaseSink:
         self.child_frame_id = ""
         self.child_frames: set[str] = set()
         self._decode = _BASE_DECODERS[msgtype]
+        self.messages = 0
 
     def __len__(self) -> int:
         return len(self.buffer)
 
     def push(self, msg: Msg, log_ns: int) -> None:
         self._decode(self, msg, log_ns)
+        self.messages += 1
 
     def _odometry(self, msg: Msg, log_ns: int) -> None:
         if not self.frame_id:
@@ -329,11 +332,13 @@ class PoseSink:
         self.source, self.topic, self.time_source = source, topic, time_source
         self.buffer = RowBuffer(16, capacity)
         self.frame_id = ""
+        self.messages = 0
 
     def __len__(self) -> int:
         return len(self.buffer)
 
     def push(self, msg: Msg, log_ns: int) -> None:
+        self.messages += 1
         self.frame_id = self.frame_id or msg.header.frame_id
         T = pose_matrix(msg.pose.position, msg.pose.orientation)
         self.buffer.next_row(_stamp(msg.header, log_ns, self.time_source))[:] = T.ravel()

@@ -29,6 +29,7 @@ __all__ = [
     "DEFAULT_WHEEL_JOINTS",
     "ReadOptions",
     "choose_topics",
+    "make_sinks",
     "read_joint_states",
     "read_recording",
 ]
@@ -98,9 +99,10 @@ def _no_commands(source: Path, choice: TopicChoice) -> MissingTopicError:
     )
 
 
-def _make_sinks(
+def make_sinks(
     log: LogSource, choices: dict[Role, TopicChoice], options: ReadOptions
 ) -> dict[Role, Sink]:
+    """One sink per role whose topic is chosen, sized by the topic's message count."""
     counts = {t.name: t.count for t in log.topics}
     sinks: dict[Role, Sink] = {}
     for role, choice in choices.items():
@@ -187,7 +189,7 @@ def read_recording(path: str | Path, options: ReadOptions | None = None) -> Reco
         notes = [c.note for c in choices.values()]
         if choices[Role.EE_POSE].ambiguous:
             choices.pop(Role.EE_POSE)
-        sinks = _make_sinks(log, choices, options)
+        sinks = make_sinks(log, choices, options)
         _stream(log, sinks)
         return _assemble(log, sinks, options, notes)
 

@@ -11,11 +11,18 @@ from types import TracebackType
 
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection
+from rosbags.rosbag1 import ReaderError as Ros1ReaderError
+from rosbags.rosbag2 import ReaderError as Ros2ReaderError
 from rosbags.serde import SerdeError
 from rosbags.typesys import Stores, TypesysError, get_typestore
 
 from coordtool.errors import BadLogError
 from coordtool.logs.series import LogFormat
+
+try:  # the zstd module rosbags decompresses chunks with
+    from compression.zstd import ZstdError  # type: ignore[import-not-found]
+except ImportError:
+    from backports.zstd import ZstdError
 
 __all__ = ["DEFAULT_TYPESTORE", "LogSource", "TopicInfo", "detect_format", "open_log"]
 
@@ -25,10 +32,15 @@ DEFAULT_TYPESTORE = Stores.ROS2_HUMBLE
 _MCAP_MAGIC = b"\x89MCAP0\r\n"
 _ROS1_MAGIC = b"#ROSBAG V2.0\n"
 
-# What rosbags and the standard library raise on damaged input, as seen on truncated and
-# random files; anything else is a bug in coordtool and keeps its traceback.
+# What rosbags, its decompressors (lz4 raises RuntimeError) and the standard library raise
+# on damaged input, as seen on truncated, corrupted and random files; anything else is a
+# bug in coordtool and keeps its traceback.
 _LIBRARY_ERRORS = (
     AnyReaderError,
+    Ros1ReaderError,
+    Ros2ReaderError,
+    ZstdError,
+    RuntimeError,
     SerdeError,
     TypesysError,
     struct.error,

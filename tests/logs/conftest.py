@@ -2,72 +2,19 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import pytest
+from logdata import make_commands, make_timeseries
 
+from coordtool.cli import main
 from coordtool.commands import CommandStream
-from coordtool.kinematics import MobileManipulator, rpy_from_rotation
+from coordtool.kinematics import MobileManipulator
 from coordtool.logs.mcap_writer import write_run_log
-
-CONTROLLERS = ("traditional", "perceptive")
-
-
-@pytest.fixture(scope="session")
-def robot() -> MobileManipulator:
-    return MobileManipulator.default()
-
-
-def make_commands(duration_s: float = 2.0, rate_hz: float = 50.0) -> CommandStream:
-    """Operator twists from 0.1 s to duration - 0.2 s, at rate_hz."""
-    t = np.arange(0.1, duration_s - 0.2, 1.0 / rate_hz)
-    twist = np.zeros((t.size, 6))
-    twist[:, 0] = 0.1
-    twist[:, 5] = 0.05 * np.sin(t)
-    return CommandStream(t_s=t, twist=twist, t_end_s=float(t[-1] + 1.0 / rate_hz))
-
-
-def make_timeseries(
-    robot: MobileManipulator, duration_s: float = 2.0, rate_hz: float = 100.0
-) -> pd.DataFrame:
-    """A DataFrame shaped like simulate's (DESIGN.md), from robot.fk of a made-up motion."""
-    t = np.arange(0.0, duration_s, 1.0 / rate_hz)
-    n = robot.n_joints
-    frames = []
-    for c, name in enumerate(CONTROLLERS):
-        u_l = 1.0 + 0.1 * c + 0.2 * np.sin(t)
-        u_r = 1.1 + 0.1 * c + 0.2 * np.cos(t)
-        v = robot.wheel_radius * (u_l + u_r) / 2
-        w = robot.wheel_radius * (u_r - u_l) / robot.track_width
-        theta = 0.3 + np.concatenate([[0.0], np.cumsum(w[:-1] / rate_hz)])
-        x = np.concatenate([[0.0], np.cumsum(v[:-1] * np.cos(theta[:-1]) / rate_hz)])
-        y = np.concatenate([[0.0], np.cumsum(v[:-1] * np.sin(theta[:-1]) / rate_hz)])
-        q = robot.home + 0.2 * np.sin(np.outer(t, np.arange(1, n + 1)) * 0.5 + c)
-        qd = 0.1 * np.cos(np.outer(t, np.arange(1, n + 1)) * 0.5 + c)
-        ee = np.empty((t.size, 6))
-        for k in range(t.size):
-            T = robot.fk(np.array([x[k], y[k], theta[k]]), q[k])
-            ee[k, :3], ee[k, 3:] = T[:3, 3], rpy_from_rotation(T[:3, :3])
-        ee_d = ee + 0.01
-        cols: dict[str, object] = {"controller": name, "t": t}
-        for i, key in enumerate(("x", "y", "z", "roll", "pitch", "yaw")):
-            cols[key], cols[f"{key}_d"] = ee[:, i], ee_d[:, i]
-        for key in ("e_pos", "e_yaw", "e_rot", "e_contour", "lag", "s_d"):
-            cols[key] = np.full(t.size, 0.01)
-        for key in ("s_star", "s_a", "s_b"):
-            cols[key] = np.full(t.size, np.nan) if name == "traditional" else t * 0.1
-        cols["u_l"], cols["u_r"] = u_l, u_r
-        for i in range(n):
-            cols[f"u_{i + 1}"] = qd[:, i]
-        cols["base_x"], cols["base_y"], cols["base_theta"] = x, y, theta
-        for i in range(n):
-            cols[f"q_{i + 1}"] = q[:, i]
-        cols["blocked_base"] = np.zeros(t.size, dtype=bool)
-        cols["blocked_arm"] = np.zeros(t.size, dtype=bool)
-        frames.append(pd.DataFrame(cols))
-    return pd.concat(frames, ignore_index=True)
 
 
 @pytest.fixture(scope="session")
@@ -81,3 +28,39 @@ def run_log(tmp_path_factory: pytest.TempPathFactory, robot, run_data) -> Path:
     path = tmp_path_factory.mktemp("run") / "log.mcap"
     timeseries, commands = run_data
     return write_run_log(path, robot, timeseries, commands)
+
+
+@dataclass(frozen=True)
+class CliResult:
+    """Exit status and output of one `coordtool` call."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+@pytest.fixture
+def cli(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch):
+    """Run the real coordtool main() in this process, as `coordtool ARGS` would."""
+
+    def run(*args: str | Path) -> CliResult:
+        monkeypatch.setattr(sys, "argv", ["coordtool", *(str(a) for a in args)])
+        monkeypatch.setenv("COLUMNS", "200")
+        code: int | str | None = 0
+        try:
+            main()
+        except SystemExit as exit_:
+            code = exit_.code
+        out = capsys.readouterr()
+        return CliResult(int(code or 0), out.out, out.err)
+
+    return run
+
+
+def run_subprocess(*args: str | Path) -> CliResult:
+    """`coordtool ARGS` in a fresh interpreter: proves there is no traceback end to end."""
+    code = "from coordtool.cli import main; main()"
+    cmd = [sys.executable, "-c", code, *(str(a) for a in args)]
+    env = {"COLUMNS": "200", "PATH": "/usr/bin:/bin"}
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=60, env=env, check=False)
+    return CliResult(done.returncode, done.stdout, done.stderr)
