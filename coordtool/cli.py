@@ -205,3 +205,48 @@ def report(
         highlight=False,
         soft_wrap=True,
     )
+
+
+@app.command()
+def record(
+    out: Annotated[Path, typer.Option("--out", help="The .mcap file to write.")],
+    spacenav: Annotated[
+        bool, typer.Option("--spacenav", help="Read a SpaceMouse through spacenavd (required).")
+    ] = False,
+    socket: Annotated[
+        Path | None,
+        typer.Option(help="spacenavd's socket (default: $SPNAV_SOCKET, else /var/run/spnav.sock)."),
+    ] = None,
+    duration: Annotated[float | None, typer.Option(help="Stop after S seconds.")] = None,
+    controller: Annotated[
+        str | None, typer.Option(help="traditional, perceptive (default) or both.")
+    ] = None,
+    config: Annotated[
+        Path | None,
+        typer.Option(help="Record TOML: mapping, buttons, rate, plant (docs/record.md)."),
+    ] = None,
+    robot: Annotated[
+        Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")
+    ] = None,
+) -> None:
+    """Drive the simulated robot live with a SpaceMouse; log it as MCAP for replay and report."""
+    from rich.live import Live
+    from rich.text import Text
+
+    from coordtool.live import RecordOptions, record_to_mcap, status_line, summary_lines
+
+    if not spacenav:
+        raise typer.BadParameter("give --spacenav (the only input record supports)")
+    options = RecordOptions(socket=socket, duration_s=duration, controller=controller,
+                            config=config, robot=robot)
+    if progress_enabled():
+        with Live(Text("connecting to spacenavd..."), console=err_console,
+                  refresh_per_second=10, transient=True) as live:
+            recording = record_to_mcap(
+                options, out, on_status=lambda s: live.update(Text(status_line(s)))
+            )
+    else:
+        recording = record_to_mcap(options, out)
+    for line in summary_lines(recording):
+        console.print(line, markup=False, highlight=False, soft_wrap=True)
+    console.print(f"wrote {out}", markup=False, highlight=False)

@@ -1,0 +1,147 @@
+"""`coordtool record` as a library call: connect, run the session, write the MCAP."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import threading
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from coordtool.errors import CoordtoolError
+from coordtool.kinematics import MobileManipulator
+from coordtool.live.clock import Clock
+from coordtool.live.protocol import DEFAULT_SOCKET, SpacenavClient
+from coordtool.live.recording import LiveRecording, LiveStatus
+from coordtool.live.session import RecordSession
+from coordtool.live.settings import load_record_settings, resolve_controllers
+from coordtool.logs.live_writer import JoyMessage, write_live_log
+
+__all__ = ["SOCKET_ENV", "RecordOptions", "record_to_mcap", "socket_path", "stop_on_signals"]
+
+SOCKET_ENV = "SPNAV_SOCKET"
+_NS = 1_000_000_000
+
+
+@dataclass(frozen=True, slots=True)
+class RecordOptions:
+    """`coordtool record` options.
+
+    Attributes:
+        socket: spacenavd's socket; None = $SPNAV_SOCKET, else /var/run/spnav.sock.
+        duration_s: session length [s]; None = until Ctrl-C or the daemon goes away.
+        controller: a controller name or "both"; None = the record TOML's (perceptive).
+        config: a record TOML (docs/record.md); None = defaults.
+        robot: robot TOML; None = the shipped msu robot.
+    """
+
+    socket: Path | None = None
+    duration_s: float | None = None
+    controller: str | None = None
+    config: Path | None = None
+    robot: Path | None = None
+
+
+def socket_path(option: Path | None, environ: Mapping[str, str] = os.environ) -> Path:
+    """The socket to use: the option, else $SPNAV_SOCKET, else /var/run/spnav.sock."""
+    if option is not None:
+        return Path(option)
+    env = environ.get(SOCKET_ENV, "")
+    return Path(env) if env else DEFAULT_SOCKET
+
+
+@contextlib.contextmanager
+def stop_on_signals(stop: threading.Event) -> Iterator[None]:
+    """While inside, SIGINT and SIGTERM set `stop` instead of killing the process.
+
+    Only in the main thread (elsewhere Python cannot install handlers); the previous
+    handlers come back on exit, so a Ctrl-C after the session interrupts as usual.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def handler(signum: int, frame: object) -> None:
+        stop.set()
+
+    for sig in previous:
+        signal.signal(sig, handler)
+    try:
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+
+
+def _check_out(out: Path) -> None:
+    if out.is_dir():
+        raise CoordtoolError(f"--out {out}: is a directory; expected an .mcap file to write")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise CoordtoolError(f"--out {out}: cannot create its folder ({err.strerror})") from err
+    if not os.access(out.parent, os.W_OK):
+        raise CoordtoolError(f"--out {out}: its folder is not writable")
+
+
+def record_to_mcap(
+    options: RecordOptions,
+    out: Path,
+    *,
+    clock: Clock | None = None,
+    stop: threading.Event | None = None,
+    on_status: Callable[[LiveStatus], None] | None = None,
+) -> LiveRecording:
+    """Record a live session from spacenavd into an MCAP file.
+
+    SIGINT (Ctrl-C) and SIGTERM end the session cleanly while it runs; so do the
+    duration and the daemon going away. Whatever was received is then written.
+
+    Args:
+        options: the command's options.
+        out: the .mcap file; written atomically after the session.
+        clock: the pace (real time by default).
+        stop: set it to end the session; one is made if None.
+        on_status: told the live status a few times a second.
+
+    Returns:
+        The recording (its timing, stop reason and event counts).
+
+    Raises:
+        SpacenavUnavailableError: no daemon at the socket (the message names it and how
+            to start spacenavd).
+        CoordtoolError: bad options or settings, or the output cannot be written.
+    """
+    out = Path(out)
+    _check_out(out)
+    settings = load_record_settings(options.config)
+    if options.controller is not None:
+        settings = replace(settings, controllers=resolve_controllers(options.controller))
+    robot = (
+        MobileManipulator.default()
+        if options.robot is None
+        else MobileManipulator.load(options.robot)
+    )
+    stop = stop if stop is not None else threading.Event()
+    with SpacenavClient(socket_path(options.socket)) as client:
+        session = RecordSession(
+            client,
+            robot,
+            settings,
+            duration_s=options.duration_s,
+            clock=clock,
+            stop=stop,
+            on_status=on_status,
+        )
+        with stop_on_signals(stop):
+            recording = session.run()
+    t0 = recording.wall_t0_ns
+    joy = [JoyMessage(t0 + round(j.t_s * _NS), j.axes.tolist(), j.buttons) for j in recording.joy]
+    try:
+        write_live_log(out, robot, recording.timeseries(), recording.commands(), joy, t0_ns=t0)
+    except OSError as err:
+        raise CoordtoolError(f"--out {out}: cannot write the recording ({err})") from err
+    return recording

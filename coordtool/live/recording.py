@@ -1,0 +1,116 @@
+"""What a live session produced: commands, Joy states, controller traces, its timing."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from coordtool.commands import CommandStream
+from coordtool.errors import CoordtoolError
+from coordtool.live.timing import TimingStats
+from coordtool.trace import ControllerTrace
+
+__all__ = ["ControllerStatus", "JoySample", "LiveRecording", "LiveStatus"]
+
+
+@dataclass(frozen=True, slots=True)
+class JoySample:
+    """The device state as a sensor_msgs/Joy carries it, at a step where it changed.
+
+    Attributes:
+        t_s: session time [s] of the step that received it.
+        axes: (6,) normalised axes, spacenav_node's order (lin x y z, ang x y z), after
+            idle zeroing.
+        buttons: pressed state (0/1) of every button seen so far.
+    """
+
+    t_s: float
+    axes: np.ndarray
+    buttons: tuple[int, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerStatus:
+    """One controller's live numbers: end-effector error [m] and s* [m] (NaN if none)."""
+
+    name: str
+    e_pos_m: float
+    s_star_m: float
+
+
+@dataclass(frozen=True, slots=True)
+class LiveStatus:
+    """What the live terminal line shows.
+
+    Attributes:
+        t_s: session time [s]; twist: (6,) the command now.
+        blocked_base, blocked_arm: button-commanded obstacles.
+        controllers: each controller's numbers.
+        overruns: steps so far that missed their period.
+        daemon_lost: spacenavd has gone away.
+    """
+
+    t_s: float
+    twist: np.ndarray
+    blocked_base: bool
+    blocked_arm: bool
+    controllers: tuple[ControllerStatus, ...]
+    overruns: int
+    daemon_lost: bool
+
+
+@dataclass(frozen=True, slots=True)
+class LiveRecording:
+    """A finished live session.
+
+    Attributes:
+        t_s: (N,) step times [s] from the first step; twist: (N, 6) the command of each.
+        dt_s: control period [s].
+        joy: device states, one per step where an event arrived or the axes changed.
+        traces: one per controller.
+        stop_reason: why it ended (a StopReason value).
+        timing: how well the schedule was kept.
+        motion_events, button_events: events received.
+        bytes_discarded: a partial event left when the daemon went away.
+        wall_t0_ns: wall-clock time [ns since the epoch] of the first step.
+        socket: the daemon's socket.
+    """
+
+    t_s: np.ndarray
+    twist: np.ndarray
+    dt_s: float
+    joy: tuple[JoySample, ...]
+    traces: tuple[ControllerTrace, ...]
+    stop_reason: str
+    timing: TimingStats
+    motion_events: int
+    button_events: int
+    bytes_discarded: int
+    wall_t0_ns: int
+    socket: str
+
+    @property
+    def steps(self) -> int:
+        """Control steps recorded."""
+        return int(self.t_s.size)
+
+    @property
+    def duration_s(self) -> float:
+        """Session length [s]: steps times the period."""
+        return self.steps * self.dt_s
+
+    def commands(self) -> CommandStream:
+        """The twists as an operator command stream, each held for one period.
+
+        Raises:
+            CoordtoolError: the session took no step.
+        """
+        if self.steps == 0:
+            raise CoordtoolError(f"recording from {self.socket}: stopped before its first step")
+        return CommandStream(self.t_s, self.twist, float(self.t_s[-1] + self.dt_s))
+
+    def timeseries(self) -> pd.DataFrame:
+        """Every controller's rows of the timeseries table (DESIGN.md)."""
+        return pd.concat([tr.to_frame() for tr in self.traces], ignore_index=True)

@@ -1,0 +1,171 @@
+"""Settings of a live recording, and the record TOML file that sets them."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from coordtool.config import ControllerSettings, PlantSettings, read_toml, settings_from_table
+from coordtool.control import CONTROLLERS
+from coordtool.errors import BadConfigError
+from coordtool.live.buttons import ButtonSettings
+from coordtool.live.mapping import SpacenavMapping
+
+__all__ = ["BOTH", "RecordSettings", "load_record_settings", "resolve_controllers"]
+
+BOTH = "both"
+_KEYS = (
+    "rate_hz",
+    "controllers",
+    "seed",
+    "max_catch_up_s",
+    "status_every_s",
+    "spacenav",
+    "buttons",
+    "initial",
+    "plant",
+    "controller",
+)
+
+
+@dataclass(frozen=True, slots=True)
+class RecordSettings:
+    """Everything a live recording needs besides the robot, the socket and its length.
+
+    Attributes:
+        rate_hz: control rate [Hz]; the simulated robot is stepped this often in real time.
+        controllers: names of the controllers driven side by side.
+        seed: seed of the plant's noise.
+        max_catch_up_s: when the loop falls this far behind real time (a stall), it
+            restarts its schedule from now instead of running the missed steps at once.
+        status_every_s: how often the live status is reported [s].
+        spacenav: axis to twist mapping.
+        buttons: which buttons block the base or the arm.
+        initial_base: (x_b [m], y_b [m], theta_b [rad]) start pose.
+        initial_q: start joints [rad]; None = the robot's home posture.
+        plant, control: the simulated plant and the controllers' gains.
+    """
+
+    rate_hz: float = 100.0
+    controllers: tuple[str, ...] = ("perceptive",)
+    seed: int = 0
+    max_catch_up_s: float = 0.25
+    status_every_s: float = 0.1
+    spacenav: SpacenavMapping = field(default_factory=SpacenavMapping)
+    buttons: ButtonSettings = field(default_factory=ButtonSettings)
+    initial_base: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    initial_q: tuple[float, ...] | None = None
+    plant: PlantSettings = field(default_factory=PlantSettings)
+    control: ControllerSettings = field(default_factory=ControllerSettings)
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.rate_hz) and 1.0 <= self.rate_hz <= 2000.0):
+            raise BadConfigError(f"rate_hz = {self.rate_hz}: expected 1..2000 Hz")
+        if not self.controllers:
+            raise BadConfigError("controller: expected at least one controller")
+        for name in self.controllers:
+            if name not in CONTROLLERS:
+                raise BadConfigError(
+                    f"controller {name!r}: unknown; expected one of "
+                    f"{', '.join(CONTROLLERS)} or {BOTH}"
+                )
+        if self.seed < 0:
+            raise BadConfigError(f"seed = {self.seed}: expected a non-negative integer")
+        for name in ("max_catch_up_s", "status_every_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise BadConfigError(f"{name} = {value}: expected seconds > 0")
+
+    @property
+    def dt_s(self) -> float:
+        """Control period [s]."""
+        return 1.0 / self.rate_hz
+
+
+def resolve_controllers(name: str) -> tuple[str, ...]:
+    """`--controller NAME|both` as controller names (both = every registered one)."""
+    if name == BOTH:
+        return tuple(CONTROLLERS)
+    if name not in CONTROLLERS:
+        raise BadConfigError(
+            f"--controller {name!r}: unknown; expected one of {', '.join(CONTROLLERS)} or {BOTH}"
+        )
+    return (name,)
+
+
+def _numbers(value: Any, n: int | None, where: str) -> tuple[float, ...]:
+    if (
+        not isinstance(value, list)
+        or (n is not None and len(value) != n)
+        or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+            for v in value
+        )
+    ):
+        size = f"{n} " if n is not None else ""
+        raise BadConfigError(f"{where} = {value!r}: expected a list of {size}numbers")
+    return tuple(float(v) for v in value)
+
+
+def _number(data: Mapping[str, Any], key: str, default: float, where: str) -> float:
+    value = data.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise BadConfigError(f"{where} {key} = {value!r}: expected a number")
+    return float(value)
+
+
+def load_record_settings(path: Path | None) -> RecordSettings:
+    """Read a record TOML (docs/record.md); None gives the defaults.
+
+    Raises:
+        BadConfigError: naming the file and the key at fault.
+    """
+    if path is None:
+        return RecordSettings()
+    data = read_toml(Path(path))
+    where = str(path)
+    for key in data:
+        if key not in _KEYS:
+            raise BadConfigError(
+                f"{where}: unknown key {key!r}; expected one of {', '.join(sorted(_KEYS))}"
+            )
+    names = data.get("controllers", "perceptive")
+    if isinstance(names, list) and names and all(isinstance(n, str) for n in names):
+        names = tuple(names)
+    elif not isinstance(names, str):
+        raise BadConfigError(
+            f"{where}: controllers = {names!r}: expected a name, a list of names, or 'both'"
+        )
+    seed = data.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise BadConfigError(f"{where}: seed = {seed!r}: expected a non-negative integer")
+    initial = data.get("initial", {})
+    if not isinstance(initial, Mapping) or set(initial) - {"base", "q"}:
+        raise BadConfigError(f"{where} [initial]: expected keys 'base' and/or 'q'")
+    base = _numbers(initial.get("base", [0.0, 0.0, 0.0]), 3, f"{where} [initial] base")
+    q = initial.get("q")
+    try:
+        listed = (names,) if isinstance(names, str) else names
+        controllers = tuple(dict.fromkeys(c for n in listed for c in resolve_controllers(n)))
+    except BadConfigError as err:
+        raise BadConfigError(f"{where}: {str(err).replace('--controller', 'controllers')}") from err
+    return RecordSettings(
+        rate_hz=_number(data, "rate_hz", 100.0, where),
+        controllers=controllers,
+        seed=seed,
+        max_catch_up_s=_number(data, "max_catch_up_s", 0.25, where),
+        status_every_s=_number(data, "status_every_s", 0.1, where),
+        spacenav=settings_from_table(
+            SpacenavMapping, data.get("spacenav", {}), f"{where} [spacenav]"
+        ),
+        buttons=settings_from_table(ButtonSettings, data.get("buttons", {}), f"{where} [buttons]"),
+        initial_base=base,  # type: ignore[arg-type]
+        initial_q=None if q is None else _numbers(q, None, f"{where} [initial] q"),
+        plant=settings_from_table(PlantSettings, data.get("plant", {}), f"{where} [plant]"),
+        control=settings_from_table(
+            ControllerSettings, data.get("controller", {}), f"{where} [controller]"
+        ),
+    )
