@@ -250,3 +250,38 @@ def record(
     for line in summary_lines(recording):
         console.print(line, markup=False, highlight=False, soft_wrap=True)
     console.print(f"wrote {out}", markup=False, highlight=False)
+
+
+@app.command()
+def sweep(
+    plan: Annotated[Path, typer.Argument(help="SWEEP.toml: what to run, what to vary.")],
+    out: Annotated[Path, typer.Option("--out", help="Sweep directory (DIR/sweep.parquet).")],
+    workers: Annotated[
+        int | None, typer.Option(help="Local Dask cluster size (default: one per core).")
+    ] = None,
+    scheduler: Annotated[
+        str | None, typer.Option(help="Submit to an existing Dask scheduler, tcp://HOST:PORT.")
+    ] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Skip runs already in DIR.")] = False,
+) -> None:
+    """Run a parameter sweep on Dask, one task per run; write DIR/sweep.parquet (docs/sweep.md)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    from coordtool.sweep import ClusterOptions, SweepOptions, sweep_to_dir
+
+    options = SweepOptions(plan, out, ClusterOptions(workers=workers, scheduler=scheduler), resume)
+    if progress_enabled():
+        bar = Progress("[progress.description]{task.description}", BarColumn(),
+                       MofNCompleteColumn(), TimeElapsedColumn(), console=err_console)
+        task = bar.add_task("runs", total=None)
+        with bar:
+            outcome = sweep_to_dir(
+                options, on_total=lambda n: bar.update(task, total=n),
+                on_run=lambda p: bar.update(task, completed=p.done,
+                                            description=f"runs ({p.failed} failed)"),
+            )  # fmt: skip
+    else:
+        outcome = sweep_to_dir(options)
+    console.print(f"{outcome.runs} runs: {outcome.skipped} already done, {outcome.ran} run, "
+                  f"{outcome.failed} failed; wrote {outcome.path} ({outcome.rows} rows)",
+                  markup=False, highlight=False, soft_wrap=True)  # fmt: skip

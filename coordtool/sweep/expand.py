@@ -1,0 +1,106 @@
+"""Expand a SweepPlan into its runs: sources x grid product x seeded random draws."""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import zlib
+from collections.abc import Callable, Mapping
+from types import MappingProxyType
+
+import numpy as np
+
+from coordtool.sweep.params import PARAMS
+from coordtool.sweep.spec import (
+    Choice,
+    LogUniform,
+    RandomAxis,
+    RunSpec,
+    Setting,
+    SourceRef,
+    SweepPlan,
+    Uniform,
+)
+
+__all__ = ["draw_values", "expand", "run_id"]
+
+_Law = Uniform | LogUniform | Choice
+
+
+def _uniform(rng: np.random.Generator, law: _Law, n: int, integer: bool) -> list[float | int]:
+    assert isinstance(law, Uniform)
+    if integer:
+        return [int(v) for v in rng.integers(math.ceil(law.low), math.floor(law.high),
+                                             size=n, endpoint=True)]  # fmt: skip
+    return [float(v) for v in rng.uniform(law.low, law.high, size=n)]
+
+
+def _log_uniform(rng: np.random.Generator, law: _Law, n: int, integer: bool) -> list[float | int]:
+    assert isinstance(law, LogUniform)
+    return [float(v) for v in np.exp(rng.uniform(math.log(law.low), math.log(law.high), n))]
+
+
+def _choice(rng: np.random.Generator, law: _Law, n: int, integer: bool) -> list[float | int]:
+    assert isinstance(law, Choice)
+    return [law.values[int(i)] for i in rng.integers(0, len(law.values), size=n)]
+
+
+_DRAW: Mapping[type, Callable[[np.random.Generator, _Law, int, bool], list[float | int]]] = (
+    MappingProxyType({Uniform: _uniform, LogUniform: _log_uniform, Choice: _choice})
+)
+
+
+def draw_values(axis: RandomAxis, draws: int, draw_seed: int) -> tuple[float | int, ...]:
+    """The values of one random axis: its own stream, so adding an axis changes no other.
+
+    Args:
+        axis: the parameter and its law.
+        draws: how many values.
+        draw_seed: the plan's seed of the random draws.
+    """
+    rng = np.random.default_rng([draw_seed, zlib.crc32(axis.name.encode())])
+    integer = PARAMS[axis.name].dtype == "int"
+    return tuple(_DRAW[type(axis.law)](rng, axis.law, draws, integer))
+
+
+def run_id(source: SourceRef, robot: str | None, block_target: str,
+           settings: tuple[Setting, ...]) -> str:  # fmt: skip
+    """A stable 16-hex-digit id of a run's content (not of its position in the sweep)."""
+    doc = {
+        "source": [source.kind.value, source.location],
+        "robot": robot,
+        "block_target": block_target,
+        "settings": [[s.name, s.value] for s in settings],
+    }
+    text = json.dumps(doc, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def expand(plan: SweepPlan) -> tuple[RunSpec, ...]:
+    """Every run of a plan, in a deterministic order, without duplicates.
+
+    Order: for each source, for each grid point (last axis fastest), for each draw.
+    """
+    grid_points = list(itertools.product(*(
+        [Setting(axis.name, v) for v in axis.values] for axis in plan.grid
+    )))  # fmt: skip
+    columns = [
+        [Setting(axis.name, v) for v in draw_values(axis, plan.draws, plan.draw_seed)]
+        for axis in plan.random
+    ]
+    draw_points: list[tuple[Setting, ...]] = (
+        [tuple(col[i] for col in columns) for i in range(plan.draws)] if columns else [()]
+    )
+    specs: dict[str, RunSpec] = {}
+    for source in plan.sources:
+        for grid_point in grid_points:
+            for draw_point in draw_points:
+                settings = tuple(sorted((*plan.fixed, *grid_point, *draw_point),
+                                        key=lambda s: s.name))  # fmt: skip
+                rid = run_id(source, plan.robot, plan.block_target.value, settings)
+                if rid not in specs:
+                    specs[rid] = RunSpec(rid, len(specs), source, plan.robot, plan.block_target,
+                                         settings)  # fmt: skip
+    return tuple(specs.values())

@@ -1,0 +1,105 @@
+"""``coordtool sweep`` as one library call: SWEEP.toml in, DIR/sweep.parquet out."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from coordtool.errors import BadConfigError, CoordtoolError
+from coordtool.sweep.engine import ClusterOptions, RunProgress, run_specs
+from coordtool.sweep.expand import expand
+from coordtool.sweep.parse import load_plan
+from coordtool.sweep.resolve import check_plan
+from coordtool.sweep.store import SWEEP_FILE, SweepStore
+
+__all__ = ["PLAN_COPY", "SweepOptions", "SweepOutcome", "sweep_to_dir"]
+
+PLAN_COPY = "sweep.toml"
+
+
+@dataclass(frozen=True, slots=True)
+class SweepOptions:
+    """`coordtool sweep` options.
+
+    Attributes:
+        plan: the SWEEP.toml file.
+        out_dir: the sweep directory (DIR/sweep.parquet).
+        cluster: local cluster size or an existing scheduler.
+        resume: skip runs already finished ok in out_dir (failed runs are run again).
+    """
+
+    plan: Path
+    out_dir: Path
+    cluster: ClusterOptions = field(default_factory=ClusterOptions)
+    resume: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class SweepOutcome:
+    """What a sweep did.
+
+    Attributes:
+        runs: runs in the plan; skipped: already done (resume); ran: run now;
+        failed: of those, how many failed; rows: rows now in sweep.parquet.
+    """
+
+    runs: int
+    skipped: int
+    ran: int
+    failed: int
+    rows: int
+    path: Path
+
+
+def _copy_plan(plan: Path, out_dir: Path) -> None:
+    target = out_dir / PLAN_COPY
+    tmp = target.with_suffix(".toml.tmp")
+    try:
+        tmp.write_bytes(plan.read_bytes())
+        os.replace(tmp, target)
+    except OSError as err:
+        raise CoordtoolError(f"--out {out_dir}: cannot write {PLAN_COPY} ({err})") from err
+
+
+def sweep_to_dir(
+    options: SweepOptions,
+    on_total: Callable[[int], None] | None = None,
+    on_run: Callable[[RunProgress], None] | None = None,
+) -> SweepOutcome:
+    """Expand a SWEEP.toml, check it, and run what is not done yet into out_dir.
+
+    Args:
+        options: the plan, the output and the cluster.
+        on_total: told how many runs will run now (for a progress bar).
+        on_run: told after each finished run.
+
+    Raises:
+        BadConfigError: the plan is invalid (nothing is started or written), or out_dir
+            already holds a sweep and ``resume`` is off.
+    """
+    plan = load_plan(options.plan)
+    specs = expand(plan)
+    check_plan(plan, specs)
+    out_dir = Path(options.out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise BadConfigError(f"--out {out_dir}: exists and is not a directory")
+    if not options.resume and (out_dir / SWEEP_FILE).exists():
+        raise BadConfigError(
+            f"--out {out_dir}: already holds {SWEEP_FILE}; pass --resume to continue that "
+            "sweep, or choose another --out"
+        )
+    store = SweepStore(out_dir)
+    if store.has_rows() and not options.resume:
+        raise BadConfigError(
+            f"--out {out_dir}: holds rows of an unfinished sweep; pass --resume to continue it"
+        )
+    done = store.done_ids() if options.resume else frozenset()
+    todo = tuple(spec for spec in specs if spec.run_id not in done)
+    _copy_plan(Path(options.plan), out_dir)
+    if on_total is not None:
+        on_total(len(todo))
+    failed = run_specs(todo, store, options.cluster, on_run)
+    rows = store.compact()
+    return SweepOutcome(len(specs), len(specs) - len(todo), len(todo), failed, rows, store.path)

@@ -1,0 +1,133 @@
+"""DIR/sweep.parquet written incrementally: atomic part files, compacted into one file."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.compute as pc
+import pyarrow.parquet as pq
+
+from coordtool.errors import BadResultError, CoordtoolError
+from coordtool.sweep.rows import SCHEMA, RunStatus, SweepRow, rows_to_table
+
+__all__ = ["PARTS_DIR", "SWEEP_FILE", "SweepStore", "read_sweep_table"]
+
+SWEEP_FILE = "sweep.parquet"
+PARTS_DIR = ".sweep-parts"
+
+
+def _read(path: Path) -> pa.Table:
+    try:
+        table = pq.read_table(path)
+    except (OSError, pa.ArrowInvalid) as err:
+        raise BadResultError(f"{path}: not a readable Parquet file ({err})") from err
+    missing = [name for name in SCHEMA.names if name not in table.column_names]
+    if missing:
+        raise BadResultError(f"{path}: not a sweep table; missing columns {', '.join(missing)}")
+    return table.select(SCHEMA.names).cast(SCHEMA)
+
+
+def _merge(tables: Sequence[pa.Table]) -> pa.Table:
+    """One table with one set of rows per run: the rows of a run's latest table win.
+
+    The tables are in writing order (sweep.parquet, then the parts), so a rerun of a failed
+    run replaces its failed row.
+    """
+    if not tables:
+        return SCHEMA.empty_table()
+    ids = [t.column("run_id").to_pylist() for t in tables]
+    latest = {rid: k for k, table_ids in enumerate(ids) for rid in table_ids}
+    kept = [
+        table.filter(pa.array([latest[rid] == k for rid in table_ids], pa.bool_()))
+        for k, (table, table_ids) in enumerate(zip(tables, ids, strict=True))
+    ]
+    merged = pa.concat_tables(kept)
+    order = pc.sort_indices(merged, [("run_index", "ascending"), ("controller", "ascending")])
+    return merged.take(order)
+
+
+def read_sweep_table(out_dir: Path) -> pa.Table:
+    """Every finished row of a sweep directory (the compacted file and any leftover parts).
+
+    Raises:
+        BadResultError: the directory holds no sweep.parquet and no parts, or they are bad.
+    """
+    out_dir = Path(out_dir)
+    path = out_dir / SWEEP_FILE
+    parts = sorted((out_dir / PARTS_DIR).glob("part-*.parquet"))
+    if not path.is_file() and not parts:
+        raise BadResultError(f"{out_dir}: no {SWEEP_FILE}; expected a `coordtool sweep` output")
+    tables = ([_read(path)] if path.is_file() else []) + [_read(p) for p in parts]
+    return _merge(tables)
+
+
+class SweepStore:
+    """The rows of one sweep directory: append finished runs, compact, list what is done."""
+
+    def __init__(self, out_dir: Path) -> None:
+        """Open (and create) a sweep directory.
+
+        Raises:
+            CoordtoolError: the directory cannot be created.
+        """
+        self.out_dir = Path(out_dir)
+        self.path = self.out_dir / SWEEP_FILE
+        self.parts_dir = self.out_dir / PARTS_DIR
+        try:
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise CoordtoolError(f"--out {out_dir}: cannot create it ({err.strerror})") from err
+        existing = sorted(self.parts_dir.glob("part-*.parquet"))
+        self._next = 1 + max((int(p.stem.split("-")[1]) for p in existing), default=0)
+
+    def has_rows(self) -> bool:
+        """Whether the directory already holds sweep rows."""
+        return self.path.is_file() or any(self.parts_dir.glob("part-*.parquet"))
+
+    def done_ids(self) -> frozenset[str]:
+        """Ids of the runs that finished ok (failed runs are run again on resume)."""
+        if not self.has_rows():
+            return frozenset()
+        table = read_sweep_table(self.out_dir)
+        ok = table.filter(pc.equal(table.column("status"), RunStatus.OK.value))
+        return frozenset(ok.column("run_id").to_pylist())
+
+    def append(self, rows: Sequence[SweepRow]) -> None:
+        """Write finished rows as one new part file (atomically: temp file, then rename)."""
+        if not rows:
+            return
+        path = self.parts_dir / f"part-{self._next:06d}.parquet"
+        tmp = path.with_suffix(".tmp")
+        try:
+            self.parts_dir.mkdir(exist_ok=True)
+            pq.write_table(rows_to_table(rows), tmp)
+            os.replace(tmp, path)
+        except OSError as err:
+            raise CoordtoolError(f"{path}: cannot write sweep rows ({err})") from err
+        self._next += 1
+
+    def compact(self) -> int:
+        """Merge sweep.parquet and the parts into sweep.parquet; remove the parts.
+
+        Returns:
+            The number of rows in sweep.parquet.
+        """
+        parts = sorted(self.parts_dir.glob("part-*.parquet"))
+        if not parts and self.path.is_file():
+            return pq.read_metadata(self.path).num_rows
+        table = read_sweep_table(self.out_dir) if parts else SCHEMA.empty_table()
+        tmp = self.path.with_suffix(".parquet.tmp")
+        try:
+            pq.write_table(table, tmp)
+            os.replace(tmp, self.path)
+        except OSError as err:
+            raise CoordtoolError(f"{self.path}: cannot write ({err})") from err
+        for part in parts:
+            part.unlink(missing_ok=True)
+        with contextlib.suppress(OSError):
+            self.parts_dir.rmdir()
+        return table.num_rows
