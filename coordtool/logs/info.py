@@ -7,7 +7,7 @@ from pathlib import Path
 
 from coordtool.errors import BadLogError
 from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink
-from coordtool.logs.reader import ReadOptions, choose_topics, make_sinks
+from coordtool.logs.reader import ReadOptions, choose_topics, handlers, make_sinks
 from coordtool.logs.series import LogFormat
 from coordtool.logs.source import LogSource, open_log
 from coordtool.logs.topics import ODOMETRY, Role, TopicChoice
@@ -86,15 +86,11 @@ def _scan(log: LogSource, sinks: dict[Role, Sink]) -> dict[str, tuple[int, int]]
     values, times), so that info reports a log that replay would reject.
     """
     times: dict[str, tuple[int, int]] = {}
-    by_topic = {sink.topic: sink for sink in sinks.values()}
-    decode = {
-        t: log.deserializer(next(i.msgtype for i in log.topics if i.name == t)) for t in by_topic
-    }
-    for topic, log_ns, raw in log.raw_messages():
-        first, _ = times.get(topic, (log_ns, log_ns))
-        times[topic] = (first, log_ns)
-        if topic in by_topic:
-            by_topic[topic].push(decode[topic](raw), log_ns)
+
+    def on_any(topic: str, log_ns: int) -> None:
+        times[topic] = (times.get(topic, (log_ns, log_ns))[0], log_ns)
+
+    log.feed(handlers(log, sinks), on_any)
     return times
 
 

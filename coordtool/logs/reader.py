@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -19,7 +20,14 @@ from coordtool.logs.series import (
     TwistSeries,
 )
 from coordtool.logs.source import LogSource, TopicInfo, open_log
-from coordtool.logs.topics import ROLE_FLAGS, ROLE_TYPES, Role, TopicChoice, select_topic
+from coordtool.logs.topics import (
+    JOINT_STATE,
+    ROLE_FLAGS,
+    ROLE_TYPES,
+    Role,
+    TopicChoice,
+    select_topic,
+)
 
 if TYPE_CHECKING:
     from coordtool.kinematics import MobileManipulator
@@ -29,6 +37,7 @@ __all__ = [
     "DEFAULT_WHEEL_JOINTS",
     "ReadOptions",
     "choose_topics",
+    "handlers",
     "make_sinks",
     "read_joint_states",
     "read_recording",
@@ -127,6 +136,8 @@ def make_sinks(
                 arm_names=options.arm_joint_names,
                 wheel_names=options.wheel_joint_names,
                 capacity=cap,
+                cdr=log.is_cdr,
+                deserialize=log.deserializer(msgtype),
             )
         elif role is Role.BASE:
             sinks[role] = BaseSink(
@@ -142,12 +153,27 @@ def make_sinks(
     return sinks
 
 
-def _stream(log: LogSource, sinks: dict[Role, Sink]) -> None:
-    """One pass over the log, each message to the sink of its topic."""
-    by_topic = {sink.topic: sink for sink in sinks.values()}
-    push = {topic: sink.push for topic, sink in by_topic.items()}
-    for topic, log_ns, msg in log.messages(list(by_topic)):
-        push[topic](msg, log_ns)
+def handlers(
+    log: LogSource, sinks: dict[Role, Sink]
+) -> dict[str, Callable[[bytes | memoryview, int], None]]:
+    """topic -> handler(raw, log time) feeding each sink; JointState skips deserializing."""
+    out: dict[str, Callable[[bytes | memoryview, int], None]] = {}
+    msgtypes = {t.name: t.msgtype for t in log.topics}
+    for sink in sinks.values():
+        if isinstance(sink, JointSink):
+            out[sink.topic] = sink.push_raw
+        else:
+            out[sink.topic] = _decoding(log.deserializer(msgtypes[sink.topic]), sink.push)
+    return out
+
+
+def _decoding(
+    deserialize: Callable[[bytes | memoryview], object], push: Callable[[object, int], None]
+) -> Callable[[bytes | memoryview, int], None]:
+    def handle(raw: bytes | memoryview, log_ns: int) -> None:
+        push(deserialize(raw), log_ns)
+
+    return handle
 
 
 def _joint_notes(sink: JointSink, options: ReadOptions) -> list[str]:
@@ -190,7 +216,7 @@ def read_recording(path: str | Path, options: ReadOptions | None = None) -> Reco
         if choices[Role.EE_POSE].ambiguous:
             choices.pop(Role.EE_POSE)
         sinks = make_sinks(log, choices, options)
-        _stream(log, sinks)
+        log.feed(handlers(log, sinks))
         return _assemble(log, sinks, options, notes)
 
 
@@ -226,8 +252,10 @@ def read_joint_states(
             arm_names=joint_names,
             wheel_names=(),
             capacity=count + 1,
+            cdr=log.is_cdr,
+            deserialize=log.deserializer(JOINT_STATE),
         )
-        _stream(log, {Role.JOINTS: sink})
+        log.feed(handlers(log, {Role.JOINTS: sink}))
         arrays = sink.arrays("arm")
         if arrays is None:
             seen = ", ".join(sink.first_names or ()) or "no joints"

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import struct
-from collections.abc import Callable, Collection, Iterator
+from collections.abc import Callable, Collection, Iterator, Mapping
 from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from pathlib import Path
@@ -172,30 +172,50 @@ class LogSource(AbstractContextManager["LogSource"]):
             return lambda raw: store.deserialize_cdr(raw, msgtype)
         return lambda raw: store.deserialize_ros1(raw, msgtype)
 
-    def raw_messages(self, topics: Collection[str] = ()) -> Iterator[tuple[str, int, bytes]]:
-        """(topic, log time [ns], raw bytes) of every message on topics (all when empty)."""
-        conns = [c for t in topics for c in self._by_topic.get(t, [])]
-        if topics and not conns:
+    @property
+    def is_cdr(self) -> bool:
+        """Whether messages are CDR (ROS 2, MCAP) rather than ROS 1 serialized."""
+        return self.format is not LogFormat.ROS1_BAG
+
+    def feed(
+        self,
+        handlers: Mapping[str, Callable[[bytes | memoryview, int], None]],
+        on_any: Callable[[str, int], None] | None = None,
+    ) -> None:
+        """One pass over the log in log-time order, raw bytes to a handler per topic.
+
+        Args:
+            handlers: topic -> handler(raw bytes, log time [ns]).
+            on_any: called with (topic, log time [ns]) for every message of every topic;
+                when given, the whole log is read, else only the handlers' topics.
+
+        Raises:
+            BadLogError: the log is damaged (also when a handler meets bytes it cannot parse).
+        """
+        conns = [] if on_any else [c for t in handlers for c in self._by_topic.get(t, [])]
+        if not conns and not on_any:
             return
         try:
             for conn, log_ns, raw in self._reader.messages(connections=conns):
-                yield conn.topic, log_ns, raw
+                if on_any is not None:
+                    on_any(conn.topic, log_ns)
+                handler = handlers.get(conn.topic)
+                if handler is not None:
+                    handler(raw, log_ns)
         except _LIBRARY_ERRORS as err:
             raise self._error(err) from err
 
     def messages(self, topics: Collection[str]) -> Iterator[tuple[str, int, object]]:
         """(topic, log time [ns], decoded message) of every message on topics, in log order."""
         decode = {t: self.deserializer(self._by_topic[t][0].msgtype) for t in topics}
-        it = self.raw_messages(topics)
-        while True:
-            try:
-                topic, log_ns, raw = next(it)
-                msg = decode[topic](raw)
-            except StopIteration:
-                return
-            except _LIBRARY_ERRORS as err:
-                raise self._error(err) from err
-            yield topic, log_ns, msg
+        conns = [c for t in topics for c in self._by_topic.get(t, [])]
+        if not conns:
+            return
+        try:
+            for conn, log_ns, raw in self._reader.messages(connections=conns):
+                yield conn.topic, log_ns, decode[conn.topic](raw)
+        except _LIBRARY_ERRORS as err:
+            raise self._error(err) from err
 
 
 def open_log(path: str | Path) -> LogSource:
