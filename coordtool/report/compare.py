@@ -37,7 +37,7 @@ def comparison_error_figure(runs: Sequence[Run]) -> Figure:
     """
     names = sorted({n for r in runs for n in r.controllers}, key=controller_sort_key)
     fig = new_figure(11.0, 2.6 * len(names) + 0.5, hspace=0.3, wspace=0.22)
-    axes = fig.subplots(len(names), 2, sharex=True, squeeze=False)
+    axes = fig.subplots(len(names), 2, sharex=True, sharey="col", squeeze=False)
     points = max(600, MAX_POINTS // max(1, len(runs)))
     for row, name in zip(axes, names, strict=True):
         pos_ax, yaw_ax = row
@@ -57,8 +57,6 @@ def comparison_error_figure(runs: Sequence[Run]) -> Figure:
         for ax in row:
             ax.grid(alpha=0.3)
     for col in (0, 1):
-        for ax in axes[1:, col]:
-            ax.sharey(axes[0, col])
         axes[-1, col].set_xlabel("time [s]")
     axes[0, 0].legend(loc="upper right", fontsize=7)
     return fig

@@ -38,16 +38,16 @@ class TableRow:
 
 @dataclass(frozen=True, slots=True)
 class Table:
-    """A table: an optional group header row, a header row and rows.
+    """A table: two label columns, then one column per header entry.
 
     Attributes:
-        groups: (title, span) pairs over the data columns, or empty for none.
+        corner: titles of the two label columns, e.g. ("metric", "unit").
         header: one title per data column.
-        rows: the rows.
+        rows: the rows; a row with an empty label continues the group above it.
         note: a short line under the table.
     """
 
-    groups: tuple[tuple[str, int], ...]
+    corner: tuple[str, str]
     header: tuple[str, ...]
     rows: tuple[TableRow, ...]
     note: str = ""

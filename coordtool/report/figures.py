@@ -44,10 +44,15 @@ def error_figure(run: Run) -> Figure:
     pos_axes: list[Axes] = []
     yaw_axes: list[Axes] = []
     for block, s in zip(blocks, series, strict=True):
-        pos_ax, yaw_ax = block.subplots()
+        # Share scales before drawing, so that autoscaling covers every controller.
+        first = pos_axes[0] if pos_axes else None
+        pos_ax = fig.add_subplot(block[0], sharex=first, sharey=first)
+        yaw_ax = fig.add_subplot(
+            block[1], sharex=first or pos_ax, sharey=yaw_axes[0] if yaw_axes else None
+        )
         pos_ax.set_title(pretty_name(s.name), loc="left", fontsize=10, color=color_of(s.name))
         for ax in (pos_ax, yaw_ax):
-            shade_events(ax, run.info.events, label=ax is pos_ax)
+            shade_events(ax, run.info.events, run.t_end_s, label=ax is pos_ax)
             mark_window(ax, run.info.window_s)
             ax.grid(alpha=0.3)
         draw_series(pos_ax, s.t, s.e_pos, color=_POS_COLOR, lw=1.1)
@@ -56,11 +61,6 @@ def error_figure(run: Run) -> Figure:
         yaw_ax.set_ylabel("yaw\nerror [rad]")
         pos_axes.append(pos_ax)
         yaw_axes.append(yaw_ax)
-    for group in (pos_axes, yaw_axes):
-        for ax in group[1:]:
-            ax.sharey(group[0])
-    for ax in [*pos_axes, *yaw_axes][1:]:
-        ax.sharex(pos_axes[0])
     for ax in [*pos_axes, *yaw_axes[:-1]]:
         ax.tick_params(labelbottom=False)
     yaw_axes[-1].set_xlabel("time [s]")
@@ -78,12 +78,15 @@ def progress_figure(run: Run) -> Figure | None:
         return None
     fig = new_figure(9.0, 3.4)
     ax = fig.subplots()
-    shade_events(ax, run.info.events)
+    shade_events(ax, run.info.events, run.t_end_s)
     mark_window(ax, run.info.window_s)
+    star = color_of("perceptive")
+    draw_series(
+        ax, s.t, s.s_star, color=star, lw=3.0, alpha=0.45, label="$s^*$ = min($s_b$, $s_a$)"
+    )
     draw_series(ax, s.t, s.s_d, color="#000000", lw=1.0, ls=":", label="operator $s_d$")
-    draw_series(ax, s.t, s.s_b, color="#ff7f0e", lw=1.0, label="$s_b$ (base)")
-    draw_series(ax, s.t, s.s_a, color="#9467bd", lw=1.0, ls="--", label="$s_a$ (arm)")
-    draw_series(ax, s.t, s.s_star, color=color_of("perceptive"), lw=1.8, label="$s^*$")
+    draw_series(ax, s.t, s.s_b, color="#ff7f0e", lw=1.1, label="$s_b$ (base)")
+    draw_series(ax, s.t, s.s_a, color="#9467bd", lw=1.1, ls="--", label="$s_a$ (arm)")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("progress s [m]")
     ax.set_title("Perceptive reference", loc="left", fontsize=10)
@@ -93,26 +96,32 @@ def progress_figure(run: Run) -> Figure | None:
 
 
 def topdown_figure(run: Run) -> Figure:
-    """Top-down view: desired end-effector path, actual end-effector and base paths."""
-    fig = new_figure(7.5, 6.0, left_in=0.8)
-    ax = fig.subplots()
+    """Top-down view: desired end-effector path, actual end-effector and base paths.
+
+    Left the whole scene (base and end-effector), right a close-up of the end-effector.
+    """
+    fig = new_figure(11.0, 5.2, left_in=0.8, wspace=0.18)
+    scene, close = fig.subplots(1, 2)
     ref = _desired_source(run.series)
     xd, yd = _path(ref.x_d, ref.y_d)
-    ax.plot(xd, yd, color="#000000", lw=4.0, alpha=0.18, label="desired end-effector path")
+    for ax in (scene, close):
+        ax.plot(xd, yd, color="#000000", lw=4.0, alpha=0.18, label="desired end-effector path")
     for s in run.series:
         color = color_of(s.name)
         ex, ey = _path(s.x, s.y)
         bx, by = _path(s.base_x, s.base_y)
-        ax.plot(ex, ey, color=color, lw=1.3, label=f"{s.name} end-effector")
-        ax.plot(bx, by, color=color, lw=1.0, ls="--", alpha=0.8, label=f"{s.name} base")
-        _ends(ax, ex, ey, color)
-        _ends(ax, bx, by, color)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title("Top-down view (○ start, ■ end)", loc="left", fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize=7)
+        for ax in (scene, close):
+            ax.plot(ex, ey, color=color, lw=1.3, label=f"{s.name} end-effector")
+            _ends(ax, ex, ey, color)
+        scene.plot(bx, by, color=color, lw=1.0, ls="--", alpha=0.8, label=f"{s.name} base")
+        _ends(scene, bx, by, color)
+    for ax, title in ((scene, "Top-down view (○ start, ■ end)"), (close, "End-effector close-up")):
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("x [m]")
+        ax.grid(alpha=0.3)
+        ax.set_title(title, loc="left", fontsize=10)
+    scene.set_ylabel("y [m]")
+    scene.legend(loc="best", fontsize=7)
     return fig
 
 
@@ -123,13 +132,13 @@ def commands_figure(run: Run) -> Figure:
     ]
     series = series or list(run.series[:1])
     fig = new_figure(10.0, 2.3 * len(series) + 0.5, left_in=0.8, hspace=0.35, wspace=0.22)
-    axes = fig.subplots(len(series), 2, sharex=True, squeeze=False)
+    axes = fig.subplots(len(series), 2, sharex=True, sharey="col", squeeze=False)
     wheel_limit = run.info.robot.wheel_speed_limit_rad_s
     joint_limits = sorted(set(run.info.robot.joint_velocity_limit_rad_s))
     for row, s in zip(axes, series, strict=True):
         wheel_ax, joint_ax = row
         for ax in row:
-            shade_events(ax, run.info.events, label=False)
+            shade_events(ax, run.info.events, run.t_end_s, label=False)
             mark_window(ax, run.info.window_s)
             ax.grid(alpha=0.3)
         for k, name in enumerate(("u_l", "u_r")):
@@ -152,8 +161,6 @@ def commands_figure(run: Run) -> Figure:
         joint_ax.set_ylabel("joints [rad/s]")
         wheel_ax.set_title(pretty_name(s.name), loc="left", fontsize=10, color=color_of(s.name))
     for col in (0, 1):
-        for ax in axes[1:, col]:
-            ax.sharey(axes[0, col])
         axes[-1, col].set_xlabel("time [s]")
     axes[0, 0].legend(loc="upper right", fontsize=7, ncols=3)
     axes[0, 1].legend(loc="upper right", fontsize=6, ncols=4)
@@ -165,7 +172,7 @@ def contour_lag_figure(run: Run) -> Figure:
     fig = new_figure(9.0, 5.0, hspace=0.12)
     contour_ax, lag_ax = fig.subplots(2, 1, sharex=True)
     for ax in (contour_ax, lag_ax):
-        shade_events(ax, run.info.events)
+        shade_events(ax, run.info.events, run.t_end_s)
         mark_window(ax, run.info.window_s)
         ax.grid(alpha=0.3)
     for s in run.series:

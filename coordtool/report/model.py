@@ -169,6 +169,11 @@ class Run:
         """Controller names in display order."""
         return tuple(s.name for s in self.series)
 
+    @property
+    def t_end_s(self) -> float:
+        """Time of the last step of any controller."""
+        return max(float(s.t[-1]) for s in self.series if s.t.size)
+
     def metrics_of(self, name: str) -> ControllerMetrics | None:
         """The metrics of controller ``name``, or None if the run has no such controller."""
         return next((m for m in self.info.metrics if m.name == name), None)

@@ -14,6 +14,7 @@ PNG_DPI = 300
 _SVG_START = re.compile(r"<svg\b")
 _PATH_DATA = re.compile(r'(\sd|\spoints)="([^"]*)"')
 _DECIMALS = re.compile(r"(?<=\.\d)\d+")
+_ID_REFS = re.compile(r'(\sid="|\shref="#|url\(#)(?=[^"()]+)')
 # No creation date, no RDF block: the SVG holds no URLs but its namespaces.
 _NO_METADATA = {"Creator": None, "Date": None, "Format": None, "Type": None}
 
@@ -23,8 +24,9 @@ def render_svg(fig: Figure, salt: str) -> str:
 
     Args:
         fig: the figure.
-        salt: unique per figure on a page, so that element ids never collide; also makes
-            the output deterministic.
+        salt: unique per figure on a page: it prefixes every element id (and every
+            reference to one) so that inline SVGs never collide; also makes the output
+            deterministic.
 
     Returns:
         SVG markup starting at ``<svg`` (no XML prolog or doctype), text kept as text.
@@ -34,7 +36,8 @@ def render_svg(fig: Figure, salt: str) -> str:
         fig.savefig(buf, format="svg", metadata=_NO_METADATA)
     text = buf.getvalue()
     match = _SVG_START.search(text)
-    return _compact_paths(text[match.start() :] if match else text)
+    svg = _compact_paths(text[match.start() :] if match else text)
+    return _ID_REFS.sub(lambda m: f"{m.group(1)}{salt}-", svg)
 
 
 def _compact_paths(svg: str) -> str:

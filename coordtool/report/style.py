@@ -93,14 +93,19 @@ def draw_series(
     ax.plot(td, yd, **style)  # type: ignore[arg-type]
 
 
-def shade_events(ax: Axes, events: Sequence[BlockInterval], *, label: bool = True) -> None:
-    """Shade blocking intervals; with ``label`` write "base blocked" etc. at the top."""
+def shade_events(
+    ax: Axes, events: Sequence[BlockInterval], t_end: float, *, label: bool = True
+) -> None:
+    """Shade blocking intervals up to ``t_end``; label them "base blocked" etc. at the top."""
     for ev in events:
+        if ev.start_s >= t_end:
+            continue
+        end = min(ev.end_s, t_end)
         color = _EVENT_COLORS.get(ev.target, "#7f7f7f")
-        ax.axvspan(ev.start_s, ev.end_s, color=color, alpha=0.15, lw=0, zorder=0)
+        ax.axvspan(ev.start_s, end, color=color, alpha=0.15, lw=0, zorder=0)
         if label:
             ax.text(
-                (ev.start_s + ev.end_s) / 2,
+                (ev.start_s + end) / 2,
                 0.97,
                 f"{ev.target} blocked",
                 transform=ax.get_xaxis_transform(),

@@ -7,7 +7,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from coordtool.report.context import Cell, Table, TableRow
-from coordtool.report.model import ControllerMetrics, Run, controller_sort_key
+from coordtool.report.model import ControllerMetrics, Run
 from coordtool.report.style import pretty_name
 
 __all__ = ["METRIC_ROWS", "MetricRow", "comparison_table", "metrics_table", "run_facts"]
@@ -56,6 +56,7 @@ _COMPARED = (
     "lag_max_s",
     "path_completed",
 )
+_BEST_NOTE_RUNS = "Bold, green: within each run, the better controller's value of the column."
 _BEST_NOTE = "Bold, green: the better value of the row (lower error, lag and peaks; more path)."
 
 
@@ -64,24 +65,24 @@ def metrics_table(run: Run) -> Table:
     metrics = run.info.metrics
     rows = tuple(TableRow(row.label, row.unit, _cells(row, metrics)) for row in METRIC_ROWS)
     header = tuple(pretty_name(m.name) for m in metrics)
-    return Table(groups=(), header=header, rows=rows, note=_BEST_NOTE)
+    return Table(("metric", "unit"), header, rows, _BEST_NOTE)
 
 
 def comparison_table(runs: Sequence[Run]) -> Table:
-    """One row per run; for each headline metric one column per controller, best marked."""
-    names = sorted({m.name for r in runs for m in r.info.metrics}, key=controller_sort_key)
+    """One row per run and controller, one column per headline metric.
+
+    Within each run, the better controller's value of every column is marked.
+    """
     specs = [r for r in METRIC_ROWS if r.key in _COMPARED]
-    groups = tuple((f"{r.label} [{r.unit}]", len(names)) for r in specs)
-    header = tuple(n for _ in specs for n in names)
-    rows = []
+    header = tuple(f"{r.label} [{r.unit}]" for r in specs)
+    rows: list[TableRow] = []
     for run in runs:
-        present = {m.name: m for m in run.info.metrics}
-        cells: list[Cell] = []
-        for spec in specs:
-            group = [present.get(n) for n in names]
-            cells.extend(_cells(spec, group))
-        rows.append(TableRow(run.label, run.info.scenario, tuple(cells)))
-    return Table(groups=groups, header=header, rows=tuple(rows), note=_BEST_NOTE)
+        metrics = run.info.metrics
+        columns = [_cells(spec, metrics) for spec in specs]
+        for i, m in enumerate(metrics):
+            cells = tuple(column[i] for column in columns)
+            rows.append(TableRow(run.label if i == 0 else "", pretty_name(m.name), cells))
+    return Table(("run", "controller"), header, tuple(rows), _BEST_NOTE_RUNS)
 
 
 def run_facts(run: Run) -> tuple[tuple[str, str], ...]:

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from coordtool.report import ReportTiming, measure_report_time
+
 from .helpers import simulate, write_result_dir
 
 
@@ -15,14 +17,23 @@ def sim_dirs(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     """Two short real simulations: a straight line and a spaceball run, base blocked."""
     root = tmp_path_factory.mktemp("sim")
     line = simulate(
-        root / "straight-line", "--scenario", "straight-line", "--duration", "4",
-        "--block", "base:1.5-2.5",
+        root / "straight-line", "--scenario", "straight-line", "--duration", "3",
+        "--block", "base:1.0-1.8",
     )  # fmt: skip
     ball = simulate(
-        root / "spaceball", "--scenario", "spaceball", "--duration", "4", "--seed", "3",
-        "--block", "arm:1.0-1.8",
+        root / "spaceball", "--scenario", "spaceball", "--duration", "3", "--seed", "3",
+        "--block", "arm:0.8-1.4",
     )  # fmt: skip
     return line, ball
+
+
+@pytest.fixture(scope="session")
+def two_run_page(
+    sim_dirs: tuple[Path, Path], tmp_path_factory: pytest.TempPathFactory
+) -> tuple[Path, ReportTiming]:
+    """The report of both real simulations, written once (and timed) for all tests."""
+    page = tmp_path_factory.mktemp("page") / "report.html"
+    return page, measure_report_time(list(sim_dirs), html_path=page)
 
 
 @pytest.fixture
