@@ -87,7 +87,7 @@ class AxisMapper:
     def axes(self, t_s: float) -> np.ndarray:
         """(6,) normalised axes at t_s, zeroed as spacenav_node does once the device is idle."""
         m = self.mapping
-        if t_s - self._t_motion_s <= m.static_timeout_s:
+        if t_s - self._t_motion_s <= m.static_timeout_s + 1e-9:  # step times are floats
             return self._axes.copy()
         out = self._axes.copy()
         if m.zero_when_static or np.all(np.abs(out[:3]) < m.static_trans_deadband):

@@ -113,19 +113,20 @@ class RecordSession:
             while n_max is None or k < n_max:
                 self.clock.sleep_until(deadline)
                 woke = self.clock.now_s()
-                if woke - deadline > s.max_catch_up_s:
+                late = woke - deadline
+                if late > s.max_catch_up_s:
                     timing.resync()
                     deadline = woke
                 t = k * dt
                 events = self.client.poll()
                 for ev in events:
                     if isinstance(ev, MotionEvent):
-                        self.mapper.motion(ev, t)
+                        self.mapper.motion(ev, woke)
                         counts["motion"] += 1
                     elif isinstance(ev, ButtonEvent):
                         self.buttons.button(ev)
                         counts["button"] += 1
-                axes = self.mapper.axes(t)
+                axes = self.mapper.axes(woke)  # idle is judged in real time
                 if events or not np.array_equal(axes, last_axes):
                     joy.append(JoySample(t, axes, tuple(self.buttons.pressed)))
                     last_axes = axes
@@ -137,7 +138,7 @@ class RecordSession:
                     for loop in loops
                 ]
                 k += 1
-                timing.step(woke - deadline, self.clock.now_s() - woke)
+                timing.step(late, self.clock.now_s() - woke)
                 if self.on_status is not None and k % status_every == 0:
                     self.on_status(self._status(t, twist, loops, rows, timing))
                 if self.client.closed:

@@ -1,0 +1,151 @@
+"""`coordtool record` end to end, in real time, against a fake spacenavd on a real socket."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from fake_spacenavd import FakeSpacenavd, Scripted
+from mcap_check import ROBOT_TOPICS, read_all, twist_rows
+
+from coordtool.live.mapping import SpacenavMapping, normalised_axes
+from coordtool.live.protocol import ButtonEvent, MotionEvent
+
+A = MotionEvent(x=0, y=0, z=512, rx=0, ry=0, rz=0, period_ms=20)  # full forward
+B = MotionEvent(x=-256, y=0, z=0, rx=0, ry=0, rz=-256, period_ms=20)  # left, turning right
+SCALE = SpacenavMapping().scale
+
+
+def twist_of(event: MotionEvent) -> tuple[float, ...]:
+    return tuple(normalised_axes(event, 512.0) * SCALE)
+
+
+def stream(event: MotionEvent, t0_s: float, t1_s: float) -> list[Scripted]:
+    """The event every 20 ms over [t0, t1), as a SpaceMouse held still streams it."""
+    return [Scripted(t, event) for t in np.arange(t0_s, t1_s, 0.02)]
+
+
+def run_cli(
+    args: list[str], env: dict[str, str] | None = None, sigint_after_s: float | None = None
+) -> subprocess.CompletedProcess[str]:
+    cmd = [sys.executable, "-c", "from coordtool.cli import main; main()", *args]
+    full_env = {k: v for k, v in os.environ.items() if k != "SPNAV_SOCKET"}
+    full_env.update(env or {})
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=full_env
+    )
+    if sigint_after_s is not None:
+        time.sleep(sigint_after_s)
+        proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
+
+
+def distinct(rows: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
+    """Consecutive duplicates collapsed, leading zeros (before the first event) dropped."""
+    out: list[tuple[float, ...]] = []
+    for r in rows:
+        if not out or not np.allclose(r, out[-1]):
+            out.append(r)
+    while out and not np.any(out[0]):
+        out.pop(0)
+    return out
+
+
+def test_record_real_time_both_controllers(sock_dir: Path) -> None:
+    script = [
+        *stream(A, 0.1, 0.7),
+        *stream(B, 0.7, 1.1),
+        Scripted(0.3, ButtonEvent(0, True)),
+        Scripted(0.35, ButtonEvent(0, False)),
+    ]
+    d = FakeSpacenavd(sock_dir / "spnav.sock", script, die=False)
+    d.start_realtime()
+    out = sock_dir / "live.mcap"
+    try:
+        res = run_cli(
+            [
+                "record",
+                "--spacenav",
+                "--socket",
+                str(d.path),
+                "--duration",
+                "1.6",
+                "--controller",
+                "both",
+                "--out",
+                str(out),
+            ]
+        )
+    finally:
+        d.close()
+    assert res.returncode == 0, res.stderr
+    assert "stopped: duration reached" in res.stdout
+    assert "160 steps at 100 Hz" in res.stdout
+    assert f"{len(script) - 2} motion, 2 button" in res.stdout
+    msgs = read_all(out)
+    zero = (0.0,) * 6
+    assert distinct(twist_rows(msgs)) == [twist_of(A), twist_of(B), zero]
+    for name in ("traditional", "perceptive"):
+        for topic in ROBOT_TOPICS:
+            assert len(msgs[f"/{name}/{topic}"]) == 160
+    assert any(1 in m.buttons for _, m in msgs["/spacenav/joy"])
+    info = run_cli(["info", str(out)])
+    assert info.returncode == 0, info.stderr
+    assert "/spacenav/twist" in info.stdout
+
+
+def test_no_daemon_is_one_line_and_exit_1(sock_dir: Path) -> None:
+    path = sock_dir / "nobody.sock"
+    out = sock_dir / "x.mcap"
+    res = run_cli(["record", "--spacenav", "--socket", str(path), "--out", str(out)])
+    assert res.returncode == 1
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1, res.stderr
+    assert lines[0].startswith(f"error: no spacenavd at {path}")
+    assert "sudo spacenavd" in lines[0] and "Traceback" not in res.stderr
+    assert not out.exists()
+
+
+def test_daemon_dies_mid_stream_socket_from_environment(sock_dir: Path) -> None:
+    script = [*stream(A, 0.05, 0.45), *stream(B, 0.45, 0.65)]
+    d = FakeSpacenavd(sock_dir / "env.sock", script, die=True, tail=b"\x07" * 20)
+    d.start_realtime()
+    out = sock_dir / "died.mcap"
+    try:
+        res = run_cli(
+            ["record", "--spacenav", "--out", str(out)], env={"SPNAV_SOCKET": str(d.path)}
+        )
+    finally:
+        d.close()
+    assert res.returncode == 0, res.stderr
+    assert "stopped: spacenavd went away" in res.stdout
+    assert f"{len(script)} motion" in res.stdout and "20 bytes of a partial event" in res.stdout
+    msgs = read_all(out)
+    rows = twist_rows(msgs)
+    assert distinct(rows)[:2] == [twist_of(A), twist_of(B)]
+    assert np.allclose(rows[-2], twist_of(B))  # the last event received is in the log
+    assert len(msgs["/perceptive/joint_states"]) == len(rows) - 1
+    assert "/traditional/joint_states" not in msgs  # perceptive is the default
+
+
+def test_ctrl_c_finishes_the_file(sock_dir: Path) -> None:
+    d = FakeSpacenavd(sock_dir / "int.sock", stream(A, 0.05, 30.0), die=False)
+    d.start_realtime()
+    out = sock_dir / "int.mcap"
+    try:
+        res = run_cli(
+            ["record", "--spacenav", "--socket", str(d.path), "--out", str(out)], sigint_after_s=2.5
+        )
+    finally:
+        d.close()
+    assert res.returncode == 0, res.stderr
+    assert "stopped: interrupted" in res.stdout
+    msgs = read_all(out)
+    assert len(msgs["/perceptive/joint_states"]) > 20
+    assert twist_of(A) in [tuple(r) for r in twist_rows(msgs)]

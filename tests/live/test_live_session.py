@@ -1,0 +1,175 @@
+"""The recording session against a fake spacenavd on a real socket, in lockstep time."""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import pytest
+from fake_spacenavd import FakeSpacenavd, LockstepClock, Scripted
+from mcap_check import ROBOT_TOPICS, read_all, twist_rows
+
+from coordtool.live import RecordOptions, RecordSettings, StopReason, record_to_mcap
+from coordtool.live.protocol import EVENT_SIZE, ButtonEvent, MotionEvent, SpacenavClient
+from coordtool.live.session import RecordSession
+from coordtool.logs import read_recording
+
+A = MotionEvent(x=-100, y=50, z=256, rx=20, ry=-40, rz=128, period_ms=8)
+B = MotionEvent(x=300, y=0, z=-50, rx=0, ry=200, rz=0, period_ms=8)
+# lin = (z, -x, y) / 512 * 0.1 m/s, ang = (rz, -rx, ry) / 512 * 0.3 rad/s (the defaults)
+TWIST_A = [256 / 5120, 100 / 5120, 50 / 5120, 128 * 0.3 / 512, -20 * 0.3 / 512, -40 * 0.3 / 512]
+TWIST_B = [-50 / 5120, -300 / 5120, 0.0, 0.0, 0.0, 200 * 0.3 / 512]
+
+# Times sit between control steps (100 Hz) so that the step that receives each is clear:
+# an event at 0.005 s is read by the step at 0.01 s.
+SCRIPT = [
+    *(Scripted(0.005 + 0.05 * i, A) for i in range(6)),  # A held 0.005..0.255
+    Scripted(0.305, B),  # B, then nothing: idle 0.1 s after step 31
+    Scripted(0.405, ButtonEvent(0, True)),  # toggles base blocking on at step 41
+    Scripted(0.455, ButtonEvent(0, False)),
+    Scripted(0.505, ButtonEvent(1, True)),  # arm blocked from step 51
+    Scripted(0.555, ButtonEvent(1, False)),
+    Scripted(0.605, ButtonEvent(0, True)),  # base free again at step 61; then the daemon dies
+]
+
+
+def expected_twists(n: int) -> np.ndarray:
+    out = np.zeros((n, 6))
+    out[1:31] = TWIST_A
+    out[31:42] = TWIST_B  # received at 0.31 s, still fresh at 0.41 s, zero after
+    return out
+
+
+@pytest.fixture
+def daemon(sock_dir):
+    d = FakeSpacenavd(sock_dir / "spnav.sock", SCRIPT, die=True, tail=b"\x00" * 12)
+    yield d
+    d.close()
+
+
+def test_recorded_twist_follows_the_scripted_events(daemon, sock_dir, robot) -> None:
+    out = sock_dir / "rec.mcap"
+    rec = record_to_mcap(
+        RecordOptions(socket=daemon.path, controller="both"), out, clock=LockstepClock(daemon)
+    )
+    assert rec.stop_reason == StopReason.DAEMON_LOST
+    assert rec.steps == 62 and rec.motion_events == 7 and rec.button_events == 5
+    assert rec.bytes_discarded == 12
+    np.testing.assert_allclose(rec.twist, expected_twists(62), atol=1e-15)
+    np.testing.assert_allclose(rec.t_s, np.arange(62) * 0.01)
+    for trace in rec.traces:
+        assert trace.steps == 62
+        assert not trace.blocked_base[:41].any() and trace.blocked_base[41:61].all()
+        assert not trace.blocked_base[61]
+        assert not trace.blocked_arm[:51].any() and trace.blocked_arm[51:].all()
+    # Joy: the initial state, every step that received events, and the idle zeroing at 42
+    joy_steps = [round(j.t_s * 100) for j in rec.joy]
+    assert joy_steps == [0, 1, 6, 11, 16, 21, 26, 31, 41, 42, 46, 51, 56, 61]
+    by_step = dict(zip(joy_steps, rec.joy, strict=True))
+    np.testing.assert_allclose(by_step[31].axes, [-50 / 512, -300 / 512, 0, 0, 0, 200 / 512])
+    assert by_step[41].buttons == (1, 0) and by_step[51].buttons == (0, 1)
+    assert by_step[61].buttons == (1, 0)
+
+    msgs = read_all(out)  # CRCs validated, every message decoded
+    twists = np.array(twist_rows(msgs))
+    np.testing.assert_allclose(twists[:-1], rec.twist, atol=1e-15)
+    assert np.all(twists[-1] == 0)  # the operator lets go at the end
+    joy = msgs["/spacenav/joy"]
+    assert len(joy) == len(rec.joy)
+    for (t_ns, m), sample in zip(joy, rec.joy, strict=True):
+        np.testing.assert_allclose(m.axes, sample.axes, rtol=1e-6)  # float32 on the wire
+        assert tuple(m.buttons) == sample.buttons
+        assert t_ns == rec.wall_t0_ns + round(sample.t_s * 1e9)
+    for name in ("traditional", "perceptive"):
+        for topic in ROBOT_TOPICS:
+            assert len(msgs[f"/{name}/{topic}"]) == 62, topic
+    assert len(msgs["/tf"]) == 124 and len(msgs["/robot_description"]) == 1
+
+    log = read_recording(out)  # what replay reads
+    assert log.commands.topic == "/spacenav/twist"
+    np.testing.assert_allclose(log.commands.twist[:-1], rec.twist, atol=1e-15)
+    assert log.arm is not None and log.arm.q.shape == (62, robot.n_joints)
+
+
+def test_duration_stops_with_the_daemon_still_there(sock_dir, robot) -> None:
+    d = FakeSpacenavd(sock_dir / "s.sock", [Scripted(0.005, A)], die=False)
+    try:
+        with SpacenavClient(d.path) as client:
+            rec = RecordSession(
+                client, robot, RecordSettings(rate_hz=50), duration_s=0.5, clock=LockstepClock(d)
+            ).run()
+    finally:
+        d.close()
+    assert rec.stop_reason == StopReason.DURATION and rec.steps == 25
+    assert rec.traces[0].controller == "perceptive"
+    assert np.all(np.isfinite(rec.traces[0].s_star))  # the live line's s*
+    np.testing.assert_allclose(rec.twist[1:7], [TWIST_A] * 6)  # read at 0.02 s, fresh to 0.12
+    assert np.all(rec.twist[7:] == 0)  # idle after 0.1 s
+
+
+def test_stop_event_ends_cleanly_and_status_is_reported(sock_dir) -> None:
+    d = FakeSpacenavd(
+        sock_dir / "s.sock", [Scripted(0.005 + 0.02 * i, A) for i in range(99)], die=False
+    )
+    stop = threading.Event()
+    seen = []
+
+    def on_status(status) -> None:
+        seen.append(status)
+        if status.t_s >= 0.3:
+            stop.set()
+
+    out = sock_dir / "stop.mcap"
+    try:
+        rec = record_to_mcap(
+            RecordOptions(socket=d.path),
+            out,
+            clock=LockstepClock(d),
+            stop=stop,
+            on_status=on_status,
+        )
+    finally:
+        d.close()
+    assert rec.stop_reason == StopReason.INTERRUPTED
+    assert len(seen) == 4 and [round(s.t_s, 2) for s in seen] == [0.09, 0.19, 0.29, 0.39][:4]
+    assert seen[-1].controllers[0].name == "perceptive"
+    assert np.isfinite(seen[-1].controllers[0].e_pos_m)
+    assert rec.steps == 40
+    msgs = read_all(out)
+    assert len(msgs["/perceptive/joint_states"]) == 40
+
+
+class StallingClock(LockstepClock):
+    """Lockstep, but the 20th sleep wakes 1 s late (the machine stalled)."""
+
+    def __init__(self, daemon) -> None:
+        super().__init__(daemon)
+        self.calls = 0
+
+    def sleep_until(self, t_s: float) -> None:
+        self.calls += 1
+        super().sleep_until(t_s + (1.0 if self.calls == 20 else 0.0))
+
+
+def test_a_stall_restarts_the_schedule_instead_of_a_burst(sock_dir, robot) -> None:
+    d = FakeSpacenavd(sock_dir / "s.sock", [], die=False)
+    clock = StallingClock(d)
+    try:
+        with SpacenavClient(d.path) as client:
+            rec = RecordSession(
+                client,
+                robot,
+                RecordSettings(controllers=("traditional",)),
+                duration_s=0.4,
+                clock=clock,
+            ).run()
+    finally:
+        d.close()
+    assert rec.steps == 40 and rec.timing.resyncs == 1
+    assert rec.timing.late_max_s == pytest.approx(1.0)
+    assert rec.timing.late_p99_s < 1.0  # only the one step was late
+    assert clock.t_s == pytest.approx(0.19 + 1.0 + 0.2)  # the schedule moved, no catch-up
+
+
+def test_event_size_constant() -> None:
+    assert EVENT_SIZE == 8 * 4
