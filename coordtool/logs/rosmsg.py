@@ -78,7 +78,7 @@ def quaternion_from_matrix(R: np.ndarray) -> tuple[float, ...]:
     return tuple(float(c) for c in q)
 
 
-def _xyz(v: Sequence[float]) -> Message:
+def _xyz(v: Sequence[float] | np.ndarray) -> Message:
     return {"x": float(v[0]), "y": float(v[1]), "z": float(v[2])}
 
 

@@ -20,7 +20,7 @@ from coordtool.errors import BadLogError
 from coordtool.logs.series import LogFormat
 
 try:  # the zstd module rosbags decompresses chunks with
-    from compression.zstd import ZstdError  # type: ignore[import-not-found]
+    from compression.zstd import ZstdError
 except ImportError:
     from backports.zstd import ZstdError
 

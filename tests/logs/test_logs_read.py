@@ -1,0 +1,219 @@
+"""read_recording on ROS 1 bags and ROS 2 bag folders written here by rosbags' own writers."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rosbags.rosbag1 import Writer as Writer1
+from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import Writer as Writer2
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+from coordtool.errors import BadLogError
+from coordtool.logs import JoyScale, LogFormat, ReadOptions, TimeSource, read_recording
+
+ARM = [f"arm_joint_{i}" for i in range(1, 8)]
+WHEELS = ["left_wheel_joint", "right_wheel_joint"]
+N = 20
+
+
+def ros1_store():
+    store = get_typestore(Stores.ROS1_NOETIC)
+    store.register(
+        get_types_from_msg("geometry_msgs/TransformStamped[] transforms", "tf/msg/tfMessage")
+    )
+    return store
+
+
+def _header(store, t_s: float, frame: str = ""):
+    T = store.types
+    sec = int(t_s)
+    stamp = T["builtin_interfaces/msg/Time"](sec=sec, nanosec=round((t_s - sec) * 1e9))
+    if "seq" in store.fielddefs["std_msgs/msg/Header"][1][0]:
+        return T["std_msgs/msg/Header"](seq=0, stamp=stamp, frame_id=frame)
+    return T["std_msgs/msg/Header"](stamp=stamp, frame_id=frame)
+
+
+def _quat(store, yaw: float):
+    return store.types["geometry_msgs/msg/Quaternion"](
+        x=0.0, y=0.0, z=np.sin(yaw / 2), w=np.cos(yaw / 2)
+    )
+
+
+def _vec(store, x: float, y: float, z: float):
+    return store.types["geometry_msgs/msg/Vector3"](x=x, y=y, z=z)
+
+
+def _joint_state(store, t_s: float, names: list[str], q: list[float]):
+    arr = np.array(q, float)
+    return store.types["sensor_msgs/msg/JointState"](
+        header=_header(store, t_s),
+        name=names,
+        position=arr,
+        velocity=arr * 2,
+        effort=np.array([], float),
+    )
+
+
+def yaw_at(k: int) -> float:
+    return 2.5 + 0.1 * k  # crosses +pi, so theta must come out unwrapped
+
+
+@pytest.fixture(scope="module")
+def ros1_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Joy commands, arm and wheels in separate shuffled messages, base pose only in /tf."""
+    store = ros1_store()
+    T = store.types
+    path = tmp_path_factory.mktemp("ros1") / "robot.bag"
+    with Writer1(path) as w:
+        joy = w.add_connection("/spacenav/joy", "sensor_msgs/msg/Joy", typestore=store)
+        js = w.add_connection("/joint_states", "sensor_msgs/msg/JointState", typestore=store)
+        tf = w.add_connection("/tf", "tf/msg/tfMessage", typestore=store)
+        for k in range(N):
+            t = 100.0 + 0.01 * k
+            log_ns = round(t * 1e9) + 1000
+            axes = np.array([0.5, -0.5, 0.0, 0.0, 0.0, 1.0, 9.0], np.float32)
+            msg = T["sensor_msgs/msg/Joy"](
+                header=_header(store, t), axes=axes, buttons=np.array([0, 1], np.int32)
+            )
+            w.write(joy, log_ns, store.serialize_ros1(msg, joy.msgtype))
+            arm = _joint_state(
+                store, t, ["gripper", *ARM[::-1]], [9.0, *[0.01 * k + i for i in range(7)][::-1]]
+            )
+            w.write(js, log_ns, store.serialize_ros1(arm, js.msgtype))
+            wheels = _joint_state(store, t, WHEELS, [0.1 * k, 0.2 * k])
+            w.write(js, log_ns + 1, store.serialize_ros1(wheels, js.msgtype))
+            transforms = [
+                T["geometry_msgs/msg/TransformStamped"](
+                    header=_header(store, t, parent),
+                    child_frame_id=child,
+                    transform=T["geometry_msgs/msg/Transform"](
+                        translation=_vec(store, 0.1 * k, 1.0, 0.0), rotation=_quat(store, yaw_at(k))
+                    ),
+                )
+                for parent, child in (("/odom", "/base_link"), ("base_link", "laser"))
+            ]
+            w.write(
+                tf,
+                log_ns + 2,
+                store.serialize_ros1(T["tf/msg/tfMessage"](transforms=transforms), tf.msgtype),
+            )
+    return path
+
+
+def test_ros1_bag_with_joy_split_joints_and_tf(ros1_bag: Path) -> None:
+    rec = read_recording(
+        ros1_bag, ReadOptions(joy_scale=JoyScale(linear_mps=0.2, angular_rad_s=0.4))
+    )
+    assert rec.format is LogFormat.ROS1_BAG
+    np.testing.assert_allclose(rec.commands.twist[0], [0.1, -0.1, 0, 0, 0, 0.4], rtol=1e-6)
+    assert rec.commands.twist.shape == (N, 6)
+    assert rec.arm is not None and rec.arm.names == tuple(ARM)
+    np.testing.assert_allclose(rec.arm.q[3], [0.03 + i for i in range(7)])
+    np.testing.assert_allclose(rec.arm.qd[3], 2 * rec.arm.q[3])
+    assert rec.wheels is not None
+    np.testing.assert_allclose(rec.wheels.q[:, 1], 0.2 * np.arange(N))
+    assert rec.base is not None
+    assert (rec.base.frame_id, rec.base.child_frame_id) == ("odom", "base_link")
+    np.testing.assert_allclose(rec.base.theta_rad, [yaw_at(k) for k in range(N)], atol=1e-9)
+    assert np.isnan(rec.base.v_mps).all()
+    # Header stamps are the times; log times are 1 us later.
+    assert rec.t0_ns == 100_000_000_000
+    np.testing.assert_allclose(rec.commands.t_s, 0.01 * np.arange(N), atol=1e-9)
+    late = read_recording(ros1_bag, ReadOptions(time_source=TimeSource.LOG))
+    assert late.t0_ns == 100_000_001_000
+
+
+def test_other_base_frame_is_missing_with_the_frames_seen(ros1_bag: Path) -> None:
+    rec = read_recording(ros1_bag, ReadOptions(base_frame="base_footprint"))
+    assert rec.base is None
+    assert any("base_footprint" in n and "laser" in n for n in rec.notes)
+
+
+def write_ros2(path: Path, plugin: StoragePlugin, odom_x: float = 0.0) -> Path:
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    T = store.types
+    with Writer2(path, version=8, storage_plugin=plugin) as w:
+        conns = {
+            name: w.add_connection(name, msgtype, typestore=store)
+            for name, msgtype in (
+                ("/spacenav/twist", "geometry_msgs/msg/TwistStamped"),
+                ("/robot/joint_states", "sensor_msgs/msg/JointState"),
+                ("/odom", "nav_msgs/msg/Odometry"),
+                ("/ee_pose", "geometry_msgs/msg/PoseStamped"),
+            )
+        }
+        cov = np.zeros(36)
+        for k in range(N):
+            t = 5.0 + 0.02 * k
+            pose = T["geometry_msgs/msg/Pose"](
+                position=T["geometry_msgs/msg/Point"](x=odom_x + k, y=2.0, z=0.5),
+                orientation=_quat(store, 0.3),
+            )
+            twist = T["geometry_msgs/msg/Twist"](
+                linear=_vec(store, 0.3, 0, 0), angular=_vec(store, 0, 0, 0.1)
+            )
+            msgs = {
+                "/spacenav/twist": T["geometry_msgs/msg/TwistStamped"](
+                    header=_header(store, t, "tool"), twist=twist
+                ),
+                "/robot/joint_states": _joint_state(store, t, ARM + WHEELS, [0.1] * 9),
+                "/odom": T["nav_msgs/msg/Odometry"](
+                    header=_header(store, t, "odom"),
+                    child_frame_id="base_link",
+                    pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=pose, covariance=cov),
+                    twist=T["geometry_msgs/msg/TwistWithCovariance"](twist=twist, covariance=cov),
+                ),
+                "/ee_pose": T["geometry_msgs/msg/PoseStamped"](
+                    header=_header(store, t, "world"), pose=pose
+                ),
+            }
+            for name, msg in msgs.items():
+                conn = conns[name]
+                w.write(conn, round(t * 1e9), store.serialize_cdr(msg, conn.msgtype))
+    return path
+
+
+@pytest.mark.parametrize("plugin", [StoragePlugin.SQLITE3, StoragePlugin.MCAP])
+def test_ros2_bag_folder(tmp_path: Path, plugin: StoragePlugin) -> None:
+    rec = read_recording(write_ros2(tmp_path / "bag", plugin))
+    assert rec.format is LogFormat.ROS2_BAG
+    assert rec.commands.frame_id == "tool"
+    np.testing.assert_allclose(rec.commands.twist[-1], [0.3, 0, 0, 0, 0, 0.1])
+    assert rec.arm is not None and rec.arm.topic == "/robot/joint_states"
+    assert rec.wheels is not None and rec.wheels.q.shape == (N, 2)
+    assert rec.base is not None and rec.base.frame_id == "odom"
+    np.testing.assert_allclose(rec.base.x_m, np.arange(N))
+    np.testing.assert_allclose(rec.base.theta_rad, 0.3)
+    np.testing.assert_allclose(rec.base.v_mps, 0.3)
+    np.testing.assert_allclose(rec.base.omega_rad_s, 0.1)
+    assert rec.ee_pose is not None and rec.ee_pose.T.shape == (N, 4, 4)
+    R = rec.ee_pose.T[0, :3, :3]
+    np.testing.assert_allclose(
+        R, [[np.cos(0.3), -np.sin(0.3), 0], [np.sin(0.3), np.cos(0.3), 0], [0, 0, 1]], atol=1e-12
+    )
+    np.testing.assert_allclose(rec.ee_pose.T[4, :3, 3], [4.0, 2.0, 0.5])
+    np.testing.assert_allclose(np.diff(rec.arm.t_s), 0.02, atol=1e-9)
+
+
+def test_non_finite_odometry(tmp_path: Path) -> None:
+    path = write_ros2(tmp_path / "bag", StoragePlugin.SQLITE3, odom_x=np.inf)
+    with pytest.raises(BadLogError, match=r"/odom: sample 0 has pose\.position\.x = inf"):
+        read_recording(path)
+
+
+def test_joy_with_too_few_axes(tmp_path: Path) -> None:
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    path = tmp_path / "joy"
+    with Writer2(path, version=8) as w:
+        conn = w.add_connection("/spacenav/joy", "sensor_msgs/msg/Joy", typestore=store)
+        msg = store.types["sensor_msgs/msg/Joy"](
+            header=_header(store, 1.0), axes=np.zeros(3, np.float32), buttons=np.zeros(0, np.int32)
+        )
+        w.write(conn, 1, store.serialize_cdr(msg, conn.msgtype))
+    with pytest.raises(
+        BadLogError, match=r"/spacenav/joy: message 0 has 3 axes; expected at least 6"
+    ):
+        read_recording(path)
