@@ -117,6 +117,8 @@ class ControllerSettings:
         arm_reference: "plan" tracks the arm's planned pose r_a^d(s*) in the arm base frame
             (eq. 16 as printed); "world" tracks the desired end-effector pose at s* seen from
             the measured base, so the fast arm also corrects the slow base's drift.
+        lead_tol_m: how far ahead of s* a subsystem must be to count as the faster one,
+            whose feed-forward is slowed to the pace of s* (eq. 16, see PerceptiveController).
     """
 
     k_r: float = 5.0
@@ -131,6 +133,7 @@ class ControllerSettings:
     window_back: int = 50
     window_ahead: int = 400
     arm_reference: str = "plan"
+    lead_tol_m: float = 1e-4
 
     def __post_init__(self) -> None:
         for name in ("k_r", "k_b", "k_a"):
@@ -138,6 +141,7 @@ class ControllerSettings:
         _check_range("controller.k_null", self.k_null, 0.0, 1e3)
         _check_range("controller.damping", self.damping, 0.0, 1.0)
         _check_range("controller.rho_m", self.rho_m, 0.0, 10.0)
+        _check_range("controller.lead_tol_m", self.lead_tol_m, 0.0, 1.0)
         if self.arm_reference not in ("world", "plan"):
             raise BadConfigError(
                 f"controller.arm_reference = {self.arm_reference!r}: expected 'world' or 'plan'"

@@ -22,6 +22,13 @@ class PerceptiveController:
 
     The null-space term (not in the paper) keeps the arm on the plan's posture, so on an
     ideal robot the arm follows the plan exactly instead of only its end-effector.
+
+    The subsystem that is ahead (its own s above s*) has its feed-forward scaled by
+    sigma = (ds*/dt) / (ds/dt of the plan) in [0, 1]: it moves at the pace at which s*
+    actually advances, so it waits for the slower one instead of running ahead of a
+    frozen reference by rdot / k (the paper: "slow down the motion of the faster one
+    until the slower one catches up"). The subsystem that sets s* keeps the full plan
+    feed-forward, so it is never starved of its own drive.
     """
 
     name = "perceptive"
@@ -38,6 +45,7 @@ class PerceptiveController:
         self.plan = MotionPlan(robot, settings, initial, t0_s)
         self._k_b = 0
         self._k_a = 0
+        self._s_star = 0.0
 
     def step(self, twist: np.ndarray, meas: Measurement, dt_s: float) -> ControlOutput:
         """Extend the plan by the new command, locate s* from the measurement, apply eq. 16."""
@@ -50,6 +58,13 @@ class PerceptiveController:
         self._k_b, self._k_a = proj_b.k, proj_a.k
         s_star = min(proj_b.s, proj_a.s)
         ref = plan.at(s_star)
+        sigma = 0.0
+        if ref.sdot > 0.0:
+            sigma = min(1.0, max(0.0, (s_star - self._s_star) / (dt_s * ref.sdot)))
+        self._s_star = s_star
+        lead = s_star + settings.lead_tol_m
+        ff_base = sigma if proj_b.s > lead else 1.0
+        ff_arm = sigma if proj_a.s > lead else 1.0
 
         p_ref, R_ref = plan.desired.pose_at(ref.k, ref.alpha)
         if settings.arm_reference == "world":
@@ -61,12 +76,12 @@ class PerceptiveController:
 
         u = np.empty(robot.n_u)
         e_b = ref.r_b - np.array([meas.d_b, meas.base[2]])
-        u[:2] = robot.J_bu_inv @ (ref.rdot_b + settings.k_b * e_b)
+        u[:2] = robot.J_bu_inv @ (ff_base * ref.rdot_b + settings.k_b * e_b)
         T_a = arm.T_arm_ee
         xdot = np.empty(6)
-        xdot[:3] = ref.twist_a[:3] + settings.k_a * (p_a - T_a[:3, 3])
-        xdot[3:] = ref.twist_a[3:] + settings.k_a * pin.log3(R_a @ T_a[:3, :3].T)
-        u[2:] = resolve(arm.J_a, xdot, ref.u_a, settings.damping)
+        xdot[:3] = ff_arm * ref.twist_a[:3] + settings.k_a * (p_a - T_a[:3, 3])
+        xdot[3:] = ff_arm * ref.twist_a[3:] + settings.k_a * pin.log3(R_a @ T_a[:3, :3].T)
+        u[2:] = resolve(arm.J_a, xdot, ff_arm * ref.u_a, settings.damping)
 
         return ControlOutput(u=u, p_ref=p_ref, R_ref=R_ref,
                              s_star=s_star, s_b=proj_b.s, s_a=proj_a.s)

@@ -23,13 +23,15 @@ class PlanPoint:
         r_b: (2,) base reference [d_b, theta_b]; rdot_b: (2,) its velocity [v, omega].
         p_a, R_a: end-effector reference in the arm base frame; twist_a: (6,) its velocity.
         u_a: (n,) planned joint velocities (the plan's own null-space motion).
+        sdot: the plan's nominal rate of progress ds/dt on this segment [m/s].
     """
 
-    __slots__ = ("R_a", "alpha", "k", "p_a", "r_b", "rdot_b", "twist_a", "u_a")
+    __slots__ = ("R_a", "alpha", "k", "p_a", "r_b", "rdot_b", "sdot", "twist_a", "u_a")
 
     def __init__(self, k: int, alpha: float, r_b: np.ndarray, rdot_b: np.ndarray,
-                 p_a: np.ndarray, R_a: np.ndarray, twist_a: np.ndarray, u_a: np.ndarray) -> None:
-        self.k, self.alpha = k, alpha
+                 p_a: np.ndarray, R_a: np.ndarray, twist_a: np.ndarray, u_a: np.ndarray,
+                 sdot: float) -> None:
+        self.k, self.alpha, self.sdot = k, alpha, sdot
         self.r_b, self.rdot_b = r_b, rdot_b
         self.p_a, self.R_a, self.twist_a, self.u_a = p_a, R_a, twist_a, u_a
 
@@ -66,6 +68,7 @@ class MotionPlan:
         self._R_a = GrowingArray(9)
         self._twist_a = GrowingArray(6)
         self._u_a = GrowingArray(n)
+        self._sdot = GrowingArray(1)
         self._zero_u_a = np.zeros(n)
         self._append_node()
 
@@ -88,12 +91,13 @@ class MotionPlan:
         self._R_a.append(T_a[:3, :3].reshape(9))
         self._twist_a.append(0.0)
         self._u_a.append(self._zero_u_a)
+        self._sdot.append(0.0)
         self.base_line.append(s, self.base_embedding(self._d, self._base[2]))
         self.arm_line.append(s, self.arm_embedding(T_a))
 
     def extend(self, twist: np.ndarray, dt_s: float) -> None:
         """Take the operator's newest command (6,), held for dt_s, into the plan."""
-        p_d, R_d = self.desired.p, self.desired.R
+        p_d, R_d, s_before = self.desired.p, self.desired.R, self.desired.s
         if not self.desired.advance(twist, dt_s):
             return  # a hold: no length in s, nothing to plan
         robot = self.robot
@@ -103,6 +107,7 @@ class MotionPlan:
         self._rdot_b.set_last(rdot_b)
         self._twist_a.set_last(self._arm.J_a @ u[2:])
         self._u_a.set_last(u[2:])
+        self._sdot.set_last((self.desired.s - s_before) / dt_s)
         self._base, self._d = integrate_base(self._base, self._d, rdot_b[0], rdot_b[1], dt_s)
         self._q = self._q + u[2:] * dt_s
         self._arm = robot.arm(self._q)
@@ -135,4 +140,4 @@ class MotionPlan:
         else:
             rb, pa, Ra = r_b[k].copy(), p_a[k].copy(), R_k.copy()
         return PlanPoint(k, alpha, rb, self._rdot_b.view[k], pa, Ra,
-                         self._twist_a.view[k], self._u_a.view[k])
+                         self._twist_a.view[k], self._u_a.view[k], float(self._sdot.view[k, 0]))

@@ -1,0 +1,69 @@
+"""Eq. 13-16: the plan indexed by s, holds, and s* = min(s_b, s_a)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from coordtool.commands import CommandStream, InitialState
+from coordtool.config import ControllerSettings, PlantSettings
+from coordtool.control import MotionPlan, TraditionalController
+from coordtool.control.base import Measurement
+from coordtool.plant import Plant
+from coordtool.sim import SimInputs, run_controller
+
+MOVE = np.array([0.05, 0.06, 0.0, 0.0, 0.0, 0.1])
+HOLD = np.zeros(6)
+
+
+def _start(robot) -> Measurement:
+    return Measurement(base=np.zeros(3), d_b=0.0, q=robot.home.copy())
+
+
+def test_hold_collapses_to_one_point_whose_velocity_is_the_resumption(robot):
+    plan = MotionPlan(robot, ControllerSettings(), _start(robot), 0.0)
+    for _ in range(30):
+        plan.extend(MOVE, 0.01)
+    n = len(plan)
+    last = plan.at(plan.desired.length)
+    assert np.all(last.rdot_b == 0) and np.all(last.twist_a == 0) and np.all(last.u_a == 0)
+    for _ in range(50):
+        plan.extend(HOLD, 0.01)
+    assert len(plan) == n
+    hold_point = plan.at(plan.desired.length)
+    assert np.all(hold_point.rdot_b == 0)  # the plan's last point is at rest
+    plan.extend(MOVE * 2, 0.01)
+    resumed = plan.at(plan.base_line.s[n - 1])
+    assert resumed.k == n - 1
+    assert np.linalg.norm(resumed.rdot_b) > 0 and np.linalg.norm(resumed.twist_a) > 0
+    # it is the velocity of the first step after the hold, not of the hold
+    assert len(plan) == n + 1
+
+
+def test_plan_is_the_nominal_controller_on_the_ideal_robot(robot):
+    """Eq. 13-14: the plan's base and arm equal a traditional run on the ideal plant."""
+    settings = ControllerSettings()
+    plan = MotionPlan(robot, settings, _start(robot), 0.0)
+    ctrl = TraditionalController(robot, settings, _start(robot), 0.0)
+    plant = Plant(robot, PlantSettings(ideal=True), np.zeros(3), robot.home, 0.01, seed=0)
+    for k in range(300):
+        twist = MOVE if (k // 50) % 2 == 0 else MOVE[[1, 0, 2, 3, 4, 5]] * -1
+        plan.extend(twist, 0.01)
+        out = ctrl.step(twist, plant.measure(), 0.01)
+        plant.step(out.u, False, False)
+    d_b, theta = plan.at(plan.desired.length).r_b
+    assert d_b == pytest.approx(plant.d_b, abs=1e-9)
+    assert theta == pytest.approx(plant.base[2], abs=1e-9)
+    T_plan_arm = plan.at(plan.desired.length)
+    assert np.allclose(T_plan_arm.p_a, robot.arm(plant.q).T_arm_ee[:3, 3], atol=1e-9)
+
+
+def test_s_star_is_the_smaller_of_s_b_and_s_a_at_every_step(robot):
+    cmd = CommandStream(np.array([0.0, 1.0, 1.5]), np.array([MOVE, HOLD, MOVE]), 3.0)
+    inputs = SimInputs("t", "test", cmd, InitialState(np.zeros(3), robot.home), rate_hz=50.0,
+                       tail_max_s=2.0)
+    tr = run_controller("perceptive", robot, PlantSettings(), ControllerSettings(), inputs)
+    assert np.array_equal(tr.s_star, np.minimum(tr.s_b, tr.s_a))
+    assert np.all(np.isfinite(tr.s_star))
+    trad = run_controller("traditional", robot, PlantSettings(), ControllerSettings(), inputs)
+    assert np.all(np.isnan(trad.s_star))
