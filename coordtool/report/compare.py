@@ -45,9 +45,9 @@ def comparison_error_figure(runs: Sequence[Run]) -> Figure:
             s = run.series_of(name)
             if s is None:
                 continue
-            style = {"color": run_color(i), "lw": 1.0, "label": run.label}
-            draw_series(pos_ax, s.t, s.e_pos, max_points=points, **style)
-            draw_series(yaw_ax, s.t, s.e_yaw, max_points=points, **style)
+            color = run_color(i)
+            draw_series(pos_ax, s.t, s.e_pos, color=color, label=run.label, max_points=points)
+            draw_series(yaw_ax, s.t, s.e_yaw, color=color, label=run.label, max_points=points)
             for ev in run.info.events:
                 for ax in row:
                     ax.axvspan(ev.start_s, ev.end_s, color=run_color(i), alpha=0.07, lw=0)

@@ -40,7 +40,8 @@ def error_figure(run: Run) -> Figure:
     """
     series = run.series
     fig = new_figure(9.0, 3.0 * len(series) + 0.2, left_in=1.0, top_in=0.3, hspace=0.28)
-    blocks = [cell.subgridspec(2, 1, hspace=0.12) for cell in fig.add_gridspec(len(series), 1)]
+    outer = fig.add_gridspec(len(series), 1)
+    blocks = [outer[i].subgridspec(2, 1, hspace=0.12) for i in range(len(series))]
     pos_axes: list[Axes] = []
     yaw_axes: list[Axes] = []
     for block, s in zip(blocks, series, strict=True):
@@ -176,9 +177,9 @@ def contour_lag_figure(run: Run) -> Figure:
         mark_window(ax, run.info.window_s)
         ax.grid(alpha=0.3)
     for s in run.series:
-        style = {"color": color_of(s.name), "lw": 1.1, "label": pretty_name(s.name)}
-        draw_series(contour_ax, s.t, s.e_contour, **style)
-        draw_series(lag_ax, s.t, s.lag, **style)
+        color, label = color_of(s.name), pretty_name(s.name)
+        draw_series(contour_ax, s.t, s.e_contour, color=color, lw=1.1, label=label)
+        draw_series(lag_ax, s.t, s.lag, color=color, lw=1.1, label=label)
     contour_ax.set_ylabel("contour error [m]")
     lag_ax.set_ylabel("lag [s]")
     lag_ax.set_xlabel("time [s]")

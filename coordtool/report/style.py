@@ -76,7 +76,16 @@ def new_figure(
 
 
 def draw_series(
-    ax: Axes, t: np.ndarray, y: np.ndarray, *, max_points: int = MAX_POINTS, **style: object
+    ax: Axes,
+    t: np.ndarray,
+    y: np.ndarray,
+    *,
+    color: str,
+    lw: float = 1.0,
+    ls: str = "-",
+    label: str | None = None,
+    alpha: float = 1.0,
+    max_points: int = MAX_POINTS,
 ) -> None:
     """Plot y over t, min/max decimated so that peaks survive.
 
@@ -84,13 +93,17 @@ def draw_series(
         ax: target axes.
         t: (N,) times.
         y: (N,) values; all-NaN series are not drawn.
+        color: line colour.
+        lw: line width.
+        ls: line style.
+        label: legend entry.
+        alpha: opacity.
         max_points: most points to draw.
-        **style: passed to ``Axes.plot`` (color, label, lw, ls, ...).
     """
     if y.size == 0 or not np.any(np.isfinite(y)):
         return
     td, yd = minmax_decimate(t, y, max_points)
-    ax.plot(td, yd, **style)  # type: ignore[arg-type]
+    ax.plot(td, yd, color=color, lw=lw, ls=ls, label=label, alpha=alpha)
 
 
 def shade_events(
