@@ -127,7 +127,7 @@ def simulate(
     else:
         result = simulate_to_dir(options, out)
     print_metrics(result)
-    console.print(f"wrote {out}/metrics.json, timeseries.parquet")
+    console.print(f"wrote {out}/metrics.json, timeseries.parquet, log.mcap")
 
 
 def _print_log_summary(summary: object) -> None:

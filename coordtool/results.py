@@ -18,13 +18,13 @@ from coordtool.analysis.metrics import ControllerMetrics, controller_metrics
 from coordtool.config import ControllerSettings, PlantSettings
 from coordtool.errors import CoordtoolError
 from coordtool.kinematics import MobileManipulator
+from coordtool.logs.mcap_writer import write_run_log
 from coordtool.sim import SimInputs, simulate
 from coordtool.trace import ControllerTrace
 
-__all__ = ["METRICS_SCHEMA", "RESULT_FILES", "RunResult", "run", "write_result_dir"]
+__all__ = ["METRICS_SCHEMA", "WRITERS", "RunResult", "run", "write_result_dir"]
 
 METRICS_SCHEMA = "coordtool.metrics/1"
-RESULT_FILES = ("metrics.json", "timeseries.parquet", "log.mcap")
 
 
 @dataclass(frozen=True, slots=True)
@@ -103,20 +103,32 @@ def run(
                      source_sha256)
 
 
-Writer = Callable[[RunResult, Path], None]
+Writer = Callable[[RunResult, pd.DataFrame, Path], None]
 
 
-def _write_metrics(result: RunResult, path: Path) -> None:
+def _write_metrics(result: RunResult, frame: pd.DataFrame, path: Path) -> None:
+    del frame
     path.write_text(json.dumps(result.metrics_document(), indent=2) + "\n")
 
 
-def _write_timeseries(result: RunResult, path: Path) -> None:
-    result.timeseries().to_parquet(path, index=False)
+def _write_timeseries(result: RunResult, frame: pd.DataFrame, path: Path) -> None:
+    del result
+    frame.to_parquet(path, index=False)
+
+
+def _write_log(result: RunResult, frame: pd.DataFrame, path: Path) -> None:
+    write_run_log(path, result.robot, frame, result.inputs.commands)
+
+
+WRITERS: Mapping[str, Writer] = MappingProxyType(
+    {"metrics.json": _write_metrics, "timeseries.parquet": _write_timeseries,
+     "log.mcap": _write_log}
+)
 
 
 def write_result_dir(result: RunResult, out_dir: Path,
-                     extra: Mapping[str, Writer] = MappingProxyType({})) -> None:
-    """Write metrics.json, timeseries.parquet (and `extra` files) into out_dir.
+                     writers: Mapping[str, Writer] = WRITERS) -> None:
+    """Write metrics.json, timeseries.parquet and log.mcap into out_dir.
 
     Everything is written into a temporary sibling directory first and moved into place
     at the end, so a failure leaves no half-written output behind.
@@ -128,12 +140,14 @@ def write_result_dir(result: RunResult, out_dir: Path,
         out_dir.parent.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise CoordtoolError(f"--out {out_dir}: cannot create its folder ({err.strerror})") from err
-    writers: dict[str, Writer] = {"metrics.json": _write_metrics,
-                                  "timeseries.parquet": _write_timeseries, **extra}
+    frame = result.timeseries()
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        tmp.chmod(0o777 & ~umask)  # mkdtemp makes it private; results are shared files
         for name, writer in writers.items():
-            writer(result, tmp / name)
+            writer(result, frame, tmp / name)
         if not out_dir.exists():
             os.replace(tmp, out_dir)
             return
