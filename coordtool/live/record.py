@@ -126,7 +126,7 @@ def record_to_mcap(
         else MobileManipulator.load(options.robot)
     )
     stop = stop if stop is not None else threading.Event()
-    with SpacenavClient(socket_path(options.socket)) as client:
+    with stop_on_signals(stop), SpacenavClient(socket_path(options.socket)) as client:
         session = RecordSession(
             client,
             robot,
@@ -136,8 +136,7 @@ def record_to_mcap(
             stop=stop,
             on_status=on_status,
         )
-        with stop_on_signals(stop):
-            recording = session.run()
+        recording = session.run()
     t0 = recording.wall_t0_ns
     joy = [JoyMessage(t0 + round(j.t_s * _NS), j.axes.tolist(), j.buttons) for j in recording.joy]
     try:

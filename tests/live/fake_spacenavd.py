@@ -104,6 +104,10 @@ class FakeSpacenavd:
         if self._thread is not None:
             self._thread.join(timeout_s)
 
+    def wait_connected(self, timeout_s: float = 30.0) -> bool:
+        """Wait until a client has connected."""
+        return self._accepted.wait(timeout_s) and self._conn is not None
+
     @property
     def sent(self) -> int:
         """Events sent so far."""

@@ -10,11 +10,11 @@ import time
 from pathlib import Path
 
 import numpy as np
-from fake_spacenavd import FakeSpacenavd, Scripted
-from mcap_check import ROBOT_TOPICS, read_all, twist_rows
 
 from coordtool.live.mapping import SpacenavMapping, normalised_axes
 from coordtool.live.protocol import ButtonEvent, MotionEvent
+from tests.live.fake_spacenavd import FakeSpacenavd, Scripted
+from tests.live.mcap_check import ROBOT_TOPICS, read_all, twist_rows
 
 A = MotionEvent(x=0, y=0, z=512, rx=0, ry=0, rz=0, period_ms=20)  # full forward
 B = MotionEvent(x=-256, y=0, z=0, rx=0, ry=0, rz=-256, period_ms=20)  # left, turning right
@@ -31,7 +31,9 @@ def stream(event: MotionEvent, t0_s: float, t1_s: float) -> list[Scripted]:
 
 
 def run_cli(
-    args: list[str], env: dict[str, str] | None = None, sigint_after_s: float | None = None
+    args: list[str],
+    env: dict[str, str] | None = None,
+    interrupt: tuple[FakeSpacenavd, float] | None = None,
 ) -> subprocess.CompletedProcess[str]:
     cmd = [sys.executable, "-c", "from coordtool.cli import main; main()", *args]
     full_env = {k: v for k, v in os.environ.items() if k != "SPNAV_SOCKET"}
@@ -39,8 +41,10 @@ def run_cli(
     proc = subprocess.Popen(
         cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=full_env
     )
-    if sigint_after_s is not None:
-        time.sleep(sigint_after_s)
+    if interrupt is not None:
+        daemon, after_s = interrupt
+        assert daemon.wait_connected(), "record never connected"
+        time.sleep(after_s)  # connected: the SIGINT handler is in place
         proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
     return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
@@ -140,7 +144,7 @@ def test_ctrl_c_finishes_the_file(sock_dir: Path) -> None:
     out = sock_dir / "int.mcap"
     try:
         res = run_cli(
-            ["record", "--spacenav", "--socket", str(d.path), "--out", str(out)], sigint_after_s=2.5
+            ["record", "--spacenav", "--socket", str(d.path), "--out", str(out)], interrupt=(d, 0.6)
         )
     finally:
         d.close()

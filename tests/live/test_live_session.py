@@ -6,13 +6,13 @@ import threading
 
 import numpy as np
 import pytest
-from fake_spacenavd import FakeSpacenavd, LockstepClock, Scripted
-from mcap_check import ROBOT_TOPICS, read_all, twist_rows
 
 from coordtool.live import RecordOptions, RecordSettings, StopReason, record_to_mcap
 from coordtool.live.protocol import EVENT_SIZE, ButtonEvent, MotionEvent, SpacenavClient
 from coordtool.live.session import RecordSession
 from coordtool.logs import read_recording
+from tests.live.fake_spacenavd import FakeSpacenavd, LockstepClock, Scripted
+from tests.live.mcap_check import ROBOT_TOPICS, read_all, twist_rows
 
 A = MotionEvent(x=-100, y=50, z=256, rx=20, ry=-40, rz=128, period_ms=8)
 B = MotionEvent(x=300, y=0, z=-50, rx=0, ry=200, rz=0, period_ms=8)
