@@ -1,6 +1,8 @@
 """Robot logs: read MCAP files and ROS 1/2 bags into typed arrays, write runs as MCAP."""
 
 from coordtool.logs.decoders import JoyScale
+from coordtool.logs.info import LogSummary, TopicSummary, describe_log
+from coordtool.logs.mcap_writer import write_run_log
 from coordtool.logs.reader import (
     DEFAULT_ARM_JOINTS,
     DEFAULT_WHEEL_JOINTS,
@@ -28,6 +30,7 @@ __all__ = [
     "JoyScale",
     "LogFormat",
     "LogSource",
+    "LogSummary",
     "PoseSeries",
     "ReadOptions",
     "Recording",
@@ -35,9 +38,12 @@ __all__ = [
     "TimeSource",
     "TopicChoice",
     "TopicInfo",
+    "TopicSummary",
     "TwistSeries",
+    "describe_log",
     "open_log",
     "read_joint_states",
     "read_recording",
     "select_topic",
+    "write_run_log",
 ]
