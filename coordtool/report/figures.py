@@ -204,20 +204,15 @@ def _ends(ax: Axes, x: np.ndarray, y: np.ndarray, color: str) -> None:
 
 
 def _limits(ax: Axes, limits: Sequence[float]) -> None:
+    """Dashed lines at +-limit; the first one carries the legend entry "limit"."""
+    label: str | None = "limit"
     for lim in limits:
         if np.isfinite(lim) and lim > 0:
             for sign in (1.0, -1.0):
-                ax.axhline(sign * lim, color="#000000", lw=0.9, ls="--", alpha=0.7, zorder=1)
-    ax.text(
-        0.005,
-        0.98,
-        "-- limits",
-        transform=ax.transAxes,
-        fontsize=7,
-        va="top",
-        color="#000000",
-        alpha=0.7,
-    )
+                ax.axhline(
+                    sign * lim, color="#000000", lw=0.9, ls="--", alpha=0.7, zorder=1, label=label
+                )
+                label = None
 
 
 def _joint_color(k: int) -> str:
