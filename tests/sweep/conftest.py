@@ -1,0 +1,56 @@
+"""Fixtures of the sweep tests: a plan writer and a shared two-worker local cluster."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from dask.distributed import Client, LocalCluster
+
+from tests.sweep.sweep_helpers import BAD_Q_SCENARIO, SMALL_PLAN, direct_frame
+
+
+@pytest.fixture
+def write_plan(tmp_path: Path) -> Callable[..., Path]:
+    """Factory: ``write_plan(text)`` writes SWEEP.toml (and bad-q.toml beside it)."""
+    (tmp_path / "bad-q.toml").write_text(BAD_Q_SCENARIO)
+
+    def write(text: str, name: str = "SWEEP.toml") -> Path:
+        path = tmp_path / name
+        path.write_text(text)
+        return path
+
+    return write
+
+
+@pytest.fixture(scope="session")
+def small_plan(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """SMALL_PLAN written once (fixed paths, hence fixed run ids for the whole session)."""
+    root = tmp_path_factory.mktemp("plans")
+    (root / "bad-q.toml").write_text(BAD_Q_SCENARIO)
+    path = root / "SWEEP.toml"
+    path.write_text(SMALL_PLAN)
+    return path
+
+
+@pytest.fixture(scope="session")
+def expected_rows(small_plan: Path) -> pd.DataFrame:
+    """The rows of SMALL_PLAN run one by one in the test process (computed once)."""
+    return direct_frame(small_plan)
+
+
+@pytest.fixture(scope="session")
+def cluster() -> Iterator[LocalCluster]:
+    """A local cluster of two worker processes, one thread each."""
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=logging.ERROR) as c:  # fmt: skip
+        yield c
+
+
+@pytest.fixture(scope="session")
+def client(cluster: LocalCluster) -> Iterator[Client]:
+    with Client(cluster) as c:
+        yield c

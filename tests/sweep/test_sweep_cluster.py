@@ -1,0 +1,145 @@
+"""Sweeps on real Dask clusters: equal to one-by-one runs, worker loss, resume, Ctrl-C."""
+
+from __future__ import annotations
+
+import os
+import signal
+from collections.abc import Callable
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from dask.distributed import Client, LocalCluster
+
+from coordtool.sweep import (
+    ClusterOptions,
+    RunProgress,
+    SweepOptions,
+    SweepStore,
+    expand,
+    load_plan,
+    read_sweep_table,
+    run_specs,
+    sweep_to_dir,
+)
+from coordtool.sweep.engine import task_key
+from coordtool.sweep.store import PARTS_DIR
+from tests.sweep.sweep_helpers import SMALL_PLAN, sweep_frame
+
+
+def _check_complete(frame: pd.DataFrame, plan_path: Path) -> None:
+    """Every run of the plan exactly once: two controller rows if ok, one row if failed."""
+    specs = expand(load_plan(plan_path))
+    counts = frame.groupby("run_id").size()
+    assert set(counts.index) == {s.run_id for s in specs}
+    for run_id, group in frame.groupby("run_id"):
+        if (group["status"] == "ok").all():
+            assert sorted(group["controller"]) == ["perceptive", "traditional"], run_id
+        else:
+            assert len(group) == 1 and group["status"].iloc[0] == "failed", run_id
+
+
+def test_local_cluster_rows_equal_one_by_one(
+    small_plan: Path, expected_rows: pd.DataFrame, tmp_path: Path
+):
+    plan = small_plan
+    out = tmp_path / "out"
+    outcome = sweep_to_dir(SweepOptions(plan, out, ClusterOptions(workers=2)))
+    got = sweep_frame(out)
+    pd.testing.assert_frame_equal(got, expected_rows, check_exact=True)
+    _check_complete(got, plan)
+    assert outcome.runs == 16 and outcome.ran == 16 and outcome.rows == len(got)
+    # The bad-q runs fail on the worker; they are recorded with their error, not dropped.
+    failed = got[got["status"] == "failed"]
+    assert outcome.failed == len(failed) == 8
+    assert failed["error"].str.contains("3 values, the robot has 7 joints").all()
+    assert failed["pos_rms_m"].isna().all() and failed["tau_b_s"].notna().all()
+    ok = got[got["status"] == "ok"]
+    assert set(ok["tau_b_s"]) == {0.3, 0.9} and set(ok["seed"]) == {0, 1}
+    assert (ok["pos_rms_m"] > 0).all() and (ok["steps"] > 0).all()
+    assert not (out / PARTS_DIR).exists()
+    assert (out / "sweep.toml").read_text() == SMALL_PLAN
+
+
+def test_resume_skips_done_runs(
+    write_plan: Callable[..., Path], tmp_path: Path, cluster: LocalCluster
+):
+    first = write_plan(SMALL_PLAN.replace('scenario = ["straight-line", "bad-q.toml"]',
+                                          'scenario = "straight-line"')
+                       .replace("seed = [0, 1]", "seed = [0]"), "first.toml")  # fmt: skip
+    full = write_plan(SMALL_PLAN)
+    out = tmp_path / "out"
+    options = ClusterOptions(scheduler=cluster.scheduler_address)
+    done = sweep_to_dir(SweepOptions(first, out, options))
+    assert (done.runs, done.ran, done.failed) == (4, 4, 0)
+    before = read_sweep_table(out).to_pandas().set_index(["run_id", "controller"])
+    with pytest.raises(Exception, match="--resume"):
+        sweep_to_dir(SweepOptions(full, out, options))
+    again = sweep_to_dir(SweepOptions(full, out, options, resume=True))
+    assert (again.runs, again.skipped, again.ran) == (16, 4, 12)
+    after = read_sweep_table(out).to_pandas().set_index(["run_id", "controller"])
+    # The first four runs were not run again: their rows (wall time included) are unchanged.
+    pd.testing.assert_frame_equal(
+        after.loc[before.index], before, check_exact=True, check_dtype=False
+    )  # ints turn float beside null rows
+    _check_complete(after.reset_index(), full)
+    # Failed runs are tried again on resume and replace their old row.
+    third = sweep_to_dir(SweepOptions(full, out, options, resume=True))
+    assert (third.skipped, third.ran, third.failed) == (8, 8, 8)
+    assert len(read_sweep_table(out)) == len(after)
+
+
+def test_interrupt_keeps_finished_rows(
+    small_plan: Path, expected_rows: pd.DataFrame, tmp_path: Path, cluster: LocalCluster
+):
+    plan = small_plan
+    out = tmp_path / "out"
+    options = ClusterOptions(scheduler=cluster.scheduler_address)
+
+    def interrupt(progress: RunProgress) -> None:
+        if progress.done == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        sweep_to_dir(SweepOptions(plan, out, options), on_run=interrupt)
+    kept = read_sweep_table(out).to_pandas()
+    assert kept["run_id"].nunique() == 3 and (out / "sweep.parquet").is_file()
+    assert not (out / PARTS_DIR).exists()
+    rest = sweep_to_dir(SweepOptions(plan, out, options, resume=True))
+    assert rest.ran == 16 - sum(kept.groupby("run_id")["status"].first() == "ok")
+    frame = sweep_frame(out)
+    _check_complete(frame, plan)
+    pd.testing.assert_frame_equal(frame, expected_rows, check_exact=True)
+
+
+def test_worker_killed_mid_sweep(
+    small_plan: Path, expected_rows: pd.DataFrame, tmp_path: Path, client: Client
+):
+    """Runs last in this module: it kills a worker of the shared cluster (the nanny restarts it)."""
+    plan = small_plan
+    specs = expand(load_plan(plan))
+    store = SweepStore(tmp_path / "out")
+    killed: dict[str, object] = {}
+    pids = client.run(os.getpid)
+
+    def kill_once(progress: RunProgress) -> None:
+        if killed:
+            return
+        busy = {w: keys for w, keys in client.processing().items() if keys}
+        if not busy:
+            return
+        worker, keys = next(iter(busy.items()))
+        killed.update(worker=worker, pid=pids[worker], keys=set(keys))
+        os.kill(pids[worker], signal.SIGKILL)
+
+    failed = run_specs(specs, store, ClusterOptions(), on_run=kill_once, client=client)
+    pids_after = set(client.run(os.getpid).values())
+    assert killed, "no worker was busy when the first run finished"
+    assert killed["pid"] not in pids_after  # the nanny started a new worker process
+    frame = sweep_frame(store.out_dir)
+    _check_complete(frame, plan)
+    assert not frame.duplicated(["run_id", "controller"]).any()
+    pd.testing.assert_frame_equal(frame, expected_rows, check_exact=True)
+    assert failed == 8  # only the bad-q runs; none lost to the dead worker
+    lost = {s.run_id for s in specs if task_key(s) in killed["keys"]}  # type: ignore[operator]
+    assert lost and (frame[frame["run_id"].isin(lost)]["status"] == "ok").all()

@@ -1,0 +1,147 @@
+"""SWEEP.toml: expansion into run specs, and bad files -> one `error:` line naming the key."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+from dask.distributed import LocalCluster
+
+from coordtool.cli import main
+from coordtool.sweep import expand, load_plan
+from coordtool.sweep.spec import SourceKind
+
+GRID = """
+scenario = "straight-line"
+[fixed]
+duration_s = 2.0
+[grid]
+tau_b_s = [0.3, 0.5, 0.8]
+k_b = { start = 1.0, stop = 9.0, num = 3 }
+seed = [0, 1]
+"""
+
+
+def test_grid_expands_to_the_cartesian_product(write_plan: Callable[..., Path]):
+    specs = expand(load_plan(write_plan(GRID)))
+    assert len(specs) == 18 and [s.index for s in specs] == list(range(18))
+    assert {s.value("k_b") for s in specs} == {1.0, 5.0, 9.0}
+    assert all(s.value("duration_s") == 2.0 and s.value("rho_m") is None for s in specs)
+    assert all(s.source.kind is SourceKind.SCENARIO for s in specs)
+    ids = [s.run_id for s in specs]
+    assert len(set(ids)) == 18 and all(len(i) == 16 for i in ids)
+    # Ids hash the content, not the position: reordering the file keeps every id.
+    reordered = GRID.replace("tau_b_s = [0.3, 0.5, 0.8]\n", "").replace(
+        "seed = [0, 1]", "seed = [1, 0]\ntau_b_s = [0.8, 0.3, 0.5]"
+    )
+    again = expand(load_plan(write_plan(reordered, "other.toml")))
+    assert {s.run_id for s in again} == set(ids) and [s.run_id for s in again] != ids
+
+
+def test_random_draws_are_seeded_and_independent(write_plan: Callable[..., Path]):
+    text = """
+scenario = "spaceball"
+[random]
+draws = 50
+draw_seed = 11
+turning_efficiency = { low = 0.7, high = 0.95 }
+seed = { low = 0, high = 1000 }
+"""
+    specs = expand(load_plan(write_plan(text)))
+    eff = [s.value("turning_efficiency") for s in specs]
+    seeds = [s.value("seed") for s in specs]
+    assert len(specs) == 50 and all(0.7 <= e <= 0.95 for e in eff)  # type: ignore[operator]
+    assert all(isinstance(v, int) and 0 <= v <= 1000 for v in seeds)
+    assert len(set(eff)) == 50
+    same = expand(load_plan(write_plan(text, "same.toml")))
+    assert [s.run_id for s in same] == [s.run_id for s in specs]
+    # Adding an axis leaves the draws of the others unchanged; another seed changes them.
+    more = text + "k_a = { low = 1.0, high = 20.0, log = true }\n"
+    added = expand(load_plan(write_plan(more, "more.toml")))
+    assert [s.value("turning_efficiency") for s in added] == eff
+    other = expand(load_plan(write_plan(text.replace("11", "12"), "seed12.toml")))
+    assert [s.value("turning_efficiency") for s in other] != eff
+
+
+def _sweep_cli(argv: list[str], capsys: pytest.CaptureFixture[str],
+               monkeypatch: pytest.MonkeyPatch) -> tuple[int, str]:  # fmt: skip
+    monkeypatch.setattr(sys, "argv", ["coordtool", "sweep", *argv])
+    with pytest.raises(SystemExit) as exit_info:
+        main()
+    return int(exit_info.value.code or 0), capsys.readouterr().err
+
+
+BAD = [
+    ('scenario = "straight-line"\n[grid]\ntau_b = [0.3, 0.5]\n',
+     "[grid]: unknown parameter 'tau_b' (did you mean 'tau_b_s'?)"),
+    ('scenario = "straight-line"\n[grid]\ntau_b_s = [0.3, 2.0]\n',
+     "[grid] tau_b_s = 2: expected a value in [0.3, 1.0]"),
+    ('scenario = "straight-line"\n[grid]\nseed = [0.5]\n',
+     "[grid] seed = 0.5: expected a non-negative integer"),
+    ('scenario = "straight-line"\n[random]\nk_b = { low = 1.0, high = 5.0 }\n',
+     "[random] draws: missing"),
+    ('scenario = "straight-line"\n[random]\ndraws = 3\nk_b = { low = 5.0, high = 1.0 }\n',
+     "[random] k_b: low = 5.0, high = 1.0: expected low < high"),
+    ('scenario = "straight-line"\n[fixed]\nrate_hz = 0\n',
+     "[fixed] rate_hz = 0: expected a value > 0"),
+    ('scenario = "straight-line"\n[fixed]\nk_r = 1.0\n[grid]\nk_r = [1.0, 2.0]\n',
+     "[grid] k_r: already in [fixed]"),
+    ('scenario = "no-such.toml"\n', "scenario = 'no-such.toml': no such file"),
+    ('scenario = "straight-line"\nlogs = ["a.mcap"]\n', "give either scenario or logs"),
+    ('scenario = "straight-line"\nworkers = 3\n', "unknown key 'workers'"),
+    ('scenario = "straight-line"\n[grid\n', "not valid TOML"),
+    ('scenario = "straight-line"\n[grid]\ntau_b_s = []\n', "[grid] tau_b_s = []: expected"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("text", "message"), BAD)
+def test_bad_plan_is_one_error_line_naming_the_key(
+    text: str, message: str, *, write_plan: Callable[..., Path], tmp_path: Path,
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+):  # fmt: skip
+    plan = write_plan(text)
+    code, err = _sweep_cli([str(plan), "--out", str(tmp_path / "out")], capsys, monkeypatch)
+    assert code == 1
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"error: {plan}"), err
+    assert message in lines[0]
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [(["--workers", "0"], "--workers 0: expected an integer >= 1"),
+     (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"],
+      "--workers and --scheduler: choose one")],
+)  # fmt: skip
+def test_bad_cluster_options(
+    extra: list[str], message: str, *, write_plan: Callable[..., Path], tmp_path: Path,
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+):  # fmt: skip
+    plan = write_plan(GRID)
+    code, err = _sweep_cli([str(plan), "--out", str(tmp_path / "o"), *extra], capsys, monkeypatch)
+    assert code == 1 and err.strip() == f"error: {message}"
+
+
+def test_cli_end_to_end(write_plan: Callable[..., Path], tmp_path: Path, cluster: LocalCluster):
+    """The installed command: a bad plan exits 1 with one line; a good one runs quietly."""
+    exe = Path(sys.executable).with_name("coordtool")
+    bad = write_plan('scenario = "straight-line"\n[grid]\nturning_efficiency = [0.5]\n', "b.toml")
+    proc = subprocess.run([exe, "sweep", bad, "--out", tmp_path / "x"], capture_output=True,
+                          text=True, check=False)  # fmt: skip
+    assert proc.returncode == 1
+    assert proc.stderr.strip().splitlines() == [
+        f"error: {bad} [grid] turning_efficiency = 0.5: expected a value in [0.7, 0.95] "
+        "(realised / commanded turning rate (0.7-0.95))"
+    ]
+    plan = write_plan('scenario = "straight-line"\n[fixed]\nduration_s = 2.0\nrate_hz = 50.0\n'
+                      "[grid]\nseed = [0, 1]\n")  # fmt: skip
+    out = tmp_path / "out"
+    args = [exe, "sweep", plan, "--out", out, "--scheduler", cluster.scheduler_address]
+    proc = subprocess.run(args, capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert "2 runs: 0 already done, 2 run, 0 failed" in proc.stdout
+    assert proc.stderr == ""  # not a terminal: no progress bar, no Dask log lines
