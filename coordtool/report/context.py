@@ -82,6 +82,7 @@ class RunSection:
     source_sha256: str
     coordtool_version: str
     facts: tuple[tuple[str, str], ...]
+    headline: str
     metrics: Table
     figures: tuple[FigureBlock, ...]
     settings: tuple[SettingsGroup, ...]

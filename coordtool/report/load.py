@@ -240,7 +240,7 @@ def _read_metrics(path: Path) -> RunInfo:
         window_s=(window[0], window[1]),
         events=tuple(events),
         seed=top.integer("seed", optional=True),
-        rate_hz=top.number("rate_hz"),
+        rate_hz=top.number("rate_hz", allow_null=True),
         robot=limits,
         settings=settings,
         metrics=metrics,

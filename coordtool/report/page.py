@@ -5,13 +5,13 @@ from __future__ import annotations
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 
 from jinja2 import Environment, FileSystemLoader, StrictUndefined
 from markupsafe import Markup
 from matplotlib.figure import Figure
 
+from coordtool import __version__
 from coordtool.report.compare import comparison_error_figure
 from coordtool.report.context import (
     ComparisonSection,
@@ -30,7 +30,7 @@ from coordtool.report.load import load_runs
 from coordtool.report.model import Run
 from coordtool.report.output import check_output_dir, check_output_file, write_atomic
 from coordtool.report.render import render_png, render_svg
-from coordtool.report.tables import comparison_table, metrics_table, run_facts
+from coordtool.report.tables import comparison_table, headline, metrics_table, run_facts
 
 __all__ = ["RenderedPage", "ReportSummary", "build_page", "report_version", "write_report"]
 
@@ -105,11 +105,8 @@ class ReportSummary:
 
 
 def report_version() -> str:
-    """The installed coordtool version (the one writing the report)."""
-    try:
-        return metadata.version("coordtool")
-    except metadata.PackageNotFoundError:
-        return "unknown"
+    """The version of coordtool writing the report."""
+    return __version__
 
 
 def write_report(
@@ -207,6 +204,7 @@ def _section(run: Run, anchor: str, figures: tuple[FigureBlock, ...]) -> RunSect
         source_sha256=info.source_sha256 or "",
         coordtool_version=info.coordtool_version,
         facts=run_facts(run),
+        headline=headline(run),
         metrics=metrics_table(run),
         figures=figures,
         settings=info.settings,

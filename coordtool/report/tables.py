@@ -10,7 +10,14 @@ from coordtool.report.context import Cell, Table, TableRow
 from coordtool.report.model import ControllerMetrics, Run
 from coordtool.report.style import pretty_name
 
-__all__ = ["METRIC_ROWS", "MetricRow", "comparison_table", "metrics_table", "run_facts"]
+__all__ = [
+    "METRIC_ROWS",
+    "MetricRow",
+    "comparison_table",
+    "headline",
+    "metrics_table",
+    "run_facts",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -97,11 +104,27 @@ def run_facts(run: Run) -> tuple[tuple[str, str], ...]:
         ("produced by coordtool", info.coordtool_version),
         ("duration", f"{info.duration_s:g} s"),
         ("operator window", f"{info.window_s[0]:g}-{info.window_s[1]:g} s"),
-        ("control rate", f"{info.rate_hz:g} Hz"),
+        ("control rate", f"{info.rate_hz:g} Hz" if math.isfinite(info.rate_hz) else "—"),
         ("seed", "none" if info.seed is None else str(info.seed)),
         ("events", events or "none"),
         ("controllers", ", ".join(run.controllers)),
     )
+
+
+def headline(run: Run) -> str:
+    """One sentence: how the perceptive controller's peak errors compare to traditional's."""
+    trad, perc = run.metrics_of("traditional"), run.metrics_of("perceptive")
+    if trad is None or perc is None:
+        return ""
+    parts = []
+    for key, what, unit in (
+        ("pos_max_m", "peak position error", "m"),
+        ("yaw_max_rad", "peak yaw error", "rad"),
+    ):
+        a, b = float(getattr(trad, key)), float(getattr(perc, key))
+        if math.isfinite(a) and math.isfinite(b) and a > 0:
+            parts.append(f"{what} {a:.3g} → {b:.3g} {unit} ({(b - a) / a:+.0%})")
+    return "Perceptive against traditional: " + "; ".join(parts) + "." if parts else ""
 
 
 def _cells(row: MetricRow, metrics: Sequence[ControllerMetrics | None]) -> tuple[Cell, ...]:

@@ -49,6 +49,7 @@ def test_page_has_every_part(html, sim_dirs):
     assert re.search(r"Written by coordtool \d+\.\d+", html)
     assert "tau_base_s" in html and "wheel_speed_limit_rad_s" in html and "k_r" in html
     assert html.count('class="best"') >= 10
+    assert html.count("Perceptive against traditional: peak position error") == 2
 
 
 def test_better_value_of_each_row_is_marked(synthetic_dir):
