@@ -157,6 +157,7 @@ def build_page(runs: Sequence[Run], *, with_png: bool = False) -> RenderedPage:
     """
     pngs: list[tuple[str, bytes]] = []
     sections = []
+    stems = _png_stems([run.label for run in runs])
     for i, run in enumerate(runs):
         anchor = f"run-{i + 1}"
         blocks = []
@@ -166,7 +167,7 @@ def build_page(runs: Sequence[Run], *, with_png: bool = False) -> RenderedPage:
                 continue
             blocks.append(_block(fig, f"{anchor}-{kind.key}", kind.title, kind.caption))
             if with_png:
-                pngs.append((f"{_slug(run.label)}-{kind.key}.png", render_png(fig)))
+                pngs.append((f"{stems[i]}-{kind.key}.png", render_png(fig)))
         sections.append(_section(run, anchor, tuple(blocks)))
     comparison = None
     if len(runs) > 1:
@@ -222,5 +223,10 @@ def _render(context: PageContext) -> str:
     return env.get_template(TEMPLATE).render(page=context)
 
 
-def _slug(text: str) -> str:
-    return re.sub(r"[^A-Za-z0-9._-]+", "-", text).strip("-") or "run"
+def _png_stems(labels: Sequence[str]) -> list[str]:
+    """File-name-safe, distinct stems for the runs' PNG files."""
+    stems: list[str] = []
+    for i, label in enumerate(labels):
+        stem = re.sub(r"[^A-Za-z0-9._-]+", "-", label).strip("-.") or "run"
+        stems.append(stem if stem not in stems and stem != "comparison" else f"{stem}-{i + 1}")
+    return stems

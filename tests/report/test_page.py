@@ -77,18 +77,17 @@ def test_recorded_run_is_drawn_beside_the_controllers(synthetic_dir):
     assert "a&lt;b&gt;&amp;c" in page.html and "a<b>" not in page.html, "text is escaped"
 
 
-def test_png_export_at_300_dpi(synthetic_dir, tmp_path):
+def test_png_export_at_300_dpi(sim_dirs, tmp_path):
     page, png_dir = tmp_path / "report.html", tmp_path / "figures"
-    summary = write_report([synthetic_dir("a")], page, png_dir=png_dir)
+    summary = write_report([sim_dirs[0]], page, png_dir=png_dir)
     names = sorted(p.name for p in png_dir.iterdir())
     assert len(names) == summary.figure_count == 5
-    assert names == sorted(
-        f"a-{k}.png" for k in ("errors", "progress", "topdown", "commands", "contour")
-    )
-    with Image.open(png_dir / "a-progress.png") as img:
+    kinds = ("errors", "progress", "topdown", "commands", "contour")
+    assert names == sorted(f"straight-line-{k}.png" for k in kinds)
+    with Image.open(png_dir / "straight-line-progress.png") as img:
         assert img.info["dpi"] == pytest.approx((300, 300), abs=0.1)
         assert img.size == (9 * 300, round(3.4 * 300))
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["a", "figures", "report.html"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["figures", "report.html"]
 
 
 def test_report_replaces_the_old_page_whole(synthetic_dir, tmp_path):
