@@ -243,7 +243,8 @@ def record(
         with Live(Text("connecting to spacenavd..."), console=err_console,
                   refresh_per_second=10, transient=True) as live:
             recording = record_to_mcap(
-                options, out, on_status=lambda s: live.update(Text(status_line(s)))
+                options, out, on_status=lambda s: live.update(Text(status_line(s))),
+                on_writing=lambda r: live.update(Text(f"writing {out} ({r.steps} steps)...")),
             )
     else:
         recording = record_to_mcap(options, out)

@@ -10,24 +10,23 @@ __all__ = ["status_line", "summary_lines"]
 
 
 def _mm(value_m: float) -> str:
-    return "-" if not math.isfinite(value_m) else f"{value_m * 1e3:6.1f} mm"
+    return "-" if not math.isfinite(value_m) else f"{value_m * 1e3:.1f} mm"
 
 
 def status_line(status: LiveStatus) -> str:
-    """One line: time, command, each controller's EE error and s*, blocking, overruns."""
-    v = status.twist
-    parts = [
-        f"t {status.t_s:7.2f} s",
-        f"v {math.hypot(*v[:3]):.3f} m/s w {math.hypot(*v[3:]):.3f} rad/s",
-    ]
+    """One short line: time, each controller's EE error and s*, blocking, overruns."""
+    parts = [f"t {status.t_s:.2f} s"]
     for c in status.controllers:
         s_star = "" if not math.isfinite(c.s_star_m) else f" s* {c.s_star_m:.3f} m"
         parts.append(f"{c.name} e {_mm(c.e_pos_m)}{s_star}")
     blocked = [n for n, b in (("base", status.blocked_base), ("arm", status.blocked_arm)) if b]
-    parts.append("blocked: " + (", ".join(blocked) if blocked else "none"))
+    if blocked:
+        parts.append(" ".join(blocked) + " blocked")
     if status.overruns:
-        parts.append(f"overruns {status.overruns}")
-    return " | ".join(parts)
+        parts.append(f"{status.overruns} overruns")
+    if status.daemon_lost:
+        parts.append("spacenavd gone")
+    return "  ".join(parts)
 
 
 def summary_lines(recording: LiveRecording) -> list[str]:

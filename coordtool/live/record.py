@@ -94,11 +94,13 @@ def record_to_mcap(
     clock: Clock | None = None,
     stop: threading.Event | None = None,
     on_status: Callable[[LiveStatus], None] | None = None,
+    on_writing: Callable[[LiveRecording], None] | None = None,
 ) -> LiveRecording:
     """Record a live session from spacenavd into an MCAP file.
 
     SIGINT (Ctrl-C) and SIGTERM end the session cleanly while it runs; so do the
-    duration and the daemon going away. Whatever was received is then written.
+    duration and the daemon going away. Whatever was received is then written; further
+    SIGINT/SIGTERM while writing are ignored so that the recording is not lost.
 
     Args:
         options: the command's options.
@@ -106,6 +108,7 @@ def record_to_mcap(
         clock: the pace (real time by default).
         stop: set it to end the session; one is made if None.
         on_status: told the live status a few times a second.
+        on_writing: told the recording when the session has ended and writing starts.
 
     Returns:
         The recording (its timing, stop reason and event counts).
@@ -126,21 +129,27 @@ def record_to_mcap(
         else MobileManipulator.load(options.robot)
     )
     stop = stop if stop is not None else threading.Event()
-    with stop_on_signals(stop), SpacenavClient(socket_path(options.socket)) as client:
-        session = RecordSession(
-            client,
-            robot,
-            settings,
-            duration_s=options.duration_s,
-            clock=clock,
-            stop=stop,
-            on_status=on_status,
-        )
-        recording = session.run()
-    t0 = recording.wall_t0_ns
-    joy = [JoyMessage(t0 + round(j.t_s * _NS), j.axes.tolist(), j.buttons) for j in recording.joy]
-    try:
-        write_live_log(out, robot, recording.timeseries(), recording.commands(), joy, t0_ns=t0)
-    except OSError as err:
-        raise CoordtoolError(f"--out {out}: cannot write the recording ({err})") from err
+    # The handlers stay while the file is written: a Ctrl-C too many must not lose it.
+    with stop_on_signals(stop):
+        with SpacenavClient(socket_path(options.socket)) as client:
+            session = RecordSession(
+                client,
+                robot,
+                settings,
+                duration_s=options.duration_s,
+                clock=clock,
+                stop=stop,
+                on_status=on_status,
+            )
+            recording = session.run()
+        if on_writing is not None:
+            on_writing(recording)
+        t0 = recording.wall_t0_ns
+        joy = [
+            JoyMessage(t0 + round(j.t_s * _NS), j.axes.tolist(), j.buttons) for j in recording.joy
+        ]
+        try:
+            write_live_log(out, robot, recording.timeseries(), recording.commands(), joy, t0_ns=t0)
+        except OSError as err:
+            raise CoordtoolError(f"--out {out}: cannot write the recording ({err})") from err
     return recording

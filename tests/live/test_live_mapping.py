@@ -7,8 +7,10 @@ import pytest
 
 from coordtool.errors import BadConfigError
 from coordtool.live.buttons import BlockButtons, ButtonSettings
+from coordtool.live.display import status_line
 from coordtool.live.mapping import AxisMapper, SpacenavMapping
 from coordtool.live.protocol import ButtonEvent, MotionEvent
+from coordtool.live.recording import ControllerStatus, LiveStatus
 from coordtool.live.settings import load_record_settings
 from coordtool.logs import JoyScale
 
@@ -99,3 +101,23 @@ def test_bad_record_toml_names_the_key(tmp_path, text: str, match: str) -> None:
     path.write_text(text)
     with pytest.raises(BadConfigError, match=match):
         load_record_settings(path)
+
+
+def test_status_line_shows_error_s_star_and_blocking() -> None:
+    status = LiveStatus(
+        t_s=12.345,
+        twist=np.zeros(6),
+        blocked_base=True,
+        blocked_arm=False,
+        controllers=(
+            ControllerStatus("traditional", 0.0123, float("nan")),
+            ControllerStatus("perceptive", 0.0042, 0.5),
+        ),
+        overruns=0,
+        daemon_lost=False,
+    )
+    line = status_line(status)
+    assert line == (
+        "t 12.35 s  traditional e 12.3 mm  perceptive e 4.2 mm s* 0.500 m  base blocked"
+    )
+    assert len(line) < 80
