@@ -129,6 +129,8 @@ def write_report(
     Raises:
         BadResultError: bad or inconsistent input, or an output path that cannot be used.
     """
+    if len(directories) == 1 and _is_sweep_dir(Path(directories[0])):
+        return _write_sweep_report(Path(directories[0]), Path(html_path), png_dir)
     html_path = check_output_file(Path(html_path))
     if png_dir is not None:
         png_dir = check_output_dir(Path(png_dir))
@@ -230,3 +232,20 @@ def _png_stems(labels: Sequence[str]) -> list[str]:
         stem = re.sub(r"[^A-Za-z0-9._-]+", "-", label).strip("-.") or "run"
         stems.append(stem if stem not in stems and stem != "comparison" else f"{stem}-{i + 1}")
     return stems
+
+
+def _is_sweep_dir(directory: Path) -> bool:
+    """Whether a directory is a ``coordtool sweep`` output (coordtool.sweep.is_sweep_dir).
+
+    Checked here without importing coordtool.sweep (and Dask) for ordinary result dirs.
+    """
+    return (directory / "sweep.parquet").is_file() or (directory / ".sweep-parts").is_dir()
+
+
+def _write_sweep_report(directory: Path, html_path: Path, png_dir: Path | None) -> ReportSummary:
+    """A sweep directory's page: metric-versus-parameter figures and tables (coordtool.sweep)."""
+    from coordtool.sweep.page import write_sweep_report  # noqa: PLC0415 - sweep imports report
+
+    written = write_sweep_report(directory, html_path, png_dir)
+    return ReportSummary(written.html_path, written.html_bytes, written.figure_count,
+                         written.png_paths)  # fmt: skip

@@ -97,7 +97,11 @@ class SweepStore:
         return frozenset(ok.column("run_id").to_pylist())
 
     def append(self, rows: Sequence[SweepRow]) -> None:
-        """Write finished rows as one new part file (atomically: temp file, then rename)."""
+        """Write finished rows as one new part file (atomically: temp file, then rename).
+
+        All rows of a run must be in one call: on reading, a run's rows in the latest
+        part replace its earlier rows (a rerun of a failed run replaces its failed row).
+        """
         if not rows:
             return
         path = self.parts_dir / f"part-{self._next:06d}.parquet"

@@ -10,7 +10,8 @@ import pandas as pd
 import pytest
 from dask.distributed import Client, LocalCluster
 
-from tests.sweep.sweep_helpers import BAD_Q_SCENARIO, SMALL_PLAN, direct_frame
+from coordtool.sweep import SweepRow, expand, load_plan, rows_to_table, run_one
+from tests.sweep.sweep_helpers import BAD_Q_SCENARIO, SMALL_PLAN, frame_without_timing
 
 
 @pytest.fixture
@@ -37,9 +38,15 @@ def small_plan(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 @pytest.fixture(scope="session")
-def expected_rows(small_plan: Path) -> pd.DataFrame:
+def direct_rows(small_plan: Path) -> tuple[SweepRow, ...]:
     """The rows of SMALL_PLAN run one by one in the test process (computed once)."""
-    return direct_frame(small_plan)
+    return tuple(row for spec in expand(load_plan(small_plan)) for row in run_one(spec))
+
+
+@pytest.fixture(scope="session")
+def expected_rows(direct_rows: tuple[SweepRow, ...]) -> pd.DataFrame:
+    """``direct_rows`` as a frame comparable with a sweep directory's."""
+    return frame_without_timing(rows_to_table(direct_rows))
 
 
 @pytest.fixture(scope="session")

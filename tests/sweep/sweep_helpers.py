@@ -7,7 +7,7 @@ from pathlib import Path
 import pandas as pd
 import pyarrow as pa
 
-from coordtool.sweep import expand, load_plan, read_sweep_table, rows_to_table, run_one
+from coordtool.sweep import read_sweep_table
 
 SMALL_PLAN = """
 scenario = ["straight-line", "bad-q.toml"]
@@ -41,12 +41,6 @@ def frame_without_timing(table: pa.Table) -> pd.DataFrame:
     df = table.to_pandas()
     df = df.drop(columns=["wall_s"]).sort_values(["run_index", "controller"], na_position="last")
     return df.reset_index(drop=True)
-
-
-def direct_frame(plan_path: Path) -> pd.DataFrame:
-    """The rows of every run of a plan, run one by one in this process."""
-    rows = [row for spec in expand(load_plan(plan_path)) for row in run_one(spec)]
-    return frame_without_timing(rows_to_table(rows))
 
 
 def sweep_frame(out_dir: Path) -> pd.DataFrame:
