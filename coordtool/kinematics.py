@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,7 @@ __all__ = [
     "ArmKinematics",
     "MobileManipulator",
     "base_transform",
+    "integrate_arc",
     "integrate_base",
     "rpy_from_rotation",
 ]
@@ -24,11 +26,18 @@ _REVOLUTE_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelR
 
 def base_transform(base: np.ndarray) -> np.ndarray:
     """T_world_base (4x4) of a planar base pose (x_b [m], y_b [m], theta_b [rad])."""
-    c, s = np.cos(base[2]), np.sin(base[2])
-    T = np.eye(4)
-    T[0, 0], T[0, 1], T[1, 0], T[1, 1] = c, -s, s, c
-    T[0, 3], T[1, 3] = base[0], base[1]
-    return T
+    c, s = math.cos(base[2]), math.sin(base[2])
+    return np.array([[c, -s, 0.0, base[0]], [s, c, 0.0, base[1]], [0.0, 0.0, 1.0, 0.0],
+                     [0.0, 0.0, 0.0, 1.0]])
+
+
+def _cross_cols(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Column-wise cross products of two (3, n) arrays (np.cross is slow on small arrays)."""
+    out = np.empty_like(a)
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+    return out
 
 
 def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
@@ -105,6 +114,7 @@ class MobileManipulator:
         r, W = self.wheel_radius, self.track_width
         self.J_bu = np.array([[r / 2, r / 2], [-r / W, r / W]])
         self.J_bu_inv = np.linalg.inv(self.J_bu)
+        self._half_r, self._r_over_w = r / 2, r / W
 
     @classmethod
     def default(cls) -> MobileManipulator:
@@ -168,7 +178,9 @@ class MobileManipulator:
 
         For revolute joints the Jacobian's derivative is dJ_i/dq_k = z_k x J_i for k < i and
         [z_i x Jv_k; 0] for k >= i (z: joint axes, J's angular rows), and
-        dw/dq_k = w tr(J^+ dJ/dq_k) with J^+ = J^T (J J^T)^-1.
+        dw/dq_k = w tr(J^+ dJ/dq_k) with J^+ = J^T (J J^T)^-1. With G = (J J^T)^-1 J the
+        trace sums to z_k . sum_{i>k} (Jv_i x Gv_i + Jw_i x Gw_i) + Jv_k . sum_{i<=k}
+        (Gv_i x z_i): prefix and suffix sums, O(n) instead of O(n^2).
 
         Args:
             J_a: (6, n) arm Jacobian at the end-effector, any fixed alignment.
@@ -182,19 +194,16 @@ class MobileManipulator:
             return 0.0, np.zeros(J_a.shape[1])
         w = float(np.sqrt(det))
         G = np.linalg.solve(A, J_a)  # (6, n) = (J^+)^T
-        Jv, Jw = J_a[:3], J_a[3:]
-        Gv, Gw = G[:3], G[3:]
         n = J_a.shape[1]
-        # T[k, i] = sum over rows of G[:, i] * dJ[:, i]/dq_k
-        # k < i:  Gv_i . (z_k x Jv_i) + Gw_i . (z_k x Jw_i) = z_k . (Jv_i x Gv_i + Jw_i x Gw_i)
-        # k >= i: Gv_i . (z_i x Jv_k) = Jv_k . (Gv_i x z_i)
-        C = np.cross(Jv.T, Gv.T) + np.cross(Jw.T, Gw.T)  # (n, 3) rows i
-        upper = Jw.T @ C.T  # (k, i) = z_k . C_i
-        D = np.cross(Gv.T, Jw.T)  # (n, 3) rows i: Gv_i x z_i
-        lower = Jv.T @ D.T  # (k, i) = Jv_k . D_i
-        k_idx, i_idx = np.indices((n, n))
-        T = np.where(k_idx < i_idx, upper, lower)
-        return w, w * T.sum(axis=1)
+        # one call for the three column-wise cross products Jv x Gv, Jw x Gw, Gv x Jw
+        X = _cross_cols(np.hstack((J_a[:3], J_a[3:], G[:3])), np.hstack((G[:3], G[3:], J_a[3:])))
+        C = X[:, :n] + X[:, n : 2 * n]
+        # suffix sums over i > k of C and prefix sums over i <= k of D, in one cumsum
+        S = np.cumsum(np.hstack((C[:, ::-1], X[:, 2 * n :])), axis=1)
+        C_after = np.zeros((3, n))
+        C_after[:, :-1] = S[:, n - 2 :: -1][:, : n - 1]
+        grad = (J_a[3:] * C_after + J_a[:3] * S[:, n:]).sum(axis=0)
+        return w, w * grad
 
     # --- base (eq. 4-9) ---------------------------------------------------------------
     @staticmethod
@@ -235,21 +244,25 @@ class MobileManipulator:
         """
         if arm is None:
             arm = self.arm(q)
-        T_world_arm = base_transform(base) @ self.T_base_arm
+        T_world_arm = self.world_arm(base)
         T = T_world_arm @ arm.T_arm_ee
         R = T_world_arm[:3, :3]
-        c, s = np.cos(base[2]), np.sin(base[2])
+        c, s = math.cos(base[2]), math.sin(base[2])
         dx, dy = T[0, 3] - base[0], T[1, 3] - base[1]
-        # columns [v, omega] of J_b J_b^adm, then times J_b^u
-        J_adm = np.zeros((6, 2))
-        J_adm[0, 0], J_adm[1, 0] = c, s
-        J_adm[0, 1], J_adm[1, 1], J_adm[5, 1] = -dy, dx, 1.0
         J = np.empty((6, self.n_u))
-        J[:, :2] = J_adm @ self.J_bu
+        # columns [v, omega] of J_b J_b^adm (eq. 3, 7) times J_b^u (eq. 9)
+        a, b = self._half_r, self._r_over_w
+        J[:, :2] = 0.0
+        J[0, 0], J[0, 1] = a * c + b * dy, a * c - b * dy
+        J[1, 0], J[1, 1] = a * s - b * dx, a * s + b * dx
+        J[5, 0], J[5, 1] = -b, b
         J[:3, 2:] = R @ arm.J_a[:3]
         J[3:, 2:] = R @ arm.J_a[3:]
         return T, J
 
+    def world_arm(self, base: np.ndarray) -> np.ndarray:
+        """T_world_arm (4x4): the arm's mounting flange in the world, for a base pose (3,)."""
+        return base_transform(base) @ self.T_base_arm
 
 def integrate_base(
     base: np.ndarray, d_m: float, v_mps: float, omega_rad_s: float, dt_s: float
@@ -263,14 +276,20 @@ def integrate_base(
     Returns:
         ((3,) pose at the end, travelled distance at the end).
     """
-    x, y, th = base
+    x, y, th = float(base[0]), float(base[1]), float(base[2])
+    x, y, th = integrate_arc(x, y, th, v_mps, omega_rad_s, dt_s)
+    return np.array([x, y, th]), d_m + v_mps * dt_s
+
+
+def integrate_arc(
+    x: float, y: float, th: float, v_mps: float, omega_rad_s: float, dt_s: float
+) -> tuple[float, float, float]:
+    """integrate_base on plain floats, for the plant's sub-steps: (x, y, theta) at the end."""
     dth = omega_rad_s * dt_s
     if abs(dth) > 1e-9:
         radius = v_mps / omega_rad_s
-        x_new = x + radius * (np.sin(th + dth) - np.sin(th))
-        y_new = y - radius * (np.cos(th + dth) - np.cos(th))
-    else:  # second-order expansion of the arc: exact to rounding for tiny turns
-        mid = th + 0.5 * dth
-        x_new = x + v_mps * dt_s * np.cos(mid)
-        y_new = y + v_mps * dt_s * np.sin(mid)
-    return np.array([x_new, y_new, th + dth]), d_m + v_mps * dt_s
+        return (x + radius * (math.sin(th + dth) - math.sin(th)),
+                y - radius * (math.cos(th + dth) - math.cos(th)), th + dth)
+    # second-order expansion of the arc: exact to rounding for tiny turns
+    mid = th + 0.5 * dth
+    return x + v_mps * dt_s * math.cos(mid), y + v_mps * dt_s * math.sin(mid), th + dth

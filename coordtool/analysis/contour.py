@@ -26,7 +26,10 @@ class PathTracker:
     def update(self, p: np.ndarray, R: np.ndarray, t_s: float) -> tuple[float, float, float]:
         """Contour error [m], progress s [m] and lag [s] of the pose (p, R) at time t_s."""
         proj = self.path.polyline.project(pose_embedding(p, R, 1.0, self._w_rot), self._k)
-        self._k = proj.k
-        p_c, _ = self.path.pose_at(proj.k, proj.alpha)
-        lag = max(0.0, t_s - self.path.depart_time(proj.k, proj.alpha))
+        self._k = k = proj.k
+        alpha = proj.alpha
+        if alpha >= 1.0:  # the end of segment k is node k + 1, which may be a hold
+            k, alpha = k + 1, 0.0
+        p_c, _ = self.path.pose_at(k, alpha)
+        lag = max(0.0, t_s - self.path.depart_time(k, alpha))
         return float(np.linalg.norm(p_c - p)), proj.s, lag

@@ -52,17 +52,25 @@ class Polyline:
 
     Projection is onto the segments, not only the nodes, and only within a window of
     segments around the previous result, so that it cannot jump to another part of a
-    self-crossing path and costs O(window) per call, not O(length).
+    self-crossing path and costs O(window) per call, not O(length). Segment vectors and
+    their squared lengths are kept as nodes are appended, so a call does no setup.
     """
 
     def __init__(self, width: int, window_back: int, window_ahead: int) -> None:
         self._s = GrowingArray(1)
         self._y = GrowingArray(width)
+        self._d = GrowingArray(width)  # segment vectors y_{i+1} - y_i
+        self._dd = GrowingArray(2)  # |d_i|^2 and 1 / |d_i|^2 (0 for a zero-length segment)
         self.window_back = window_back
         self.window_ahead = window_ahead
 
     def append(self, s: float, y: np.ndarray) -> None:
         """Append a node at progress s (non-decreasing) with weighted coordinates y."""
+        if len(self._s):
+            d = y - self._y.view[-1]
+            dd = float(d @ d)
+            self._d.append(d)
+            self._dd.append((dd, 1.0 / dd if dd > 0.0 else 0.0))
         self._s.append(s)
         self._y.append(y)
 
@@ -79,6 +87,17 @@ class Polyline:
         """(n, width) weighted coordinates of the nodes."""
         return self._y.view
 
+    def _closest(self, y: np.ndarray, lo: int, hi: int) -> tuple[np.ndarray, np.ndarray]:
+        """Squared distances (hi-lo,) and fractions of y's closest points on segments lo..hi-1."""
+        rel = y - self._y.view[lo:hi]
+        D = self._d.view[lo:hi]
+        num = (rel * D).sum(axis=1)
+        dd = self._dd.view[lo:hi]
+        alpha = np.clip(num * dd[:, 1], 0.0, 1.0)
+        # |rel - alpha d|^2 without forming the difference
+        dist2 = (rel * rel).sum(axis=1) - alpha * (2.0 * num - alpha * dd[:, 0])
+        return dist2, alpha
+
     def project(self, y: np.ndarray, k_prev: int, tie_tol: float = 1e-12) -> Projection:
         """Closest point to y on segments [k_prev - back, k_prev + ahead].
 
@@ -90,27 +109,18 @@ class Polyline:
             y: (width,) weighted coordinates of the measured output.
             k_prev: segment of the previous projection.
         """
-        n = len(self)
-        S, Y = self.s, self.y
-        if n == 1:
-            return Projection(0, 0.0, float(S[0]), float(np.sum((Y[0] - y) ** 2)))
+        n_seg = len(self) - 1
+        if n_seg == 0:
+            y0 = self._y.view[0]
+            return Projection(0, 0.0, float(self.s[0]), float(np.sum((y0 - y) ** 2)))
         lo = max(0, k_prev - self.window_back)
-        hi = min(n - 1, k_prev + self.window_ahead + 1)  # segments lo .. hi-1
-        A = Y[lo:hi]
-        D = Y[lo + 1 : hi + 1] - A
-        dd = np.einsum("ij,ij->i", D, D)
-        rel = y - A
-        num = np.einsum("ij,ij->i", rel, D)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            alpha = np.where(dd > 0.0, np.clip(num / dd, 0.0, 1.0), 0.0)
-        diff = rel - alpha[:, None] * D
-        dist2 = np.einsum("ij,ij->i", diff, diff)
-        best = dist2.min()
-        j = int(np.flatnonzero(dist2 <= best + tie_tol)[-1])
+        hi = min(n_seg, k_prev + self.window_ahead + 1)
+        dist2, alpha = self._closest(y, lo, hi)
+        j = int(np.flatnonzero(dist2 <= dist2.min() + tie_tol)[-1])
         k = lo + j
         a = float(alpha[j])
-        s = float(S[k] + a * (S[k + 1] - S[k]))
-        return Projection(k, a, s, float(dist2[j]))
+        S = self.s
+        return Projection(k, a, float(S[k] + a * (S[k + 1] - S[k])), float(dist2[j]))
 
     def locate(self, s: float) -> tuple[int, float]:
         """Segment k and fraction alpha at progress s (clamped to the curve's ends)."""

@@ -13,7 +13,7 @@ def damped_pinv(J: np.ndarray, damping: float) -> np.ndarray:
     With damping = 0 this is the Moore-Penrose pseudo-inverse of a full-row-rank J.
     """
     A = J @ J.T
-    A[np.diag_indices_from(A)] += damping * damping
+    A.flat[:: A.shape[0] + 1] += damping * damping
     return np.linalg.solve(A, J).T
 
 
@@ -27,5 +27,5 @@ def resolve(J: np.ndarray, xdot: np.ndarray, u0: np.ndarray, damping: float) -> 
         damping: damping of the pseudo-inverse (0 for Moore-Penrose).
     """
     A = J @ J.T
-    A[np.diag_indices_from(A)] += damping * damping
+    A.flat[:: A.shape[0] + 1] += damping * damping
     return u0 + J.T @ np.linalg.solve(A, xdot - J @ u0)
