@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import signal
 import threading
@@ -10,7 +11,7 @@ from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from coordtool.errors import CoordtoolError
+from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.kinematics import MobileManipulator
 from coordtool.live.clock import Clock
 from coordtool.live.protocol import DEFAULT_SOCKET, SpacenavClient
@@ -42,6 +43,11 @@ class RecordOptions:
     controller: str | None = None
     config: Path | None = None
     robot: Path | None = None
+
+    def __post_init__(self) -> None:
+        d = self.duration_s
+        if d is not None and not (math.isfinite(d) and d > 0):
+            raise BadConfigError(f"--duration {d}: expected a positive number of seconds")
 
 
 def socket_path(option: Path | None, environ: Mapping[str, str] = os.environ) -> Path:

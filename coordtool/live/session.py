@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import math
 import threading
 import time
@@ -20,6 +21,7 @@ from coordtool.live.protocol import ButtonEvent, MotionEvent, SpacenavClient
 from coordtool.live.recording import ControllerStatus, JoySample, LiveRecording, LiveStatus
 from coordtool.live.settings import RecordSettings
 from coordtool.live.timing import TimingRecorder
+from coordtool.logs.buffers import RowBuffer
 from coordtool.sim import ClosedLoop
 
 __all__ = ["RecordSession", "StopReason"]
@@ -97,13 +99,13 @@ class RecordSession:
             ClosedLoop(name, self.robot, s.plant, s.control, self.initial, 0.0, dt, s.seed, cap)
             for name in s.controllers
         ]
-        t_cmd: list[float] = []
-        twists: list[np.ndarray] = []
+        twists = RowBuffer(6, cap)  # "time" is the step index; no object per step
         joy: list[JoySample] = []
         timing = TimingRecorder(dt)
         counts = {"motion": 0, "button": 0}
         status_every = max(1, round(s.status_every_s / dt))
         last_axes = np.full(6, np.nan)
+        gc.freeze()  # the setup's objects: out of the collector's way while it runs
         wall_t0_ns = time.time_ns()
         start = self.clock.now_s()
         deadline = start
@@ -131,8 +133,7 @@ class RecordSession:
                     joy.append(JoySample(t, axes, tuple(self.buttons.pressed)))
                     last_axes = axes
                 twist = self.mapper.twist(axes)
-                t_cmd.append(t)
-                twists.append(twist)
+                twists.append(k, twist)
                 rows = [
                     loop.step(twist, self.buttons.blocked_base, self.buttons.blocked_arm)
                     for loop in loops
@@ -150,9 +151,11 @@ class RecordSession:
                 deadline += dt
         except KeyboardInterrupt:  # without a SIGINT handler, Ctrl-C lands here
             reason = StopReason.INTERRUPTED
+        finally:
+            gc.unfreeze()
         return LiveRecording(
-            t_s=np.asarray(t_cmd, float),
-            twist=np.asarray(twists, float).reshape(len(t_cmd), 6),
+            t_s=np.arange(len(twists)) * dt,
+            twist=twists.values().copy(),
             dt_s=dt,
             joy=tuple(joy),
             traces=tuple(loop.trace(tail_s=None) for loop in loops),

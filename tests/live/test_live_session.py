@@ -7,8 +7,15 @@ import threading
 import numpy as np
 import pytest
 
+from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.live import RecordOptions, RecordSettings, StopReason, record_to_mcap
-from coordtool.live.protocol import EVENT_SIZE, ButtonEvent, MotionEvent, SpacenavClient
+from coordtool.live.protocol import (
+    EVENT_SIZE,
+    ButtonEvent,
+    MotionEvent,
+    SpacenavClient,
+    SpacenavUnavailableError,
+)
 from coordtool.live.session import RecordSession
 from coordtool.logs import read_recording
 from tests.live.fake_spacenavd import FakeSpacenavd, LockstepClock, Scripted
@@ -173,3 +180,16 @@ def test_a_stall_restarts_the_schedule_instead_of_a_burst(sock_dir, robot) -> No
 
 def test_event_size_constant() -> None:
     assert EVENT_SIZE == 8 * 4
+
+
+def test_bad_options_fail_before_connecting(sock_dir) -> None:
+    absent = sock_dir / "absent.sock"  # connecting would fail differently
+    with pytest.raises(BadConfigError, match="--duration -1"):
+        RecordOptions(socket=absent, duration_s=-1.0)
+    with pytest.raises(BadConfigError, match="--controller 'fancy'"):
+        record_to_mcap(RecordOptions(socket=absent, controller="fancy"), sock_dir / "x.mcap")
+    with pytest.raises(CoordtoolError, match="is a directory"):
+        record_to_mcap(RecordOptions(socket=absent), sock_dir)
+    with pytest.raises(SpacenavUnavailableError, match=str(absent)):
+        record_to_mcap(RecordOptions(socket=absent), sock_dir / "x.mcap")
+    assert not (sock_dir / "x.mcap").exists()
