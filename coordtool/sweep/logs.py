@@ -2,16 +2,21 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
+from coordtool.commands import BlockEvent
 from coordtool.errors import CoordtoolError
 from coordtool.kinematics import MobileManipulator
 from coordtool.sim import SimInputs
 from coordtool.sweep.params import RunSettings
 from coordtool.trace import ControllerTrace
 
-__all__ = ["Recording", "prepare_log"]
+__all__ = ["DEFAULT_LOG_RATE_HZ", "Recording", "prepare_log"]
+
+DEFAULT_LOG_RATE_HZ = 100.0
+"""Control rate of a replayed log when the sweep does not set rate_hz (as `coordtool replay`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -23,12 +28,33 @@ class Recording:
     source_sha256: str | None
 
 
+@functools.lru_cache(maxsize=4)
+def _read(path: Path, robot: MobileManipulator) -> tuple[object, str]:
+    """The log read once per process (and its digest); runs of one log share it."""
+    from coordtool.logs import ReadOptions, read_recording  # noqa: PLC0415 - heavy, logs only
+    from coordtool.logs.digest import log_sha256  # noqa: PLC0415
+
+    return read_recording(path, ReadOptions.for_robot(robot)), log_sha256(path)
+
+
 def prepare_log(path: Path, robot: MobileManipulator, settings: RunSettings) -> Recording:
-    """The closed-loop inputs of a log, with the sweep's seed, rate and obstacle applied.
+    """The closed-loop inputs of a log, as `coordtool replay` builds them, with the sweep's
+    seed, rate and swept obstacle (in the recording's time) applied.
 
     Raises:
-        CoordtoolError: the log cannot be replayed.
+        CoordtoolError: the log cannot be read or replayed, or duration_s is swept (a log's
+            session is its own).
     """
-    raise CoordtoolError(
-        f"{path}: replaying logs in a sweep needs `coordtool replay`, which this version lacks"
-    )
+    try:
+        from coordtool.replay import ReplaySettings, replay_inputs  # noqa: PLC0415
+    except ImportError as err:
+        raise CoordtoolError(f"{path}: replaying logs needs coordtool.replay ({err})") from err
+    if settings.duration_s is not None:
+        raise CoordtoolError(f"{path}: duration_s cannot be set for a log (its session is its own)")
+    recording, digest = _read(path, robot)
+    rate = DEFAULT_LOG_RATE_HZ if settings.rate_hz is None else settings.rate_hz
+    replay_settings = ReplaySettings(rate_hz=rate, seed=settings.seed or 0)
+    events: tuple[BlockEvent, ...] = settings.events(())
+    replay = replay_inputs(recording, robot, replay_settings, events)  # type: ignore[arg-type]
+    recorded = replay.recorded(robot, settings.controller)
+    return Recording(replay.inputs, recorded, digest)

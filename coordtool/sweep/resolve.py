@@ -162,6 +162,11 @@ def check_plan(plan: SweepPlan, specs: tuple[RunSpec, ...]) -> None:
     for axis in plan.random:
         candidates += [("random", axis.name, v) for v in _extremes(axis.law)]
     for source in plan.sources:
+        swept = {name for _, name, _ in candidates}
+        if source.kind is SourceKind.LOG and "duration_s" in swept:
+            raise BadConfigError(
+                f"{plan.path}: duration_s cannot be set with logs (a log's session is its own)"
+            )
         try:
             base = base_settings(source, plan.block_target)
         except CoordtoolError as err:
