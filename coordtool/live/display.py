@@ -37,11 +37,13 @@ def summary_lines(recording: LiveRecording) -> list[str]:
         f"{1 / recording.dt_s:g} Hz) from {recording.socket}; stopped: {recording.stop_reason}",
         f"events: {recording.motion_events} motion, {recording.button_events} button"
         + (
-            f"; {recording.bytes_discarded} bytes of a partial event dropped"
+            f"; {recording.bytes_discarded} unread bytes dropped"
             if recording.bytes_discarded
             else ""
         ),
     ]
+    if recording.reader_error:
+        lines.append(f"reading stopped: {recording.reader_error}")
     if tm.steps:
         lines.append(
             f"timing: wake-up late mean {tm.late_mean_s * 1e3:.2f} ms, p99 "

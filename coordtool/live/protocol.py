@@ -109,7 +109,8 @@ class SpacenavClient:
     """A connection to spacenavd; reads events without blocking.
 
     Use as a context manager, or call close(). After the daemon goes away, `closed` is
-    True and poll() returns what was received before.
+    True and poll() returns what was received before. An event of unknown type ends the
+    reading the same way (the stream cannot be trusted after it), with `error` set.
     """
 
     def __init__(self, path: Path) -> None:
@@ -129,7 +130,8 @@ class SpacenavClient:
         self._sock.setblocking(False)
         self._buffer = bytearray()
         self.closed = False
-        self.bytes_discarded = 0  # a partial event left when the daemon went away
+        self.error: str | None = None  # why reading stopped, when not the daemon's end
+        self.bytes_discarded = 0  # bytes left unread when the connection ended
 
     def fileno(self) -> int:
         """The socket's descriptor (for select)."""
@@ -149,10 +151,18 @@ class SpacenavClient:
                 break
             self._buffer += chunk
         n = len(self._buffer) // EVENT_SIZE
-        events = [
-            decode_event(bytes(self._buffer[i * EVENT_SIZE : (i + 1) * EVENT_SIZE]))
-            for i in range(n)
-        ]
+        events: list[Event] = []
+        for i in range(n):
+            try:
+                events.append(
+                    decode_event(bytes(self._buffer[i * EVENT_SIZE : (i + 1) * EVENT_SIZE]))
+                )
+            except SpacenavUnavailableError as err:  # misaligned or not spacenavd: stop here
+                self.error = str(err)
+                self.closed = True
+                self.bytes_discarded = len(self._buffer) - i * EVENT_SIZE
+                self._buffer.clear()
+                return events
         del self._buffer[: n * EVENT_SIZE]
         if self.closed:
             self.bytes_discarded = len(self._buffer)

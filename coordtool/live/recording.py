@@ -73,7 +73,9 @@ class LiveRecording:
         stop_reason: why it ended (a StopReason value).
         timing: how well the schedule was kept.
         motion_events, button_events: events received.
-        bytes_discarded: a partial event left when the daemon went away.
+        bytes_discarded: bytes left unread when the connection ended (a partial event, or
+            everything after an event of unknown type).
+        reader_error: why reading stopped early (an unknown event), else None.
         wall_t0_ns: wall-clock time [ns since the epoch] of the first step.
         socket: the daemon's socket.
     """
@@ -88,6 +90,7 @@ class LiveRecording:
     motion_events: int
     button_events: int
     bytes_discarded: int
+    reader_error: str | None
     wall_t0_ns: int
     socket: str
 

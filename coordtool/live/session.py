@@ -35,6 +35,7 @@ class StopReason(StrEnum):
     DURATION = "duration reached"
     INTERRUPTED = "interrupted"
     DAEMON_LOST = "spacenavd went away"
+    BAD_EVENT = "spacenavd sent an event of unknown type"
 
 
 class RecordSession:
@@ -143,7 +144,8 @@ class RecordSession:
                 if self.on_status is not None and k % status_every == 0:
                     self.on_status(self._status(t, twist, loops, rows, timing))
                 if self.client.closed:
-                    reason = StopReason.DAEMON_LOST
+                    bad = self.client.error is not None
+                    reason = StopReason.BAD_EVENT if bad else StopReason.DAEMON_LOST
                     break
                 if self.stop.is_set():
                     reason = StopReason.INTERRUPTED
@@ -164,6 +166,7 @@ class RecordSession:
             motion_events=counts["motion"],
             button_events=counts["button"],
             bytes_discarded=self.client.bytes_discarded,
+            reader_error=self.client.error,
             wall_t0_ns=wall_t0_ns,
             socket=str(self.client.path),
         )

@@ -15,10 +15,14 @@ from coordtool.live.protocol import Event, encode_event
 
 @dataclass(frozen=True)
 class Scripted:
-    """An event the daemon sends t_s after the client connects."""
+    """An event (or raw bytes, to send garbage) the daemon sends t_s after the client connects."""
 
     t_s: float
-    event: Event
+    event: Event | bytes
+
+
+def _wire(item: Event | bytes) -> bytes:
+    return item if isinstance(item, bytes) else encode_event(item)
 
 
 class FakeSpacenavd:
@@ -59,7 +63,7 @@ class FakeSpacenavd:
         if not self._accepted.wait(5.0) or self._conn is None or self.gone:
             return
         while self._sent < len(self.script) and self.script[self._sent].t_s <= t_s + 1e-12:
-            self._conn.sendall(encode_event(self.script[self._sent].event))
+            self._conn.sendall(_wire(self.script[self._sent].event))
             self._sent += 1
         if self._sent == len(self.script) and self.die:
             self.vanish()
@@ -78,7 +82,7 @@ class FakeSpacenavd:
             if delay > 0:
                 time.sleep(delay)
             try:
-                self._conn.sendall(encode_event(item.event))
+                self._conn.sendall(_wire(item.event))
             except OSError:
                 return
             self._sent += 1

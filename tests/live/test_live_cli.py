@@ -129,7 +129,7 @@ def test_daemon_dies_mid_stream_socket_from_environment(sock_dir: Path) -> None:
         d.close()
     assert res.returncode == 0, res.stderr
     assert "stopped: spacenavd went away" in res.stdout
-    assert f"{len(script)} motion" in res.stdout and "20 bytes of a partial event" in res.stdout
+    assert f"{len(script)} motion" in res.stdout and "20 unread bytes dropped" in res.stdout
     msgs = read_all(out)
     rows = twist_rows(msgs)
     assert distinct(rows)[:2] == [twist_of(A), twist_of(B)]

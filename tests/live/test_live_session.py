@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import struct
 import threading
 
 import numpy as np
@@ -15,6 +16,7 @@ from coordtool.live.protocol import (
     MotionEvent,
     SpacenavClient,
     SpacenavUnavailableError,
+    encode_event,
 )
 from coordtool.live.session import RecordSession
 from coordtool.logs import read_recording
@@ -193,3 +195,21 @@ def test_bad_options_fail_before_connecting(sock_dir) -> None:
     with pytest.raises(SpacenavUnavailableError, match=str(absent)):
         record_to_mcap(RecordOptions(socket=absent), sock_dir / "x.mcap")
     assert not (sock_dir / "x.mcap").exists()
+
+
+def test_unknown_event_type_ends_the_recording_cleanly(sock_dir) -> None:
+    garbage = struct.pack("=8i", 9, 0, 0, 0, 0, 0, 0, 0) + encode_event(A)
+    script = [Scripted(0.005, A), Scripted(0.205, B), Scripted(0.215, garbage)]
+    d = FakeSpacenavd(sock_dir / "bad.sock", script, die=False)
+    out = sock_dir / "bad.mcap"
+    try:
+        rec = record_to_mcap(RecordOptions(socket=d.path), out, clock=LockstepClock(d))
+    finally:
+        d.close()
+    assert rec.stop_reason == StopReason.BAD_EVENT
+    assert "unknown type 9" in rec.reader_error
+    assert rec.bytes_discarded == 2 * EVENT_SIZE
+    assert rec.steps == 23 and rec.motion_events == 2  # garbage read at step 22, the last
+    np.testing.assert_allclose(rec.twist[-1], TWIST_B)
+    msgs = read_all(out)
+    assert len(msgs["/perceptive/joint_states"]) == 23
