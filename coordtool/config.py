@@ -95,6 +95,12 @@ class PlantSettings:
         if self.substeps < 1:
             raise BadConfigError(f"plant.substeps = {self.substeps}: expected an integer >= 1")
 
+    @property
+    def measurement_noisy(self) -> bool:
+        """Whether measured outputs differ from the true state."""
+        return not self.ideal and bool(self.base_noise_m or self.base_noise_rad
+                                       or self.joint_noise_rad)
+
     def as_ideal(self) -> PlantSettings:
         """The same plant with no lag, slip, noise or turning error."""
         return replace(self, ideal=True)
@@ -131,7 +137,7 @@ class ControllerSettings:
     w_arm_pos: float = 1.0
     w_arm_rot: float = 0.09
     window_back: int = 50
-    window_ahead: int = 400
+    window_ahead: int = 200
     arm_reference: str = "plan"
     lead_tol_m: float = 1e-4
 

@@ -6,7 +6,7 @@ import numpy as np
 
 from coordtool.config import PlantSettings
 from coordtool.control.base import Measurement
-from coordtool.kinematics import MobileManipulator, integrate_base
+from coordtool.kinematics import MobileManipulator, integrate_arc, integrate_base
 
 __all__ = ["Plant", "saturate"]
 
@@ -56,12 +56,11 @@ class Plant:
         self._slip_std = np.array([settings.slip_v_std, settings.slip_omega_std])
         self._slip = not self._ideal and bool(self._slip_std.any())
         self._no_slip = np.zeros(2)
-        self._noisy = not self._ideal and bool(
-            settings.base_noise_m or settings.base_noise_rad or settings.joint_noise_rad
-        )
+        self._noisy = settings.measurement_noisy
         r, W = robot.wheel_radius, robot.track_width
         eta = 1.0 if self._ideal else settings.turning_efficiency
         self._body = np.array([[r / 2, r / 2], [-eta * r / W, eta * r / W]])
+        self._half_r, self._turn = r / 2, eta * r / W
 
     def measure(self) -> Measurement:
         """The measured outputs, with the configured noise."""
@@ -92,12 +91,24 @@ class Plant:
             v, w = self._body @ u_b
             self.base, self.d_b = integrate_base(self.base, self.d_b, v, w, self.dt_s)
             return
-        scale = 1.0 + slip
+        # plain floats: a handful of scalar operations per sub-step, no small arrays
+        ul, ur = float(u_b[0]), float(u_b[1])
+        wl, wr = float(self.wheel[0]), float(self.wheel[1])
+        half_r, turn = self._half_r, self._turn
+        v_scale, w_scale = 1.0 + float(slip[0]), 1.0 + float(slip[1])
+        mean_b, decay_b, h = self._mean_b, self._decay_b, self._h
+        x, y, th = float(self.base[0]), float(self.base[1]), float(self.base[2])
+        d = self.d_b
         for _ in range(self._n_sub):
-            mean = u_b + (self.wheel - u_b) * self._mean_b
-            self.wheel = u_b + (self.wheel - u_b) * self._decay_b
-            v, w = (self._body @ mean) * scale
-            self.base, self.d_b = integrate_base(self.base, self.d_b, v, w, self._h)
+            ml, mr = ul + (wl - ul) * mean_b, ur + (wr - ur) * mean_b
+            wl, wr = ul + (wl - ul) * decay_b, ur + (wr - ur) * decay_b
+            v = half_r * (ml + mr) * v_scale
+            w = turn * (mr - ml) * w_scale
+            x, y, th = integrate_arc(x, y, th, v, w, h)
+            d += v * h
+        self.wheel = np.array([wl, wr])
+        self.base = np.array([x, y, th])
+        self.d_b = d
 
     def _step_arm(self, u_a: np.ndarray, blocked: bool) -> None:
         if blocked:

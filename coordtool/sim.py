@@ -13,7 +13,6 @@ from coordtool.analysis.contour import PathTracker
 from coordtool.commands import BlockEvent, BlockTarget, CommandStream, InitialState
 from coordtool.config import ControllerSettings, PlantSettings
 from coordtool.control import CONTROLLERS
-from coordtool.control.reference import DesiredPath
 from coordtool.errors import BadConfigError
 from coordtool.kinematics import MobileManipulator, rpy_from_rotation
 from coordtool.plant import Plant
@@ -113,12 +112,11 @@ class ClosedLoop:
         self.dt_s = dt_s
         self.t0_s = t0_s
         self.k = 0  # steps taken; time is t0 + k dt, exactly as the command grid's
-        self.rho_m = control.rho_m
         self.plant = Plant(robot, plant_settings, initial.base, initial.q, dt_s, seed)
         self.meas = self.plant.measure()
+        self._noisy = plant_settings.measurement_noisy
         self.controller = cls(robot, control, self.meas, t0_s)
-        self.path = DesiredPath(robot.fk(initial.base, initial.q), t0_s, control.rho_m,
-                                control.window_back, control.window_ahead)
+        self.path = self.controller.desired
         self._tracker = PathTracker(self.path)
         self._rec = TraceRecorder(capacity, robot.n_joints)
         self._p_prev: np.ndarray | None = None
@@ -133,9 +131,9 @@ class ClosedLoop:
         """
         robot, dt, t = self.robot, self.dt_s, self.t_s
         s_d = self.path.length
-        out = self.controller.step(twist, self.meas, dt)
-        self.path.advance(twist, dt)
-        T = robot.fk(self.plant.base, self.plant.q)
+        out = self.controller.step(twist, self.meas, dt)  # advances self.path by dt
+        # the controller's pose from the measurement is the true one unless measurements are noisy
+        T = robot.fk(self.plant.base, self.plant.q) if self._noisy else out.T_world_ee
         p, R = T[:3, 3], T[:3, :3]
         contour, s_ee, lag = self._tracker.update(p, R, t)
         length = self.path.length

@@ -8,6 +8,7 @@ from typing import Protocol
 import numpy as np
 
 from coordtool.config import ControllerSettings
+from coordtool.control.reference import DesiredPath
 from coordtool.kinematics import MobileManipulator
 
 __all__ = ["ControlOutput", "Controller", "Measurement"]
@@ -36,19 +37,28 @@ class ControlOutput:
         u: (2+n,) commanded motor velocities [u_l, u_r, u_1..u_n] (rad/s), pre-saturation.
         p_ref: (3,) the controller's own end-effector reference position (world) [m].
         R_ref: (3, 3) its reference orientation (world).
+        T_world_ee: (4, 4) end-effector pose computed from the measurement (world).
         s_star, s_b, s_a: perceptive references [m] (NaN for a time-based controller).
     """
 
     u: np.ndarray
     p_ref: np.ndarray
     R_ref: np.ndarray
+    T_world_ee: np.ndarray
     s_star: float = float("nan")
     s_b: float = float("nan")
     s_a: float = float("nan")
 
 
 class Controller(Protocol):
-    """A controller of the mobile manipulator, stepped at the control rate."""
+    """A controller of the mobile manipulator, stepped at the control rate.
+
+    Attributes:
+        desired: the operator's desired path r_d, integrated by the controller from the
+            commands it has been given (the loop measures progress and contour on it).
+    """
+
+    desired: DesiredPath
 
     def __init__(
         self,

@@ -9,7 +9,7 @@ from coordtool.config import ControllerSettings
 from coordtool.control.base import ControlOutput, Measurement
 from coordtool.control.plan import MotionPlan
 from coordtool.control.redundancy import resolve
-from coordtool.kinematics import MobileManipulator, base_transform
+from coordtool.kinematics import MobileManipulator
 
 __all__ = ["PerceptiveController"]
 
@@ -43,6 +43,7 @@ class PerceptiveController:
         self.robot = robot
         self.settings = settings
         self.plan = MotionPlan(robot, settings, initial, t0_s)
+        self.desired = self.plan.desired
         self._k_b = 0
         self._k_a = 0
         self._s_star = 0.0
@@ -67,10 +68,11 @@ class PerceptiveController:
         ff_arm = sigma if proj_a.s > lead else 1.0
 
         p_ref, R_ref = plan.desired.pose_at(ref.k, ref.alpha)
+        T_world_arm = robot.world_arm(meas.base)
         if settings.arm_reference == "world":
-            T_arm_world = np.linalg.inv(base_transform(meas.base) @ robot.T_base_arm)
-            p_a = T_arm_world[:3, :3] @ p_ref + T_arm_world[:3, 3]
-            R_a = T_arm_world[:3, :3] @ R_ref
+            R_arm_world = T_world_arm[:3, :3].T
+            p_a = R_arm_world @ (p_ref - T_world_arm[:3, 3])
+            R_a = R_arm_world @ R_ref
         else:
             p_a, R_a = ref.p_a, ref.R_a
 
@@ -83,5 +85,5 @@ class PerceptiveController:
         xdot[3:] = ff_arm * ref.twist_a[3:] + settings.k_a * pin.log3(R_a @ T_a[:3, :3].T)
         u[2:] = resolve(arm.J_a, xdot, ff_arm * ref.u_a, settings.damping)
 
-        return ControlOutput(u=u, p_ref=p_ref, R_ref=R_ref,
+        return ControlOutput(u=u, p_ref=p_ref, R_ref=R_ref, T_world_ee=T_world_arm @ T_a,
                              s_star=s_star, s_b=proj_b.s, s_a=proj_a.s)

@@ -14,6 +14,8 @@ from coordtool.kinematics import MobileManipulator, integrate_base
 
 __all__ = ["MotionPlan", "PlanPoint"]
 
+_VEL = 14  # first velocity column of a plan node row
+
 
 class PlanPoint:
     """The plan at one progress s: references and feed-forward of both subsystems.
@@ -62,14 +64,9 @@ class MotionPlan:
         self._sqrt_wb = np.sqrt(np.asarray(settings.w_base, dtype=float))
         self.base_line = Polyline(2, settings.window_back, settings.window_ahead)
         self.arm_line = Polyline(12, settings.window_back, settings.window_ahead)
-        self._r_b = GrowingArray(2)
-        self._rdot_b = GrowingArray(2)
-        self._p_a = GrowingArray(3)
-        self._R_a = GrowingArray(9)
-        self._twist_a = GrowingArray(6)
-        self._u_a = GrowingArray(n)
-        self._sdot = GrowingArray(1)
-        self._zero_u_a = np.zeros(n)
+        # one row per node: r_b (2) | p_a (3) | R_a (9) || rdot_b (2) | twist_a (6) | u_a (n) | sdot
+        self._nodes = GrowingArray(_VEL + 9 + n)
+        self._row = np.zeros(_VEL + 9 + n)
         self._append_node()
 
     # --- building (eq. 13-14) -----------------------------------------------------------
@@ -85,13 +82,11 @@ class MotionPlan:
     def _append_node(self) -> None:
         s = self.desired.s
         T_a = self._arm.T_arm_ee
-        self._r_b.append((self._d, self._base[2]))
-        self._rdot_b.append(0.0)
-        self._p_a.append(T_a[:3, 3])
-        self._R_a.append(T_a[:3, :3].reshape(9))
-        self._twist_a.append(0.0)
-        self._u_a.append(self._zero_u_a)
-        self._sdot.append(0.0)
+        row = self._row  # velocities stay zero: the newest point is at rest
+        row[0], row[1] = self._d, self._base[2]
+        row[2:5] = T_a[:3, 3]
+        row[5:_VEL] = T_a[:3, :3].reshape(9)
+        self._nodes.append(row)
         self.base_line.append(s, self.base_embedding(self._d, self._base[2]))
         self.arm_line.append(s, self.arm_embedding(T_a))
 
@@ -101,13 +96,14 @@ class MotionPlan:
         if not self.desired.advance(twist, dt_s):
             return  # a hold: no length in s, nothing to plan
         robot = self.robot
-        u = task_space_command(robot, self.settings, self._base, self._q, self._arm,
+        u, _ = task_space_command(robot, self.settings, self._base, self._q, self._arm,
                                p_d, R_d, twist)
         rdot_b = robot.J_bu @ u[:2]
-        self._rdot_b.set_last(rdot_b)
-        self._twist_a.set_last(self._arm.J_a @ u[2:])
-        self._u_a.set_last(u[2:])
-        self._sdot.set_last((self.desired.s - s_before) / dt_s)
+        last = self._nodes.view[-1]
+        last[_VEL : _VEL + 2] = rdot_b
+        last[_VEL + 2 : _VEL + 8] = self._arm.J_a @ u[2:]
+        last[_VEL + 8 : -1] = u[2:]
+        last[-1] = (self.desired.s - s_before) / dt_s
         self._base, self._d = integrate_base(self._base, self._d, rdot_b[0], rdot_b[1], dt_s)
         self._q = self._q + u[2:] * dt_s
         self._arm = robot.arm(self._q)
@@ -130,14 +126,14 @@ class MotionPlan:
         k, alpha = self.base_line.locate(s)
         if alpha >= 1.0:
             k, alpha = k + 1, 0.0
-        r_b = self._r_b.view
-        p_a, R_a = self._p_a.view, self._R_a.view
-        R_k = R_a[k].reshape(3, 3)
+        nodes = self._nodes.view
+        node = nodes[k]
+        R_k = node[5:_VEL].reshape(3, 3)
         if alpha > 0.0:
-            rb = r_b[k] + alpha * (r_b[k + 1] - r_b[k])
-            pa = p_a[k] + alpha * (p_a[k + 1] - p_a[k])
-            Ra = R_k @ pin.exp3(alpha * pin.log3(R_k.T @ R_a[k + 1].reshape(3, 3)))
+            nxt = nodes[k + 1]
+            pos = node[:5] + alpha * (nxt[:5] - node[:5])  # r_b and p_a
+            Ra = R_k @ pin.exp3(alpha * pin.log3(R_k.T @ nxt[5:_VEL].reshape(3, 3)))
         else:
-            rb, pa, Ra = r_b[k].copy(), p_a[k].copy(), R_k.copy()
-        return PlanPoint(k, alpha, rb, self._rdot_b.view[k], pa, Ra,
-                         self._twist_a.view[k], self._u_a.view[k], float(self._sdot.view[k, 0]))
+            pos, Ra = node[:5].copy(), R_k.copy()
+        return PlanPoint(k, alpha, pos[:2], node[_VEL : _VEL + 2], pos[2:5], Ra,
+                         node[_VEL + 2 : _VEL + 8], node[_VEL + 8 : -1], float(node[-1]))

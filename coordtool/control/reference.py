@@ -50,16 +50,17 @@ class DesiredPath:
         self.R = T_world_ee[:3, :3].copy()
         self.s = 0.0
         self.t_s = t0_s
-        self._nodes_p = GrowingArray(3)
-        self._nodes_R = GrowingArray(9)
-        self._t = GrowingArray(2)
+        self._nodes = GrowingArray(14)  # p (3) | R (9) | t_arrive, t_depart
+        self._row = np.empty(14)
         self.polyline = Polyline(12, window_back, window_ahead)
         self._append_node()
 
     def _append_node(self) -> None:
-        self._nodes_p.append(self.p)
-        self._nodes_R.append(self.R.reshape(9))
-        self._t.append((self.t_s, self.t_s))
+        row = self._row
+        row[:3] = self.p
+        row[3:12] = self.R.reshape(9)
+        row[12] = row[13] = self.t_s
+        self._nodes.append(row)
         self.polyline.append(self.s, pose_embedding(self.p, self.R, 1.0, self.rho_m**2))
 
     def advance(self, twist: np.ndarray, dt: float) -> bool:
@@ -67,7 +68,7 @@ class DesiredPath:
         ds = arc_length_rate(twist, self.rho_m) * dt
         self.t_s += dt
         if ds <= 0.0:
-            self._t.set_last((self._t.view[-1, 0], self.t_s))
+            self._nodes.view[-1, 13] = self.t_s
             return False
         self.p = self.p + twist[:3] * dt
         self.R = pin.exp3(twist[3:] * dt) @ self.R
@@ -90,18 +91,19 @@ class DesiredPath:
 
     def pose_at(self, k: int, alpha: float) -> tuple[np.ndarray, np.ndarray]:
         """Desired (p (3,), R (3, 3)) at fraction alpha of segment k."""
-        P, Rs = self._nodes_p.view, self._nodes_R.view
-        R_k = Rs[k].reshape(3, 3)
-        if alpha <= 0.0 or k + 1 >= len(P):
-            return P[k].copy(), R_k.copy()
-        R_next = Rs[k + 1].reshape(3, 3)
-        p = P[k] + alpha * (P[k + 1] - P[k])
-        R = R_k @ pin.exp3(alpha * pin.log3(R_k.T @ R_next))
+        nodes = self._nodes.view
+        node = nodes[k]
+        R_k = node[3:12].reshape(3, 3)
+        if alpha <= 0.0 or k + 1 >= len(nodes):
+            return node[:3].copy(), R_k.copy()
+        nxt = nodes[k + 1]
+        p = node[:3] + alpha * (nxt[:3] - node[:3])
+        R = R_k @ pin.exp3(alpha * pin.log3(R_k.T @ nxt[3:12].reshape(3, 3)))
         return p, R
 
     def depart_time(self, k: int, alpha: float) -> float:
         """Last time [s] the desired pose was at fraction alpha of segment k."""
-        T = self._t.view
-        if alpha <= 0.0 or k + 1 >= len(T):
-            return float(T[k, 1])
-        return float(T[k, 1] + alpha * (T[k + 1, 0] - T[k, 1]))
+        nodes = self._nodes.view
+        if alpha <= 0.0 or k + 1 >= len(nodes):
+            return float(nodes[k, 13])
+        return float(nodes[k, 13] + alpha * (nodes[k + 1, 12] - nodes[k, 13]))

@@ -23,7 +23,7 @@ def task_space_command(
     p_d: np.ndarray,
     R_d: np.ndarray,
     twist_d: np.ndarray,
-) -> np.ndarray:
+) -> tuple[np.ndarray, np.ndarray]:
     """u = J_m^+ (rdot_d + K_r (r_d - r)) + (I - J_m^+ J_m) u0 (eq. 11-12).
 
     The pose error is [p_d - p; log(R_d R^T)] (world-aligned) and u0 moves the arm along
@@ -36,7 +36,7 @@ def task_space_command(
         twist_d: (6,) desired end-effector twist, world-aligned.
 
     Returns:
-        (2+n,) motor velocities [u_l, u_r, u_1..u_n].
+        ((2+n,) motor velocities [u_l, u_r, u_1..u_n], (4, 4) T_world_ee at the state).
     """
     T, J = robot.whole_body(base, q, arm)
     xdot = np.empty(6)
@@ -45,7 +45,7 @@ def task_space_command(
     u0 = np.zeros(robot.n_u)
     if settings.k_null > 0.0:
         u0[2:] = settings.k_null * robot.manipulability_gradient(arm.J_a)[1]
-    return resolve(J, xdot, u0, settings.damping)
+    return resolve(J, xdot, u0, settings.damping), T
 
 
 class TraditionalController:
@@ -62,13 +62,14 @@ class TraditionalController:
     ) -> None:
         self.robot = robot
         self.settings = settings
-        self.desired = DesiredPath(robot.fk(initial.base, initial.q), t0_s, settings.rho_m)
+        self.desired = DesiredPath(robot.fk(initial.base, initial.q), t0_s, settings.rho_m,
+                                   settings.window_back, settings.window_ahead)
 
     def step(self, twist: np.ndarray, meas: Measurement, dt_s: float) -> ControlOutput:
         """Eq. 11-12 against the time-based reference r_d(t), then advance r_d by dt."""
         p_d, R_d = self.desired.p, self.desired.R
-        u = task_space_command(
+        u, T = task_space_command(
             self.robot, self.settings, meas.base, meas.q, self.robot.arm(meas.q), p_d, R_d, twist
         )
         self.desired.advance(twist, dt_s)
-        return ControlOutput(u=u, p_ref=p_d, R_ref=R_d)
+        return ControlOutput(u=u, p_ref=p_d, R_ref=R_d, T_world_ee=T)
