@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +11,7 @@ import pinocchio as pin
 
 from coordtool.config import RobotConfig, load_robot_config
 from coordtool.errors import BadConfigError
+from coordtool.linalg import spd_solve
 
 __all__ = [
     "ArmKinematics",
@@ -193,16 +194,17 @@ class MobileManipulator:
         if det <= 0.0:
             return 0.0, np.zeros(J_a.shape[1])
         w = float(np.sqrt(det))
-        G = np.linalg.solve(A, J_a)  # (6, n) = (J^+)^T
+        G = spd_solve(A, J_a)  # (6, n) = (J^+)^T
         n = J_a.shape[1]
+        Jv, Jw = J_a[:3], J_a[3:]
         # one call for the three column-wise cross products Jv x Gv, Jw x Gw, Gv x Jw
-        X = _cross_cols(np.hstack((J_a[:3], J_a[3:], G[:3])), np.hstack((G[:3], G[3:], J_a[3:])))
+        X = _cross_cols(np.concatenate((Jv, Jw, G[:3]), axis=1),
+                        np.concatenate((G[:3], G[3:], Jw), axis=1))
         C = X[:, :n] + X[:, n : 2 * n]
-        # suffix sums over i > k of C and prefix sums over i <= k of D, in one cumsum
-        S = np.cumsum(np.hstack((C[:, ::-1], X[:, 2 * n :])), axis=1)
-        C_after = np.zeros((3, n))
-        C_after[:, :-1] = S[:, n - 2 :: -1][:, : n - 1]
-        grad = (J_a[3:] * C_after + J_a[:3] * S[:, n:]).sum(axis=0)
+        # prefix sums of C and of D (= X[:, 2n:]) in one cumsum; suffix = total - prefix
+        S = np.cumsum(np.concatenate((C, X[:, 2 * n :]), axis=1), axis=1)
+        total_C = S[:, n - 1 : n]
+        grad = (Jw * (total_C - S[:, :n]) + Jv * (S[:, n:] - total_C)).sum(axis=0)
         return w, w * grad
 
     # --- base (eq. 4-9) ---------------------------------------------------------------

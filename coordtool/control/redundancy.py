@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from coordtool.linalg import spd_solve
+
 __all__ = ["damped_pinv", "resolve"]
 
 
@@ -14,7 +16,7 @@ def damped_pinv(J: np.ndarray, damping: float) -> np.ndarray:
     """
     A = J @ J.T
     A.flat[:: A.shape[0] + 1] += damping * damping
-    return np.linalg.solve(A, J).T
+    return spd_solve(A, J).T
 
 
 def resolve(J: np.ndarray, xdot: np.ndarray, u0: np.ndarray, damping: float) -> np.ndarray:
@@ -28,4 +30,4 @@ def resolve(J: np.ndarray, xdot: np.ndarray, u0: np.ndarray, damping: float) -> 
     """
     A = J @ J.T
     A.flat[:: A.shape[0] + 1] += damping * damping
-    return u0 + J.T @ np.linalg.solve(A, xdot - J @ u0)
+    return u0 + J.T @ spd_solve(A, xdot - J @ u0)
