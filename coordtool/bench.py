@@ -64,14 +64,26 @@ class ProcessRun:
 
 def simulate_process(duration_s: float, out_dir: Path) -> ProcessRun:
     """Run `coordtool simulate` on the spaceball scenario as its own process."""
-    cmd = [sys.executable, "-c", "from coordtool.cli import main; main()", "simulate",
-           "--scenario", "spaceball", "--duration", str(duration_s), "--out", str(out_dir)]
+    cmd = [
+        sys.executable,
+        "-c",
+        "from coordtool.cli import main; main()",
+        "simulate",
+        "--scenario",
+        "spaceball",
+        "--duration",
+        str(duration_s),
+        "--out",
+        str(out_dir),
+    ]
     start = time.perf_counter()
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(proc.pid, 0)
-    wall = time.perf_counter() - start
-    if status != 0:
-        raise RuntimeError(f"simulate --duration {duration_s} failed: {proc.stderr.read()!r}")
+    with tempfile.TemporaryFile() as err:
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - start
+        if status != 0:
+            err.seek(0)
+            raise RuntimeError(f"simulate --duration {duration_s} failed: {err.read()!r}")
     return ProcessRun(wall, usage.ru_maxrss / 1024.0)
 
 
@@ -97,8 +109,12 @@ def main(argv: list[str] | None = None) -> None:
     steps: dict[str, dict[str, float]] = {}
     for name in ("traditional", "perceptive"):
         n, per = min((loop_step_s(robot, name, 60.0) for _ in range(2)), key=lambda r: r[1])
-        steps[name] = {"steps": n, "us_per_step": per * 1e6, "steps_per_s": 1.0 / per,
-                       "ratio_to_floor": per / floor}
+        steps[name] = {
+            "steps": n,
+            "us_per_step": per * 1e6,
+            "steps_per_s": 1.0 / per,
+            "ratio_to_floor": per / floor,
+        }
     results["floor_us_per_step"] = floor * 1e6
     results["closed_loop"] = steps
 
@@ -112,26 +128,43 @@ def main(argv: list[str] | None = None) -> None:
         say(f"coordtool simulate, {short:.0f} s and {long:.0f} s sessions ...")
         a = simulate_process(short, Path(tmp) / "short")
         b = simulate_process(long, Path(tmp) / "long")
-        results["simulate"] = {"short": {"session_s": short, **asdict(a)},
-                               "long": {"session_s": long, **asdict(b)},
-                               "long_over_short": b.wall_s / a.wall_s}
+        results["simulate"] = {
+            "short": {"session_s": short, **asdict(a)},
+            "long": {"session_s": long, **asdict(b)},
+            "long_over_short": b.wall_s / a.wall_s,
+        }
         say("log reading ...")
         from coordtool.logs.bench import make_joint_state_log, measure_joint_state_read_rate
 
         log = make_joint_state_log(Path(tmp) / "joints.mcap")
         rates = measure_joint_state_read_rate(log)
-        results["joint_state_read"] = {"coordtool_msgs_per_s": rates.coordtool_msgs_per_s,
-                                       "rosbags_msgs_per_s": rates.rosbags_msgs_per_s,
-                                       "ratio": rates.coordtool_msgs_per_s / rates.rosbags_msgs_per_s}
+        results["joint_state_read"] = {
+            "coordtool_msgs_per_s": rates.coordtool_msgs_per_s,
+            "rosbags_msgs_per_s": rates.rosbags_msgs_per_s,
+            "ratio": rates.coordtool_msgs_per_s / rates.rosbags_msgs_per_s,
+        }
         say("report of two 30 s runs ...")
         from coordtool.report.bench import measure_report_time
 
         dirs = []
         for seed in (0, 1):
             d = Path(tmp) / f"sb{seed}"
-            subprocess.run([sys.executable, "-c", "from coordtool.cli import main; main()",
-                            "simulate", "--scenario", "spaceball", "--seed", str(seed),
-                            "--out", str(d)], check=True, stdout=subprocess.DEVNULL)
+            subprocess.run(
+                [
+                    sys.executable,
+                    "-c",
+                    "from coordtool.cli import main; main()",
+                    "simulate",
+                    "--scenario",
+                    "spaceball",
+                    "--seed",
+                    str(seed),
+                    "--out",
+                    str(d),
+                ],
+                check=True,
+                stdout=subprocess.DEVNULL,
+            )
             dirs.append(d)
         timing = measure_report_time(dirs)
         results["report"] = {"seconds": timing.seconds, "html_bytes": timing.html_bytes}
@@ -145,7 +178,7 @@ def main(argv: list[str] | None = None) -> None:
     _print_table(results)
 
 
-def _print_table(r: dict) -> None:  # type: ignore[type-arg]
+def _print_table(r: dict) -> None:
     from rich.console import Console
     from rich.table import Table
 
@@ -154,17 +187,24 @@ def _print_table(r: dict) -> None:  # type: ignore[type-arg]
     table.add_column("value", justify="right")
     table.add_row("floor: FK + Jacobian + 6x9 solve", f"{r['floor_us_per_step']:.1f} us/step")
     for name, s in r["closed_loop"].items():
-        table.add_row(f"{name} closed-loop step", f"{s['us_per_step']:.1f} us "
-                      f"({s['steps_per_s']:.0f}/s, {s['ratio_to_floor']:.2f}x floor)")
+        table.add_row(
+            f"{name} closed-loop step",
+            f"{s['us_per_step']:.1f} us "
+            f"({s['steps_per_s']:.0f}/s, {s['ratio_to_floor']:.2f}x floor)",
+        )
     c = r["controllers_session_s"]
     table.add_row(f"both controllers, {c['session_s']:.0f} s session", f"{c['wall_s']:.2f} s")
     sim = r["simulate"]
     for key in ("short", "long"):
-        table.add_row(f"simulate {sim[key]['session_s']:.0f} s session",
-                      f"{sim[key]['wall_s']:.1f} s, {sim[key]['peak_rss_mb']:.0f} MB peak")
+        table.add_row(
+            f"simulate {sim[key]['session_s']:.0f} s session",
+            f"{sim[key]['wall_s']:.1f} s, {sim[key]['peak_rss_mb']:.0f} MB peak",
+        )
     table.add_row("simulate long / short", f"{sim['long_over_short']:.2f}x")
     j = r["joint_state_read"]
-    table.add_row("JointState read vs rosbags", f"{j['ratio']:.2f}x ({j['coordtool_msgs_per_s']:.0f} msg/s)")
+    table.add_row(
+        "JointState read vs rosbags", f"{j['ratio']:.2f}x ({j['coordtool_msgs_per_s']:.0f} msg/s)"
+    )
     table.add_row("report of two 30 s runs", f"{r['report']['seconds']:.2f} s")
     sw = r["sweep"]
     table.add_row("sweep scaling 2 vs 1 workers", f"{sw['scaling_ratio']:.2f}x")

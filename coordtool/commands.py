@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 
@@ -52,7 +52,7 @@ class CommandStream:
         return out
 
 
-class BlockTarget(str, Enum):
+class BlockTarget(StrEnum):
     """Which subsystem an obstacle stops."""
 
     BASE = "base"
@@ -72,8 +72,7 @@ class BlockEvent:
             0.0 <= self.start_s < self.end_s
         ):
             raise BadConfigError(
-                f"block {self.target.value}:{self.start_s}-{self.end_s}: expected "
-                "0 <= start < end"
+                f"block {self.target.value}:{self.start_s}-{self.end_s}: expected 0 <= start < end"
             )
 
     @classmethod

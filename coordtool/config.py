@@ -89,8 +89,13 @@ class PlantSettings:
             _check_range("plant.tau_base_s", self.tau_base_s, 0.3, 1.0)
             _check_range("plant.turning_efficiency", self.turning_efficiency, 0.7, 0.95)
             _check_range("plant.tau_arm_s", self.tau_arm_s, 0.01, 0.05)
-        for name in ("slip_v_std", "slip_omega_std", "base_noise_m", "base_noise_rad",
-                     "joint_noise_rad"):
+        for name in (
+            "slip_v_std",
+            "slip_omega_std",
+            "base_noise_m",
+            "base_noise_rad",
+            "joint_noise_rad",
+        ):
             _check_range(f"plant.{name}", getattr(self, name), 0.0, 1.0)
         if self.substeps < 1:
             raise BadConfigError(f"plant.substeps = {self.substeps}: expected an integer >= 1")
@@ -98,8 +103,9 @@ class PlantSettings:
     @property
     def measurement_noisy(self) -> bool:
         """Whether measured outputs differ from the true state."""
-        return not self.ideal and bool(self.base_noise_m or self.base_noise_rad
-                                       or self.joint_noise_rad)
+        return not self.ideal and bool(
+            self.base_noise_m or self.base_noise_rad or self.joint_noise_rad
+        )
 
     def as_ideal(self) -> PlantSettings:
         """The same plant with no lag, slip, noise or turning error."""
@@ -279,8 +285,11 @@ def load_robot_config(path: Path | None = None) -> RobotConfig:
             raise BadConfigError(f"{path} [base] {name} = {value}: expected a positive number")
     mount = settings_from_table(MountSettings, data.get("mount", {}), f"{path} [mount]")
     wheel_joints = data.get("wheel_joints", ["left_wheel_joint", "right_wheel_joint"])
-    if (not isinstance(wheel_joints, list) or len(wheel_joints) != 2
-            or not all(isinstance(w, str) for w in wheel_joints)):
+    if (
+        not isinstance(wheel_joints, list)
+        or len(wheel_joints) != 2
+        or not all(isinstance(w, str) for w in wheel_joints)
+    ):
         raise BadConfigError(f"{path}: wheel_joints = {wheel_joints!r}: expected two names")
     return RobotConfig(
         name=str(data.get("name", path.stem)),

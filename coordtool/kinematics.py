@@ -28,8 +28,9 @@ _REVOLUTE_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelR
 def base_transform(base: np.ndarray) -> np.ndarray:
     """T_world_base (4x4) of a planar base pose (x_b [m], y_b [m], theta_b [rad])."""
     c, s = math.cos(base[2]), math.sin(base[2])
-    return np.array([[c, -s, 0.0, base[0]], [s, c, 0.0, base[1]], [0.0, 0.0, 1.0, 0.0],
-                     [0.0, 0.0, 0.0, 1.0]])
+    return np.array(
+        [[c, -s, 0.0, base[0]], [s, c, 0.0, base[1]], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
+    )
 
 
 def _cross_cols(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -162,9 +163,11 @@ class MobileManipulator:
             parent_body = parent
             while parent_body.type != pin.FrameType.BODY and parent_body.parentFrame != 0:
                 parent_body = model.frames[parent_body.parentFrame]
-            T_world_parent = data.oMf[model.getFrameId(parent_body.name)] if (
-                parent_body.type == pin.FrameType.BODY
-            ) else pin.SE3.Identity()
+            T_world_parent = (
+                data.oMf[model.getFrameId(parent_body.name)]
+                if (parent_body.type == pin.FrameType.BODY)
+                else pin.SE3.Identity()
+            )
             parent_name = parent_body.name if parent_body.type == pin.FrameType.BODY else "arm_root"
             T = T_world_parent.inverse() * data.oMf[model.getFrameId(frame.name)]
             out.append((parent_name, frame.name, T.homogeneous))
@@ -198,8 +201,9 @@ class MobileManipulator:
         n = J_a.shape[1]
         Jv, Jw = J_a[:3], J_a[3:]
         # one call for the three column-wise cross products Jv x Gv, Jw x Gw, Gv x Jw
-        X = _cross_cols(np.concatenate((Jv, Jw, G[:3]), axis=1),
-                        np.concatenate((G[:3], G[3:], Jw), axis=1))
+        X = _cross_cols(
+            np.concatenate((Jv, Jw, G[:3]), axis=1), np.concatenate((G[:3], G[3:], Jw), axis=1)
+        )
         C = X[:, :n] + X[:, n : 2 * n]
         # prefix sums of C and of D (= X[:, 2n:]) in one cumsum; suffix = total - prefix
         S = np.cumsum(np.concatenate((C, X[:, 2 * n :]), axis=1), axis=1)
@@ -266,6 +270,7 @@ class MobileManipulator:
         """T_world_arm (4x4): the arm's mounting flange in the world, for a base pose (3,)."""
         return base_transform(base) @ self.T_base_arm
 
+
 def integrate_base(
     base: np.ndarray, d_m: float, v_mps: float, omega_rad_s: float, dt_s: float
 ) -> tuple[np.ndarray, float]:
@@ -290,8 +295,11 @@ def integrate_arc(
     dth = omega_rad_s * dt_s
     if abs(dth) > 1e-9:
         radius = v_mps / omega_rad_s
-        return (x + radius * (math.sin(th + dth) - math.sin(th)),
-                y - radius * (math.cos(th + dth) - math.cos(th)), th + dth)
+        return (
+            x + radius * (math.sin(th + dth) - math.sin(th)),
+            y - radius * (math.cos(th + dth) - math.cos(th)),
+            th + dth,
+        )
     # second-order expansion of the arc: exact to rounding for tiny turns
     mid = th + 0.5 * dth
     return x + v_mps * dt_s * math.cos(mid), y + v_mps * dt_s * math.sin(mid), th + dth

@@ -32,8 +32,15 @@ class Plant:
     does not move and its actuators stall (their velocity state is zero).
     """
 
-    def __init__(self, robot: MobileManipulator, settings: PlantSettings,
-                 base: np.ndarray, q: np.ndarray, dt_s: float, seed: int) -> None:
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        settings: PlantSettings,
+        base: np.ndarray,
+        q: np.ndarray,
+        dt_s: float,
+        seed: int,
+    ) -> None:
         self.robot = robot
         self.settings = settings
         self.dt_s = dt_s
@@ -70,8 +77,11 @@ class Plant:
         rng = self._rng
         noise = rng.standard_normal(3 + self.q.size)
         base = self.base + noise[:3] * (s.base_noise_m, s.base_noise_m, s.base_noise_rad)
-        return Measurement(base=base, d_b=self.d_b + noise[0] * s.base_noise_m,
-                           q=self.q + noise[3:] * s.joint_noise_rad)
+        return Measurement(
+            base=base,
+            d_b=self.d_b + noise[0] * s.base_noise_m,
+            q=self.q + noise[3:] * s.joint_noise_rad,
+        )
 
     def step(self, u_cmd: np.ndarray, blocked_base: bool, blocked_arm: bool) -> None:
         """Advance one control period under command u_cmd (2+n,)."""

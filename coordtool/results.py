@@ -99,8 +99,9 @@ def run(
     if recorded is not None:
         traces = (*traces, recorded)
     metrics = {tr.controller: controller_metrics(tr, inputs.window_s) for tr in traces}
-    return RunResult(inputs, robot, plant, control, traces, MappingProxyType(metrics),
-                     source_sha256)
+    return RunResult(
+        inputs, robot, plant, control, traces, MappingProxyType(metrics), source_sha256
+    )
 
 
 Writer = Callable[[RunResult, pd.DataFrame, Path], None]
@@ -121,13 +122,17 @@ def _write_log(result: RunResult, frame: pd.DataFrame, path: Path) -> None:
 
 
 WRITERS: Mapping[str, Writer] = MappingProxyType(
-    {"metrics.json": _write_metrics, "timeseries.parquet": _write_timeseries,
-     "log.mcap": _write_log}
+    {
+        "metrics.json": _write_metrics,
+        "timeseries.parquet": _write_timeseries,
+        "log.mcap": _write_log,
+    }
 )
 
 
-def write_result_dir(result: RunResult, out_dir: Path,
-                     writers: Mapping[str, Writer] = WRITERS) -> None:
+def write_result_dir(
+    result: RunResult, out_dir: Path, writers: Mapping[str, Writer] = WRITERS
+) -> None:
     """Write metrics.json, timeseries.parquet and log.mcap into out_dir.
 
     Everything is written into a temporary sibling directory first and moved into place

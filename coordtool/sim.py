@@ -138,8 +138,9 @@ class ClosedLoop:
         contour, s_ee, lag = self._tracker.update(p, R, t)
         length = self.path.length
         self.progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
-        self.speed_mps = (float("nan") if self._p_prev is None
-                          else float(np.linalg.norm(p - self._p_prev)) / dt)
+        self.speed_mps = (
+            float("nan") if self._p_prev is None else float(np.linalg.norm(p - self._p_prev)) / dt
+        )
         self._p_prev = p
         rec = self._rec
         row = rec.next_row()
@@ -191,14 +192,26 @@ def run_controller(
     n_cmd = t_grid.size
     n_max = n_cmd + math.ceil(inputs.tail_max_s * inputs.rate_hz - 1e-9) + 1
     t_end = inputs.window_s[1]
-    loop = ClosedLoop(name, robot, plant_settings, control, inputs.initial, float(t_grid[0]),
-                      inputs.dt_s, inputs.seed, capacity=n_max)
+    loop = ClosedLoop(
+        name,
+        robot,
+        plant_settings,
+        control,
+        inputs.initial,
+        float(t_grid[0]),
+        inputs.dt_s,
+        inputs.seed,
+        capacity=n_max,
+    )
     events = () if plant_settings.ideal else inputs.events
     zero = np.zeros(6)
     for k in range(n_max):
         t = loop.t_s
-        loop.step(twists[k] if k < n_cmd else zero,
-                  _blocked(events, BlockTarget.BASE, t), _blocked(events, BlockTarget.ARM, t))
+        loop.step(
+            twists[k] if k < n_cmd else zero,
+            _blocked(events, BlockTarget.BASE, t),
+            _blocked(events, BlockTarget.ARM, t),
+        )
         if on_step is not None:
             on_step(1)
         if k >= n_cmd and loop.done():

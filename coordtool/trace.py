@@ -15,11 +15,28 @@ POSE = ("x", "y", "z", "roll", "pitch", "yaw")
 def timeseries_columns(n_joints: int) -> list[str]:
     """Column order of timeseries.parquet for an arm of n_joints."""
     return [
-        "controller", "t", *POSE, *(f"{c}_d" for c in POSE),
-        "e_pos", "e_yaw", "e_rot", "e_contour", "lag", "s_d", "s_star", "s_a", "s_b",
-        "u_l", "u_r", *(f"u_{i + 1}" for i in range(n_joints)),
-        "base_x", "base_y", "base_theta", *(f"q_{i + 1}" for i in range(n_joints)),
-        "blocked_base", "blocked_arm",
+        "controller",
+        "t",
+        *POSE,
+        *(f"{c}_d" for c in POSE),
+        "e_pos",
+        "e_yaw",
+        "e_rot",
+        "e_contour",
+        "lag",
+        "s_d",
+        "s_star",
+        "s_a",
+        "s_b",
+        "u_l",
+        "u_r",
+        *(f"u_{i + 1}" for i in range(n_joints)),
+        "base_x",
+        "base_y",
+        "base_theta",
+        *(f"q_{i + 1}" for i in range(n_joints)),
+        "blocked_base",
+        "blocked_arm",
     ]
 
 
@@ -75,7 +92,10 @@ class ControllerTrace:
         """The rows of timeseries.parquet for this controller."""
         n = self.q.shape[1]
         cols = timeseries_columns(n)
-        data: dict[str, object] = {"controller": np.full(self.steps, self.controller), "t": self.t_s}
+        data: dict[str, object] = {
+            "controller": np.full(self.steps, self.controller),
+            "t": self.t_s,
+        }
         for i, c in enumerate(POSE):
             data[c] = self.pose[:, i]
             data[f"{c}_d"] = self.pose_ref[:, i]
@@ -108,8 +128,15 @@ class TraceRecorder:
             self._grow()
         return self.f[self.n]
 
-    def record(self, u: np.ndarray, base: np.ndarray, q: np.ndarray, blocked_base: bool,
-               blocked_arm: bool, progress: float) -> None:
+    def record(
+        self,
+        u: np.ndarray,
+        base: np.ndarray,
+        q: np.ndarray,
+        blocked_base: bool,
+        blocked_arm: bool,
+        progress: float,
+    ) -> None:
         """Fill the rest of the row started by next_row and close it."""
         n = self.n
         self.u[n] = u
@@ -130,12 +157,24 @@ class TraceRecorder:
         """Freeze the first n rows."""
         n, f = self.n, self.f[: self.n]
         return ControllerTrace(
-            controller=controller, t_s=f[:, 0].copy(), pose=f[:, 1:7].copy(),
-            pose_ref=f[:, 7:13].copy(), e_pos=f[:, 13].copy(), e_yaw=f[:, 14].copy(),
-            e_rot=f[:, 15].copy(), e_contour=f[:, 16].copy(), lag=f[:, 17].copy(),
-            s_d=f[:, 18].copy(), s_star=f[:, 19].copy(), s_a=f[:, 20].copy(),
-            s_b=f[:, 21].copy(), u=self.u[:n].copy(), base=self.base[:n].copy(),
-            q=self.q[:n].copy(), blocked_base=self.blocked[:n, 0].copy(),
-            blocked_arm=self.blocked[:n, 1].copy(), progress=self.progress[:n].copy(),
+            controller=controller,
+            t_s=f[:, 0].copy(),
+            pose=f[:, 1:7].copy(),
+            pose_ref=f[:, 7:13].copy(),
+            e_pos=f[:, 13].copy(),
+            e_yaw=f[:, 14].copy(),
+            e_rot=f[:, 15].copy(),
+            e_contour=f[:, 16].copy(),
+            lag=f[:, 17].copy(),
+            s_d=f[:, 18].copy(),
+            s_star=f[:, 19].copy(),
+            s_a=f[:, 20].copy(),
+            s_b=f[:, 21].copy(),
+            u=self.u[:n].copy(),
+            base=self.base[:n].copy(),
+            q=self.q[:n].copy(),
+            blocked_base=self.blocked[:n, 0].copy(),
+            blocked_arm=self.blocked[:n, 1].copy(),
+            progress=self.progress[:n].copy(),
             tail_s=tail_s,
         )

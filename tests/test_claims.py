@@ -28,7 +28,7 @@ def straight(robot) -> RunResult:
 
 
 def test_claim1_ideal_plant_controllers_are_equivalent(robot):
-    """"Equivalent to the traditional task-level control methods" when nothing unexpected happens."""
+    """The paper: "equivalent to the traditional task-level control methods" without events."""
     for name in ("straight-line", "spaceball"):
         result = _run(robot, name, ideal=True)
         trad, perc = result.traces
@@ -45,9 +45,9 @@ def test_claim2_perceptive_tracks_better_and_waits_for_the_blocked_base(straight
     assert mp.yaw_rms_rad < mt.yaw_rms_rad
     # last 0.5 s of the blockage: the perceptive end-effector and s* stand still
     i0, i1 = _at(perc, 7.5), _at(perc, 8.0)
-    moved = np.linalg.norm(perc.pose[i0:i1 + 1, :3] - perc.pose[i0, :3], axis=1).max()
+    moved = np.linalg.norm(perc.pose[i0 : i1 + 1, :3] - perc.pose[i0, :3], axis=1).max()
     assert moved < 1e-3
-    assert np.ptp(perc.s_star[i0:i1 + 1]) == 0.0
+    assert np.ptp(perc.s_star[i0 : i1 + 1]) == 0.0
     # while the traditional error keeps growing
     assert trad.e_pos[_at(trad, 8.0)] >= trad.e_pos[_at(trad, 7.0)] + 0.01
     # and after the obstacle the perceptive run resumes by itself and completes the path
@@ -66,7 +66,7 @@ def test_claim3_both_blocked_traditional_commands_grow_perceptive_stay(robot):
         if trace.controller == "traditional":
             assert end >= 2.0 * start
         else:
-            peak = np.linalg.norm(trace.u[i0:i1 + 1], axis=1)
+            peak = np.linalg.norm(trace.u[i0 : i1 + 1], axis=1)
             assert np.all(np.abs(peak - start) <= 0.2 * start)
 
 

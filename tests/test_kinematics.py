@@ -20,8 +20,9 @@ def _random_states(robot: MobileManipulator, n: int, seed: int = 1):
         yield base, q
 
 
-def _fd_twist(robot: MobileManipulator, base: np.ndarray, q: np.ndarray, u: np.ndarray,
-              h: float = 1e-6) -> np.ndarray:
+def _fd_twist(
+    robot: MobileManipulator, base: np.ndarray, q: np.ndarray, u: np.ndarray, h: float = 1e-6
+) -> np.ndarray:
     """End-effector twist of motor velocities u by central differences of fk along the motion.
 
     The base moves along its admissible arc (forward and backward in time), the arm by q +- u h;
@@ -88,11 +89,16 @@ def test_manipulability_gradient_matches_finite_differences(robot):
         w, grad = robot.manipulability_gradient(robot.arm(q).J_a)
         assert w == pytest.approx(robot.manipulability(robot.arm(q).J_a))
         h = 1e-6
-        fd = np.array([
-            (robot.manipulability(robot.arm(q + h * e).J_a)
-             - robot.manipulability(robot.arm(q - h * e).J_a)) / (2 * h)
-            for e in np.eye(robot.n_joints)
-        ])
+        fd = np.array(
+            [
+                (
+                    robot.manipulability(robot.arm(q + h * e).J_a)
+                    - robot.manipulability(robot.arm(q - h * e).J_a)
+                )
+                / (2 * h)
+                for e in np.eye(robot.n_joints)
+            ]
+        )
         worst = max(worst, np.abs(grad - fd).max())
     assert worst < 1e-6
 
@@ -136,7 +142,9 @@ def _write_robot(tmp_path: Path, **changes: str) -> Path:
 
 def test_user_robot_file_loads_like_the_default(tmp_path, robot):
     other = MobileManipulator.load(_write_robot(tmp_path))
-    assert np.allclose(other.jacobian(np.zeros(3), other.home), robot.jacobian(np.zeros(3), robot.home))
+    assert np.allclose(
+        other.jacobian(np.zeros(3), other.home), robot.jacobian(np.zeros(3), robot.home)
+    )
 
 
 @pytest.mark.parametrize(

@@ -35,7 +35,9 @@ def test_arm_lag_integrates_exactly(robot):
     for _ in range(10):
         plant.step(u, False, False)
     t, tau = 0.1, 0.02
-    assert plant.q[0] - robot.home[0] == pytest.approx(0.5 * (t - tau * (1 - np.exp(-t / tau))), rel=1e-12)
+    assert plant.q[0] - robot.home[0] == pytest.approx(
+        0.5 * (t - tau * (1 - np.exp(-t / tau))), rel=1e-12
+    )
 
 
 def test_turning_efficiency_turns_less_than_commanded(robot):
@@ -100,8 +102,13 @@ def test_seeded_runs_are_bit_for_bit_reproducible(robot):
 
 @pytest.mark.parametrize(
     ("field", "value"),
-    [("tau_base_s", 0.1), ("tau_base_s", 1.5), ("turning_efficiency", 0.5), ("tau_arm_s", 0.2),
-     ("turning_efficiency", float("nan"))],
+    [
+        ("tau_base_s", 0.1),
+        ("tau_base_s", 1.5),
+        ("turning_efficiency", 0.5),
+        ("tau_arm_s", 0.2),
+        ("turning_efficiency", float("nan")),
+    ],
 )
 def test_plant_outside_the_allowed_ranges_is_refused(field, value):
     with pytest.raises(BadConfigError, match=field):

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from types import MappingProxyType
 
-from coordtool.control.base import ControlOutput, Controller, Measurement
+from coordtool.control.base import Controller, ControlOutput, Measurement
 from coordtool.control.perceptive import PerceptiveController
 from coordtool.control.plan import MotionPlan
 from coordtool.control.traditional import TraditionalController, task_space_command

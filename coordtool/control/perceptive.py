@@ -85,5 +85,12 @@ class PerceptiveController:
         xdot[3:] = ff_arm * ref.twist_a[3:] + settings.k_a * pin.log3(R_a @ T_a[:3, :3].T)
         u[2:] = resolve(arm.J_a, xdot, ff_arm * ref.u_a, settings.damping)
 
-        return ControlOutput(u=u, p_ref=p_ref, R_ref=R_ref, T_world_ee=T_world_arm @ T_a,
-                             s_star=s_star, s_b=proj_b.s, s_a=proj_a.s)
+        return ControlOutput(
+            u=u,
+            p_ref=p_ref,
+            R_ref=R_ref,
+            T_world_ee=T_world_arm @ T_a,
+            s_star=s_star,
+            s_b=proj_b.s,
+            s_a=proj_a.s,
+        )

@@ -30,9 +30,18 @@ class PlanPoint:
 
     __slots__ = ("R_a", "alpha", "k", "p_a", "r_b", "rdot_b", "sdot", "twist_a", "u_a")
 
-    def __init__(self, k: int, alpha: float, r_b: np.ndarray, rdot_b: np.ndarray,
-                 p_a: np.ndarray, R_a: np.ndarray, twist_a: np.ndarray, u_a: np.ndarray,
-                 sdot: float) -> None:
+    def __init__(
+        self,
+        k: int,
+        alpha: float,
+        r_b: np.ndarray,
+        rdot_b: np.ndarray,
+        p_a: np.ndarray,
+        R_a: np.ndarray,
+        twist_a: np.ndarray,
+        u_a: np.ndarray,
+        sdot: float,
+    ) -> None:
         self.k, self.alpha, self.sdot = k, alpha, sdot
         self.r_b, self.rdot_b = r_b, rdot_b
         self.p_a, self.R_a, self.twist_a, self.u_a = p_a, R_a, twist_a, u_a
@@ -50,12 +59,22 @@ class MotionPlan:
     base frame and its twist J_a u_a, and u_a (eq. 14).
     """
 
-    def __init__(self, robot: MobileManipulator, settings: ControllerSettings,
-                 initial: Measurement, t0_s: float) -> None:
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        settings: ControllerSettings,
+        initial: Measurement,
+        t0_s: float,
+    ) -> None:
         self.robot = robot
         self.settings = settings
-        self.desired = DesiredPath(robot.fk(initial.base, initial.q), t0_s, settings.rho_m,
-                                   settings.window_back, settings.window_ahead)
+        self.desired = DesiredPath(
+            robot.fk(initial.base, initial.q),
+            t0_s,
+            settings.rho_m,
+            settings.window_back,
+            settings.window_ahead,
+        )
         self._base = initial.base.astype(float).copy()
         self._d = float(initial.d_b)
         self._q = initial.q.astype(float).copy()
@@ -76,8 +95,9 @@ class MotionPlan:
 
     def arm_embedding(self, T_arm_ee: np.ndarray) -> np.ndarray:
         """(12,) arm output r_a weighted by W_a (see pose_embedding)."""
-        return pose_embedding(T_arm_ee[:3, 3], T_arm_ee[:3, :3],
-                              self.settings.w_arm_pos, self.settings.w_arm_rot)
+        return pose_embedding(
+            T_arm_ee[:3, 3], T_arm_ee[:3, :3], self.settings.w_arm_pos, self.settings.w_arm_rot
+        )
 
     def _append_node(self) -> None:
         s = self.desired.s
@@ -96,8 +116,9 @@ class MotionPlan:
         if not self.desired.advance(twist, dt_s):
             return  # a hold: no length in s, nothing to plan
         robot = self.robot
-        u, _ = task_space_command(robot, self.settings, self._base, self._q, self._arm,
-                               p_d, R_d, twist)
+        u, _ = task_space_command(
+            robot, self.settings, self._base, self._q, self._arm, p_d, R_d, twist
+        )
         rdot_b = robot.J_bu @ u[:2]
         last = self._nodes.view[-1]
         last[_VEL : _VEL + 2] = rdot_b
@@ -135,5 +156,14 @@ class MotionPlan:
             Ra = R_k @ pin.exp3(alpha * pin.log3(R_k.T @ nxt[5:_VEL].reshape(3, 3)))
         else:
             pos, Ra = node[:5].copy(), R_k.copy()
-        return PlanPoint(k, alpha, pos[:2], node[_VEL : _VEL + 2], pos[2:5], Ra,
-                         node[_VEL + 2 : _VEL + 8], node[_VEL + 8 : -1], float(node[-1]))
+        return PlanPoint(
+            k,
+            alpha,
+            pos[:2],
+            node[_VEL : _VEL + 2],
+            pos[2:5],
+            Ra,
+            node[_VEL + 2 : _VEL + 8],
+            node[_VEL + 8 : -1],
+            float(node[-1]),
+        )

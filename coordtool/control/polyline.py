@@ -16,7 +16,7 @@ class GrowingArray:
         self._data = np.empty((capacity, width))
         self._n = 0
 
-    def append(self, row: np.ndarray | float) -> None:
+    def append(self, row: np.ndarray | float | tuple[float, ...]) -> None:
         """Append one row of `width` values."""
         if self._n == self._data.shape[0]:
             grown = np.empty((2 * self._n, self._data.shape[1]))
@@ -25,7 +25,7 @@ class GrowingArray:
         self._data[self._n] = row
         self._n += 1
 
-    def set_last(self, row: np.ndarray | float) -> None:
+    def set_last(self, row: np.ndarray | float | tuple[float, ...]) -> None:
         """Overwrite the last row."""
         self._data[self._n - 1] = row
 

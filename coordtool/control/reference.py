@@ -43,8 +43,14 @@ class DesiredPath:
     desired pose was at that node: during a hold it is the time the hold ends).
     """
 
-    def __init__(self, T_world_ee: np.ndarray, t0_s: float, rho_m: float,
-                 window_back: int = 50, window_ahead: int = 400) -> None:
+    def __init__(
+        self,
+        T_world_ee: np.ndarray,
+        t0_s: float,
+        rho_m: float,
+        window_back: int = 50,
+        window_ahead: int = 400,
+    ) -> None:
         self.rho_m = rho_m
         self.p = T_world_ee[:3, 3].copy()
         self.R = T_world_ee[:3, :3].copy()

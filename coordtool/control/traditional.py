@@ -62,8 +62,13 @@ class TraditionalController:
     ) -> None:
         self.robot = robot
         self.settings = settings
-        self.desired = DesiredPath(robot.fk(initial.base, initial.q), t0_s, settings.rho_m,
-                                   settings.window_back, settings.window_ahead)
+        self.desired = DesiredPath(
+            robot.fk(initial.base, initial.q),
+            t0_s,
+            settings.rho_m,
+            settings.window_back,
+            settings.window_ahead,
+        )
 
     def step(self, twist: np.ndarray, meas: Measurement, dt_s: float) -> ControlOutput:
         """Eq. 11-12 against the time-based reference r_d(t), then advance r_d by dt."""

@@ -70,7 +70,9 @@ def constant(spec: ConstantCommands, duration_s: float, rate_hz: float, seed: in
     return CommandStream(np.zeros(1), np.array([spec.twist], dtype=float), duration_s)
 
 
-def spaceball(spec: SpaceballCommands, duration_s: float, rate_hz: float, seed: int) -> CommandStream:
+def spaceball(
+    spec: SpaceballCommands, duration_s: float, rate_hz: float, seed: int
+) -> CommandStream:
     """Seeded operator-like 6-D commands sampled at rate_hz over [0, duration_s)."""
     rng = np.random.default_rng(seed)
     t = _grid(duration_s, rate_hz)
@@ -96,8 +98,11 @@ def spaceball(spec: SpaceballCommands, duration_s: float, rate_hz: float, seed: 
                 target[5] = rng.uniform(-1, 1) * spec.max_rate_rad_s
             first = False
         # keep the end-effector in its height and tilt bands: turn back at the edges
-        for idx, value, band in ((2, z, spec.max_z_m), (3, tilt_x, spec.max_tilt_rad),
-                                 (4, tilt_y, spec.max_tilt_rad)):
+        for idx, value, band in (
+            (2, z, spec.max_z_m),
+            (3, tilt_x, spec.max_tilt_rad),
+            (4, tilt_y, spec.max_tilt_rad),
+        ):
             if abs(value) > band and np.sign(target[idx]) == np.sign(value):
                 target[idx] = -target[idx]
         twist = twist + (target - twist) * smooth

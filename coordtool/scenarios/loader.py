@@ -20,8 +20,18 @@ __all__ = ["BUILTIN_SCENARIOS", "Scenario", "build_inputs", "load_scenario"]
 
 SCENARIO_DIR = Path(__file__).parent
 BUILTIN_SCENARIOS = ("straight-line", "spaceball")
-_KEYS = {"name", "duration_s", "seed", "rate_hz", "tail_max_s", "commands", "events", "initial",
-         "plant", "controller"}
+_KEYS = {
+    "name",
+    "duration_s",
+    "seed",
+    "rate_hz",
+    "tail_max_s",
+    "commands",
+    "events",
+    "initial",
+    "plant",
+    "controller",
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,7 +76,9 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     where = str(path)
     for key in data:
         if key not in _KEYS:
-            raise BadConfigError(f"{where}: unknown key {key!r}; expected one of {', '.join(sorted(_KEYS))}")
+            raise BadConfigError(
+                f"{where}: unknown key {key!r}; expected one of {', '.join(sorted(_KEYS))}"
+            )
     duration = _number(data, "duration_s", 15.0, where)
     rate = _number(data, "rate_hz", 100.0, where)
     tail = _number(data, "tail_max_s", 20.0, where)
@@ -85,7 +97,9 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
             f"{where} [commands] kind = {kind!r}: expected one of {', '.join(GENERATORS)}"
         )
     spec_cls = GENERATORS[kind][0]
-    commands = settings_from_table(spec_cls, commands_table, f"{where} [commands]")
+    commands: ConstantCommands | SpaceballCommands = settings_from_table(
+        spec_cls, commands_table, f"{where} [commands]"
+    )
 
     events_list = data.get("events", [])
     if not isinstance(events_list, list):
@@ -106,7 +120,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         seed=seed,
         rate_hz=rate,
         tail_max_s=tail,
-        commands=commands,  # type: ignore[arg-type]
+        commands=commands,
         events=events,
         initial_base=base,  # type: ignore[arg-type]
         initial_q=q_tuple,
@@ -118,8 +132,13 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
 
 
 def _vector(value: Any, n: int | None, where: str) -> tuple[float, ...]:
-    if not isinstance(value, list) or (n is not None and len(value) != n) or not all(
-        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in value
+    if (
+        not isinstance(value, list)
+        or (n is not None and len(value) != n)
+        or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+            for v in value
+        )
     ):
         size = f"{n} " if n is not None else ""
         raise BadConfigError(f"{where} = {value!r}: expected a list of {size}numbers")
@@ -160,7 +179,8 @@ def build_inputs(
     q = robot.home if scenario.initial_q is None else np.asarray(scenario.initial_q)
     if q.size != robot.n_joints:
         raise BadConfigError(
-            f"{scenario.source} [initial] q has {q.size} values, the robot has {robot.n_joints} joints"
+            f"{scenario.source} [initial] q has {q.size} values, "
+            f"the robot has {robot.n_joints} joints"
         )
     return SimInputs(
         scenario=scenario.name,
@@ -172,5 +192,3 @@ def build_inputs(
         tail_max_s=scenario.tail_max_s,
         seed=seed,
     )
-
-

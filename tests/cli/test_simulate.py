@@ -11,16 +11,36 @@ from coordtool.trace import TIMESERIES_COLUMNS
 from tests.support.cli import assert_one_line_error, run_cli
 
 METRIC_KEYS = {
-    "pos_rms_m", "pos_max_m", "yaw_rms_rad", "yaw_max_rad", "rot_rms_rad", "rot_max_rad",
-    "contour_rms_m", "contour_max_m", "lag_max_s", "cmd_wheel_peak_rad_s",
-    "cmd_joint_peak_rad_s", "path_completed", "tail_s", "steps",
+    "pos_rms_m",
+    "pos_max_m",
+    "yaw_rms_rad",
+    "yaw_max_rad",
+    "rot_rms_rad",
+    "rot_max_rad",
+    "contour_rms_m",
+    "contour_max_m",
+    "lag_max_s",
+    "cmd_wheel_peak_rad_s",
+    "cmd_joint_peak_rad_s",
+    "path_completed",
+    "tail_s",
+    "steps",
 }
 
 
 def test_simulate_writes_the_result_directory(tmp_path):
     out = tmp_path / "run"
-    proc = run_cli("simulate", "--scenario", "straight-line", "--duration", "3",
-                   "--block", "base:1-2", "--out", str(out))
+    proc = run_cli(
+        "simulate",
+        "--scenario",
+        "straight-line",
+        "--duration",
+        "3",
+        "--block",
+        "base:1-2",
+        "--out",
+        str(out),
+    )
     assert proc.returncode == 0, proc.stderr
     assert "pos_rms_m" in proc.stdout and proc.stderr == ""
     doc = json.loads((out / "metrics.json").read_text())
@@ -42,8 +62,17 @@ def test_simulate_writes_the_result_directory(tmp_path):
 def test_simulate_is_reproducible_bit_for_bit(tmp_path):
     frames = []
     for name in ("a", "b"):
-        proc = run_cli("simulate", "--scenario", "spaceball", "--duration", "2", "--seed", "7",
-                       "--out", str(tmp_path / name))
+        proc = run_cli(
+            "simulate",
+            "--scenario",
+            "spaceball",
+            "--duration",
+            "2",
+            "--seed",
+            "7",
+            "--out",
+            str(tmp_path / name),
+        )
         assert proc.returncode == 0, proc.stderr
         frames.append(pd.read_parquet(tmp_path / name / "timeseries.parquet"))
     pd.testing.assert_frame_equal(frames[0], frames[1], check_exact=True)
@@ -79,9 +108,14 @@ def test_bad_option_is_one_clear_line_and_no_output(tmp_path, args, fragments):
         ('[commands]\nkind = "circle"\n', ["kind = 'circle'", "constant, spaceball"]),
         ('speed = 3\n[commands]\nkind = "constant"\n', ["unknown key 'speed'"]),
         ('[commands]\nkind = "constant"\ntwist = [1, 2]\n', ["twist", "list of 6"]),
-        ('[commands]\nkind = "constant"\n[plant]\ntau_base_s = 3.0\n', ["tau_base_s = 3.0", "[0.3, 1.0]"]),
-        ('[commands]\nkind = "constant"\n[[events]]\ntarget = "base"\nstart = 5\nend = 4\n',
-         ["start < end"]),
+        (
+            '[commands]\nkind = "constant"\n[plant]\ntau_base_s = 3.0\n',
+            ["tau_base_s = 3.0", "[0.3, 1.0]"],
+        ),
+        (
+            '[commands]\nkind = "constant"\n[[events]]\ntarget = "base"\nstart = 5\nend = 4\n',
+            ["start < end"],
+        ),
         ('duration_s = "long"\n[commands]\nkind = "constant"\n', ["duration_s = 'long'"]),
     ],
 )
@@ -96,7 +130,9 @@ def test_bad_scenario_file_is_one_clear_line(tmp_path, text, fragments):
 
 def test_bad_robot_file_is_one_clear_line(tmp_path):
     robot = tmp_path / "robot.toml"
-    robot.write_text('urdf = "arm.urdf"\nee_frame = "tool"\nhome = [0]\n[base]\nwheel_radius_m = 0.2\n')
+    robot.write_text(
+        'urdf = "arm.urdf"\nee_frame = "tool"\nhome = [0]\n[base]\nwheel_radius_m = 0.2\n'
+    )
     proc = run_cli("simulate", "--robot", str(robot), "--out", str(tmp_path / "out"))
     assert_one_line_error(proc, "robot.toml", "does not exist")
 

@@ -60,8 +60,9 @@ def test_plan_is_the_nominal_controller_on_the_ideal_robot(robot):
 
 def test_s_star_is_the_smaller_of_s_b_and_s_a_at_every_step(robot):
     cmd = CommandStream(np.array([0.0, 1.0, 1.5]), np.array([MOVE, HOLD, MOVE]), 3.0)
-    inputs = SimInputs("t", "test", cmd, InitialState(np.zeros(3), robot.home), rate_hz=50.0,
-                       tail_max_s=2.0)
+    inputs = SimInputs(
+        "t", "test", cmd, InitialState(np.zeros(3), robot.home), rate_hz=50.0, tail_max_s=2.0
+    )
     tr = run_controller("perceptive", robot, PlantSettings(), ControllerSettings(), inputs)
     assert np.array_equal(tr.s_star, np.minimum(tr.s_b, tr.s_a))
     assert np.all(np.isfinite(tr.s_star))

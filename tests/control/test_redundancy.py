@@ -13,8 +13,11 @@ finite = st.floats(-3, 3, allow_nan=False)
 
 
 @settings(max_examples=60, deadline=None)
-@given(arrays(float, (6, 9), elements=finite), arrays(float, 6, elements=finite),
-       arrays(float, 9, elements=finite))
+@given(
+    arrays(float, (6, 9), elements=finite),
+    arrays(float, 6, elements=finite),
+    arrays(float, 9, elements=finite),
+)
 def test_resolve_is_eq_11_with_moore_penrose(J, xdot, u0):
     if np.linalg.matrix_rank(J) < 6 or np.linalg.cond(J) > 1e6:
         return

@@ -46,5 +46,6 @@ def test_pose_embedding_weighs_position_and_rotation():
     R1 = pin.exp3(np.array([0.1, -0.2, 0.3]))
     R2 = R1 @ pin.exp3(np.array([0.0, 0.01, 0.0]))
     p = np.array([0.5, 0.5, 0.5])
-    d2 = np.sum((pose_embedding(p, R1, 1.0, 0.09) - pose_embedding(p + (0.003, 0, 0), R2, 1.0, 0.09)) ** 2)
+    shifted = p + np.array([0.003, 0, 0])
+    d2 = np.sum((pose_embedding(p, R1, 1.0, 0.09) - pose_embedding(shifted, R2, 1.0, 0.09)) ** 2)
     assert d2 == pytest.approx(0.003**2 + 0.09 * 0.01**2, rel=1e-4)

@@ -6,14 +6,19 @@ import subprocess
 import sys
 from pathlib import Path
 
-
 _ENTRY = "from coordtool.cli import main; main()"
 
 
 def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
     """`coordtool ARGS...` with stdout/stderr captured (not a TTY: no progress bars)."""
-    return subprocess.run([sys.executable, "-c", _ENTRY, *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=600, check=False)
+    return subprocess.run(
+        [sys.executable, "-c", _ENTRY, *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=600,
+        check=False,
+    )
 
 
 def assert_one_line_error(proc: subprocess.CompletedProcess[str], *fragments: str) -> None:
@@ -25,5 +30,3 @@ def assert_one_line_error(proc: subprocess.CompletedProcess[str], *fragments: st
     assert "Traceback" not in proc.stderr
     for fragment in fragments:
         assert fragment in lines[0], (fragment, lines[0])
-
-
