@@ -186,6 +186,55 @@ def info(
 
 
 @app.command()
+def replay(
+    log: Annotated[Path, typer.Argument(help="An .mcap file, a ROS 1 .bag or a ROS 2 bag folder.")],
+    out: Annotated[Path, typer.Option("--out", help="Result directory to write.")],
+    block: Annotated[list[str] | None, typer.Option(help="Obstacle TARGET:START-END in the log's time, e.g. base:6.5-8.0 (repeatable).")] = None,
+    no_events: Annotated[bool, typer.Option("--no-events", help="No obstacles.")] = False,
+    ideal: Annotated[bool, typer.Option("--ideal", help="No lag, slip, noise or events.")] = False,
+    robot: Annotated[Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")] = None,
+    rate: Annotated[float | None, typer.Option(help="Control rate [Hz] (default 100).")] = None,
+    identify: Annotated[bool, typer.Option("--identify", help="Fit lags, turning efficiency and blockages from the log.")] = False,
+    twist_topic: Annotated[str | None, typer.Option(help="Spaceball topic.")] = None,
+    joints_topic: Annotated[str | None, typer.Option(help="JointState topic.")] = None,
+    odom_topic: Annotated[str | None, typer.Option(help="Odometry (or /tf) topic.")] = None,
+    command_frame: Annotated[str, typer.Option(help="Frame of the logged twists: world, base or tool.")] = "world",
+    scale: Annotated[float, typer.Option(help="Factor on every logged twist.")] = 1.0,
+    time: Annotated[str, typer.Option("--time", help="Message times: header (stamps) or log.")] = "header",
+    seed: Annotated[int, typer.Option(help="Seed of the plant noise.")] = 0,
+) -> None:
+    """Rerun both controllers on a recorded session; write metrics.json, timeseries.parquet, log.mcap."""
+    from coordtool.errors import BadConfigError
+    from coordtool.jobs import EventOptions, ReplayOptions, replay_to_dir
+    from coordtool.logs import TimeSource
+    from coordtool.replay import CommandFrame
+
+    frames, sources = {f.value: f for f in CommandFrame}, {t.value: t for t in TimeSource}
+    for flag, value, known in (("--command-frame", command_frame, frames), ("--time", time, sources)):
+        if value not in known:
+            raise BadConfigError(f"{flag} {value!r}: expected one of {', '.join(known)}")
+    options = ReplayOptions(
+        events=EventOptions(blocks=tuple(block or ()), no_events=no_events, ideal=ideal,
+                            rate_hz=rate, robot=robot),
+        identify=identify, twist_topic=twist_topic, joints_topic=joints_topic,
+        odom_topic=odom_topic, command_frame=frames[command_frame], scale=scale,
+        time_source=sources[time], seed=seed,
+    )
+    bar, on_step, on_total = _progress_hooks()
+    if bar is not None:
+        with bar:  # type: ignore[attr-defined]
+            outcome = replay_to_dir(options, log, out, on_step, on_total)  # type: ignore[arg-type]
+    else:
+        outcome = replay_to_dir(options, log, out)
+    for line in (*(f"note: {n}" for n in outcome.notes),
+                 *(() if outcome.identified is None else outcome.identified.lines())):
+        console.print(line, markup=False, highlight=False, soft_wrap=True)
+    print_metrics(outcome.result)
+    console.print(f"wrote {out}/metrics.json, timeseries.parquet, log.mcap", markup=False,
+                  highlight=False, soft_wrap=True)
+
+
+@app.command()
 def report(
     dirs: Annotated[list[Path], typer.Argument(help="Result directories of simulate or replay.")],
     html: Annotated[Path, typer.Option("--html", help="The HTML file to write.")],
@@ -271,18 +320,23 @@ def sweep(
     from coordtool.sweep import ClusterOptions, SweepOptions, sweep_to_dir
 
     options = SweepOptions(plan, out, ClusterOptions(workers=workers, scheduler=scheduler), resume)
-    if progress_enabled():
-        bar = Progress("[progress.description]{task.description}", BarColumn(),
-                       MofNCompleteColumn(), TimeElapsedColumn(), console=err_console)
-        task = bar.add_task("runs", total=None)
-        with bar:
-            outcome = sweep_to_dir(
-                options, on_total=lambda n: bar.update(task, total=n),
-                on_run=lambda p: bar.update(task, completed=p.done,
-                                            description=f"runs ({p.failed} failed)"),
-            )  # fmt: skip
-    else:
-        outcome = sweep_to_dir(options)
+    try:
+        if progress_enabled():
+            bar = Progress("[progress.description]{task.description}", BarColumn(),
+                           MofNCompleteColumn(), TimeElapsedColumn(), console=err_console)
+            task = bar.add_task("runs", total=None)
+            with bar:
+                outcome = sweep_to_dir(
+                    options, on_total=lambda n: bar.update(task, total=n),
+                    on_run=lambda p: bar.update(task, completed=p.done,
+                                                description=f"runs ({p.failed} failed)"),
+                )
+        else:
+            outcome = sweep_to_dir(options)
+    except KeyboardInterrupt:  # typer would turn it into a silent return; exit 130 here
+        err_console.print(f"error: interrupted; finished runs are in {out}/sweep.parquet, "
+                          "--resume continues", markup=False, highlight=False, soft_wrap=True)
+        sys.exit(130)
     console.print(f"{outcome.runs} runs: {outcome.skipped} already done, {outcome.ran} run, "
                   f"{outcome.failed} failed; wrote {outcome.path} ({outcome.rows} rows)",
                   markup=False, highlight=False, soft_wrap=True)  # fmt: skip

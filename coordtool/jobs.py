@@ -6,13 +6,27 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from coordtool.analysis.identify import IdentifiedPlant
 from coordtool.commands import BlockEvent
-from coordtool.errors import BadConfigError
+from coordtool.config import ControllerSettings, PlantSettings
+from coordtool.errors import BadConfigError, MissingTopicError
 from coordtool.kinematics import MobileManipulator
+from coordtool.logs import ReadOptions, TimeSource, describe_log, read_recording
+from coordtool.logs.digest import log_sha256
+from coordtool.replay import CommandFrame, ReplaySettings, identify_recording, replay_inputs
 from coordtool.results import RunResult, run, write_result_dir
 from coordtool.scenarios import build_inputs, load_scenario
 
-__all__ = ["EventOptions", "SimulateOptions", "load_robot", "resolve_events", "simulate_to_dir"]
+__all__ = [
+    "EventOptions",
+    "ReplayOptions",
+    "ReplayOutcome",
+    "SimulateOptions",
+    "load_robot",
+    "replay_to_dir",
+    "resolve_events",
+    "simulate_to_dir",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -85,3 +99,83 @@ def simulate_to_dir(
     result = run(robot, plant, scenario.controller, inputs, on_step=on_step)
     write_result_dir(result, out_dir)
     return result
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayOptions:
+    """`coordtool replay` options.
+
+    Attributes:
+        events: plant and event options, as simulate's.
+        identify: fit the plant (lags, turning efficiency, blockages) from the log itself.
+        twist_topic, joints_topic, odom_topic: topic overrides.
+        command_frame: frame of the logged twists; scale: factor on them.
+        time_source: header stamps or log times.
+        seed: seed of the plant's noise.
+    """
+
+    events: EventOptions = EventOptions()
+    identify: bool = False
+    twist_topic: str | None = None
+    joints_topic: str | None = None
+    odom_topic: str | None = None
+    command_frame: CommandFrame = CommandFrame.WORLD
+    scale: float = 1.0
+    time_source: TimeSource = TimeSource.HEADER
+    seed: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayOutcome:
+    """A finished replay: the result written, what was identified, what was assumed."""
+
+    result: RunResult
+    identified: IdentifiedPlant | None
+    notes: tuple[str, ...]
+
+
+def replay_to_dir(
+    options: ReplayOptions, log_path: Path, out_dir: Path,
+    on_step: Callable[[int], None] | None = None,
+    on_total: Callable[[int], None] | None = None,
+) -> ReplayOutcome:
+    """Rerun both controllers on a recorded session and write the result directory.
+
+    The log must hold the commands and the arm joints or the base pose (the other then
+    starts at the robot's home posture or the world origin). The plant is PlantSettings'
+    defaults; --ideal: no lag, slip or noise; --identify: fitted from the log, and its
+    blockages become the events unless --block or --no-events is given. Times of --block
+    are the recording's, from its earliest kept message. metrics.json's source is the log
+    path, source_sha256 the SHA-256 of the file (of a ROS 2 folder's .db3/.mcap files,
+    concatenated in name order).
+
+    Raises:
+        BadLogError, MissingTopicError: the log is unreadable or lacks what replay needs.
+    """
+    robot = load_robot(options.events.robot)
+    ev = options.events
+    read = ReadOptions.for_robot(
+        robot, twist_topic=options.twist_topic, joints_topic=options.joints_topic,
+        odom_topic=options.odom_topic, time_source=options.time_source)
+    recording = read_recording(log_path, read)
+    if recording.arm is None and recording.base is None:  # no robot to start from
+        missing = "; ".join(describe_log(log_path, read).missing)
+        raise MissingTopicError(f"{recording.path}: cannot replay, it holds no measured state "
+                                f"of the robot: {missing}")
+    settings = ReplaySettings(options.command_frame, options.scale,
+                              100.0 if ev.rate_hz is None else ev.rate_hz, options.seed)
+    plant, control = PlantSettings(), ControllerSettings()
+    identified = identify_recording(recording, robot) if options.identify and not ev.ideal else None
+    default_events = () if identified is None else identified.blocks
+    if identified is not None:
+        plant = identified.apply(plant)
+    replay = replay_inputs(recording, robot, settings, resolve_events(ev, default_events))
+    plant = plant.as_ideal() if ev.ideal else plant
+    if on_total is not None:
+        inputs = replay.inputs
+        per = inputs.window_s[1] - inputs.window_s[0] + inputs.tail_max_s
+        on_total(int(2 * per * inputs.rate_hz) + 2)
+    result = run(robot, plant, control, replay.inputs, on_step=on_step,
+                 recorded=replay.recorded(robot, control), source_sha256=log_sha256(log_path))
+    write_result_dir(result, out_dir)
+    return ReplayOutcome(result, identified, replay.notes)

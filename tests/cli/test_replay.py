@@ -1,0 +1,134 @@
+"""`coordtool replay`: the round trip through simulate, and one clear line for bad logs."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import pytest
+
+from tests.support.cli import assert_one_line_error, run_cli
+
+THIRD_PARTY = Path("/work/shared/thirdparty-logs")
+SETTINGS = ("--block", "base:1.0-1.6", "--seed", "4")
+
+
+@pytest.fixture(scope="module")
+def simulated(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("roundtrip") / "A"
+    proc = run_cli(
+        "simulate", "--scenario", "straight-line", "--duration", "2.5", *SETTINGS, "--out", str(out)
+    )
+    assert proc.returncode == 0, proc.stderr
+    return out
+
+
+def test_replaying_a_simulated_log_reproduces_its_metrics(simulated, tmp_path):
+    out = tmp_path / "B"
+    log = simulated / "log.mcap"
+    proc = run_cli("replay", str(log), *SETTINGS, "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    assert "note: joints: /perceptive/joint_states" in proc.stdout
+    a = json.loads((simulated / "metrics.json").read_text())
+    b = json.loads((out / "metrics.json").read_text())
+    assert b["source"] == str(log)
+    assert b["source_sha256"] == hashlib.sha256(log.read_bytes()).hexdigest()
+    assert b["window_s"] == a["window_s"] and b["events"] == a["events"]
+    assert set(b["controllers"]) == {"traditional", "perceptive", "recorded"}
+    for name in ("traditional", "perceptive"):
+        for key, value in a["controllers"][name].items():
+            if value is None or value == 0:
+                assert b["controllers"][name][key] == value, (name, key)
+            else:
+                assert b["controllers"][name][key] == pytest.approx(value, rel=0.01), (name, key)
+    assert sorted(p.name for p in out.iterdir()) == [
+        "log.mcap",
+        "metrics.json",
+        "timeseries.parquet",
+    ]
+
+
+def test_identify_prints_what_it_fitted(simulated, tmp_path):
+    proc = run_cli(
+        "replay", str(simulated / "log.mcap"), "--identify", "--out", str(tmp_path / "C")
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "identified tau_base_s = " in proc.stdout
+    assert "identified block base:1.0" in proc.stdout
+    doc = json.loads((tmp_path / "C" / "metrics.json").read_text())
+    assert doc["events"][0]["target"] == "base"
+
+
+def _truncated(tmp: Path, simulated: Path) -> Path:
+    data = (simulated / "log.mcap").read_bytes()
+    path = tmp / "truncated.mcap"
+    path.write_bytes(data[: len(data) // 2])
+    return path
+
+
+def _random(tmp: Path, simulated: Path) -> Path:
+    path = tmp / "random.mcap"
+    path.write_bytes(bytes(range(256)) * 40)
+    return path
+
+
+def _no_bag(tmp: Path, simulated: Path) -> Path:
+    path = tmp / "folder"
+    path.mkdir()
+    (path / "notes.txt").write_text("not a bag")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("make", "fragments"),
+    [
+        (_truncated, ["truncated.mcap"]),
+        (_random, ["random.mcap", "MCAP"]),
+        (_no_bag, ["folder", "metadata.yaml"]),
+        (lambda t, s: THIRD_PARTY / "fake_joint_state.bag", ["no spaceball topic"]),
+        (lambda t, s: THIRD_PARTY / "example.bag", ["/turtle1/cmd_vel", "--twist-topic"]),
+        (lambda t, s: THIRD_PARTY / "rosbag2_test", ["no spaceball topic"]),
+        (
+            lambda t, s: THIRD_PARTY / "tilt_laser.bag",
+            [
+                "no measured state",
+                "arm joints: no topic of type sensor_msgs/msg/JointState",
+                "no transform to base_link",
+            ],
+        ),
+    ],
+    ids=[
+        "truncated",
+        "random",
+        "no-bag",
+        "no-spaceball",
+        "two-twists",
+        "ros2-no-spaceball",
+        "no-robot-state",
+    ],
+)
+def test_a_log_replay_cannot_use_is_one_line_and_nothing_written(
+    simulated, tmp_path, make, fragments
+):
+    log = make(tmp_path, simulated)
+    out = tmp_path / "out"
+    before = sorted(p.name for p in tmp_path.iterdir())
+    proc = run_cli("replay", str(log), "--out", str(out))
+    assert_one_line_error(proc, *fragments)
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+@pytest.mark.parametrize(
+    ("args", "fragments"),
+    [
+        (["--command-frame", "camera"], ["--command-frame 'camera'", "world, base, tool"]),
+        (["--time", "sensor"], ["--time 'sensor'", "header, log"]),
+        (["--scale", "0"], ["--scale 0.0", "positive"]),
+        (["--rate", "-1"], ["--rate -1.0", "positive"]),
+    ],
+)
+def test_bad_options_are_one_line_and_nothing_written(simulated, tmp_path, args, fragments):
+    proc = run_cli("replay", str(simulated / "log.mcap"), *args, "--out", str(tmp_path / "o"))
+    assert_one_line_error(proc, *fragments)
+    assert not (tmp_path / "o").exists()
