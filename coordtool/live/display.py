@@ -4,9 +4,19 @@ from __future__ import annotations
 
 import math
 
+from coordtool.commands import BlockEvent
 from coordtool.live.recording import LiveRecording, LiveStatus
 
-__all__ = ["status_line", "summary_lines"]
+__all__ = ["block_text", "status_line", "summary_lines"]
+
+
+def _seconds(t_s: float) -> str:
+    return f"{t_s:.6f}".rstrip("0").rstrip(".")
+
+
+def block_text(event: BlockEvent) -> str:
+    """The `--block` text of an event, e.g. ``base:1.215-2.005``."""
+    return f"{event.target.value}:{_seconds(event.start_s)}-{_seconds(event.end_s)}"
 
 
 def _mm(value_m: float) -> str:
@@ -42,6 +52,10 @@ def summary_lines(recording: LiveRecording) -> list[str]:
             else ""
         ),
     ]
+    blocks = recording.blocks()
+    if blocks:
+        flags = " ".join(f"--block {block_text(e)}" for e in blocks)
+        lines.append(f"obstacles by button; replay them with: {flags}")
     if recording.reader_error:
         lines.append(f"reading stopped: {recording.reader_error}")
     if tm.steps:

@@ -3,26 +3,36 @@
 from __future__ import annotations
 
 import contextlib
+import json
 import math
 import os
 import signal
 import threading
 from collections.abc import Callable, Iterator, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.kinematics import MobileManipulator
 from coordtool.live.clock import Clock
+from coordtool.live.display import block_text
 from coordtool.live.protocol import DEFAULT_SOCKET, SpacenavClient
 from coordtool.live.recording import LiveRecording, LiveStatus
 from coordtool.live.session import RecordSession
-from coordtool.live.settings import load_record_settings, resolve_controllers
+from coordtool.live.settings import RecordSettings, load_record_settings, resolve_controllers
 from coordtool.logs.live_writer import JoyMessage, write_live_log
 
-__all__ = ["SOCKET_ENV", "RecordOptions", "record_to_mcap", "socket_path", "stop_on_signals"]
+__all__ = [
+    "RECORD_METADATA",
+    "SOCKET_ENV",
+    "RecordOptions",
+    "record_to_mcap",
+    "socket_path",
+    "stop_on_signals",
+]
 
 SOCKET_ENV = "SPNAV_SOCKET"
+RECORD_METADATA = "coordtool.record"  # MCAP metadata record of the session
 _NS = 1_000_000_000
 
 
@@ -93,6 +103,23 @@ def _check_out(out: Path) -> None:
         raise CoordtoolError(f"--out {out}: its folder is not writable")
 
 
+def _metadata(recording: LiveRecording, settings: RecordSettings) -> dict[str, str]:
+    """How the session ran, for whoever replays it (all strings, as MCAP wants)."""
+    return {
+        "controllers": ",".join(settings.controllers),
+        "rate_hz": repr(settings.rate_hz),
+        "seed": str(settings.seed),
+        "blocks": " ".join(block_text(e) for e in recording.blocks()),
+        "stop_reason": recording.stop_reason,
+        "socket": recording.socket,
+        "plant": json.dumps(asdict(settings.plant)),
+        "controller": json.dumps(asdict(settings.control)),
+        "spacenav": json.dumps(asdict(settings.spacenav)),
+        "buttons": json.dumps(asdict(settings.buttons)),
+        "initial_base": json.dumps(settings.initial_base),
+    }
+
+
 def record_to_mcap(
     options: RecordOptions,
     out: Path,
@@ -155,7 +182,15 @@ def record_to_mcap(
             JoyMessage(t0 + round(j.t_s * _NS), j.axes.tolist(), j.buttons) for j in recording.joy
         ]
         try:
-            write_live_log(out, robot, recording.timeseries(), recording.commands(), joy, t0_ns=t0)
+            write_live_log(
+                out,
+                robot,
+                recording.timeseries(),
+                recording.commands(),
+                joy,
+                t0_ns=t0,
+                metadata={RECORD_METADATA: _metadata(recording, settings)},
+            )
         except OSError as err:
             raise CoordtoolError(f"--out {out}: cannot write the recording ({err})") from err
     return recording

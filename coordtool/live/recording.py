@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from coordtool.commands import CommandStream
+from coordtool.commands import BlockEvent, BlockTarget, CommandStream
 from coordtool.errors import CoordtoolError
 from coordtool.live.timing import TimingStats
 from coordtool.trace import ControllerTrace
@@ -113,6 +113,27 @@ class LiveRecording:
         if self.steps == 0:
             raise CoordtoolError(f"recording from {self.socket}: stopped before its first step")
         return CommandStream(self.t_s, self.twist, float(self.t_s[-1] + self.dt_s))
+
+    def blocks(self) -> tuple[BlockEvent, ...]:
+        """The button-commanded obstacles as events a replay can take (`--block`).
+
+        Each runs from half a period before its first blocked step to half a period
+        before its first free step, so that a replay at the same rate blocks exactly the
+        same steps whatever the rounding of its grid.
+        """
+        if not self.traces or self.steps == 0:
+            return ()
+        trace, half = self.traces[0], 0.5 * self.dt_s
+        out = []
+        for target, flags in ((BlockTarget.BASE, trace.blocked_base),
+                              (BlockTarget.ARM, trace.blocked_arm)):  # fmt: skip
+            edges = np.diff(np.concatenate([[0], flags.astype(np.int8), [0]]))
+            starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+            out += [
+                BlockEvent(target, max(0.0, a * self.dt_s - half), b * self.dt_s - half)
+                for a, b in zip(starts.tolist(), ends.tolist(), strict=True)
+            ]
+        return tuple(sorted(out, key=lambda e: e.start_s))
 
     def timeseries(self) -> pd.DataFrame:
         """Every controller's rows of the timeseries table (DESIGN.md)."""

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import contextlib
 import os
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import IO, TYPE_CHECKING
 
 from mcap.reader import make_reader
@@ -53,6 +54,7 @@ def write_live_log(
     joy: Sequence[JoyMessage],
     *,
     t0_ns: int = 0,
+    metadata: Mapping[str, Mapping[str, str]] = MappingProxyType({}),
 ) -> Path:
     """Write a live recording as one ROS 2 MCAP, atomically.
 
@@ -66,6 +68,7 @@ def write_live_log(
         commands: the twists commanded, one per step.
         joy: the device's states, in time order.
         t0_ns: time [ns] of t = 0.
+        metadata: MCAP metadata records to add, name -> string map.
 
     Returns:
         The path written.
@@ -76,7 +79,7 @@ def write_live_log(
     try:
         write_run_log(run_tmp, robot, timeseries, commands, t0_ns=t0_ns)
         with run_tmp.open("rb") as src, out_tmp.open("wb") as dst:
-            _merge_joy(src, dst, joy)
+            _merge_joy(src, dst, joy, metadata)
         out_tmp.replace(path)
     except BaseException:
         with contextlib.suppress(OSError):
@@ -88,7 +91,12 @@ def write_live_log(
     return path
 
 
-def _merge_joy(src: IO[bytes], dst: IO[bytes], joy: Sequence[JoyMessage]) -> None:
+def _merge_joy(
+    src: IO[bytes],
+    dst: IO[bytes],
+    joy: Sequence[JoyMessage],
+    metadata: Mapping[str, Mapping[str, str]],
+) -> None:
     """Copy every record of src into dst (bytes unchanged) with the Joy messages merged."""
     reader = make_reader(src, validate_crcs=True)
     head = reader.get_header()
@@ -129,6 +137,8 @@ def _merge_joy(src: IO[bytes], dst: IO[bytes], joy: Sequence[JoyMessage]) -> Non
         nxt = next(pending, None)
     for meta in reader.iter_metadata():
         writer.add_metadata(meta.name, dict(meta.metadata))
+    for name, values in metadata.items():
+        writer.add_metadata(name, {str(k): str(v) for k, v in values.items()})
     for att in reader.iter_attachments():
         writer.add_attachment(att.create_time, att.log_time, att.name, att.media_type, att.data)
     writer.finish()

@@ -29,3 +29,10 @@ def twist_rows(messages: dict[str, list[tuple[int, object]]]) -> list[tuple[floa
         (m.linear.x, m.linear.y, m.linear.z, m.angular.x, m.angular.y, m.angular.z)
         for _, m in messages["/spacenav/twist"]
     ]
+
+
+def metadata(path: Path) -> dict[str, dict[str, str]]:
+    """The MCAP metadata records, by name."""
+    with path.open("rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        return {m.name: dict(m.metadata) for m in reader.iter_metadata()}

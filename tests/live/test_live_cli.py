@@ -43,7 +43,9 @@ def run_cli(
     )
     if interrupt is not None:
         daemon, after_s = interrupt
-        assert daemon.wait_connected(), "record never connected"
+        if not daemon.wait_connected(90.0):
+            proc.kill()
+            raise AssertionError(f"record never connected: {proc.communicate()}")
         time.sleep(after_s)  # connected: the SIGINT handler is in place
         proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)

@@ -8,6 +8,7 @@ import threading
 import numpy as np
 import pytest
 
+from coordtool.commands import BlockEvent, BlockTarget
 from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.live import RecordOptions, RecordSettings, StopReason, record_to_mcap
 from coordtool.live.protocol import (
@@ -21,7 +22,7 @@ from coordtool.live.protocol import (
 from coordtool.live.session import RecordSession
 from coordtool.logs import read_recording
 from tests.live.fake_spacenavd import FakeSpacenavd, LockstepClock, Scripted
-from tests.live.mcap_check import ROBOT_TOPICS, read_all, twist_rows
+from tests.live.mcap_check import ROBOT_TOPICS, metadata, read_all, twist_rows
 
 A = MotionEvent(x=-100, y=50, z=256, rx=20, ry=-40, rz=128, period_ms=8)
 B = MotionEvent(x=300, y=0, z=-50, rx=0, ry=200, rz=0, period_ms=8)
@@ -93,6 +94,15 @@ def test_recorded_twist_follows_the_scripted_events(daemon, sock_dir, robot) -> 
         for topic in ROBOT_TOPICS:
             assert len(msgs[f"/{name}/{topic}"]) == 62, topic
     assert len(msgs["/tf"]) == 124 and len(msgs["/robot_description"]) == 1
+
+    assert rec.blocks() == (
+        BlockEvent(BlockTarget.BASE, 0.405, 0.605),
+        BlockEvent(BlockTarget.ARM, 0.505, 0.615),  # still blocked at the end
+    )
+    meta = metadata(out)["coordtool.record"]
+    assert meta["blocks"] == "base:0.405-0.605 arm:0.505-0.615"
+    assert meta["controllers"] == "traditional,perceptive" and meta["rate_hz"] == "100.0"
+    assert meta["stop_reason"] == "spacenavd went away"
 
     log = read_recording(out)  # what replay reads
     assert log.commands.topic == "/spacenav/twist"
