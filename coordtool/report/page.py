@@ -244,7 +244,7 @@ def _is_sweep_dir(directory: Path) -> bool:
 
 def _write_sweep_report(directory: Path, html_path: Path, png_dir: Path | None) -> ReportSummary:
     """A sweep directory's page: metric-versus-parameter figures and tables (coordtool.sweep)."""
-    from coordtool.sweep.page import write_sweep_report  # noqa: PLC0415 - sweep imports report
+    from coordtool.sweep.page import write_sweep_report
 
     written = write_sweep_report(directory, html_path, png_dir)
     return ReportSummary(written.html_path, written.html_bytes, written.figure_count,
