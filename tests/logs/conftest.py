@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from logdata import make_commands, make_timeseries
+from tests.logs.logdata import make_commands, make_timeseries
 
 from coordtool.cli import main
 from coordtool.commands import CommandStream

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from conftest import run_subprocess
+from tests.logs.conftest import run_subprocess
 
 from coordtool.logs import LogFormat, ReadOptions, Role
 from coordtool.logs.info import describe_log
