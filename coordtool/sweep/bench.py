@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import logging
 import os
 import tempfile
 import time
@@ -12,10 +11,10 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from dask.distributed import Client, LocalCluster
+from dask.distributed import Client
 
 from coordtool.commands import BlockTarget
-from coordtool.sweep.engine import ClusterOptions, run_specs
+from coordtool.sweep.engine import ClusterOptions, local_cluster, run_specs
 from coordtool.sweep.expand import expand
 from coordtool.sweep.runner import run_one
 from coordtool.sweep.spec import GridAxis, RunSpec, Setting, SourceKind, SourceRef, SweepPlan
@@ -98,11 +97,7 @@ def bench_specs(
 
 def _throughput(workers: int, specs: Sequence[RunSpec], warm: RunSpec) -> WorkerThroughput:
     start = time.perf_counter()
-    with (
-        LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                     dashboard_address=None, silence_logs=logging.ERROR) as cluster,
-        Client(cluster) as client,
-    ):  # fmt: skip
+    with local_cluster(workers) as cluster, Client(cluster) as client:
         client.run(run_one, warm)  # imports and the robot, on every worker
         started = time.perf_counter() - start
         with tempfile.TemporaryDirectory(prefix="coordtool-bench-") as tmp:

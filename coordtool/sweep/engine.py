@@ -5,6 +5,8 @@ from __future__ import annotations
 import logging
 import math
 import os
+import signal
+import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import CancelledError
@@ -19,7 +21,14 @@ from coordtool.sweep.runner import error_text, run_one
 from coordtool.sweep.spec import RunSpec
 from coordtool.sweep.store import SweepStore
 
-__all__ = ["ClusterOptions", "RunProgress", "open_client", "run_specs", "task_key"]
+__all__ = [
+    "ClusterOptions",
+    "RunProgress",
+    "local_cluster",
+    "open_client",
+    "run_specs",
+    "task_key",
+]
 
 _CONNECT_TIMEOUT_S = 15.0
 
@@ -82,14 +91,35 @@ def open_client(options: ClusterOptions) -> Iterator[Client]:
             yield client
         return
     n_workers = options.workers or os.cpu_count() or 1
-    with (
-        LocalCluster(
-            n_workers=n_workers, threads_per_worker=1, processes=True,
-            dashboard_address=None, silence_logs=logging.ERROR,
-        ) as cluster,
-        Client(cluster) as client,
-    ):  # fmt: skip
+    with local_cluster(n_workers) as cluster, Client(cluster) as client:
         yield client
+
+
+@contextmanager
+def _children_ignore_ctrl_c() -> Iterator[None]:
+    """Processes started inside ignore SIGINT (Ctrl-C reaches the whole process group):
+    this process alone handles it, and closes them. Ctrl-C while they start is dropped."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def local_cluster(n_workers: int) -> LocalCluster:
+    """A LocalCluster for sweeps: worker processes with one thread each, quiet, no dashboard.
+
+    The scheduler's HTTP server (health, metrics) takes a free port, not 8787.
+    """
+    with _children_ignore_ctrl_c():
+        return LocalCluster(
+            n_workers=n_workers, threads_per_worker=1, processes=True,
+            dashboard_address=None, scheduler_kwargs={"dashboard_address": ":0"},
+            silence_logs=logging.ERROR,
+        )  # fmt: skip
 
 
 def task_key(spec: RunSpec) -> str:

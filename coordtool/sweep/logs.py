@@ -31,8 +31,8 @@ class Recording:
 @functools.lru_cache(maxsize=4)
 def _read(path: Path, robot: MobileManipulator) -> tuple[object, str]:
     """The log read once per process (and its digest); runs of one log share it."""
-    from coordtool.logs import ReadOptions, read_recording  # noqa: PLC0415 - heavy, logs only
-    from coordtool.logs.digest import log_sha256  # noqa: PLC0415
+    from coordtool.logs import ReadOptions, read_recording  # lazy: heavy, logs only
+    from coordtool.logs.digest import log_sha256
 
     return read_recording(path, ReadOptions.for_robot(robot)), log_sha256(path)
 
@@ -46,7 +46,7 @@ def prepare_log(path: Path, robot: MobileManipulator, settings: RunSettings) -> 
             session is its own).
     """
     try:
-        from coordtool.replay import ReplaySettings, replay_inputs  # noqa: PLC0415
+        from coordtool.replay import ReplaySettings, replay_inputs
     except ImportError as err:
         raise CoordtoolError(f"{path}: replaying logs needs coordtool.replay ({err})") from err
     if settings.duration_s is not None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import logging
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
@@ -11,6 +10,7 @@ import pytest
 from dask.distributed import Client, LocalCluster
 
 from coordtool.sweep import SweepRow, expand, load_plan, rows_to_table, run_one
+from coordtool.sweep.engine import local_cluster
 from tests.sweep.sweep_helpers import BAD_Q_SCENARIO, SMALL_PLAN, frame_without_timing
 
 
@@ -52,8 +52,7 @@ def expected_rows(direct_rows: tuple[SweepRow, ...]) -> pd.DataFrame:
 @pytest.fixture(scope="session")
 def cluster() -> Iterator[LocalCluster]:
     """A local cluster of two worker processes, one thread each."""
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=logging.ERROR) as c:  # fmt: skip
+    with local_cluster(2) as c:
         yield c
 
 
