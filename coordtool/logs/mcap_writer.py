@@ -11,17 +11,22 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from mcap.records import Schema
-from mcap_ros2.writer import Writer
+import pinocchio as pin
+from mcap.writer import CompressionType
+from mcap.writer import Writer as McapWriter
+from mcap_ros2 import __version__ as mcap_ros2_version
 
 from coordtool.errors import BadResultError
-from coordtool.logs.rosmsg import (
-    WRITTEN_TYPES,
-    Message,
-    header,
-    message_definition,
-    pose,
-    transform_stamped,
+from coordtool.logs.rosmsg import WRITTEN_TYPES, message_definition
+from coordtool.logs.run_layouts import (
+    joint_state_layout,
+    odometry_layout,
+    pose_stamped_layout,
+    quaternions_from_matrices,
+    quaternions_from_rpy,
+    string_message,
+    tf_layout,
+    twist_layout,
 )
 
 if TYPE_CHECKING:
@@ -35,7 +40,8 @@ __all__ = ["WORLD_FRAME", "write_run_log"]
 WORLD_FRAME = "world"
 _NS = 1_000_000_000
 _POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")
-_ZERO_COV = [0.0] * 36
+_BLOCK = 512  # steps packed at a time: memory stays bounded by a block, not the run
+_LIBRARY = f"coordtool (hand-packed CDR; mcap-ros2-support/{mcap_ros2_version} schemas)"
 
 
 @dataclass(frozen=True, slots=True)
@@ -109,76 +115,129 @@ def _body_twist(t_ns: np.ndarray, base: np.ndarray) -> np.ndarray:
     return out
 
 
-class _Messages:
-    """Builds the messages of one controller at one step."""
+class _RunPacker:
+    """Packs one controller's messages block by block (memory bounded by the block)."""
 
-    def __init__(self, robot: MobileManipulator, run: _ControllerRun) -> None:
-        self.robot, self.run = robot, run
-        self.prefix = f"{run.name}/"
-        self.joint_names = [*robot.joint_names, *robot.wheel_joint_names]
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        run: _ControllerRun,
+        channels: dict[str, int],
+        block: int = _BLOCK,
+    ) -> None:
+        self.robot, self.run, self.block = robot, run, block
+        ns, p = f"/{run.name}", f"{run.name}/"
+        self.names = [*robot.joint_names, *robot.wheel_joint_names]
         self.wheels = _wheel_positions(run.t_ns, run.u[:, :2])
         self.twist = _body_twist(run.t_ns, run.base)
-
-    def at(self, k: int) -> Iterator[tuple[str, str, Message]]:
-        """(topic, type, message) of step k."""
-        run, ns, t = self.run, f"/{self.run.name}", int(self.run.t_ns[k])
-        x, y, th = run.base[k]
-        n = self.robot.n_joints
-        yield (
-            f"{ns}/joint_states",
-            "sensor_msgs/msg/JointState",
-            {
-                "header": header(t, ""),
-                "name": self.joint_names,
-                "position": [*run.q[k], *self.wheels[k]],
-                "velocity": [*run.u[k, 2 : 2 + n], *run.u[k, :2]],
-                "effort": [],
-            },
-        )
-        base_link = self.prefix + "base_link"
-        yield (
-            f"{ns}/odom",
-            "nav_msgs/msg/Odometry",
-            {
-                "header": header(t, WORLD_FRAME),
-                "child_frame_id": base_link,
-                "pose": {"pose": pose((x, y, 0.0), (0.0, 0.0, th)), "covariance": _ZERO_COV},
-                "twist": {
-                    "twist": {
-                        "linear": {"x": float(self.twist[k, 0]), "y": 0.0, "z": 0.0},
-                        "angular": {"x": 0.0, "y": 0.0, "z": float(self.twist[k, 1])},
-                    },
-                    "covariance": _ZERO_COV,
-                },
-            },
-        )
-        for topic, row in (("ee_pose", run.ee[k]), ("ee_pose_desired", run.ee_d[k])):
-            if np.all(np.isfinite(row)):  # a reference may be undefined before it starts
-                yield (
-                    f"{ns}/{topic}",
-                    "geometry_msgs/msg/PoseStamped",
-                    {"header": header(t, WORLD_FRAME), "pose": pose(row[:3], row[3:])},
-                )
-        yield "/tf", "tf2_msgs/msg/TFMessage", {"transforms": self._transforms(t, k)}
-
-    def _transforms(self, t: int, k: int) -> list[Message]:
-        """world -> base_link -> arm_base_link -> every arm link, all prefixed."""
-        x, y, th = self.run.base[k]
-        c, s = np.cos(th), np.sin(th)
-        T_world_base = np.array([[c, -s, 0, x], [s, c, 0, y], [0, 0, 1, 0], [0, 0, 0, 1.0]])
-        p = self.prefix
-        out = [
-            transform_stamped(t, WORLD_FRAME, p + "base_link", T_world_base),
-        ]
-        links = self.robot.arm_link_poses(self.run.q[k])
+        links = robot.arm_link_poses(robot.home)
         root = links[0][1] if links and links[0][0] == "arm_root" else "arm_base_link"
-        out.append(transform_stamped(t, p + "base_link", p + root, self.robot.T_base_arm))
-        out += [
-            transform_stamped(t, p + parent, p + child, T_pc)
-            for parent, child, T_pc in links
-            if parent != "arm_root"  # the URDF root: placed by T_base_arm above
+        self.links = [(a, b) for a, b, _ in links if a != "arm_root"]
+        model = robot.model
+        self._model, self._data = model, model.createData()
+        self._ids = [(model.getFrameId(a), model.getFrameId(b)) for a, b in self.links]
+        frames = [(WORLD_FRAME, p + "base_link"), (p + "base_link", p + root)]
+        frames += [(p + a, p + b) for a, b in self.links]
+        self.layouts = {
+            "js": joint_state_layout(self.names),
+            "odom": odometry_layout(WORLD_FRAME, p + "base_link"),
+            "pose": pose_stamped_layout(WORLD_FRAME),
+            "tf": tf_layout(frames),
+        }
+        self.ch = [
+            channels[f"{ns}/joint_states"],
+            channels[f"{ns}/odom"],
+            channels[f"{ns}/ee_pose"],
+            channels[f"{ns}/ee_pose_desired"],
+            channels["/tf"],
         ]
-        return out
+        self._start = -1
+        self._msgs: list[np.ndarray] = []
+        self._finite: list[np.ndarray] = []
+
+    def messages(self, k: int) -> Iterator[tuple[int, np.ndarray]]:
+        """(channel id, message bytes) of step k, in the order joint_states, odom, ee poses, tf."""
+        if not (self._start <= k < self._start + self.block) or self._start < 0:
+            self._pack(k - k % self.block)
+        i = k - self._start
+        js, odom, ee, ee_d, tf = self._msgs
+        ok_ee, ok_ee_d = self._finite
+        yield self.ch[0], js[i]
+        yield self.ch[1], odom[i]
+        if ok_ee[i]:  # a reference may be undefined before it starts
+            yield self.ch[2], ee[i]
+        if ok_ee_d[i]:
+            yield self.ch[3], ee_d[i]
+        yield self.ch[4], tf[i]
+
+    def _pack(self, a: int) -> None:
+        run, lay = self.run, self.layouts
+        b = min(a + self.block, run.t_ns.size)
+        t = run.t_ns[a:b]
+        stamp = {"stamp_sec": t // _NS, "stamp_nsec": t % _NS}
+        n = self.robot.n_joints
+        js = lay["js"].pack(
+            {
+                **stamp,
+                "position": np.hstack([run.q[a:b], self.wheels[a:b]]),
+                "velocity": np.hstack([run.u[a:b, 2 : 2 + n], run.u[a:b, :2]]),
+            }
+        )
+        x, y, th = run.base[a:b].T
+        zeros = np.zeros_like(x)
+        yaw = np.column_stack([zeros, zeros, th])
+        odom_pose = np.column_stack([x, y, zeros, quaternions_from_rpy(yaw)])
+        tw = self.twist[a:b]
+        odom_twist = np.column_stack([tw[:, 0], zeros, zeros, zeros, zeros, tw[:, 1]])
+        odom = lay["odom"].pack({**stamp, "pose": odom_pose, "twist": odom_twist})
+        poses = []
+        for rows in (run.ee[a:b], run.ee_d[a:b]):
+            clean = np.nan_to_num(rows)
+            poses.append(
+                lay["pose"].pack(
+                    {**stamp, "pose": np.hstack([clean[:, :3], quaternions_from_rpy(clean[:, 3:])])}
+                )
+            )
+        self._finite = [np.all(np.isfinite(r), axis=1) for r in (run.ee[a:b], run.ee_d[a:b])]
+        self._msgs = [js, odom, poses[0], poses[1], self._tf(a, b, stamp)]
+        self._start = a
+
+    def _tf(self, a: int, b: int, stamp: dict[str, np.ndarray]) -> np.ndarray:
+        """world -> base_link -> arm root -> every arm link, all prefixed."""
+        run, k = self.run, b - a
+        x, y, th = run.base[a:b].T
+        c, s = np.cos(th), np.sin(th)
+        R = np.zeros((k, 3, 3))
+        R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1.0
+        cols: dict[str, np.ndarray] = {}
+        cols["T0"] = np.column_stack([x, y, np.zeros(k), quaternions_from_matrices(R)])
+        T_ba = self.robot.T_base_arm
+        cols["T1"] = np.tile(
+            np.concatenate([T_ba[:3, 3], quaternions_from_matrices(T_ba[None, :3, :3])[0]]), (k, 1)
+        )
+        T_pc = self._link_poses(run.q[a:b])  # (k, L, 4, 4)
+        flat = T_pc.reshape(-1, 4, 4)
+        quat = quaternions_from_matrices(flat[:, :3, :3]).reshape(k, -1, 4)
+        for j in range(T_pc.shape[1]):
+            cols[f"T{j + 2}"] = np.column_stack([T_pc[:, j, :3, 3], quat[:, j]])
+        for i in range(2 + T_pc.shape[1]):
+            cols[f"s{i}_sec"], cols[f"s{i}_nsec"] = stamp["stamp_sec"], stamp["stamp_nsec"]
+        return self.layouts["tf"].pack(cols)
+
+    def _link_poses(self, q: np.ndarray) -> np.ndarray:
+        """(K, L, 4, 4) T_parent_child of every arm link for joints q (K, n)."""
+        model, data, ids = self._model, self._data, self._ids
+        needed = sorted({i for pair in ids for i in pair})
+        at = {f: i for i, f in enumerate(needed)}
+        world = np.empty((q.shape[0], len(needed), 4, 4))
+        for k in range(q.shape[0]):
+            pin.framesForwardKinematics(model, data, q[k])
+            oMf = data.oMf
+            for f, i in at.items():
+                world[k, i] = oMf[f].homogeneous
+        parents = world[:, [at[p] for p, _ in ids]]
+        children = world[:, [at[c] for _, c in ids]]
+        return np.linalg.inv(parents) @ children
 
 
 def _events(
@@ -191,6 +250,23 @@ def _events(
     cmd_t = t0_ns + np.round(np.append(commands.t_s, commands.t_end_s) * _NS).astype(np.int64)
     times = [cmd_t, *(r.t_ns for r in runs)]
     return heapq.merge(*(_stream(src, t_ns) for src, t_ns in enumerate(times)))
+
+
+def _topics(runs: list[_ControllerRun]) -> list[tuple[str, str]]:
+    """(topic, type) of every channel, in the order they are registered."""
+    out = [
+        ("/robot_description", "std_msgs/msg/String"),
+        ("/spacenav/twist", "geometry_msgs/msg/Twist"),
+    ]
+    for r in runs:
+        ns = f"/{r.name}"
+        out += [
+            (f"{ns}/joint_states", "sensor_msgs/msg/JointState"),
+            (f"{ns}/odom", "nav_msgs/msg/Odometry"),
+            (f"{ns}/ee_pose", "geometry_msgs/msg/PoseStamped"),
+            (f"{ns}/ee_pose_desired", "geometry_msgs/msg/PoseStamped"),
+        ]
+    return [*out, ("/tf", "tf2_msgs/msg/TFMessage")]
 
 
 def _stream(src: int, t_ns: np.ndarray) -> Iterator[tuple[int, int, int]]:
@@ -214,6 +290,11 @@ def write_run_log(
     ``/<controller>/ee_pose``, ``/<controller>/ee_pose_desired``, ``/tf`` (frames prefixed
     ``<controller>/``) and ``/robot_description`` (the URDF, once).
 
+    Messages are packed as CDR straight from numpy columns into fixed layouts (the
+    strings of every type here are the same at every step), _BLOCK steps at a time, and
+    written through mcap's Writer with the ros2msg definitions of rosmsg.message_definition
+    (zstd chunks, CRCs), so a 10-minute run takes seconds and memory stays bounded.
+
     Args:
         path: the .mcap file to write.
         robot: the robot of the run (joint names, mount, link poses, URDF).
@@ -230,32 +311,35 @@ def write_run_log(
     """
     path = Path(path)
     runs = _split(timeseries, robot.n_joints, t0_ns)
-    builders = [_Messages(robot, r) for r in runs]
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with tmp.open("wb") as f:
-            writer = Writer(f)
-            schemas: dict[str, Schema] = {
-                t: writer.register_msgdef(t, message_definition(t)) for t in WRITTEN_TYPES
-            }
-            first = min([int(r.t_ns[0]) for r in runs if r.t_ns.size] + [t0_ns])
-            writer.write_message(
-                "/robot_description",
-                schemas["std_msgs/msg/String"],
-                {"data": robot.urdf_text},
-                log_time=first,
+            writer = McapWriter(
+                f, chunk_size=1024 * 1024, compression=CompressionType.ZSTD, enable_crcs=True
             )
-            twist_schema = schemas["geometry_msgs/msg/Twist"]
-            twists = np.vstack([commands.twist, np.zeros((1, 6))])
+            writer.start(profile="ros2", library=_LIBRARY)
+            schemas = {
+                t: writer.register_schema(t, "ros2msg", message_definition(t).encode())
+                for t in WRITTEN_TYPES
+            }
+            channels = {
+                topic: writer.register_channel(topic, "cdr", schemas[msgtype])
+                for topic, msgtype in _topics(runs)
+            }
+            packers = [_RunPacker(robot, r, channels) for r in runs]
+            first = min([int(r.t_ns[0]) for r in runs if r.t_ns.size] + [t0_ns])
+            writer.add_message(
+                channels["/robot_description"], first, string_message(robot.urdf_text), first
+            )
+            twist_ch = channels["/spacenav/twist"]
+            twists = twist_layout().pack({"v": np.vstack([commands.twist, np.zeros((1, 6))])})
+            add = writer.add_message
             for t_ns, src, k in _events(commands, runs, t0_ns):
                 if src == 0:
-                    v = [float(c) for c in twists[k]]
-                    msg = {"linear": dict(zip("xyz", v[:3], strict=True))}
-                    msg["angular"] = dict(zip("xyz", v[3:], strict=True))
-                    writer.write_message("/spacenav/twist", twist_schema, msg, log_time=t_ns)
+                    add(twist_ch, t_ns, twists[k].tobytes(), t_ns)
                     continue
-                for topic, msgtype, message in builders[src - 1].at(k):
-                    writer.write_message(topic, schemas[msgtype], message, log_time=t_ns)
+                for channel, data in packers[src - 1].messages(k):
+                    add(channel, t_ns, data.tobytes(), t_ns)
             writer.finish()
         tmp.replace(path)
     except BaseException:
