@@ -72,13 +72,15 @@ def read_timeseries(path: Path, info: RunInfo) -> tuple[ControllerSeries, ...]:
         )
     try:
         table = pq.read_table(path, columns=list(needed))
-        names = np.asarray(table.column("controller").to_pylist(), dtype=object)
+        encoded = table.column("controller").combine_chunks().dictionary_encode()
+        codes = np.asarray(encoded.indices.to_numpy(zero_copy_only=False))
+        labels = [str(v) for v in encoded.dictionary.to_pylist()]
         columns = {c: _float_column(table, c) for c in _FLOAT_COLUMNS}
         flags = {c: _float_column(table, c) != 0 for c in _BOOL_COLUMNS}
     except (OSError, pa.ArrowException, TypeError, ValueError) as err:
         raise BadResultError(f"{path}: unreadable or non-numeric columns ({err})") from err
     expected = {m.name: m.steps for m in info.metrics}
-    found = set(names.tolist())
+    found = set(labels)
     if found != set(expected):
         raise BadResultError(
             f"{path}: controllers {sorted(map(str, found))} do not match {METRICS_FILE}'s "
@@ -86,7 +88,7 @@ def read_timeseries(path: Path, info: RunInfo) -> tuple[ControllerSeries, ...]:
         )
     series = []
     for name, steps in expected.items():
-        rows = np.flatnonzero(names == name)
+        rows = np.flatnonzero(codes == labels.index(name))
         if rows.size != steps:
             raise BadResultError(
                 f"{path}: controller {name!r} has {rows.size} rows; expected {steps} "
