@@ -95,39 +95,48 @@ def bench_specs(
     return expand(plan)
 
 
-def _throughput(workers: int, specs: Sequence[RunSpec], warm: RunSpec) -> WorkerThroughput:
+def _timed_sweep(client: Client, specs: Sequence[RunSpec]) -> tuple[float, float]:
+    """Wall time of one sweep through the engine, and the mean run time inside the workers."""
+    with tempfile.TemporaryDirectory(prefix="coordtool-bench-") as tmp:
+        store = SweepStore(Path(tmp))
+        t0 = time.perf_counter()
+        run_specs(specs, store, ClusterOptions(), client=client)
+        wall = time.perf_counter() - t0
+        per_run = read_sweep_table(store.out_dir).to_pandas().groupby("run_id")["wall_s"]
+        return wall, float(per_run.first().mean())
+
+
+def _throughput(
+    workers: int, batches: Sequence[Sequence[RunSpec]], warm: RunSpec
+) -> WorkerThroughput:
+    """The best of several batches (new run ids each, so no result is reused)."""
     start = time.perf_counter()
     with local_cluster(workers) as cluster, Client(cluster) as client:
         client.run(run_one, warm)  # imports and the robot, on every worker
         started = time.perf_counter() - start
-        with tempfile.TemporaryDirectory(prefix="coordtool-bench-") as tmp:
-            t0 = time.perf_counter()
-            store = SweepStore(Path(tmp))
-            run_specs(specs, store, ClusterOptions(), client=client)
-            wall = time.perf_counter() - t0
-            per_run = read_sweep_table(store.out_dir).to_pandas().groupby("run_id")["wall_s"]
-            task_run = float(per_run.first().mean())
-    return WorkerThroughput(workers, len(specs), wall, len(specs) / wall, started, task_run)
+        wall, task_run = min(_timed_sweep(client, batch) for batch in batches)
+    runs = len(batches[0])
+    return WorkerThroughput(workers, runs, wall, runs / wall, started, task_run)
 
 
 def measure_sweep(runs: int = 16, duration_s: float = 2.0, rate_hz: float = 50.0,
-                  workers: Sequence[int] = (1, 2)) -> SweepBench:  # fmt: skip
-    """Time the same runs called directly and through the engine on 1 and 2 workers.
+                  workers: Sequence[int] = (1, 2), repeats: int = 2) -> SweepBench:  # fmt: skip
+    """Time the same kind of runs called directly and through the engine on 1 and 2 workers.
+
+    Every figure is the best of ``repeats`` batches, which damps other load on the machine.
 
     Args:
-        runs: runs per configuration (straight-line, different seeds).
+        runs: runs per batch (straight-line, different seeds).
         duration_s: session length of each run.
         rate_hz: control rate of each run.
         workers: local cluster sizes; the first two give the scaling ratio.
+        repeats: batches per configuration.
     """
-    specs = bench_specs(runs, duration_s, rate_hz)
+    batches = [bench_specs(runs, duration_s, rate_hz, first_seed=r * runs) for r in range(repeats)]
     warm = bench_specs(1, duration_s, rate_hz, first_seed=10_000)[0]
     run_one(warm)
-    t0 = time.perf_counter()
-    for spec in specs:
-        run_one(spec)
-    direct = (time.perf_counter() - t0) / len(specs)
-    results = tuple(_throughput(n, specs, warm) for n in workers)
+    direct = min(_direct_run_s(batch) for batch in batches)
+    results = tuple(_throughput(n, batches, warm) for n in workers)
     one = results[0]
     scaling = results[1].runs_per_s / one.runs_per_s if len(results) > 1 else float("nan")
     return SweepBench(
@@ -143,6 +152,13 @@ def measure_sweep(runs: int = 16, duration_s: float = 2.0, rate_hz: float = 50.0
         cpu_count=os.cpu_count() or 1,
         load_avg_1min=os.getloadavg()[0],
     )
+
+
+def _direct_run_s(specs: Sequence[RunSpec]) -> float:
+    t0 = time.perf_counter()
+    for spec in specs:
+        run_one(spec)
+    return (time.perf_counter() - t0) / len(specs)
 
 
 def _main() -> None:

@@ -57,7 +57,7 @@ def parse_plan(data: Mapping[str, object], path: Path) -> SweepPlan:
     robot_path = None if robot is None else _existing(path, robot, f"{where}: robot")
     target_text = data.get("block_target", BlockTarget.BASE.value)
     try:
-        block_target = BlockTarget(str(target_text) if isinstance(target_text, str) else "")
+        block_target = BlockTarget(target_text if isinstance(target_text, str) else "")
     except ValueError as err:
         raise BadConfigError(
             f"{where}: block_target = {target_text!r}: expected 'base' or 'arm'"
