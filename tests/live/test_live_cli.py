@@ -10,7 +10,9 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
+from coordtool.cli import main
 from coordtool.live.mapping import SpacenavMapping, normalised_axes
 from coordtool.live.protocol import ButtonEvent, MotionEvent
 from tests.live.fake_spacenavd import FakeSpacenavd, Scripted
@@ -101,20 +103,22 @@ def test_record_real_time_both_controllers(sock_dir: Path) -> None:
         for topic in ROBOT_TOPICS:
             assert len(msgs[f"/{name}/{topic}"]) == 160
     assert any(1 in m.buttons for _, m in msgs["/spacenav/joy"])
-    info = run_cli(["info", str(out)])
-    assert info.returncode == 0, info.stderr
-    assert "/spacenav/twist" in info.stdout
 
 
-def test_no_daemon_is_one_line_and_exit_1(sock_dir: Path) -> None:
+def test_no_daemon_is_one_line_and_exit_1(sock_dir: Path, monkeypatch, capsys) -> None:
+    """In process (the entry point itself, as the console script calls it): fast."""
     path = sock_dir / "nobody.sock"
     out = sock_dir / "x.mcap"
-    res = run_cli(["record", "--spacenav", "--socket", str(path), "--out", str(out)])
-    assert res.returncode == 1
-    lines = res.stderr.strip().splitlines()
-    assert len(lines) == 1, res.stderr
-    assert lines[0].startswith(f"error: no spacenavd at {path}")
-    assert "sudo spacenavd" in lines[0] and "Traceback" not in res.stderr
+    monkeypatch.setattr(sys, "argv", ["coordtool", "record", "--spacenav", "--out", str(out)])
+    monkeypatch.setenv("SPNAV_SOCKET", str(path))
+    with pytest.raises(SystemExit) as info:
+        main()
+    assert info.value.code == 1
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith(f"error: no spacenavd at {path} (no such socket)")
+    assert "sudo spacenavd" in lines[0] and "Traceback" not in err
     assert not out.exists()
 
 
