@@ -7,6 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from coordtool.report.decimate import path_decimate
 from coordtool.report.model import ControllerSeries, Run
@@ -99,7 +100,8 @@ def progress_figure(run: Run) -> Figure | None:
 def topdown_figure(run: Run) -> Figure:
     """Top-down view: desired end-effector path, actual end-effector and base paths.
 
-    Left the whole scene (base and end-effector), right a close-up of the end-effector.
+    Left the whole scene to scale (base and end-effector), right the end-effector paths
+    stretched to fill the panel, so that small deviations from the desired path show.
     """
     fig = new_figure(11.0, 5.2, left_in=0.8, wspace=0.18)
     scene, close = fig.subplots(1, 2)
@@ -116,8 +118,10 @@ def topdown_figure(run: Run) -> Figure:
             _ends(ax, ex, ey, color)
         scene.plot(bx, by, color=color, lw=1.0, ls="--", alpha=0.8, label=f"{s.name} base")
         _ends(scene, bx, by, color)
-    for ax, title in ((scene, "Top-down view (○ start, ■ end)"), (close, "End-effector close-up")):
-        ax.set_aspect("equal", adjustable="datalim")
+    scene.set_aspect("equal", adjustable="datalim")
+    close.xaxis.set_major_locator(MaxNLocator(6))
+    titles = ((scene, "Top-down view (○ start, ■ end)"), (close, "End-effector, not to scale"))
+    for ax, title in titles:
         ax.set_xlabel("x [m]")
         ax.grid(alpha=0.3)
         ax.set_title(title, loc="left", fontsize=10)
