@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from coordtool.errors import BadConfigError, CoordtoolError
-from coordtool.sweep.engine import ClusterOptions, RunProgress, run_specs
+from coordtool.sweep.engine import ClusterOptions, RunProgress, open_client, run_specs
 from coordtool.sweep.expand import expand
 from coordtool.sweep.parse import load_plan
 from coordtool.sweep.resolve import check_plan
-from coordtool.sweep.store import SWEEP_FILE, SweepStore
+from coordtool.sweep.store import SWEEP_FILE, SweepStore, finished_run_ids, has_sweep_rows
 
 __all__ = ["PLAN_COPY", "SweepOptions", "SweepOutcome", "sweep_to_dir"]
 
@@ -90,16 +91,19 @@ def sweep_to_dir(
             f"--out {out_dir}: already holds {SWEEP_FILE}; pass --resume to continue that "
             "sweep, or choose another --out"
         )
-    store = SweepStore(out_dir)
-    if store.has_rows() and not options.resume:
+    if has_sweep_rows(out_dir) and not options.resume:
         raise BadConfigError(
             f"--out {out_dir}: holds rows of an unfinished sweep; pass --resume to continue it"
         )
-    done = store.done_ids() if options.resume else frozenset()
+    done = finished_run_ids(out_dir) if options.resume else frozenset()
     todo = tuple(spec for spec in specs if spec.run_id not in done)
-    _copy_plan(Path(options.plan), out_dir)
-    if on_total is not None:
-        on_total(len(todo))
-    failed = run_specs(todo, store, options.cluster, on_run)
+    # Connect (or start the local cluster) before touching out_dir: a scheduler that cannot
+    # be reached leaves nothing behind.
+    with open_client(options.cluster) if todo else contextlib.nullcontext() as client:
+        store = SweepStore(out_dir)
+        _copy_plan(Path(options.plan), out_dir)
+        if on_total is not None:
+            on_total(len(todo))
+        failed = run_specs(todo, store, options.cluster, on_run, client=client)
     rows = store.compact()
     return SweepOutcome(len(specs), len(specs) - len(todo), len(todo), failed, rows, store.path)

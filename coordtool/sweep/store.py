@@ -14,7 +14,14 @@ import pyarrow.parquet as pq
 from coordtool.errors import BadResultError, CoordtoolError
 from coordtool.sweep.rows import SCHEMA, RunStatus, SweepRow, rows_to_table
 
-__all__ = ["PARTS_DIR", "SWEEP_FILE", "SweepStore", "read_sweep_table"]
+__all__ = [
+    "PARTS_DIR",
+    "SWEEP_FILE",
+    "SweepStore",
+    "finished_run_ids",
+    "has_sweep_rows",
+    "read_sweep_table",
+]
 
 SWEEP_FILE = "sweep.parquet"
 PARTS_DIR = ".sweep-parts"
@@ -65,6 +72,21 @@ def read_sweep_table(out_dir: Path) -> pa.Table:
     return _merge(tables)
 
 
+def has_sweep_rows(out_dir: Path) -> bool:
+    """Whether a directory holds sweep rows (compacted or in parts)."""
+    out_dir = Path(out_dir)
+    return (out_dir / SWEEP_FILE).is_file() or any((out_dir / PARTS_DIR).glob("part-*.parquet"))
+
+
+def finished_run_ids(out_dir: Path) -> frozenset[str]:
+    """Ids of the runs of a sweep directory that finished ok (none if it holds no rows)."""
+    if not has_sweep_rows(out_dir):
+        return frozenset()
+    table = read_sweep_table(out_dir)
+    ok = table.filter(pc.equal(table.column("status"), RunStatus.OK.value))
+    return frozenset(ok.column("run_id").to_pylist())
+
+
 class SweepStore:
     """The rows of one sweep directory: append finished runs, compact, list what is done."""
 
@@ -86,15 +108,11 @@ class SweepStore:
 
     def has_rows(self) -> bool:
         """Whether the directory already holds sweep rows."""
-        return self.path.is_file() or any(self.parts_dir.glob("part-*.parquet"))
+        return has_sweep_rows(self.out_dir)
 
     def done_ids(self) -> frozenset[str]:
         """Ids of the runs that finished ok (failed runs are run again on resume)."""
-        if not self.has_rows():
-            return frozenset()
-        table = read_sweep_table(self.out_dir)
-        ok = table.filter(pc.equal(table.column("status"), RunStatus.OK.value))
-        return frozenset(ok.column("run_id").to_pylist())
+        return finished_run_ids(self.out_dir)
 
     def append(self, rows: Sequence[SweepRow]) -> None:
         """Write finished rows as one new part file (atomically: temp file, then rename).

@@ -115,7 +115,8 @@ def test_bad_plan_is_one_error_line_naming_the_key(
     ("extra", "message"),
     [(["--workers", "0"], "--workers 0: expected an integer >= 1"),
      (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"],
-      "--workers and --scheduler: choose one")],
+      "--workers and --scheduler: choose one"),
+     (["--scheduler", "foo"], "--scheduler foo: cannot connect (missing port number")],
 )  # fmt: skip
 def test_bad_cluster_options(
     extra: list[str], message: str, *, write_plan: Callable[..., Path], tmp_path: Path,
@@ -123,7 +124,9 @@ def test_bad_cluster_options(
 ):  # fmt: skip
     plan = write_plan(GRID)
     code, err = _sweep_cli([str(plan), "--out", str(tmp_path / "o"), *extra], capsys, monkeypatch)
-    assert code == 1 and err.strip() == f"error: {message}"
+    assert code == 1 and len(err.strip().splitlines()) == 1
+    assert err.startswith(f"error: {message}")
+    assert not (tmp_path / "o").exists()  # nothing written when nothing could run
 
 
 def test_cli_end_to_end(write_plan: Callable[..., Path], tmp_path: Path, cluster: LocalCluster):
