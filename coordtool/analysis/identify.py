@@ -27,9 +27,9 @@ ALLOWED: Mapping[str, tuple[float, float]] = MappingProxyType(
 )
 _TAU_GRID_S = np.geomspace(0.004, 4.0, 61)
 MIN_BLOCK_S = 0.3  # commanded but still for longer than this is a blockage
-_REFINE_S = 0.3  # how far a blockage edge is searched around its coarse estimate
+_REFINE_S = 0.6  # how far a blockage edge is searched around its coarse estimate
 _CMD_MIN = {BlockTarget.BASE: 0.01, BlockTarget.ARM: 0.02}  # |v| + |omega|, sum |qd|
-_STILL = {BlockTarget.BASE: (0.004, 0.01), BlockTarget.ARM: (0.004,)}  # m/s, rad/s; last repeats
+_STILL = {BlockTarget.BASE: (0.006, 0.015), BlockTarget.ARM: (0.004,)}  # m/s, rad/s; last repeats
 _WINDOW_S = {BlockTarget.BASE: 0.2, BlockTarget.ARM: 0.1}  # speed is averaged over this
 
 
@@ -314,6 +314,7 @@ def identify_plant(base: BaseSamples | None, arm: ArmSamples | None) -> Identifi
         coarse = _coarse_blocks(ch, target)
         tau, gains = _refine_tau(ch, coarse, free_gain)
         found = _refine_blocks(ch, coarse, tau, gains) if coarse else []
+        found = [(a, b) for a, b in found if b - a >= MIN_BLOCK_S]
         if found:
             tau, gains = _refine_tau(ch, found, free_gain)
         names = _TARGETS[target]
