@@ -9,22 +9,34 @@ import pytest
 
 from coordtool.report import ReportTiming, measure_report_time
 
-from .helpers import simulate, write_result_dir
+from .helpers import coordtool, coordtool_all, write_result_dir
 
 
 @pytest.fixture(scope="session")
 def sim_dirs(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     """Two short real simulations: a straight line and a spaceball run, base blocked."""
     root = tmp_path_factory.mktemp("sim")
-    line = simulate(
-        root / "straight-line", "--scenario", "straight-line", "--duration", "3",
-        "--block", "base:1.0-1.8",
-    )  # fmt: skip
-    ball = simulate(
-        root / "spaceball", "--scenario", "spaceball", "--duration", "3", "--seed", "3",
-        "--block", "arm:0.8-1.4",
+    line, ball = coordtool_all(
+        [
+            ("simulate", root / "straight-line", "--scenario", "straight-line",
+             "--duration", "3", "--block", "base:1.0-1.8"),
+            ("simulate", root / "spaceball", "--scenario", "spaceball",
+             "--duration", "3", "--seed", "3", "--block", "arm:0.8-1.4"),
+        ]
     )  # fmt: skip
     return line, ball
+
+
+@pytest.fixture(scope="session")
+def replay_dir(sim_dirs: tuple[Path, Path], tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A real replay of the straight-line run's log, the traditional robot as recorded.
+
+    Its name needs escaping in HTML.
+    """
+    log = sim_dirs[0] / "log.mcap"
+    topics = ("--joints-topic", "/traditional/joint_states", "--odom-topic", "/traditional/odom")
+    out = tmp_path_factory.mktemp("replay") / "replay<&>"
+    return coordtool("replay", out, str(log), *topics, "--block", "base:1.0-1.8")
 
 
 @pytest.fixture(scope="session")

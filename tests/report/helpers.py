@@ -14,12 +14,21 @@ import pandas as pd
 COORDTOOL = Path(sys.executable).parent / "coordtool"
 
 
-def simulate(out: Path, *args: str) -> Path:
-    """Run the real ``coordtool simulate`` into ``out`` and return it."""
-    cmd = [str(COORDTOOL), "simulate", *args, "--out", str(out)]
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300, check=False)
-    assert done.returncode == 0, f"{' '.join(cmd)} failed:\n{done.stderr}"
-    return out
+def coordtool(command: str, out: Path, *args: str) -> Path:
+    """Run the real ``coordtool COMMAND ARGS --out OUT`` and return ``out``."""
+    return coordtool_all([(command, out, *args)])[0]
+
+
+def coordtool_all(jobs: list[tuple[str, Path, *tuple[str, ...]]]) -> list[Path]:
+    """Run several ``coordtool COMMAND --out OUT ARGS`` at once; return their OUTs."""
+    procs = []
+    for command, out, *args in jobs:
+        cmd = [str(COORDTOOL), command, *args, "--out", str(out)]
+        procs.append((cmd, subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)))
+    for cmd, proc in procs:
+        _, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, f"{' '.join(cmd)} failed:\n{err.decode()}"
+    return [out for _, out, *_ in jobs]
 
 
 def controller_frame(name: str, duration_s: float, rate_hz: float, seed: int) -> pd.DataFrame:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import re
 import subprocess
 import sys
@@ -64,17 +65,18 @@ def test_better_value_of_each_row_is_marked(synthetic_dir):
     assert not any(c.best for c in rows["tail after the operator stops"].cells)  # tie
 
 
-def test_recorded_run_is_drawn_beside_the_controllers(synthetic_dir):
-    run_dir = synthetic_dir("a<b>&c", controllers=("traditional", "perceptive", "recorded"))
-    run = load_run(run_dir)
+def test_recorded_run_is_drawn_beside_the_controllers(replay_dir, sim_dirs):
+    run = load_run(replay_dir)
     assert run.controllers == ("traditional", "perceptive", "recorded")
+    log = sim_dirs[0] / "log.mcap"
+    assert run.info.source_sha256 == hashlib.sha256(log.read_bytes()).hexdigest()
     fig = error_figure(run)
     titles = [ax.get_title(loc="left") for ax in fig.axes]
     assert titles.count("Recorded (real robot)") == 1
     page = build_page([run])
     assert page.html.count("Recorded (real robot)") >= 3  # table header, figures
-    assert "recorded.mcap" in page.html and "ab" * 32 in page.html
-    assert "a&lt;b&gt;&amp;c" in page.html and "a<b>" not in page.html, "text is escaped"
+    assert "log.mcap" in page.html and run.info.source_sha256 in page.html
+    assert "replay&lt;&amp;&gt;" in page.html and "replay<&>" not in page.html, "escaped"
 
 
 def test_png_export_at_300_dpi(sim_dirs, tmp_path):
