@@ -240,27 +240,42 @@ def _refine_tau(
 def _refine_blocks(
     ch: _Channel, blocks: list[tuple[float, float]], tau: float, gains: np.ndarray
 ) -> list[tuple[float, float]]:
-    """Each blockage's start and end, chosen among command times to fit the lag model."""
+    """Each blockage's start and end, chosen among command times to fit the lag model.
+
+    The model is run on a window from 5 lags before the blockage (so the actuator state
+    there has settled) to 1.5 s after it; candidates every third command, then each
+    command around the best.
+    """
     out = list(blocks)
-    meas = ch.measured_rate()
-    for i, (s0, e0) in enumerate(blocks):
+    for i in range(len(blocks)):
+        lo, hi = out[i][0] - _REFINE_S - 5 * tau, out[i][1] + _REFINE_S + 1.5
+        kc = (ch.t_cmd >= lo) & (ch.t_cmd <= hi)
+        km = (ch.t >= lo) & (ch.t <= hi)
+        local = _Channel(ch.t_cmd[kc], ch.cmd[kc], ch.t[km], ch.pos[km])
+        meas = local.measured_rate()
         for edge in (0, 1):
-            centre = out[i][edge]
-            cands = ch.t_cmd[np.abs(ch.t_cmd - centre) <= _REFINE_S]
-            near = (ch.t[1:] > out[i][0] - 1.0) & (ch.t[:-1] < out[i][1] + 1.5)
-            costs = []
-            for c in cands:
-                trial = list(out)
-                trial[i] = (c, out[i][1]) if edge == 0 else (out[i][0], c)
-                if trial[i][1] - trial[i][0] <= 0:
-                    costs.append(np.inf)
-                    continue
-                pred = ch.predicted_rate(np.array([tau]), _mask(ch.t_cmd, trial))[0] * gains
-                costs.append(float(np.square(meas[near] - pred[near]).sum()))
-            if cands.size:
-                best = float(cands[int(np.argmin(costs))])
-                out[i] = (best, out[i][1]) if edge == 0 else (out[i][0], best)
-        del s0, e0
+
+            def cost(
+                c: float,
+                edge: int = edge,
+                i: int = i,
+                local: _Channel = local,
+                meas: np.ndarray = meas,
+            ) -> float:
+                trial = (c, out[i][1]) if edge == 0 else (out[i][0], c)
+                if trial[1] - trial[0] <= 0:
+                    return np.inf
+                pred = local.predicted_rate(np.array([tau]), _mask(local.t_cmd, [trial]))[0]
+                return float(np.square(meas - pred * gains).sum())
+
+            cands = local.t_cmd[np.abs(local.t_cmd - out[i][edge]) <= _REFINE_S]
+            if not cands.size:
+                continue
+            coarse = cands[::3]
+            best = int(np.argmin([cost(c) for c in coarse])) * 3
+            fine = cands[max(0, best - 3) : best + 4]
+            pick = float(fine[int(np.argmin([cost(c) for c in fine]))])
+            out[i] = (pick, out[i][1]) if edge == 0 else (out[i][0], pick)
     return out
 
 
