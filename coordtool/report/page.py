@@ -193,7 +193,7 @@ def build_page(runs: Sequence[Run], *, with_png: bool = False) -> RenderedPage:
 
 
 def _block(fig: Figure, key: str, title: str, caption: str) -> FigureBlock:
-    return FigureBlock(key, title, caption, Markup(render_svg(fig, salt=key)))
+    return FigureBlock(key, title, caption, Markup(render_svg(fig, salt=key, label=title)))
 
 
 def _section(run: Run, anchor: str, figures: tuple[FigureBlock, ...]) -> RunSection:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import io
 import re
 
@@ -19,7 +20,7 @@ _ID_REFS = re.compile(r'(\sid="|\shref="#|url\(#)(?=[^"()]+)')
 _NO_METADATA = {"Creator": None, "Date": None, "Format": None, "Type": None}
 
 
-def render_svg(fig: Figure, salt: str) -> str:
+def render_svg(fig: Figure, salt: str, label: str = "") -> str:
     """Render a figure as an inline ``<svg>`` element.
 
     Args:
@@ -27,6 +28,7 @@ def render_svg(fig: Figure, salt: str) -> str:
         salt: unique per figure on a page: it prefixes every element id (and every
             reference to one) so that inline SVGs never collide; also makes the output
             deterministic.
+        label: accessible name of the figure (``role="img"`` with ``aria-label``).
 
     Returns:
         SVG markup starting at ``<svg`` (no XML prolog or doctype), text kept as text.
@@ -37,7 +39,10 @@ def render_svg(fig: Figure, salt: str) -> str:
     text = buf.getvalue()
     match = _SVG_START.search(text)
     svg = _compact_paths(text[match.start() :] if match else text)
-    return _ID_REFS.sub(lambda m: f"{m.group(1)}{salt}-", svg)
+    svg = _ID_REFS.sub(lambda m: f"{m.group(1)}{salt}-", svg)
+    if label:
+        svg = svg.replace("<svg", f'<svg role="img" aria-label="{html.escape(label)}"', 1)
+    return svg
 
 
 def _compact_paths(svg: str) -> str:

@@ -41,6 +41,7 @@ def test_page_is_self_contained(html):
 
 def test_page_has_every_part(html, sim_dirs):
     assert html.count("<svg") == 2 * len(FIGURE_TITLES) + 1
+    assert html.count('<svg role="img" aria-label="') == 2 * len(FIGURE_TITLES) + 1
     for title in (*FIGURE_TITLES, "Comparison across runs", "Errors across runs"):
         assert title in html
     for d in sim_dirs:
