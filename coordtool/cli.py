@@ -38,31 +38,36 @@ def progress_enabled() -> bool:
 
 
 def main() -> None:
-    """Entry point: run the app, turning CoordtoolError into one `error: ...` line, exit 1."""
+    """Entry point: run the app, turning CoordtoolError into one `error: ...` line, exit 1.
+
+    Usage errors keep click's message and exit status 2; Ctrl-C exits 130.
+    """
     try:
-        app(standalone_mode=False)
+        status = app(standalone_mode=False)
     except CoordtoolError as err:
         if _DEBUG["on"]:
             raise
         err_console.print(f"error: {err}", markup=False, highlight=False, soft_wrap=True)
         sys.exit(1)
+    except typer.Exit as err:
+        sys.exit(err.exit_code)
     except typer.Abort:
         err_console.print("error: aborted", markup=False, highlight=False)
         sys.exit(1)
     except KeyboardInterrupt:
         err_console.print("error: interrupted", markup=False, highlight=False)
         sys.exit(130)
-    except Exception as err:  # click usage errors carry their own exit code
-        import click
-
-        if isinstance(err, click.exceptions.Exit):
-            sys.exit(err.exit_code)
-        if isinstance(err, click.ClickException):
-            err.show()
-            sys.exit(err.exit_code)
-        raise
-
-
+    except typer.TyperException as err:  # typer's (vendored click's) usage errors
+        show = getattr(err, "show", None)
+        if show is None:
+            raise
+        show()
+        sys.exit(getattr(err, "exit_code", 2))
+    if status == 130:  # click turns Ctrl-C into a returned 130 when not standalone
+        err_console.print("error: interrupted", markup=False, highlight=False)
+        sys.exit(130)
+    if isinstance(status, int) and status:
+        sys.exit(status)
 
 
 def _progress_hooks() -> tuple[object, object, object]:
@@ -71,8 +76,13 @@ def _progress_hooks() -> tuple[object, object, object]:
 
     if not progress_enabled():
         return None, None, None
-    bar = Progress("[progress.description]{task.description}", BarColumn(),
-                   TimeElapsedColumn(), console=err_console, transient=True)
+    bar = Progress(
+        "[progress.description]{task.description}",
+        BarColumn(),
+        TimeElapsedColumn(),
+        console=err_console,
+        transient=True,
+    )
     task = bar.add_task("simulating", total=None)
     return (bar, lambda n: bar.update(task, advance=n), lambda total: bar.update(task, total=total))
 
@@ -84,8 +94,10 @@ def print_metrics(result: object) -> None:
     from coordtool.results import RunResult
 
     assert isinstance(result, RunResult)
-    table = Table(title=f"{result.inputs.scenario}: metrics over the session "
-                  f"{result.inputs.window_s[0]:.2f}-{result.inputs.window_s[1]:.2f} s")
+    table = Table(
+        title=f"{result.inputs.scenario}: metrics over the session "
+        f"{result.inputs.window_s[0]:.2f}-{result.inputs.window_s[1]:.2f} s"
+    )
     table.add_column("metric")
     names = list(result.metrics)
     for name in names:
@@ -95,7 +107,9 @@ def print_metrics(result: object) -> None:
         cells = []
         for name in names:
             value = result.metrics[name].to_json()[row]
-            cells.append("-" if value is None else f"{value:.4g}" if isinstance(value, float) else str(value))
+            cells.append(
+                "-" if value is None else f"{value:.4g}" if isinstance(value, float) else str(value)
+            )
         table.add_row(row, *cells)
     console.print(table)
 
@@ -103,22 +117,34 @@ def print_metrics(result: object) -> None:
 @app.command()
 def simulate(
     out: Annotated[Path, typer.Option("--out", help="Result directory to write.")],
-    scenario: Annotated[str, typer.Option(help="straight-line, spaceball, or a TOML file.")] = "straight-line",
+    scenario: Annotated[
+        str, typer.Option(help="straight-line, spaceball, or a TOML file.")
+    ] = "straight-line",
     duration: Annotated[float | None, typer.Option(help="Session length [s].")] = None,
-    seed: Annotated[int | None, typer.Option(help="Seed of the operator and the plant noise.")] = None,
-    block: Annotated[list[str] | None, typer.Option(help="Obstacle TARGET:START-END, e.g. base:6.5-8.0 (repeatable).")] = None,
+    seed: Annotated[
+        int | None, typer.Option(help="Seed of the operator and the plant noise.")
+    ] = None,
+    block: Annotated[
+        list[str] | None,
+        typer.Option(help="Obstacle TARGET:START-END, e.g. base:6.5-8.0 (repeatable)."),
+    ] = None,
     no_events: Annotated[bool, typer.Option("--no-events", help="No obstacles.")] = False,
     ideal: Annotated[bool, typer.Option("--ideal", help="No lag, slip, noise or events.")] = False,
     rate: Annotated[float | None, typer.Option(help="Control rate [Hz].")] = None,
-    robot: Annotated[Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")] = None,
+    robot: Annotated[
+        Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")
+    ] = None,
 ) -> None:
     """Simulate both controllers on a scenario; write metrics.json, timeseries.parquet, log.mcap."""
     from coordtool.jobs import EventOptions, SimulateOptions, simulate_to_dir
 
     options = SimulateOptions(
-        scenario=scenario, duration_s=duration, seed=seed,
-        events=EventOptions(blocks=tuple(block or ()), no_events=no_events, ideal=ideal,
-                            rate_hz=rate, robot=robot),
+        scenario=scenario,
+        duration_s=duration,
+        seed=seed,
+        events=EventOptions(
+            blocks=tuple(block or ()), no_events=no_events, ideal=ideal, rate_hz=rate, robot=robot
+        ),
     )
     bar, on_step, on_total = _progress_hooks()
     if bar is not None:
@@ -138,17 +164,28 @@ def _print_log_summary(summary: object) -> None:
 
     assert isinstance(summary, LogSummary)
     start, end = summary.start_ns / 1e9, summary.end_ns / 1e9
-    console.print(f"[bold]{summary.path}[/bold] ({summary.format.value}): "
-                  f"{summary.message_count} messages, {summary.duration_s:.3f} s, "
-                  f"log time {start:.3f} .. {end:.3f} s", highlight=False)
+    console.print(
+        f"[bold]{summary.path}[/bold] ({summary.format.value}): "
+        f"{summary.message_count} messages, {summary.duration_s:.3f} s, "
+        f"log time {start:.3f} .. {end:.3f} s",
+        highlight=False,
+    )
     table = Table("topic", "type", "messages", "rate [Hz]", "first [s]", "last [s]")
     table.columns[0].no_wrap = True  # topic names must stay whole to be copied into flags
     table.columns[1].overflow = "fold"
     for t in summary.topics:
+
         def fmt(v: float | None, spec: str) -> str:
             return "-" if v is None else format(v, spec)
-        table.add_row(t.name, t.msgtype.replace("/msg/", "/"), str(t.count), fmt(t.rate_hz, ".1f"),
-                      fmt(t.first_s, ".3f"), fmt(t.last_s, ".3f"))
+
+        table.add_row(
+            t.name,
+            t.msgtype.replace("/msg/", "/"),
+            str(t.count),
+            fmt(t.rate_hz, ".1f"),
+            fmt(t.first_s, ".3f"),
+            fmt(t.last_s, ".3f"),
+        )
     console.print(table)
     uses = Table("coordtool uses", "topic", "why")
     uses.columns[1].no_wrap = True
@@ -189,18 +226,32 @@ def info(
 def replay(
     log: Annotated[Path, typer.Argument(help="An .mcap file, a ROS 1 .bag or a ROS 2 bag folder.")],
     out: Annotated[Path, typer.Option("--out", help="Result directory to write.")],
-    block: Annotated[list[str] | None, typer.Option(help="Obstacle TARGET:START-END in the log's time, e.g. base:6.5-8.0 (repeatable).")] = None,
+    block: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="Obstacle TARGET:START-END in the log's time, e.g. base:6.5-8.0 (repeatable)."
+        ),
+    ] = None,
     no_events: Annotated[bool, typer.Option("--no-events", help="No obstacles.")] = False,
     ideal: Annotated[bool, typer.Option("--ideal", help="No lag, slip, noise or events.")] = False,
-    robot: Annotated[Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")] = None,
+    robot: Annotated[
+        Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")
+    ] = None,
     rate: Annotated[float | None, typer.Option(help="Control rate [Hz] (default 100).")] = None,
-    identify: Annotated[bool, typer.Option("--identify", help="Fit lags, turning efficiency and blockages from the log.")] = False,
+    identify: Annotated[
+        bool,
+        typer.Option("--identify", help="Fit lags, turning efficiency and blockages from the log."),
+    ] = False,
     twist_topic: Annotated[str | None, typer.Option(help="Spaceball topic.")] = None,
     joints_topic: Annotated[str | None, typer.Option(help="JointState topic.")] = None,
     odom_topic: Annotated[str | None, typer.Option(help="Odometry (or /tf) topic.")] = None,
-    command_frame: Annotated[str, typer.Option(help="Frame of the logged twists: world, base or tool.")] = "world",
+    command_frame: Annotated[
+        str, typer.Option(help="Frame of the logged twists: world, base or tool.")
+    ] = "world",
     scale: Annotated[float, typer.Option(help="Factor on every logged twist.")] = 1.0,
-    time: Annotated[str, typer.Option("--time", help="Message times: header (stamps) or log.")] = "header",
+    time: Annotated[
+        str, typer.Option("--time", help="Message times: header (stamps) or log.")
+    ] = "header",
     seed: Annotated[int, typer.Option(help="Seed of the plant noise.")] = 0,
 ) -> None:
     """Rerun both controllers on a recorded session; write metrics.json, timeseries.parquet, log.mcap."""
@@ -210,15 +261,24 @@ def replay(
     from coordtool.replay import CommandFrame
 
     frames, sources = {f.value: f for f in CommandFrame}, {t.value: t for t in TimeSource}
-    for flag, value, known in (("--command-frame", command_frame, frames), ("--time", time, sources)):
+    for flag, value, known in (
+        ("--command-frame", command_frame, frames),
+        ("--time", time, sources),
+    ):
         if value not in known:
             raise BadConfigError(f"{flag} {value!r}: expected one of {', '.join(known)}")
     options = ReplayOptions(
-        events=EventOptions(blocks=tuple(block or ()), no_events=no_events, ideal=ideal,
-                            rate_hz=rate, robot=robot),
-        identify=identify, twist_topic=twist_topic, joints_topic=joints_topic,
-        odom_topic=odom_topic, command_frame=frames[command_frame], scale=scale,
-        time_source=sources[time], seed=seed,
+        events=EventOptions(
+            blocks=tuple(block or ()), no_events=no_events, ideal=ideal, rate_hz=rate, robot=robot
+        ),
+        identify=identify,
+        twist_topic=twist_topic,
+        joints_topic=joints_topic,
+        odom_topic=odom_topic,
+        command_frame=frames[command_frame],
+        scale=scale,
+        time_source=sources[time],
+        seed=seed,
     )
     bar, on_step, on_total = _progress_hooks()
     if bar is not None:
@@ -226,12 +286,18 @@ def replay(
             outcome = replay_to_dir(options, log, out, on_step, on_total)  # type: ignore[arg-type]
     else:
         outcome = replay_to_dir(options, log, out)
-    for line in (*(f"note: {n}" for n in outcome.notes),
-                 *(() if outcome.identified is None else outcome.identified.lines())):
+    for line in (
+        *(f"note: {n}" for n in outcome.notes),
+        *(() if outcome.identified is None else outcome.identified.lines()),
+    ):
         console.print(line, markup=False, highlight=False, soft_wrap=True)
     print_metrics(outcome.result)
-    console.print(f"wrote {out}/metrics.json, timeseries.parquet, log.mcap", markup=False,
-                  highlight=False, soft_wrap=True)
+    console.print(
+        f"wrote {out}/metrics.json, timeseries.parquet, log.mcap",
+        markup=False,
+        highlight=False,
+        soft_wrap=True,
+    )
 
 
 @app.command()
@@ -286,13 +352,20 @@ def record(
 
     if not spacenav:
         raise typer.BadParameter("give --spacenav (the only input record supports)")
-    options = RecordOptions(socket=socket, duration_s=duration, controller=controller,
-                            config=config, robot=robot)
+    options = RecordOptions(
+        socket=socket, duration_s=duration, controller=controller, config=config, robot=robot
+    )
     if progress_enabled():
-        with Live(Text("connecting to spacenavd..."), console=err_console,
-                  refresh_per_second=10, transient=True) as live:
+        with Live(
+            Text("connecting to spacenavd..."),
+            console=err_console,
+            refresh_per_second=10,
+            transient=True,
+        ) as live:
             recording = record_to_mcap(
-                options, out, on_status=lambda s: live.update(Text(status_line(s))),
+                options,
+                out,
+                on_status=lambda s: live.update(Text(status_line(s))),
                 on_writing=lambda r: live.update(Text(f"writing {out} ({r.steps} steps)...")),
             )
     else:
@@ -322,20 +395,31 @@ def sweep(
     options = SweepOptions(plan, out, ClusterOptions(workers=workers, scheduler=scheduler), resume)
     try:
         if progress_enabled():
-            bar = Progress("[progress.description]{task.description}", BarColumn(),
-                           MofNCompleteColumn(), TimeElapsedColumn(), console=err_console)
+            bar = Progress(
+                "[progress.description]{task.description}",
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeElapsedColumn(),
+                console=err_console,
+            )
             task = bar.add_task("runs", total=None)
             with bar:
                 outcome = sweep_to_dir(
-                    options, on_total=lambda n: bar.update(task, total=n),
-                    on_run=lambda p: bar.update(task, completed=p.done,
-                                                description=f"runs ({p.failed} failed)"),
+                    options,
+                    on_total=lambda n: bar.update(task, total=n),
+                    on_run=lambda p: bar.update(
+                        task, completed=p.done, description=f"runs ({p.failed} failed)"
+                    ),
                 )
         else:
             outcome = sweep_to_dir(options)
     except KeyboardInterrupt:  # typer would turn it into a silent return; exit 130 here
-        err_console.print(f"error: interrupted; finished runs are in {out}/sweep.parquet, "
-                          "--resume continues", markup=False, highlight=False, soft_wrap=True)
+        err_console.print(
+            f"error: interrupted; finished runs are in {out}/sweep.parquet, --resume continues",
+            markup=False,
+            highlight=False,
+            soft_wrap=True,
+        )
         sys.exit(130)
     console.print(f"{outcome.runs} runs: {outcome.skipped} already done, {outcome.ran} run, "
                   f"{outcome.failed} failed; wrote {outcome.path} ({outcome.rows} rows)",

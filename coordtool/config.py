@@ -125,10 +125,14 @@ class ControllerSettings:
         rho_m: length that weighs rotation in the generalised arc length and projections.
         w_base: weights W_b of eq. 15 on (travelled distance [m], heading [rad]).
         w_arm_pos, w_arm_rot: weights W_a of eq. 15 on the arm's position and rotation.
-        window_back, window_ahead: plan segments searched around the previous s (eq. 15).
-        arm_reference: "plan" tracks the arm's planned pose r_a^d(s*) in the arm base frame
-            (eq. 16 as printed); "world" tracks the desired end-effector pose at s* seen from
-            the measured base, so the fast arm also corrects the slow base's drift.
+        window_back, window_ahead: plan segments searched around the previous s (eq. 15);
+            few behind, so a projection cannot fall back across a fold of the plan.
+        arm_reference: "plan" (default, eq. 16 as printed) tracks the arm's planned pose
+            r_a^d(s*) in the arm base frame, which passes every base error on to the
+            end-effector; "world" tracks the desired end-effector pose at s* seen from the
+            measured base, so the fast arm also corrects the slow base (about half the
+            spaceball error) but, on an ideal robot, is no longer identical in time to the
+            traditional controller (docs/results-notes.md).
         lead_tol_m: how far ahead of s* a subsystem must be to count as the faster one,
             whose feed-forward is slowed to the pace of s* (eq. 16, see PerceptiveController).
     """
@@ -142,7 +146,7 @@ class ControllerSettings:
     w_base: tuple[float, float] = (1.0, 0.09)
     w_arm_pos: float = 1.0
     w_arm_rot: float = 0.09
-    window_back: int = 50
+    window_back: int = 5
     window_ahead: int = 200
     arm_reference: str = "plan"
     lead_tol_m: float = 1e-4

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -11,20 +13,26 @@ from coordtool.results import RunResult, run
 from coordtool.scenarios import build_inputs, load_scenario
 
 
-def _run(robot, name: str, *, ideal: bool = False, events=None, seed=None) -> RunResult:
+ARM_REFERENCES = ("plan", "world")  # eq. 16 as printed (the default), and the option
+
+
+def _run(
+    robot, name: str, *, ideal: bool = False, events=None, seed=None, arm_reference: str = "plan"
+) -> RunResult:
     scenario = load_scenario(name)
     inputs = build_inputs(scenario, robot, events=events, seed=seed)
     plant = scenario.plant.as_ideal() if ideal else scenario.plant
-    return run(robot, plant, scenario.controller, inputs)
+    control = replace(scenario.controller, arm_reference=arm_reference)
+    return run(robot, plant, control, inputs)
 
 
 def _at(trace, t_s: float) -> int:
     return int(np.searchsorted(trace.t_s, t_s - 1e-9))
 
 
-@pytest.fixture(scope="module")
-def straight(robot) -> RunResult:
-    return _run(robot, "straight-line")
+@pytest.fixture(scope="module", params=ARM_REFERENCES)
+def straight(robot, request) -> RunResult:
+    return _run(robot, "straight-line", arm_reference=request.param)
 
 
 def test_claim1_ideal_plant_controllers_are_equivalent(robot):
@@ -70,10 +78,11 @@ def test_claim3_both_blocked_traditional_commands_grow_perceptive_stay(robot):
             assert np.all(np.abs(peak - start) <= 0.2 * start)
 
 
-def test_claim4_spaceball_median_over_five_seeds(robot):
+@pytest.mark.parametrize("arm_reference", ARM_REFERENCES)
+def test_claim4_spaceball_median_over_five_seeds(robot, arm_reference):
     ratios = []
     for seed in range(5):
-        m = _run(robot, "spaceball", seed=seed).metrics
+        m = _run(robot, "spaceball", seed=seed, arm_reference=arm_reference).metrics
         ratios.append(m["perceptive"].pos_rms_m / m["traditional"].pos_rms_m)
     assert np.median(ratios) < 1.0
 

@@ -15,21 +15,25 @@ class PathTracker:
     The projection uses the same pose metric as the plan (position plus rho-weighted
     rotation), so pure rotations of the path are told apart; the contour error is the
     position distance to the projected point; the lag is how long ago the operator's
-    desired pose left that point (zero when the end-effector is ahead or on time).
+    desired pose left the point lag_tol_m further along the path (zero when the
+    end-effector is ahead or on time, or within lag_tol_m of a hold).
     """
 
-    def __init__(self, path: DesiredPath) -> None:
+    def __init__(self, path: DesiredPath, lag_tol_m: float = 1e-3) -> None:
         self.path = path
         self._k = 0
         self._w_rot = path.rho_m**2
+        self.lag_tol_m = lag_tol_m
 
     def update(self, p: np.ndarray, R: np.ndarray, t_s: float) -> tuple[float, float, float]:
         """Contour error [m], progress s [m] and lag [s] of the pose (p, R) at time t_s."""
         proj = self.path.polyline.project(pose_embedding(p, R, 1.0, self._w_rot), self._k)
-        self._k = k = proj.k
-        alpha = proj.alpha
+        self._k = proj.k
+        p_c, _ = self.path.pose_at(proj.k, proj.alpha)
+        # the lag is read lag_tol_m further along the path: an end-effector a few microns
+        # short of a hold point is at the hold, not one whole hold behind the operator
+        k, alpha = self.path.polyline.locate(min(proj.s + self.lag_tol_m, self.path.length))
         if alpha >= 1.0:  # the end of segment k is node k + 1, which may be a hold
             k, alpha = k + 1, 0.0
-        p_c, _ = self.path.pose_at(k, alpha)
         lag = max(0.0, t_s - self.path.depart_time(k, alpha))
         return float(np.linalg.norm(p_c - p)), proj.s, lag
