@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from pathlib import Path
 from typing import Annotated
 
 import typer
@@ -254,7 +253,7 @@ def replay(
     ] = "header",
     seed: Annotated[int, typer.Option(help="Seed of the plant noise.")] = 0,
 ) -> None:
-    """Rerun both controllers on a recorded session; write metrics.json, timeseries.parquet, log.mcap."""
+    """Rerun both controllers on a recorded session; write the same outputs as simulate."""
     from coordtool.errors import BadConfigError
     from coordtool.jobs import EventOptions, ReplayOptions, replay_to_dir
     from coordtool.logs import TimeSource

@@ -77,7 +77,9 @@ def resolve_events(
 
 
 def simulate_to_dir(
-    options: SimulateOptions, out_dir: Path, on_step: Callable[[int], None] | None = None,
+    options: SimulateOptions,
+    out_dir: Path,
+    on_step: Callable[[int], None] | None = None,
     on_total: Callable[[int], None] | None = None,
 ) -> RunResult:
     """Run both controllers on a scenario and write the result directory.
@@ -90,8 +92,14 @@ def simulate_to_dir(
     scenario = load_scenario(options.scenario)
     ev = options.events
     events = resolve_events(ev, scenario.events)
-    inputs = build_inputs(scenario, robot, duration_s=options.duration_s, seed=options.seed,
-                          rate_hz=ev.rate_hz, events=events)
+    inputs = build_inputs(
+        scenario,
+        robot,
+        duration_s=options.duration_s,
+        seed=options.seed,
+        rate_hz=ev.rate_hz,
+        events=events,
+    )
     plant = scenario.plant.as_ideal() if ev.ideal else scenario.plant
     if on_total is not None:
         per = inputs.window_s[1] - inputs.window_s[0] + inputs.tail_max_s
@@ -135,7 +143,9 @@ class ReplayOutcome:
 
 
 def replay_to_dir(
-    options: ReplayOptions, log_path: Path, out_dir: Path,
+    options: ReplayOptions,
+    log_path: Path,
+    out_dir: Path,
     on_step: Callable[[int], None] | None = None,
     on_total: Callable[[int], None] | None = None,
 ) -> ReplayOutcome:
@@ -155,15 +165,24 @@ def replay_to_dir(
     robot = load_robot(options.events.robot)
     ev = options.events
     read = ReadOptions.for_robot(
-        robot, twist_topic=options.twist_topic, joints_topic=options.joints_topic,
-        odom_topic=options.odom_topic, time_source=options.time_source)
+        robot,
+        twist_topic=options.twist_topic,
+        joints_topic=options.joints_topic,
+        odom_topic=options.odom_topic,
+        time_source=options.time_source,
+    )
     recording = read_recording(log_path, read)
     if recording.arm is None and recording.base is None:  # no robot to start from
         missing = "; ".join(describe_log(log_path, read).missing)
-        raise MissingTopicError(f"{recording.path}: cannot replay, it holds no measured state "
-                                f"of the robot: {missing}")
-    settings = ReplaySettings(options.command_frame, options.scale,
-                              100.0 if ev.rate_hz is None else ev.rate_hz, options.seed)
+        raise MissingTopicError(
+            f"{recording.path}: cannot replay, it holds no measured state of the robot: {missing}"
+        )
+    settings = ReplaySettings(
+        options.command_frame,
+        options.scale,
+        100.0 if ev.rate_hz is None else ev.rate_hz,
+        options.seed,
+    )
     plant, control = PlantSettings(), ControllerSettings()
     identified = identify_recording(recording, robot) if options.identify and not ev.ideal else None
     default_events = () if identified is None else identified.blocks
@@ -175,7 +194,14 @@ def replay_to_dir(
         inputs = replay.inputs
         per = inputs.window_s[1] - inputs.window_s[0] + inputs.tail_max_s
         on_total(int(2 * per * inputs.rate_hz) + 2)
-    result = run(robot, plant, control, replay.inputs, on_step=on_step,
-                 recorded=replay.recorded(robot, control), source_sha256=log_sha256(log_path))
+    result = run(
+        robot,
+        plant,
+        control,
+        replay.inputs,
+        on_step=on_step,
+        recorded=replay.recorded(robot, control),
+        source_sha256=log_sha256(log_path),
+    )
     write_result_dir(result, out_dir)
     return ReplayOutcome(result, identified, replay.notes)

@@ -12,7 +12,6 @@ from coordtool.config import PlantSettings
 from coordtool.results import RunResult, run
 from coordtool.scenarios import build_inputs, load_scenario
 
-
 ARM_REFERENCES = ("plan", "world")  # eq. 16 as printed (the default), and the option
 
 

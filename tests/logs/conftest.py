@@ -9,12 +9,12 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from tests.logs.logdata import make_commands, make_timeseries
 
 from coordtool.cli import main
 from coordtool.commands import CommandStream
 from coordtool.kinematics import MobileManipulator
 from coordtool.logs.mcap_writer import write_run_log
+from tests.logs.logdata import make_commands, make_timeseries
 
 
 @pytest.fixture(scope="session")

@@ -6,12 +6,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.logs.conftest import CliResult, run_subprocess
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from coordtool.errors import BadLogError, MissingTopicError
 from coordtool.logs import ReadOptions, TimeSource, read_recording
+from tests.logs.conftest import CliResult, run_subprocess
 
 THIRD_PARTY = Path("/work/shared/thirdparty-logs")
 STORE = get_typestore(Stores.ROS2_HUMBLE)

@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from tests.logs.conftest import run_subprocess
 
 from coordtool.logs import LogFormat, ReadOptions, Role
 from coordtool.logs.info import describe_log
+from tests.logs.conftest import run_subprocess
 
 THIRD_PARTY = Path("/work/shared/thirdparty-logs")
 THIRD_PARTY_LOGS = (

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.logs.logdata import CONTROLLERS
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
@@ -14,6 +13,7 @@ from rosbags.highlevel import AnyReader
 from coordtool.errors import BadResultError
 from coordtool.logs import ReadOptions, read_recording
 from coordtool.logs.mcap_writer import write_run_log
+from tests.logs.logdata import CONTROLLERS
 
 EXPECTED_TOPICS = {
     "/spacenav/twist": "geometry_msgs/msg/Twist",
