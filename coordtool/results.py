@@ -14,7 +14,7 @@ from types import MappingProxyType
 import pandas as pd
 
 from coordtool import __version__
-from coordtool.analysis.metrics import ControllerMetrics, controller_metrics
+from coordtool.analysis.metrics import METRICS_SCHEMA, ControllerMetrics, controller_metrics
 from coordtool.config import ControllerSettings, PlantSettings
 from coordtool.errors import CoordtoolError
 from coordtool.kinematics import MobileManipulator
@@ -23,8 +23,6 @@ from coordtool.sim import SimInputs, simulate
 from coordtool.trace import ControllerTrace
 
 __all__ = ["METRICS_SCHEMA", "WRITERS", "RunResult", "run", "write_result_dir"]
-
-METRICS_SCHEMA = "coordtool.metrics/1"
 
 
 @dataclass(frozen=True, slots=True)

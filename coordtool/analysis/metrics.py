@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
 from coordtool.trace import ControllerTrace
 
-__all__ = ["ControllerMetrics", "controller_metrics"]
+__all__ = ["METRICS_SCHEMA", "METRIC_NAMES", "ControllerMetrics", "controller_metrics"]
+
+METRICS_SCHEMA = "coordtool.metrics/1"
 
 
 @dataclass(frozen=True, slots=True)
@@ -36,6 +38,9 @@ class ControllerMetrics:
     def to_json(self) -> dict[str, float | int | None]:
         """A JSON-ready mapping with the metric names of metrics.json."""
         return asdict(self)
+
+
+METRIC_NAMES: tuple[str, ...] = tuple(f.name for f in fields(ControllerMetrics))
 
 
 def _rms(x: np.ndarray) -> float:

@@ -7,6 +7,7 @@ import math
 from collections.abc import Mapping
 from pathlib import Path
 
+from coordtool.analysis.metrics import METRIC_NAMES, METRICS_SCHEMA
 from coordtool.errors import BadResultError
 from coordtool.report.model import (
     BlockInterval,
@@ -20,24 +21,9 @@ from coordtool.report.model import (
 
 __all__ = ["METRICS_FILE", "METRICS_SCHEMA", "read_metrics"]
 
-METRICS_SCHEMA = "coordtool.metrics/1"
 METRICS_FILE = "metrics.json"
 
-_METRIC_FLOATS = (
-    "pos_rms_m",
-    "pos_max_m",
-    "yaw_rms_rad",
-    "yaw_max_rad",
-    "rot_rms_rad",
-    "rot_max_rad",
-    "contour_rms_m",
-    "contour_max_m",
-    "lag_max_s",
-    "cmd_wheel_peak_rad_s",
-    "cmd_joint_peak_rad_s",
-    "path_completed",
-    "tail_s",
-)
+_METRIC_FLOATS = tuple(name for name in METRIC_NAMES if name != "steps")
 _SETTINGS_GROUPS = (("robot", "Robot"), ("plant", "Plant"), ("controller_settings", "Controllers"))
 
 

@@ -7,25 +7,11 @@ import json
 import pandas as pd
 import pytest
 
+from coordtool.analysis.metrics import METRIC_NAMES
 from coordtool.trace import TIMESERIES_COLUMNS
 from tests.support.cli import assert_one_line_error, run_cli
 
-METRIC_KEYS = {
-    "pos_rms_m",
-    "pos_max_m",
-    "yaw_rms_rad",
-    "yaw_max_rad",
-    "rot_rms_rad",
-    "rot_max_rad",
-    "contour_rms_m",
-    "contour_max_m",
-    "lag_max_s",
-    "cmd_wheel_peak_rad_s",
-    "cmd_joint_peak_rad_s",
-    "path_completed",
-    "tail_s",
-    "steps",
-}
+METRIC_KEYS = set(METRIC_NAMES)
 
 
 def test_simulate_writes_the_result_directory(tmp_path):
