@@ -159,3 +159,14 @@ def test_ctrl_c_finishes_the_file(sock_dir: Path) -> None:
     msgs = read_all(out)
     assert len(msgs["/perceptive/joint_states"]) > 20
     assert twist_of(A) in [tuple(r) for r in twist_rows(msgs)]
+
+
+def test_without_spacenav_is_a_usage_error(sock_dir: Path, monkeypatch, capsys) -> None:
+    out = sock_dir / "x.mcap"
+    monkeypatch.setattr(sys, "argv", ["coordtool", "record", "--out", str(out)])
+    with pytest.raises(SystemExit) as info:
+        main()
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "--spacenav" in err and "Traceback" not in err
+    assert not out.exists()
