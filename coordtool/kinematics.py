@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,13 +34,15 @@ def base_transform(base: np.ndarray) -> np.ndarray:
     )
 
 
-def _cross_cols(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Column-wise cross products of two (3, n) arrays (np.cross is slow on small arrays)."""
-    out = np.empty_like(a)
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-    return out
+_LEVI_CIVITA = np.zeros((3, 3, 3))
+_LEVI_CIVITA[0, 1, 2] = _LEVI_CIVITA[1, 2, 0] = _LEVI_CIVITA[2, 0, 1] = 1.0
+_LEVI_CIVITA[0, 2, 1] = _LEVI_CIVITA[2, 1, 0] = _LEVI_CIVITA[1, 0, 2] = -1.0
+
+
+@functools.cache
+def _triangles(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Masks (n, n) of k < i and of k >= i."""
+    return np.triu(np.ones((n, n)), 1), np.tril(np.ones((n, n)))
 
 
 def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
@@ -183,8 +186,8 @@ class MobileManipulator:
         For revolute joints the Jacobian's derivative is dJ_i/dq_k = z_k x J_i for k < i and
         [z_i x Jv_k; 0] for k >= i (z: joint axes, J's angular rows), and
         dw/dq_k = w tr(J^+ dJ/dq_k) with J^+ = J^T (J J^T)^-1. With G = (J J^T)^-1 J the
-        trace sums to z_k . sum_{i>k} (Jv_i x Gv_i + Jw_i x Gw_i) + Jv_k . sum_{i<=k}
-        (Gv_i x z_i): prefix and suffix sums, O(n) instead of O(n^2).
+        trace sums to z_k . sum_{i>k} C_i + Jv_k . sum_{i<=k} D_i with
+        C_i = Jv_i x Gv_i + Jw_i x Gw_i and D_i = Gv_i x z_i.
 
         Args:
             J_a: (6, n) arm Jacobian at the end-effector, any fixed alignment.
@@ -200,16 +203,17 @@ class MobileManipulator:
         G = spd_solve(A, J_a)  # (6, n) = (J^+)^T
         n = J_a.shape[1]
         Jv, Jw = J_a[:3], J_a[3:]
-        # one call for the three column-wise cross products Jv x Gv, Jw x Gw, Gv x Jw
-        X = _cross_cols(
-            np.concatenate((Jv, Jw, G[:3]), axis=1), np.concatenate((G[:3], G[3:], Jw), axis=1)
+        # one contraction for the three column-wise cross products Jv x Gv, Jw x Gw, Gv x Jw
+        X = np.einsum(
+            "ijk,jn,kn->in",
+            _LEVI_CIVITA,
+            np.concatenate((Jv, Jw, G[:3]), axis=1),
+            np.concatenate((G[:3], G[3:], Jw), axis=1),
         )
-        C = X[:, :n] + X[:, n : 2 * n]
-        # prefix sums of C and of D (= X[:, 2n:]) in one cumsum; suffix = total - prefix
-        S = np.cumsum(np.concatenate((C, X[:, 2 * n :]), axis=1), axis=1)
-        total_C = S[:, n - 1 : n]
-        grad = (Jw * (total_C - S[:, :n]) + Jv * (S[:, n:] - total_C)).sum(axis=0)
-        return w, w * grad
+        upper = Jw.T @ (X[:, :n] + X[:, n : 2 * n])  # (k, i): z_k . C_i
+        lower = Jv.T @ X[:, 2 * n :]  # (k, i): Jv_k . D_i
+        mask_upper, mask_lower = _triangles(n)
+        return w, w * (upper * mask_upper + lower * mask_lower).sum(axis=1)
 
     # --- base (eq. 4-9) ---------------------------------------------------------------
     @staticmethod

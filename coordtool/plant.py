@@ -17,7 +17,7 @@ def saturate(u: np.ndarray, limit: np.ndarray | float) -> np.ndarray:
     Uniform scaling keeps the direction of motion (the base's curvature, the arm's
     end-effector direction) instead of distorting it element by element.
     """
-    ratio = float(np.max(np.abs(u) / limit))
+    ratio = float((np.abs(u) / limit).max())
     return u / ratio if ratio > 1.0 else u
 
 
@@ -66,7 +66,6 @@ class Plant:
         self._noisy = settings.measurement_noisy
         r, W = robot.wheel_radius, robot.track_width
         eta = 1.0 if self._ideal else settings.turning_efficiency
-        self._body = np.array([[r / 2, r / 2], [-eta * r / W, eta * r / W]])
         self._half_r, self._turn = r / 2, eta * r / W
 
     def measure(self) -> Measurement:
@@ -86,23 +85,26 @@ class Plant:
     def step(self, u_cmd: np.ndarray, blocked_base: bool, blocked_arm: bool) -> None:
         """Advance one control period under command u_cmd (2+n,)."""
         robot = self.robot
-        u_b = saturate(u_cmd[:2], robot.wheel_speed_limit)
+        # the wheel pair in plain floats: saturate() costs more than the arithmetic
+        ul, ur = float(u_cmd[0]), float(u_cmd[1])
+        ratio = max(abs(ul), abs(ur)) / robot.wheel_speed_limit
+        u_b = (ul / ratio, ur / ratio) if ratio > 1.0 else (ul, ur)
         u_a = saturate(u_cmd[2:], robot.qd_max)
         slip = self._rng.standard_normal(2) * self._slip_std if self._slip else self._no_slip
         self._step_base(u_b, blocked_base, slip)
         self._step_arm(u_a, blocked_arm)
 
-    def _step_base(self, u_b: np.ndarray, blocked: bool, slip: np.ndarray) -> None:
+    def _step_base(self, u_b: tuple[float, float], blocked: bool, slip: np.ndarray) -> None:
         if blocked:
             self.wheel[:] = 0.0
             return
+        ul, ur = u_b
         if self._ideal:
             self.wheel[:] = u_b
-            v, w = self._body @ u_b
+            v, w = self._half_r * (ul + ur), self._turn * (ur - ul)
             self.base, self.d_b = integrate_base(self.base, self.d_b, v, w, self.dt_s)
             return
         # plain floats: a handful of scalar operations per sub-step, no small arrays
-        ul, ur = float(u_b[0]), float(u_b[1])
         wl, wr = float(self.wheel[0]), float(self.wheel[1])
         half_r, turn = self._half_r, self._turn
         v_scale, w_scale = 1.0 + float(slip[0]), 1.0 + float(slip[1])
