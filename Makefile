@@ -22,7 +22,7 @@ demo: $(STAMP)
 	$(VENV)/bin/coordtool simulate --scenario straight-line --out $(OUT)/straight-line
 	$(VENV)/bin/coordtool simulate --scenario spaceball --out $(OUT)/spaceball
 	$(VENV)/bin/coordtool replay sample_logs/spaceball.mcap --out $(OUT)/replay
-	$(VENV)/bin/coordtool report $(OUT)/straight-line $(OUT)/spaceball --html $(OUT)/report.html
+	$(VENV)/bin/coordtool report $(OUT)/straight-line $(OUT)/spaceball $(OUT)/replay --html $(OUT)/report.html
 	@echo "report: $(abspath $(OUT)/report.html)"
 
 test: $(STAMP) browser

@@ -211,13 +211,19 @@ def info(
     from coordtool.logs import ReadOptions
     from coordtool.logs.info import describe_log
 
-    topics = {"twist_topic": twist_topic, "joints_topic": joints_topic, "odom_topic": odom_topic}
     if robot is None:
-        options = ReadOptions(**topics)
+        options = ReadOptions(
+            twist_topic=twist_topic, joints_topic=joints_topic, odom_topic=odom_topic
+        )
     else:
         from coordtool.kinematics import MobileManipulator
 
-        options = ReadOptions.for_robot(MobileManipulator.load(robot), **topics)
+        options = ReadOptions.for_robot(
+            MobileManipulator.load(robot),
+            twist_topic=twist_topic,
+            joints_topic=joints_topic,
+            odom_topic=odom_topic,
+        )
     _print_log_summary(describe_log(log, options))
 
 

@@ -119,7 +119,8 @@ class IdentifiedPlant:
 
     def apply(self, plant: PlantSettings) -> PlantSettings:
         """The plant with the fitted parameters in place of its own."""
-        return replace(plant, **{v.name: v.value for v in self.fitted()})
+        values: dict[str, float] = {v.name: v.value for v in self.fitted()}
+        return replace(plant, **values)  # type: ignore[arg-type]  # names are float fields
 
     def lines(self) -> tuple[str, ...]:
         """What was fitted, one line each, for the CLI to print."""
