@@ -6,7 +6,7 @@ import tomllib
 from collections.abc import Mapping
 from dataclasses import MISSING, dataclass, fields, replace
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, Literal, TypeVar
 
 from coordtool.errors import BadConfigError
 
@@ -21,6 +21,7 @@ __all__ = [
     "settings_from_table",
 ]
 
+ArmReference = Literal["plan", "world"]
 ROBOTS_DIR = Path(__file__).parent / "robots"
 DEFAULT_ROBOT_TOML = ROBOTS_DIR / "msu.toml"
 
@@ -148,7 +149,7 @@ class ControllerSettings:
     w_arm_rot: float = 0.09
     window_back: int = 5
     window_ahead: int = 200
-    arm_reference: str = "plan"
+    arm_reference: ArmReference = "plan"
     lead_tol_m: float = 1e-4
 
     def __post_init__(self) -> None:
