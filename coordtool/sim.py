@@ -170,7 +170,7 @@ class ClosedLoop:
         return self.progress >= COMPLETE_FRACTION and self.speed_mps < REST_SPEED_MPS
 
     def trace(self, tail_s: float | None = None) -> ControllerTrace:
-        """The rows recorded so far."""
+        """The rows recorded so far (views: take it when the loop has stopped stepping)."""
         return self._rec.finish(self.name, tail_s)
 
 

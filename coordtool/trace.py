@@ -154,27 +154,27 @@ class TraceRecorder:
             setattr(self, name, new)
 
     def finish(self, controller: str, tail_s: float | None) -> ControllerTrace:
-        """Freeze the first n rows."""
+        """The first n rows, as views of the buffers (no copy: long runs stay in memory once)."""
         n, f = self.n, self.f[: self.n]
         return ControllerTrace(
             controller=controller,
-            t_s=f[:, 0].copy(),
-            pose=f[:, 1:7].copy(),
-            pose_ref=f[:, 7:13].copy(),
-            e_pos=f[:, 13].copy(),
-            e_yaw=f[:, 14].copy(),
-            e_rot=f[:, 15].copy(),
-            e_contour=f[:, 16].copy(),
-            lag=f[:, 17].copy(),
-            s_d=f[:, 18].copy(),
-            s_star=f[:, 19].copy(),
-            s_a=f[:, 20].copy(),
-            s_b=f[:, 21].copy(),
-            u=self.u[:n].copy(),
-            base=self.base[:n].copy(),
-            q=self.q[:n].copy(),
-            blocked_base=self.blocked[:n, 0].copy(),
-            blocked_arm=self.blocked[:n, 1].copy(),
-            progress=self.progress[:n].copy(),
+            t_s=f[:, 0],
+            pose=f[:, 1:7],
+            pose_ref=f[:, 7:13],
+            e_pos=f[:, 13],
+            e_yaw=f[:, 14],
+            e_rot=f[:, 15],
+            e_contour=f[:, 16],
+            lag=f[:, 17],
+            s_d=f[:, 18],
+            s_star=f[:, 19],
+            s_a=f[:, 20],
+            s_b=f[:, 21],
+            u=self.u[:n],
+            base=self.base[:n],
+            q=self.q[:n],
+            blocked_base=self.blocked[:n, 0],
+            blocked_arm=self.blocked[:n, 1],
+            progress=self.progress[:n],
             tail_s=tail_s,
         )
