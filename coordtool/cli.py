@@ -7,8 +7,15 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 
+from coordtool.console import (
+    console,
+    err_console,
+    print_log_summary,
+    print_metrics,
+    progress_enabled,
+    progress_hooks,
+)
 from coordtool.errors import CoordtoolError
 
 app = typer.Typer(
@@ -18,8 +25,6 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-console = Console()
-err_console = Console(stderr=True)
 
 _DEBUG = {"on": False}
 
@@ -29,11 +34,6 @@ def _root(
     debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks on errors.")] = False,
 ) -> None:
     _DEBUG["on"] = debug
-
-
-def progress_enabled() -> bool:
-    """Progress bars only on a terminal; quiet when piped."""
-    return sys.stderr.isatty()
 
 
 def main() -> None:
@@ -69,50 +69,6 @@ def main() -> None:
         sys.exit(status)
 
 
-def _progress_hooks() -> tuple[object, object, object]:
-    """A rich progress bar on a terminal (and its hooks), nothing when piped."""
-    from rich.progress import BarColumn, Progress, TimeElapsedColumn
-
-    if not progress_enabled():
-        return None, None, None
-    bar = Progress(
-        "[progress.description]{task.description}",
-        BarColumn(),
-        TimeElapsedColumn(),
-        console=err_console,
-        transient=True,
-    )
-    task = bar.add_task("simulating", total=None)
-    return (bar, lambda n: bar.update(task, advance=n), lambda total: bar.update(task, total=total))
-
-
-def print_metrics(result: object) -> None:
-    """The metrics table of a run, one column per controller."""
-    from rich.table import Table
-
-    from coordtool.results import RunResult
-
-    assert isinstance(result, RunResult)
-    table = Table(
-        title=f"{result.inputs.scenario}: metrics over the session "
-        f"{result.inputs.window_s[0]:.2f}-{result.inputs.window_s[1]:.2f} s"
-    )
-    table.add_column("metric")
-    names = list(result.metrics)
-    for name in names:
-        table.add_column(name, justify="right")
-    rows = next(iter(result.metrics.values())).to_json().keys()
-    for row in rows:
-        cells = []
-        for name in names:
-            value = result.metrics[name].to_json()[row]
-            cells.append(
-                "-" if value is None else f"{value:.4g}" if isinstance(value, float) else str(value)
-            )
-        table.add_row(row, *cells)
-    console.print(table)
-
-
 @app.command()
 def simulate(
     out: Annotated[Path, typer.Option("--out", help="Result directory to write.")],
@@ -145,58 +101,14 @@ def simulate(
             blocks=tuple(block or ()), no_events=no_events, ideal=ideal, rate_hz=rate, robot=robot
         ),
     )
-    bar, on_step, on_total = _progress_hooks()
+    bar, on_step, on_total = progress_hooks()
     if bar is not None:
-        with bar:  # type: ignore[attr-defined]
-            result = simulate_to_dir(options, out, on_step, on_total)  # type: ignore[arg-type]
+        with bar:
+            result = simulate_to_dir(options, out, on_step, on_total)
     else:
         result = simulate_to_dir(options, out)
     print_metrics(result)
     console.print(f"wrote {out}/metrics.json, timeseries.parquet, log.mcap")
-
-
-def _print_log_summary(summary: object) -> None:
-    """Topics, time range, chosen topics and what a replay lacks, as rich tables."""
-    from rich.table import Table
-
-    from coordtool.logs.info import LogSummary
-
-    assert isinstance(summary, LogSummary)
-    start, end = summary.start_ns / 1e9, summary.end_ns / 1e9
-    console.print(
-        f"[bold]{summary.path}[/bold] ({summary.format.value}): "
-        f"{summary.message_count} messages, {summary.duration_s:.3f} s, "
-        f"log time {start:.3f} .. {end:.3f} s",
-        highlight=False,
-    )
-    table = Table("topic", "type", "messages", "rate [Hz]", "first [s]", "last [s]")
-    table.columns[0].no_wrap = True  # topic names must stay whole to be copied into flags
-    table.columns[1].overflow = "fold"
-    for t in summary.topics:
-
-        def fmt(v: float | None, spec: str) -> str:
-            return "-" if v is None else format(v, spec)
-
-        table.add_row(
-            t.name,
-            t.msgtype.replace("/msg/", "/"),
-            str(t.count),
-            fmt(t.rate_hz, ".1f"),
-            fmt(t.first_s, ".3f"),
-            fmt(t.last_s, ".3f"),
-        )
-    console.print(table)
-    uses = Table("coordtool uses", "topic", "why")
-    uses.columns[1].no_wrap = True
-    for c in summary.choices:
-        uses.add_row(c.role.value, c.topic or "-", c.reason)
-    console.print(uses)
-    for note in summary.notes:
-        console.print(f"note: {note}", markup=False, highlight=False)
-    if summary.replay_ready:
-        console.print("replay: everything it needs is here")
-    for item in summary.missing:
-        console.print(f"missing for replay: {item}", markup=False, highlight=False)
 
 
 @app.command()
@@ -224,7 +136,7 @@ def info(
             joints_topic=joints_topic,
             odom_topic=odom_topic,
         )
-    _print_log_summary(describe_log(log, options))
+    print_log_summary(describe_log(log, options))
 
 
 @app.command()
@@ -285,10 +197,10 @@ def replay(
         time_source=sources[time],
         seed=seed,
     )
-    bar, on_step, on_total = _progress_hooks()
+    bar, on_step, on_total = progress_hooks()
     if bar is not None:
-        with bar:  # type: ignore[attr-defined]
-            outcome = replay_to_dir(options, log, out, on_step, on_total)  # type: ignore[arg-type]
+        with bar:
+            outcome = replay_to_dir(options, log, out, on_step, on_total)
     else:
         outcome = replay_to_dir(options, log, out)
     for line in (
