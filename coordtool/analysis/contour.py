@@ -29,7 +29,7 @@ class PathTracker:
         """Contour error [m], progress s [m] and lag [s] of the pose (p, R) at time t_s."""
         proj = self.path.polyline.project(pose_embedding(p, R, 1.0, self._w_rot), self._k)
         self._k = proj.k
-        p_c, _ = self.path.pose_at(proj.k, proj.alpha)
+        p_c = self.path.position_at(proj.k, proj.alpha)
         # the lag is read lag_tol_m further along the path: an end-effector a few microns
         # short of a hold point is at the hold, not one whole hold behind the operator
         k, alpha = self.path.polyline.locate(min(proj.s + self.lag_tol_m, self.path.length))

@@ -107,6 +107,13 @@ class DesiredPath:
         R = R_k @ pin.exp3(alpha * pin.log3(R_k.T @ nxt[3:12].reshape(3, 3)))
         return p, R
 
+    def position_at(self, k: int, alpha: float) -> np.ndarray:
+        """Desired position (3,) at fraction alpha of segment k (pose_at without the rotation)."""
+        nodes = self._nodes.view
+        if alpha <= 0.0 or k + 1 >= len(nodes):
+            return nodes[k, :3].copy()
+        return nodes[k, :3] + alpha * (nodes[k + 1, :3] - nodes[k, :3])
+
     def depart_time(self, k: int, alpha: float) -> float:
         """Last time [s] the desired pose was at fraction alpha of segment k."""
         nodes = self._nodes.view
