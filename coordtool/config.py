@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import tomllib
 from collections.abc import Mapping
 from dataclasses import MISSING, dataclass, fields, replace
@@ -17,6 +18,7 @@ __all__ = [
     "PlantSettings",
     "RobotConfig",
     "load_robot_config",
+    "number_list",
     "read_toml",
     "settings_from_table",
 ]
@@ -241,16 +243,23 @@ def _coerce(value: Any, default: Any, where: str) -> Any:
     return value
 
 
-def _number_list(value: Any, n: int | None, where: str) -> tuple[float, ...]:
-    if not isinstance(value, list) or (n is not None and len(value) != n):
-        count = f"{n} " if n is not None else ""
-        raise BadConfigError(f"{where} = {value!r}: expected a list of {count}numbers")
-    out = []
-    for v in value:
-        if isinstance(v, bool) or not isinstance(v, int | float):
-            raise BadConfigError(f"{where} = {value!r}: expected a list of numbers")
-        out.append(float(v))
-    return tuple(out)
+def number_list(value: Any, n: int | None, where: str) -> tuple[float, ...]:
+    """A TOML list of n finite numbers (any length when n is None), as floats.
+
+    Raises:
+        BadConfigError: naming ``where`` and the value.
+    """
+    if (
+        not isinstance(value, list)
+        or (n is not None and len(value) != n)
+        or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+            for v in value
+        )
+    ):
+        size = f"{n} " if n is not None else ""
+        raise BadConfigError(f"{where} = {value!r}: expected a list of {size}numbers")
+    return tuple(float(v) for v in value)
 
 
 def load_robot_config(path: Path | None = None) -> RobotConfig:
@@ -300,7 +309,7 @@ def load_robot_config(path: Path | None = None) -> RobotConfig:
         name=str(data.get("name", path.stem)),
         urdf_path=urdf_path,
         ee_frame=data["ee_frame"],
-        home=_number_list(data["home"], None, f"{path} home"),
+        home=number_list(data["home"], None, f"{path} home"),
         base=base,
         mount=mount,
         wheel_joints=(wheel_joints[0], wheel_joints[1]),

@@ -8,7 +8,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from coordtool.config import ControllerSettings, PlantSettings, read_toml, settings_from_table
+from coordtool.config import (
+    ControllerSettings,
+    PlantSettings,
+    number_list,
+    read_toml,
+    settings_from_table,
+)
 from coordtool.control import CONTROLLERS
 from coordtool.errors import BadConfigError
 from coordtool.live.buttons import ButtonSettings
@@ -96,20 +102,6 @@ def resolve_controllers(name: str) -> tuple[str, ...]:
     return (name,)
 
 
-def _numbers(value: Any, n: int | None, where: str) -> tuple[float, ...]:
-    if (
-        not isinstance(value, list)
-        or (n is not None and len(value) != n)
-        or not all(
-            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-            for v in value
-        )
-    ):
-        size = f"{n} " if n is not None else ""
-        raise BadConfigError(f"{where} = {value!r}: expected a list of {size}numbers")
-    return tuple(float(v) for v in value)
-
-
 def _number(data: Mapping[str, Any], key: str, default: float, where: str) -> float:
     value = data.get(key, default)
     if isinstance(value, bool) or not isinstance(value, int | float):
@@ -145,7 +137,7 @@ def load_record_settings(path: Path | None) -> RecordSettings:
     initial = data.get("initial", {})
     if not isinstance(initial, Mapping) or set(initial) - {"base", "q"}:
         raise BadConfigError(f"{where} [initial]: expected keys 'base' and/or 'q'")
-    base = _numbers(initial.get("base", [0.0, 0.0, 0.0]), 3, f"{where} [initial] base")
+    base = number_list(initial.get("base", [0.0, 0.0, 0.0]), 3, f"{where} [initial] base")
     q = initial.get("q")
     try:
         listed = (names,) if isinstance(names, str) else names
@@ -163,7 +155,7 @@ def load_record_settings(path: Path | None) -> RecordSettings:
         ),
         buttons=settings_from_table(ButtonSettings, data.get("buttons", {}), f"{where} [buttons]"),
         initial_base=base,  # type: ignore[arg-type]
-        initial_q=None if q is None else _numbers(q, None, f"{where} [initial] q"),
+        initial_q=None if q is None else number_list(q, None, f"{where} [initial] q"),
         plant=settings_from_table(PlantSettings, data.get("plant", {}), f"{where} [plant]"),
         control=settings_from_table(
             ControllerSettings, data.get("controller", {}), f"{where} [controller]"

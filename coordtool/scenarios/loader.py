@@ -10,7 +10,13 @@ from typing import Any
 import numpy as np
 
 from coordtool.commands import BlockEvent, BlockTarget, InitialState
-from coordtool.config import ControllerSettings, PlantSettings, read_toml, settings_from_table
+from coordtool.config import (
+    ControllerSettings,
+    PlantSettings,
+    number_list,
+    read_toml,
+    settings_from_table,
+)
 from coordtool.errors import BadConfigError
 from coordtool.kinematics import MobileManipulator
 from coordtool.scenarios.generators import GENERATORS, ConstantCommands, SpaceballCommands, generate
@@ -109,9 +115,9 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     initial = data.get("initial", {})
     if not isinstance(initial, dict) or set(initial) - {"base", "q"}:
         raise BadConfigError(f"{where} [initial]: expected keys 'base' and/or 'q'")
-    base = _vector(initial.get("base", [0.0, 0.0, 0.0]), 3, f"{where} [initial] base")
+    base = number_list(initial.get("base", [0.0, 0.0, 0.0]), 3, f"{where} [initial] base")
     q = initial.get("q")
-    q_tuple = None if q is None else _vector(q, None, f"{where} [initial] q")
+    q_tuple = None if q is None else number_list(q, None, f"{where} [initial] q")
 
     return Scenario(
         name=str(data.get("name", path.stem)),
@@ -129,20 +135,6 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
             ControllerSettings, data.get("controller", {}), f"{where} [controller]"
         ),
     )
-
-
-def _vector(value: Any, n: int | None, where: str) -> tuple[float, ...]:
-    if (
-        not isinstance(value, list)
-        or (n is not None and len(value) != n)
-        or not all(
-            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-            for v in value
-        )
-    ):
-        size = f"{n} " if n is not None else ""
-        raise BadConfigError(f"{where} = {value!r}: expected a list of {size}numbers")
-    return tuple(float(v) for v in value)
 
 
 def _event(table: Any, where: str) -> BlockEvent:
