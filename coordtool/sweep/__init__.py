@@ -6,7 +6,7 @@ from coordtool.sweep.engine import ClusterOptions, RunProgress, open_client, run
 from coordtool.sweep.expand import expand, run_id
 from coordtool.sweep.figures import SweepFigure, metric_figure, sweep_figures
 from coordtool.sweep.job import SweepOptions, SweepOutcome, sweep_to_dir
-from coordtool.sweep.page import SweepReport, build_sweep_page, write_sweep_report
+from coordtool.sweep.page import build_sweep_page, write_sweep_report
 from coordtool.sweep.params import PARAMS, Param, ParamTarget, RunSettings
 from coordtool.sweep.parse import load_plan, parse_plan
 from coordtool.sweep.rows import SCHEMA, RunStatus, SweepRow, rows_to_table
@@ -45,7 +45,6 @@ __all__ = [
     "SweepOptions",
     "SweepOutcome",
     "SweepPlan",
-    "SweepReport",
     "SweepRow",
     "SweepStore",
     "SweepSummary",

@@ -10,14 +10,13 @@ from markupsafe import Markup
 
 from coordtool import __version__
 from coordtool.report.output import check_output_dir, check_output_file, write_atomic
+from coordtool.report.page import RenderedPage, ReportSummary
 from coordtool.report.render import render_png, render_svg
 from coordtool.sweep.figures import sweep_figures
 from coordtool.sweep.summary import SweepSummary, controller_stats, load_sweep
 
 __all__ = [
     "TABLE_METRICS",
-    "SweepPage",
-    "SweepReport",
     "build_sweep_page",
     "paired_wins",
     "write_sweep_report",
@@ -64,25 +63,6 @@ Written by coordtool {{ version }}.</p>
 
 
 @dataclass(frozen=True, slots=True)
-class SweepPage:
-    """A rendered sweep page: HTML, the figures as PNG if asked for, and their count."""
-
-    html: str
-    pngs: tuple[tuple[str, bytes], ...]
-    figure_count: int
-
-
-@dataclass(frozen=True, slots=True)
-class SweepReport:
-    """What ``write_sweep_report`` wrote."""
-
-    html_path: Path
-    html_bytes: int
-    figure_count: int
-    png_paths: tuple[Path, ...]
-
-
-@dataclass(frozen=True, slots=True)
 class _Block:
     key: str
     title: str
@@ -110,7 +90,9 @@ def _param_rows(summary: SweepSummary) -> list[tuple[str, str, str, str]]:
     return out
 
 
-def build_sweep_page(summary: SweepSummary, version: str, *, with_png: bool = False) -> SweepPage:
+def build_sweep_page(
+    summary: SweepSummary, version: str, *, with_png: bool = False
+) -> RenderedPage:
     """Draw the sweep's figures and render its page.
 
     Args:
@@ -137,12 +119,12 @@ def build_sweep_page(summary: SweepSummary, version: str, *, with_png: bool = Fa
         figures=blocks,
         max_failed=MAX_FAILED_SHOWN,
     )
-    return SweepPage(html, tuple(pngs), len(blocks))
+    return RenderedPage(html, tuple(pngs), len(blocks))
 
 
 def write_sweep_report(
     directory: Path, html_path: Path, png_dir: Path | None = None
-) -> SweepReport:
+) -> ReportSummary:
     """Load a sweep directory and write its self-contained HTML page (and PNGs).
 
     Everything is drawn in memory first, then written atomically (PNGs, then the page).
@@ -167,4 +149,4 @@ def write_sweep_report(
             png_paths.append(png_dir / name)
     data = page.html.encode("utf-8")
     write_atomic(html_path, data)
-    return SweepReport(html_path, len(data), page.figure_count, tuple(png_paths))
+    return ReportSummary(html_path, len(data), page.figure_count, tuple(png_paths))
