@@ -91,11 +91,11 @@ class Polyline:
         """Squared distances (hi-lo,) and fractions of y's closest points on segments lo..hi-1."""
         rel = y - self._y.view[lo:hi]
         D = self._d.view[lo:hi]
-        num = (rel * D).sum(axis=1)
+        num = np.einsum("ij,ij->i", rel, D)
         dd = self._dd.view[lo:hi]
         alpha = np.clip(num * dd[:, 1], 0.0, 1.0)
         # |rel - alpha d|^2 without forming the difference
-        dist2 = (rel * rel).sum(axis=1) - alpha * (2.0 * num - alpha * dd[:, 0])
+        dist2 = np.einsum("ij,ij->i", rel, rel) - alpha * (2.0 * num - alpha * dd[:, 0])
         return dist2, alpha
 
     def project(self, y: np.ndarray, k_prev: int, tie_tol: float = 1e-12) -> Projection:
