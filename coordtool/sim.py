@@ -127,7 +127,8 @@ class ClosedLoop:
         """Control, record and advance the plant over one period under the command (6,).
 
         Returns:
-            (9,) the row of trace fields (see TraceRecorder) just recorded.
+            (22,) the float row just recorded: t, pose (6), reference pose (6), e_pos,
+            e_yaw, e_rot, e_contour, lag, s_d, s_star, s_a, s_b (see TraceRecorder).
         """
         robot, dt, t = self.robot, self.dt_s, self.t_s
         s_d = self.path.length
