@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from coordtool.analysis.metrics import METRIC_NAMES, METRICS_SCHEMA
+from coordtool.analysis.metrics import ControllerMetrics as Metrics
 from coordtool.errors import BadResultError
 from coordtool.report.model import (
     BlockInterval,
@@ -169,7 +170,7 @@ def _controller_metrics(fields: _Fields, name: str) -> ControllerMetrics:
     steps = fields.integer("steps")
     if steps is None or steps < 1:
         raise fields.error(f"controllers.{name}.steps", "a positive integer", steps)
-    return ControllerMetrics(name=name, steps=steps, **values)
+    return ControllerMetrics(name, Metrics(steps=steps, **values))
 
 
 def _flatten(value: object, prefix: str = "") -> tuple[Setting, ...]:

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from coordtool.analysis.metrics import ControllerMetrics as Metrics
+
 __all__ = [
     "CONTROLLER_ORDER",
     "BlockInterval",
@@ -26,26 +28,13 @@ CONTROLLER_ORDER = ("traditional", "perceptive", "recorded")
 
 @dataclass(frozen=True, slots=True)
 class ControllerMetrics:
-    """Summary statistics of one controller, as written in metrics.json.
+    """One controller's entry of metrics.json: its name and its metrics (null read as NaN).
 
     Error statistics cover the operator's window; command peaks cover the whole run.
     """
 
     name: str
-    pos_rms_m: float
-    pos_max_m: float
-    yaw_rms_rad: float
-    yaw_max_rad: float
-    rot_rms_rad: float
-    rot_max_rad: float
-    contour_rms_m: float
-    contour_max_m: float
-    lag_max_s: float
-    cmd_wheel_peak_rad_s: float
-    cmd_joint_peak_rad_s: float
-    path_completed: float
-    tail_s: float
-    steps: int
+    values: Metrics
 
 
 @dataclass(frozen=True, slots=True)

@@ -25,7 +25,7 @@ class MetricRow:
     """How one metric is shown: label, unit, which way is better, and its formatting.
 
     Attributes:
-        key: attribute of ControllerMetrics.
+        key: attribute of coordtool.analysis.metrics.ControllerMetrics.
         label: row label.
         unit: unit shown beside the label.
         better: "lower", "higher", or "" when neither value is better.
@@ -121,7 +121,7 @@ def headline(run: Run) -> str:
         ("pos_max_m", "peak position error", "m"),
         ("yaw_max_rad", "peak yaw error", "rad"),
     ):
-        a, b = float(getattr(trad, key)), float(getattr(perc, key))
+        a, b = float(getattr(trad.values, key)), float(getattr(perc.values, key))
         if math.isfinite(a) and math.isfinite(b) and a > 0:
             parts.append(f"{what} {a:.3g} → {b:.3g} {unit} ({(b - a) / a:+.0%})")
     return "Perceptive against traditional: " + "; ".join(parts) + "." if parts else ""
@@ -137,7 +137,7 @@ def _cells(row: MetricRow, metrics: Sequence[ControllerMetrics | None]) -> tuple
 def _value(metrics: ControllerMetrics | None, row: MetricRow) -> float:
     if metrics is None:
         return math.nan
-    return float(getattr(metrics, row.key)) * row.scale
+    return float(getattr(metrics.values, row.key)) * row.scale
 
 
 def _format(value: float, row: MetricRow) -> str:

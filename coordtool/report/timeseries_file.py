@@ -79,7 +79,7 @@ def read_timeseries(path: Path, info: RunInfo) -> tuple[ControllerSeries, ...]:
         flags = {c: _float_column(table, c) != 0 for c in _BOOL_COLUMNS}
     except (OSError, pa.ArrowException, TypeError, ValueError) as err:
         raise BadResultError(f"{path}: unreadable or non-numeric columns ({err})") from err
-    expected = {m.name: m.steps for m in info.metrics}
+    expected = {m.name: m.values.steps for m in info.metrics}
     found = set(labels)
     if found != set(expected):
         raise BadResultError(
