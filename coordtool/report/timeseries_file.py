@@ -17,28 +17,17 @@ __all__ = ["TIMESERIES_FILE", "read_timeseries"]
 
 TIMESERIES_FILE = "timeseries.parquet"
 
-_FLOAT_COLUMNS = (
-    "t",
-    "x",
-    "y",
-    "yaw",
-    "x_d",
-    "y_d",
-    "e_pos",
-    "e_yaw",
-    "e_rot",
-    "e_contour",
-    "lag",
-    "s_d",
-    "s_star",
-    "s_a",
-    "s_b",
-    "u_l",
-    "u_r",
-    *(f"u_{i}" for i in range(1, 8)),
-    "base_x",
-    "base_y",
-)
+
+def _float_columns(n_joints: int) -> tuple[str, ...]:
+    """The numeric columns the report draws, for an arm of n_joints."""
+    return (
+        "t", "x", "y", "yaw", "x_d", "y_d", "e_pos", "e_yaw", "e_rot", "e_contour", "lag",
+        "s_d", "s_star", "s_a", "s_b", "u_l", "u_r",
+        *(f"u_{i}" for i in range(1, n_joints + 1)),
+        "base_x", "base_y",
+    )  # fmt: skip
+
+
 _BOOL_COLUMNS = ("blocked_base", "blocked_arm")
 
 
@@ -63,7 +52,9 @@ def read_timeseries(path: Path, info: RunInfo) -> tuple[ControllerSeries, ...]:
         schema = pq.read_schema(path)
     except (OSError, pa.ArrowException) as err:
         raise BadResultError(f"{path}: not a readable Parquet file ({err})") from err
-    needed = ("controller", *_FLOAT_COLUMNS, *_BOOL_COLUMNS)
+    n_joints = len(info.robot.joint_velocity_limit_rad_s)
+    float_columns = _float_columns(n_joints)
+    needed = ("controller", *float_columns, *_BOOL_COLUMNS)
     missing = [c for c in needed if c not in schema.names]
     if missing:
         raise BadResultError(
@@ -75,7 +66,7 @@ def read_timeseries(path: Path, info: RunInfo) -> tuple[ControllerSeries, ...]:
         encoded = table.column("controller").combine_chunks().dictionary_encode()
         codes = np.asarray(encoded.indices.to_numpy(zero_copy_only=False))
         labels = [str(v) for v in encoded.dictionary.to_pylist()]
-        columns = {c: _float_column(table, c) for c in _FLOAT_COLUMNS}
+        columns = {c: _float_column(table, c) for c in float_columns}
         flags = {c: _float_column(table, c) != 0 for c in _BOOL_COLUMNS}
     except (OSError, pa.ArrowException, TypeError, ValueError) as err:
         raise BadResultError(f"{path}: unreadable or non-numeric columns ({err})") from err
@@ -97,7 +88,7 @@ def read_timeseries(path: Path, info: RunInfo) -> tuple[ControllerSeries, ...]:
         t = columns["t"][rows]
         if not np.all(np.isfinite(t)) or np.any(np.diff(t) < 0):
             raise BadResultError(f"{path}: controller {name!r}: expected finite, increasing t")
-        series.append(_series(name, rows, columns, flags))
+        series.append(_series(name, rows, columns, flags, n_joints))
     return tuple(series)
 
 
@@ -111,7 +102,11 @@ def _float_column(table: pa.Table, name: str) -> np.ndarray:
 
 
 def _series(
-    name: str, rows: np.ndarray, columns: Mapping[str, np.ndarray], flags: Mapping[str, np.ndarray]
+    name: str,
+    rows: np.ndarray,
+    columns: Mapping[str, np.ndarray],
+    flags: Mapping[str, np.ndarray],
+    n_joints: int,
 ) -> ControllerSeries:
     def col(key: str) -> np.ndarray:
         return columns[key][rows]
@@ -134,7 +129,7 @@ def _series(
         s_a=col("s_a"),
         s_b=col("s_b"),
         u_wheel=np.column_stack([col("u_l"), col("u_r")]),
-        u_joint=np.column_stack([col(f"u_{i}") for i in range(1, 8)]),
+        u_joint=np.column_stack([col(f"u_{i}") for i in range(1, n_joints + 1)]),
         base_x=col("base_x"),
         base_y=col("base_y"),
         blocked_base=flags["blocked_base"][rows],
