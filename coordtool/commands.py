@@ -99,6 +99,10 @@ class BlockEvent:
         """Whether the obstacle stops its target at time t_s."""
         return self.start_s <= t_s < self.end_s
 
+    def active_at(self, t_s: np.ndarray) -> np.ndarray:
+        """`active` at each of the instants t_s (N,): (N,) bool."""
+        return (self.start_s <= t_s) & (t_s < self.end_s)
+
 
 @dataclass(frozen=True, slots=True)
 class InitialState:

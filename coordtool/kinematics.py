@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,7 +11,7 @@ import pinocchio as pin
 
 from coordtool.config import RobotConfig, load_robot_config
 from coordtool.errors import BadConfigError
-from coordtool.linalg import spd_solve
+from coordtool.kernels.control import MAX_JOINTS, manipulability_gradient_of
 
 __all__ = [
     "ArmKinematics",
@@ -32,17 +31,6 @@ def base_transform(base: np.ndarray) -> np.ndarray:
     return np.array(
         [[c, -s, 0.0, base[0]], [s, c, 0.0, base[1]], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
     )
-
-
-_LEVI_CIVITA = np.zeros((3, 3, 3))
-_LEVI_CIVITA[0, 1, 2] = _LEVI_CIVITA[1, 2, 0] = _LEVI_CIVITA[2, 0, 1] = 1.0
-_LEVI_CIVITA[0, 2, 1] = _LEVI_CIVITA[2, 1, 0] = _LEVI_CIVITA[1, 0, 2] = -1.0
-
-
-@functools.cache
-def _triangles(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Masks (n, n) of k < i and of k >= i."""
-    return np.triu(np.ones((n, n)), 1), np.tril(np.ones((n, n)))
 
 
 def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
@@ -94,6 +82,10 @@ class MobileManipulator:
                     "expected revolute arm joints only"
                 )
         self.n_joints = int(self.model.nq)
+        if self.n_joints > MAX_JOINTS:
+            raise BadConfigError(
+                f"{config.urdf_path}: {self.n_joints} arm joints; at most {MAX_JOINTS} are supported"
+            )
         self.joint_names: tuple[str, ...] = tuple(self.model.names[1:])
         if len(config.home) != self.n_joints:
             raise BadConfigError(
@@ -119,7 +111,7 @@ class MobileManipulator:
         r, W = self.wheel_radius, self.track_width
         self.J_bu = np.array([[r / 2, r / 2], [-r / W, r / W]])
         self.J_bu_inv = np.linalg.inv(self.J_bu)
-        self._half_r, self._r_over_w = r / 2, r / W
+        self.half_r, self.r_over_w = r / 2, r / W  # the closed-form base columns of J_m
 
     @classmethod
     def default(cls) -> MobileManipulator:
@@ -147,7 +139,7 @@ class MobileManipulator:
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacement(model, data, self._ee_id)
         J = pin.getFrameJacobian(model, data, self._ee_id, pin.LOCAL_WORLD_ALIGNED)
-        return ArmKinematics(T_arm_ee=data.oMf[self._ee_id].homogeneous, J_a=np.array(J))
+        return ArmKinematics(T_arm_ee=data.oMf[self._ee_id].homogeneous, J_a=J)
 
     def arm_link_poses(self, q: np.ndarray) -> list[tuple[str, str, np.ndarray]]:
         """(parent link, child link, T_parent_child) of every arm joint, for /tf.
@@ -187,7 +179,8 @@ class MobileManipulator:
         [z_i x Jv_k; 0] for k >= i (z: joint axes, J's angular rows), and
         dw/dq_k = w tr(J^+ dJ/dq_k) with J^+ = J^T (J J^T)^-1. With G = (J J^T)^-1 J the
         trace sums to z_k . sum_{i>k} C_i + Jv_k . sum_{i<=k} D_i with
-        C_i = Jv_i x Gv_i + Jw_i x Gw_i and D_i = Gv_i x z_i.
+        C_i = Jv_i x Gv_i + Jw_i x Gw_i and D_i = Gv_i x z_i: O(n), in the compiled
+        kernel that the controllers use.
 
         Args:
             J_a: (6, n) arm Jacobian at the end-effector, any fixed alignment.
@@ -195,25 +188,8 @@ class MobileManipulator:
         Returns:
             (w, (n,) gradient).
         """
-        A = J_a @ J_a.T
-        det = np.linalg.det(A)
-        if det <= 0.0:
-            return 0.0, np.zeros(J_a.shape[1])
-        w = float(np.sqrt(det))
-        G = spd_solve(A, J_a)  # (6, n) = (J^+)^T
-        n = J_a.shape[1]
-        Jv, Jw = J_a[:3], J_a[3:]
-        # one contraction for the three column-wise cross products Jv x Gv, Jw x Gw, Gv x Jw
-        X = np.einsum(
-            "ijk,jn,kn->in",
-            _LEVI_CIVITA,
-            np.concatenate((Jv, Jw, G[:3]), axis=1),
-            np.concatenate((G[:3], G[3:], Jw), axis=1),
-        )
-        upper = Jw.T @ (X[:, :n] + X[:, n : 2 * n])  # (k, i): z_k . C_i
-        lower = Jv.T @ X[:, 2 * n :]  # (k, i): Jv_k . D_i
-        mask_upper, mask_lower = _triangles(n)
-        return w, w * (upper * mask_upper + lower * mask_lower).sum(axis=1)
+        grad = np.empty(J_a.shape[1])
+        return manipulability_gradient_of(J_a, grad), grad
 
     # --- base (eq. 4-9) ---------------------------------------------------------------
     @staticmethod
@@ -261,7 +237,7 @@ class MobileManipulator:
         dx, dy = T[0, 3] - base[0], T[1, 3] - base[1]
         J = np.empty((6, self.n_u))
         # columns [v, omega] of J_b J_b^adm (eq. 3, 7) times J_b^u (eq. 9)
-        a, b = self._half_r, self._r_over_w
+        a, b = self.half_r, self.r_over_w
         J[:, :2] = 0.0
         J[0, 0], J[0, 1] = a * c + b * dy, a * c - b * dy
         J[1, 0], J[1, 1] = a * s - b * dx, a * s + b * dx

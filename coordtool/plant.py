@@ -6,7 +6,8 @@ import numpy as np
 
 from coordtool.config import PlantSettings
 from coordtool.control.base import Measurement
-from coordtool.kinematics import MobileManipulator, integrate_arc, integrate_base
+from coordtool.kernels.plant import arc_step, arm_step, base_substeps
+from coordtool.kinematics import MobileManipulator
 
 __all__ = ["Plant", "saturate"]
 
@@ -54,6 +55,7 @@ class Plant:
         n = settings.substeps
         self._h = dt_s / n
         self._n_sub = n
+        self._decay_b = self._mean_b = self._decay_a = self._gain_a = 0.0
         if not self._ideal:
             tb, ta = settings.tau_base_s, settings.tau_arm_s
             self._decay_b = np.exp(-self._h / tb)
@@ -88,53 +90,48 @@ class Plant:
         # the wheel pair in plain floats: saturate() costs more than the arithmetic
         ul, ur = float(u_cmd[0]), float(u_cmd[1])
         ratio = max(abs(ul), abs(ur)) / robot.wheel_speed_limit
-        u_b = (ul / ratio, ur / ratio) if ratio > 1.0 else (ul, ur)
-        u_a = saturate(u_cmd[2:], robot.qd_max)
+        if ratio > 1.0:
+            ul, ur = ul / ratio, ur / ratio
         slip = self._rng.standard_normal(2) * self._slip_std if self._slip else self._no_slip
-        self._step_base(u_b, blocked_base, slip)
-        self._step_arm(u_a, blocked_arm)
+        self._step_base(ul, ur, blocked_base, slip)
+        if blocked_arm:
+            self.qd[:] = 0.0
+        else:
+            arm_step(
+                self.q,
+                self.qd,
+                u_cmd[2:],
+                robot.qd_max,
+                robot.q_min,
+                robot.q_max,
+                self.dt_s,
+                self._gain_a,
+                self._decay_a,
+                self._ideal,
+            )
 
-    def _step_base(self, u_b: tuple[float, float], blocked: bool, slip: np.ndarray) -> None:
+    def _step_base(self, ul: float, ur: float, blocked: bool, slip: np.ndarray) -> None:
         if blocked:
             self.wheel[:] = 0.0
             return
-        ul, ur = u_b
         if self._ideal:
-            self.wheel[:] = u_b
+            self.wheel[:] = (ul, ur)
             v, w = self._half_r * (ul + ur), self._turn * (ur - ul)
-            self.base, self.d_b = integrate_base(self.base, self.d_b, v, w, self.dt_s)
+            arc_step(self.base, v, w, self.dt_s)
+            self.d_b += v * self.dt_s
             return
-        # plain floats: a handful of scalar operations per sub-step, no small arrays
-        wl, wr = float(self.wheel[0]), float(self.wheel[1])
-        half_r, turn = self._half_r, self._turn
-        v_scale, w_scale = 1.0 + float(slip[0]), 1.0 + float(slip[1])
-        mean_b, decay_b, h = self._mean_b, self._decay_b, self._h
-        x, y, th = float(self.base[0]), float(self.base[1]), float(self.base[2])
-        d = self.d_b
-        for _ in range(self._n_sub):
-            ml, mr = ul + (wl - ul) * mean_b, ur + (wr - ur) * mean_b
-            wl, wr = ul + (wl - ul) * decay_b, ur + (wr - ur) * decay_b
-            v = half_r * (ml + mr) * v_scale
-            w = turn * (mr - ml) * w_scale
-            x, y, th = integrate_arc(x, y, th, v, w, h)
-            d += v * h
-        self.wheel = np.array([wl, wr])
-        self.base = np.array([x, y, th])
-        self.d_b = d
-
-    def _step_arm(self, u_a: np.ndarray, blocked: bool) -> None:
-        if blocked:
-            self.qd[:] = 0.0
-            return
-        if self._ideal:
-            self.qd = u_a.copy()
-            q = self.q + u_a * self.dt_s
-        else:
-            q = self.q + u_a * self.dt_s + (self.qd - u_a) * self._gain_a
-            self.qd = u_a + (self.qd - u_a) * self._decay_a
-        robot = self.robot
-        at_limit = (q < robot.q_min) | (q > robot.q_max)
-        if at_limit.any():
-            q = np.clip(q, robot.q_min, robot.q_max)
-            self.qd[at_limit] = 0.0
-        self.q = q
+        self.d_b = base_substeps(
+            self.base,
+            self.wheel,
+            self.d_b,
+            ul,
+            ur,
+            1.0 + float(slip[0]),
+            1.0 + float(slip[1]),
+            self._mean_b,
+            self._decay_b,
+            self._h,
+            self._n_sub,
+            self._half_r,
+            self._turn,
+        )

@@ -18,8 +18,9 @@ from coordtool.analysis.metrics import METRICS_SCHEMA, ControllerMetrics, contro
 from coordtool.config import ControllerSettings, PlantSettings
 from coordtool.errors import CoordtoolError
 from coordtool.kinematics import MobileManipulator
-from coordtool.logs.mcap_writer import write_run_log
+from coordtool.logs.mcap_writer import write_trace_log
 from coordtool.sim import SimInputs, simulate
+from coordtool.timeseries_file import write_timeseries
 from coordtool.trace import ControllerTrace
 
 __all__ = ["METRICS_SCHEMA", "WRITERS", "RunResult", "run", "write_result_dir"]
@@ -102,21 +103,19 @@ def run(
     )
 
 
-Writer = Callable[[RunResult, pd.DataFrame, Path], None]
+Writer = Callable[[RunResult, Path], None]
 
 
-def _write_metrics(result: RunResult, frame: pd.DataFrame, path: Path) -> None:
-    del frame
+def _write_metrics(result: RunResult, path: Path) -> None:
     path.write_text(json.dumps(result.metrics_document(), indent=2) + "\n")
 
 
-def _write_timeseries(result: RunResult, frame: pd.DataFrame, path: Path) -> None:
-    del result
-    frame.to_parquet(path, index=False)
+def _write_timeseries(result: RunResult, path: Path) -> None:
+    write_timeseries(path, result.traces)
 
 
-def _write_log(result: RunResult, frame: pd.DataFrame, path: Path) -> None:
-    write_run_log(path, result.robot, frame, result.inputs.commands)
+def _write_log(result: RunResult, path: Path) -> None:
+    write_trace_log(path, result.robot, result.traces, result.inputs.commands)
 
 
 WRITERS: Mapping[str, Writer] = MappingProxyType(
@@ -134,7 +133,8 @@ def write_result_dir(
     """Write metrics.json, timeseries.parquet and log.mcap into out_dir.
 
     Everything is written into a temporary sibling directory first and moved into place
-    at the end, so a failure leaves no half-written output behind.
+    at the end, so a failure leaves no half-written output behind. Each writer streams
+    from the traces in bounded pieces: no whole-run table is built.
     """
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
@@ -143,14 +143,13 @@ def write_result_dir(
         out_dir.parent.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise CoordtoolError(f"--out {out_dir}: cannot create its folder ({err.strerror})") from err
-    frame = result.timeseries()
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
     try:
         umask = os.umask(0)
         os.umask(umask)
         tmp.chmod(0o777 & ~umask)  # mkdtemp makes it private; results are shared files
         for name, writer in writers.items():
-            writer(result, frame, tmp / name)
+            writer(result, tmp / name)
         if not out_dir.exists():
             os.replace(tmp, out_dir)
             return

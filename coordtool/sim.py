@@ -7,14 +7,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from coordtool.analysis.contour import PathTracker
 from coordtool.commands import BlockEvent, BlockTarget, CommandStream, InitialState
 from coordtool.config import ControllerSettings, PlantSettings
 from coordtool.control import CONTROLLERS
 from coordtool.errors import BadConfigError
-from coordtool.kinematics import MobileManipulator, rpy_from_rotation
+from coordtool.kernels.control import record_pose, world_ee
+from coordtool.kinematics import MobileManipulator
 from coordtool.plant import Plant
 from coordtool.trace import ControllerTrace, TraceRecorder
 
@@ -78,8 +78,13 @@ def _command_grid(inputs: SimInputs) -> tuple[np.ndarray, np.ndarray]:
     return t, inputs.commands.sample(t)
 
 
-def _blocked(events: Sequence[BlockEvent], target: BlockTarget, t_s: float) -> bool:
-    return any(e.target is target and e.active(t_s) for e in events)
+def _blocked(events: Sequence[BlockEvent], target: BlockTarget, t_s: np.ndarray) -> list[bool]:
+    """Whether the target is blocked at each of the instants t_s (N,)."""
+    flags = np.zeros(t_s.size, dtype=bool)
+    for e in events:
+        if e.target is target:
+            flags |= e.active_at(t_s)
+    return flags.tolist()
 
 
 class ClosedLoop:
@@ -119,7 +124,8 @@ class ClosedLoop:
         self.path = self.controller.desired
         self._tracker = PathTracker(self.path)
         self._rec = TraceRecorder(capacity, robot.n_joints)
-        self._p_prev: np.ndarray | None = None
+        self._p_prev: tuple[float, float, float] | None = None
+        self._window_back = control.window_back
         self.speed_mps = float("nan")
         self.progress = 0.0
 
@@ -130,29 +136,27 @@ class ClosedLoop:
             (22,) the float row just recorded: t, pose (6), reference pose (6), e_pos,
             e_yaw, e_rot, e_contour, lag, s_d, s_star, s_a, s_b (see TraceRecorder).
         """
-        robot, dt, t = self.robot, self.dt_s, self.t_s
+        dt, t = self.dt_s, self.t_s
         s_d = self.path.length
         out = self.controller.step(twist, self.meas, dt)  # advances self.path by dt
         # the controller's pose from the measurement is the true one unless measurements are noisy
-        T = robot.fk(self.plant.base, self.plant.q) if self._noisy else out.T_world_ee
+        T = self._true_pose() if self._noisy else out.T_world_ee
         p, R = T[:3, 3], T[:3, :3]
-        contour, s_ee, lag = self._tracker.update(p, R, t)
+        tracker = self._tracker
+        contour, s_ee, lag = tracker.update(p, R, t)
+        # nothing behind the tracker's window is looked at again
+        self.controller.release_before(tracker.k - self._window_back - 1)
         length = self.path.length
         self.progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
-        self.speed_mps = (
-            float("nan") if self._p_prev is None else float(np.linalg.norm(p - self._p_prev)) / dt
-        )
-        self._p_prev = p
+        x, y, z = p.tolist()
+        if self._p_prev is not None:
+            dx, dy, dz = x - self._p_prev[0], y - self._p_prev[1], z - self._p_prev[2]
+            self.speed_mps = math.sqrt(dx * dx + dy * dy + dz * dz) / dt
+        self._p_prev = (x, y, z)
         rec = self._rec
         row = rec.next_row()
         row[0] = t
-        row[1:4] = p
-        row[4:7] = rpy_from_rotation(R)
-        row[7:10] = out.p_ref
-        row[10:13] = rpy_from_rotation(out.R_ref)
-        row[13] = np.linalg.norm(out.p_ref - p)
-        row[14] = (row[12] - row[6] + np.pi) % (2 * np.pi) - np.pi
-        row[15] = np.linalg.norm(pin.log3(out.R_ref @ R.T))
+        record_pose(row, T, out.p_ref, out.R_ref)
         row[16], row[17], row[18] = contour, lag, s_d
         row[19], row[20], row[21] = out.s_star, out.s_a, out.s_b
         rec.record(out.u, self.meas.base, self.meas.q, blocked_base, blocked_arm, self.progress)
@@ -160,6 +164,12 @@ class ClosedLoop:
         self.meas = self.plant.measure()
         self.k += 1
         return row
+
+    def _true_pose(self) -> np.ndarray:
+        plant, robot = self.plant, self.robot
+        T = np.empty((4, 4))
+        world_ee(T, plant.base, robot.T_base_arm, robot.arm(plant.q).T_arm_ee)
+        return T
 
     @property
     def t_s(self) -> float:
@@ -205,14 +215,13 @@ def run_controller(
         capacity=n_max,
     )
     events = () if plant_settings.ideal else inputs.events
+    t_all = loop.t0_s + np.arange(n_max) * loop.dt_s  # the instants loop.t_s will take
+    blocked_base = _blocked(events, BlockTarget.BASE, t_all)
+    blocked_arm = _blocked(events, BlockTarget.ARM, t_all)
     zero = np.zeros(6)
     for k in range(n_max):
         t = loop.t_s
-        loop.step(
-            twists[k] if k < n_cmd else zero,
-            _blocked(events, BlockTarget.BASE, t),
-            _blocked(events, BlockTarget.ARM, t),
-        )
+        loop.step(twists[k] if k < n_cmd else zero, blocked_base[k], blocked_arm[k])
         if on_step is not None:
             on_step(1)
         if k >= n_cmd and loop.done():

@@ -88,26 +88,33 @@ class ControllerTrace:
         """Number of control steps."""
         return int(self.t_s.size)
 
+    def columns(self, rows: slice = slice(None)) -> list[tuple[str, np.ndarray]]:
+        """(name, (K,) view) of every column of timeseries.parquet but "controller", in order.
+
+        Args:
+            rows: the steps wanted (K of them); the arrays are views, not copies.
+        """
+        n = self.q.shape[1]
+        named: dict[str, np.ndarray] = {"t": self.t_s[rows]}
+        for i, c in enumerate(POSE):
+            named[c] = self.pose[rows, i]
+            named[f"{c}_d"] = self.pose_ref[rows, i]
+        for name in ("e_pos", "e_yaw", "e_rot", "e_contour", "lag", "s_d", "s_star", "s_a", "s_b"):
+            named[name] = getattr(self, name)[rows]
+        named["u_l"], named["u_r"] = self.u[rows, 0], self.u[rows, 1]
+        for i in range(n):
+            named[f"u_{i + 1}"] = self.u[rows, 2 + i]
+            named[f"q_{i + 1}"] = self.q[rows, i]
+        named["base_x"], named["base_y"], named["base_theta"] = self.base[rows].T
+        named["blocked_base"] = self.blocked_base[rows]
+        named["blocked_arm"] = self.blocked_arm[rows]
+        return [(c, named[c]) for c in timeseries_columns(n)[1:]]
+
     def to_frame(self) -> pd.DataFrame:
         """The rows of timeseries.parquet for this controller."""
-        n = self.q.shape[1]
-        cols = timeseries_columns(n)
-        data: dict[str, object] = {
-            "controller": np.full(self.steps, self.controller),
-            "t": self.t_s,
-        }
-        for i, c in enumerate(POSE):
-            data[c] = self.pose[:, i]
-            data[f"{c}_d"] = self.pose_ref[:, i]
-        for name in ("e_pos", "e_yaw", "e_rot", "e_contour", "lag", "s_d", "s_star", "s_a", "s_b"):
-            data[name] = getattr(self, name)
-        data["u_l"], data["u_r"] = self.u[:, 0], self.u[:, 1]
-        for i in range(n):
-            data[f"u_{i + 1}"] = self.u[:, 2 + i]
-            data[f"q_{i + 1}"] = self.q[:, i]
-        data["base_x"], data["base_y"], data["base_theta"] = self.base.T
-        data["blocked_base"], data["blocked_arm"] = self.blocked_base, self.blocked_arm
-        return pd.DataFrame(data, columns=cols)
+        data: dict[str, object] = {"controller": np.full(self.steps, self.controller)}
+        data.update(self.columns())
+        return pd.DataFrame(data)
 
 
 class TraceRecorder:

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from coordtool.control.reference import DesiredPath, pose_embedding
+from coordtool.control.reference import DesiredPath
 
 __all__ = ["PathTracker"]
 
@@ -27,7 +29,7 @@ class PathTracker:
 
     def update(self, p: np.ndarray, R: np.ndarray, t_s: float) -> tuple[float, float, float]:
         """Contour error [m], progress s [m] and lag [s] of the pose (p, R) at time t_s."""
-        proj = self.path.polyline.project(pose_embedding(p, R, 1.0, self._w_rot), self._k)
+        proj = self.path.polyline.project_pose(p, R, 1.0, self._w_rot, self._k)
         self._k = proj.k
         p_c = self.path.position_at(proj.k, proj.alpha)
         # the lag is read lag_tol_m further along the path: an end-effector a few microns
@@ -36,4 +38,10 @@ class PathTracker:
         if alpha >= 1.0:  # the end of segment k is node k + 1, which may be a hold
             k, alpha = k + 1, 0.0
         lag = max(0.0, t_s - self.path.depart_time(k, alpha))
-        return float(np.linalg.norm(p_c - p)), proj.s, lag
+        dx, dy, dz = (p_c - p).tolist()
+        return math.sqrt(dx * dx + dy * dy + dz * dz), proj.s, lag
+
+    @property
+    def k(self) -> int:
+        """Segment of the last projection (global index)."""
+        return self._k

@@ -78,3 +78,7 @@ class Controller(Protocol):
             dt_s: control period [s].
         """
         ...
+
+    def release_before(self, k: int) -> None:
+        """The caller will not ask for desired-path nodes before k (memory may be reused)."""
+        ...

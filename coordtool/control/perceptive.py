@@ -7,9 +7,10 @@ import pinocchio as pin
 
 from coordtool.config import ControllerSettings
 from coordtool.control.base import ControlOutput, Measurement
-from coordtool.control.plan import MotionPlan
+from coordtool.control.plan import MotionPlan, PlanPoint
 from coordtool.control.redundancy import resolve
-from coordtool.kinematics import MobileManipulator
+from coordtool.kernels.control import arm_command, world_ee
+from coordtool.kinematics import ArmKinematics, MobileManipulator
 
 __all__ = ["PerceptiveController"]
 
@@ -68,8 +69,8 @@ class PerceptiveController:
         ff_arm = sigma if proj_a.s > lead else 1.0
 
         p_ref, R_ref = plan.desired.pose_at(ref.k, ref.alpha)
-        T_world_arm = robot.world_arm(meas.base)
         if settings.arm_reference == "world":
+            T_world_arm = robot.world_arm(meas.base)
             R_arm_world = T_world_arm[:3, :3].T
             p_a = R_arm_world @ (p_ref - T_world_arm[:3, 3])
             R_a = R_arm_world @ R_ref
@@ -77,20 +78,53 @@ class PerceptiveController:
             p_a, R_a = ref.p_a, ref.R_a
 
         u = np.empty(robot.n_u)
-        e_b = ref.r_b - np.array([meas.d_b, meas.base[2]])
-        u[:2] = robot.J_bu_inv @ (ff_base * ref.rdot_b + settings.k_b * e_b)
+        # base: u_b = (J_b^u)^-1 (rdot_b^d + k_b e_b), the 2x2 map in plain floats
+        (a, b), (c, d) = robot.J_bu_inv.tolist()
+        d_ref, th_ref = ref.r_b.tolist()
+        v_ref, w_ref = ref.rdot_b.tolist()
+        v = ff_base * v_ref + settings.k_b * (d_ref - meas.d_b)
+        w = ff_base * w_ref + settings.k_b * (th_ref - float(meas.base[2]))
+        u[0], u[1] = a * v + b * w, c * v + d * w
+        u_a = u[2:]
         T_a = arm.T_arm_ee
-        xdot = np.empty(6)
-        xdot[:3] = ff_arm * ref.twist_a[:3] + settings.k_a * (p_a - T_a[:3, 3])
-        xdot[3:] = ff_arm * ref.twist_a[3:] + settings.k_a * pin.log3(R_a @ T_a[:3, :3].T)
-        u[2:] = resolve(arm.J_a, xdot, ff_arm * ref.u_a, settings.damping)
+        if not arm_command(
+            u_a, arm.J_a, T_a, p_a, R_a, ref.twist_a, ref.u_a, ff_arm, settings.k_a, settings.damping
+        ):
+            u_a[:] = _singular_arm_command(arm, p_a, R_a, ref, ff_arm, settings)
+        T_world_ee = np.empty((4, 4))
+        world_ee(T_world_ee, meas.base, robot.T_base_arm, T_a)
 
         return ControlOutput(
             u=u,
             p_ref=p_ref,
             R_ref=R_ref,
-            T_world_ee=T_world_arm @ T_a,
+            T_world_ee=T_world_ee,
             s_star=s_star,
             s_b=proj_b.s,
             s_a=proj_a.s,
         )
+
+
+    def release_before(self, k: int) -> None:
+        """The caller needs no desired-path node before k; nor does the next step's s*.
+
+        The next projections start window_back segments behind this step's, and s* and
+        the plan point lie at or after the earlier of the two.
+        """
+        own = min(self._k_b, self._k_a) - self.settings.window_back - 1
+        self.plan.release_before(min(k, own))
+
+def _singular_arm_command(
+    arm: ArmKinematics,
+    p_a: np.ndarray,
+    R_a: np.ndarray,
+    ref: PlanPoint,
+    ff_arm: float,
+    settings: ControllerSettings,
+) -> np.ndarray:
+    """The arm's command in numpy, with a least-squares solve for a singular J_a J_a^T."""
+    T_a = arm.T_arm_ee
+    xdot = np.empty(6)
+    xdot[:3] = ff_arm * ref.twist_a[:3] + settings.k_a * (p_a - T_a[:3, 3])
+    xdot[3:] = ff_arm * ref.twist_a[3:] + settings.k_a * pin.log3(R_a @ T_a[:3, :3].T)
+    return resolve(arm.J_a, xdot, ff_arm * ref.u_a, settings.damping)

@@ -3,18 +3,19 @@
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
 from coordtool.config import ControllerSettings
 from coordtool.control.base import Measurement
 from coordtool.control.polyline import GrowingArray, Polyline, Projection
-from coordtool.control.reference import DesiredPath, pose_embedding
+from coordtool.control.reference import DesiredPath
 from coordtool.control.traditional import task_space_command
+from coordtool.kernels.control import interpolate_rotation
 from coordtool.kinematics import MobileManipulator, integrate_base
 
 __all__ = ["MotionPlan", "PlanPoint"]
 
 _VEL = 14  # first velocity column of a plan node row
+_S_ROUNDING_M = 1e-12  # far below any physical resolution of s
 
 
 class PlanPoint:
@@ -81,6 +82,7 @@ class MotionPlan:
         self._arm = robot.arm(self._q)
         n = robot.n_joints
         self._sqrt_wb = np.sqrt(np.asarray(settings.w_base, dtype=float))
+        self._w_pos, self._w_rot = settings.w_arm_pos, settings.w_arm_rot
         self.base_line = Polyline(2, settings.window_back, settings.window_ahead)
         self.arm_line = Polyline(12, settings.window_back, settings.window_ahead)
         # one row per node: r_b (2) | p_a (3) | R_a (9) || rdot_b (2) | twist_a (6) | u_a (n) | sdot
@@ -93,12 +95,6 @@ class MotionPlan:
         """(2,) r_b = [d_b, theta_b] weighted by sqrt(W_b)."""
         return self._sqrt_wb * np.array([d_b, theta_b])
 
-    def arm_embedding(self, T_arm_ee: np.ndarray) -> np.ndarray:
-        """(12,) arm output r_a weighted by W_a (see pose_embedding)."""
-        return pose_embedding(
-            T_arm_ee[:3, 3], T_arm_ee[:3, :3], self.settings.w_arm_pos, self.settings.w_arm_rot
-        )
-
     def _append_node(self) -> None:
         s = self.desired.s
         T_a = self._arm.T_arm_ee
@@ -108,7 +104,9 @@ class MotionPlan:
         row[5:_VEL] = T_a[:3, :3].reshape(9)
         self._nodes.append(row)
         self.base_line.append(s, self.base_embedding(self._d, self._base[2]))
-        self.arm_line.append(s, self.arm_embedding(T_a))
+        self.arm_line.append_pose(
+            s, row[2:5], row[5:_VEL].reshape(3, 3), self._w_pos, self._w_rot
+        )
 
     def extend(self, twist: np.ndarray, dt_s: float) -> None:
         """Take the operator's newest command (6,), held for dt_s, into the plan."""
@@ -120,7 +118,7 @@ class MotionPlan:
             robot, self.settings, self._base, self._q, self._arm, p_d, R_d, twist
         )
         rdot_b = robot.J_bu @ u[:2]
-        last = self._nodes.view[-1]
+        last = self._nodes.last
         last[_VEL : _VEL + 2] = rdot_b
         last[_VEL + 2 : _VEL + 8] = self._arm.J_a @ u[2:]
         last[_VEL + 8 : -1] = u[2:]
@@ -140,22 +138,33 @@ class MotionPlan:
 
     def project_arm(self, T_arm_ee: np.ndarray, k_prev: int) -> Projection:
         """s_a = argmin_s (r_a^d(s) - r_a)^T W_a (r_a^d(s) - r_a), windowed."""
-        return self.arm_line.project(self.arm_embedding(T_arm_ee), k_prev)
+        return self.arm_line.project_pose(
+            T_arm_ee[:3, 3], T_arm_ee[:3, :3], self._w_pos, self._w_rot, k_prev
+        )
+
+    def release_before(self, k: int) -> None:
+        """Nodes before k will not be asked for again (their memory may be reused)."""
+        self._nodes.release_before(k)
+        self.base_line.release_before(k)
+        self.arm_line.release_before(k)
+        self.desired.release_before(k)
 
     def at(self, s: float) -> PlanPoint:
         """The plan at progress s: interpolated references, the segment's feed-forward."""
         k, alpha = self.base_line.locate(s)
-        if alpha >= 1.0:
+        # a point within rounding of the segment's end is at the next node, whose
+        # feed-forward (zero at the plan's end) applies, not the segment's
+        if alpha >= 1.0 or self.base_line.s_at(k + 1) - s <= _S_ROUNDING_M:
             k, alpha = k + 1, 0.0
-        nodes = self._nodes.view
-        node = nodes[k]
-        R_k = node[5:_VEL].reshape(3, 3)
+        nodes = self._nodes
+        node = nodes.row(k)
         if alpha > 0.0:
-            nxt = nodes[k + 1]
+            nxt = nodes.row(k + 1)
             pos = node[:5] + alpha * (nxt[:5] - node[:5])  # r_b and p_a
-            Ra = R_k @ pin.exp3(alpha * pin.log3(R_k.T @ nxt[5:_VEL].reshape(3, 3)))
+            Ra = np.empty((3, 3))
+            interpolate_rotation(Ra, node[5:_VEL], nxt[5:_VEL], alpha)
         else:
-            pos, Ra = node[:5].copy(), R_k.copy()
+            pos, Ra = node[:5].copy(), node[5:_VEL].reshape(3, 3).copy()
         return PlanPoint(
             k,
             alpha,

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
-import pinocchio as pin
 
 from coordtool.control.polyline import GrowingArray, Polyline
+from coordtool.kernels.control import interpolate_rotation, rotate_world
 
 __all__ = ["DesiredPath", "arc_length_rate", "pose_embedding"]
 
@@ -15,9 +17,8 @@ def arc_length_rate(twist: np.ndarray, rho_m: float) -> float:
 
     rho = 0 is the paper's exact definition (distance travelled by the end-effector).
     """
-    v2 = twist[0] ** 2 + twist[1] ** 2 + twist[2] ** 2
-    w2 = twist[3] ** 2 + twist[4] ** 2 + twist[5] ** 2
-    return float(np.sqrt(v2 + rho_m * rho_m * w2))
+    vx, vy, vz, wx, wy, wz = twist.tolist()
+    return math.sqrt(vx * vx + vy * vy + vz * vz + rho_m * rho_m * (wx * wx + wy * wy + wz * wz))
 
 
 def pose_embedding(p: np.ndarray, R: np.ndarray, w_pos: float, w_rot: float) -> np.ndarray:
@@ -58,6 +59,7 @@ class DesiredPath:
         self.t_s = t0_s
         self._nodes = GrowingArray(14)  # p (3) | R (9) | t_arrive, t_depart
         self._row = np.empty(14)
+        self._w_rot = rho_m * rho_m
         self.polyline = Polyline(12, window_back, window_ahead)
         self._append_node()
 
@@ -67,20 +69,26 @@ class DesiredPath:
         row[3:12] = self.R.reshape(9)
         row[12] = row[13] = self.t_s
         self._nodes.append(row)
-        self.polyline.append(self.s, pose_embedding(self.p, self.R, 1.0, self.rho_m**2))
+        self.polyline.append_pose(self.s, self.p, self.R, 1.0, self._w_rot)
 
     def advance(self, twist: np.ndarray, dt: float) -> bool:
         """Integrate one step of the held twist (6,); True when a new node was added."""
         ds = arc_length_rate(twist, self.rho_m) * dt
         self.t_s += dt
         if ds <= 0.0:
-            self._nodes.view[-1, 13] = self.t_s
+            self._nodes.last[13] = self.t_s
             return False
         self.p = self.p + twist[:3] * dt
-        self.R = pin.exp3(twist[3:] * dt) @ self.R
+        self.R = self.R.copy()  # callers may hold the previous R
+        rotate_world(self.R, twist[3:], dt)
         self.s += ds
         self._append_node()
         return True
+
+    def release_before(self, k: int) -> None:
+        """Nodes before k will not be asked for again (their memory may be reused)."""
+        self._nodes.release_before(k)
+        self.polyline.release_before(k)
 
     def __len__(self) -> int:
         return len(self.polyline)
@@ -97,26 +105,27 @@ class DesiredPath:
 
     def pose_at(self, k: int, alpha: float) -> tuple[np.ndarray, np.ndarray]:
         """Desired (p (3,), R (3, 3)) at fraction alpha of segment k."""
-        nodes = self._nodes.view
-        node = nodes[k]
-        R_k = node[3:12].reshape(3, 3)
+        nodes = self._nodes
+        node = nodes.row(k)
         if alpha <= 0.0 or k + 1 >= len(nodes):
-            return node[:3].copy(), R_k.copy()
-        nxt = nodes[k + 1]
-        p = node[:3] + alpha * (nxt[:3] - node[:3])
-        R = R_k @ pin.exp3(alpha * pin.log3(R_k.T @ nxt[3:12].reshape(3, 3)))
-        return p, R
+            return node[:3].copy(), node[3:12].reshape(3, 3).copy()
+        nxt = nodes.row(k + 1)
+        R = np.empty((3, 3))
+        interpolate_rotation(R, node[3:12], nxt[3:12], alpha)
+        return node[:3] + alpha * (nxt[:3] - node[:3]), R
 
     def position_at(self, k: int, alpha: float) -> np.ndarray:
         """Desired position (3,) at fraction alpha of segment k (pose_at without the rotation)."""
-        nodes = self._nodes.view
+        nodes = self._nodes
+        node = nodes.row(k)
         if alpha <= 0.0 or k + 1 >= len(nodes):
-            return nodes[k, :3].copy()
-        return nodes[k, :3] + alpha * (nodes[k + 1, :3] - nodes[k, :3])
+            return node[:3].copy()
+        return node[:3] + alpha * (nodes.row(k + 1)[:3] - node[:3])
 
     def depart_time(self, k: int, alpha: float) -> float:
         """Last time [s] the desired pose was at fraction alpha of segment k."""
-        nodes = self._nodes.view
+        nodes = self._nodes
+        t_depart = float(nodes.row(k)[13])
         if alpha <= 0.0 or k + 1 >= len(nodes):
-            return float(nodes[k, 13])
-        return float(nodes[k, 13] + alpha * (nodes[k + 1, 12] - nodes[k, 13]))
+            return t_depart
+        return t_depart + alpha * (float(nodes.row(k + 1)[12]) - t_depart)

@@ -9,6 +9,7 @@ from coordtool.config import ControllerSettings
 from coordtool.control.base import ControlOutput, Measurement
 from coordtool.control.redundancy import resolve
 from coordtool.control.reference import DesiredPath
+from coordtool.kernels.control import task_space_command as task_space_command_kernel
 from coordtool.kinematics import ArmKinematics, MobileManipulator
 
 __all__ = ["TraditionalController", "task_space_command"]
@@ -37,6 +38,43 @@ def task_space_command(
 
     Returns:
         ((2+n,) motor velocities [u_l, u_r, u_1..u_n], (4, 4) T_world_ee at the state).
+    """
+    u = np.empty(robot.n_u)
+    T = np.empty((4, 4))
+    if not task_space_command_kernel(
+        u,
+        T,
+        arm.J_a,
+        arm.T_arm_ee,
+        base,
+        robot.T_base_arm,
+        p_d,
+        R_d,
+        twist_d,
+        settings.k_r,
+        settings.k_null,
+        settings.damping,
+        robot.half_r,
+        robot.r_over_w,
+    ):
+        return _singular_command(robot, settings, base, q, arm, p_d, R_d, twist_d)
+    return u, T
+
+
+def _singular_command(
+    robot: MobileManipulator,
+    settings: ControllerSettings,
+    base: np.ndarray,
+    q: np.ndarray,
+    arm: ArmKinematics,
+    p_d: np.ndarray,
+    R_d: np.ndarray,
+    twist_d: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """task_space_command in numpy, with a least-squares solve for a singular J J^T.
+
+    The kernel's Cholesky solve needs J J^T + damping^2 I positive definite, which an
+    undamped (damping = 0) singular configuration is not.
     """
     T, J = robot.whole_body(base, q, arm)
     xdot = np.empty(6)
@@ -78,3 +116,7 @@ class TraditionalController:
         )
         self.desired.advance(twist, dt_s)
         return ControlOutput(u=u, p_ref=p_d, R_ref=R_d, T_world_ee=T)
+
+    def release_before(self, k: int) -> None:
+        """The caller needs no desired-path node before k; only the newest one is used here."""
+        self.desired.release_before(k)

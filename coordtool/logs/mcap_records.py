@@ -1,0 +1,233 @@
+"""An MCAP file written chunk by chunk from message records laid out in bulk (numpy)."""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from typing import IO
+
+import numpy as np
+import zstandard
+from mcap.data_stream import RecordBuilder
+from mcap.opcode import Opcode
+from mcap.records import (
+    Channel,
+    Chunk,
+    ChunkIndex,
+    DataEnd,
+    Footer,
+    Header,
+    Schema,
+    Statistics,
+    SummaryOffset,
+)
+
+__all__ = ["MESSAGE_HEADER_BYTES", "BulkMcapWriter", "message_records"]
+
+MAGIC = b"\x89MCAP0\r\n"
+MESSAGE_HEADER_BYTES = 31  # opcode 1, length 8, channel 2, sequence 4, log and publish time 8 + 8
+_ZSTD_LEVEL = 3  # zstandard.compress's, as mcap's own Writer uses
+
+
+def message_records(channel_id: int, log_time_ns: np.ndarray, data: np.ndarray) -> np.ndarray:
+    """(K, 31 + S) uint8 Message records (opcode 0x05) of one channel, publish time = log time.
+
+    Args:
+        channel_id: the channel of every message.
+        log_time_ns: (K,) log times [ns].
+        data: (K, S) uint8 serialized messages, all S bytes long.
+    """
+    k, size = data.shape
+    rec = np.dtype(
+        [
+            ("op", "u1"),
+            ("length", "<u8"),
+            ("channel", "<u2"),
+            ("sequence", "<u4"),
+            ("log", "<u8"),
+            ("publish", "<u8"),
+            ("data", "u1", (size,)),
+        ]
+    )
+    out = np.empty(k, dtype=rec)
+    out["op"] = Opcode.MESSAGE
+    out["length"] = MESSAGE_HEADER_BYTES - 9 + size
+    out["channel"] = channel_id
+    out["sequence"] = 0
+    out["log"] = log_time_ns
+    out["publish"] = log_time_ns
+    out["data"] = data
+    return out.view(np.uint8).reshape(k, MESSAGE_HEADER_BYTES + size)
+
+
+class BulkMcapWriter:
+    """Writes an indexed, CRC-checked MCAP whose chunks the caller lays out.
+
+    The file has what mcap's own Writer writes with its defaults: a header, zstd chunks
+    (schemas and channels in the first), each followed by its message indexes, a data end
+    (with the data section's CRC), and a summary of schemas, channels, statistics and chunk
+    indexes with summary offsets and a CRC-checked footer.
+    """
+
+    def __init__(self, out: IO[bytes], profile: str, library: str) -> None:
+        self._out = out
+        self._pos = 0
+        self._crc = 0
+        self._builder = RecordBuilder()
+        self._schemas: list[Schema] = []
+        self._channels: list[Channel] = []
+        self._pending = b""  # schema and channel records not yet in a chunk
+        self._chunk_indexes: list[ChunkIndex] = []
+        self._counts: dict[int, int] = {}
+        self._times = (0, 0)
+        self._messages = 0
+        self._zstd = zstandard.ZstdCompressor(level=_ZSTD_LEVEL)
+        self._write(MAGIC)
+        Header(profile, library).write(self._builder)
+        self._write(self._builder.end())
+
+    def _write(self, data: bytes | memoryview) -> None:
+        self._out.write(data)
+        self._crc = zlib.crc32(data, self._crc)
+        self._pos += memoryview(data).nbytes
+
+    def add_schema(self, name: str, encoding: str, data: bytes) -> int:
+        """Register a schema; returns its id (1, 2, ...)."""
+        schema = Schema(id=len(self._schemas) + 1, data=data, encoding=encoding, name=name)
+        self._schemas.append(schema)
+        schema.write(self._builder)
+        self._pending += self._builder.end()
+        return schema.id
+
+    def add_channel(self, topic: str, message_encoding: str, schema_id: int) -> int:
+        """Register a channel; returns its id (1, 2, ...)."""
+        channel = Channel(
+            id=len(self._channels) + 1,
+            topic=topic,
+            message_encoding=message_encoding,
+            schema_id=schema_id,
+            metadata={},
+        )
+        self._channels.append(channel)
+        channel.write(self._builder)
+        self._pending += self._builder.end()
+        return channel.id
+
+    def write_chunk(
+        self,
+        payload: bytes | memoryview,
+        channel_ids: np.ndarray,
+        log_times: np.ndarray,
+        offsets: np.ndarray,
+    ) -> None:
+        """Write one chunk of message records and its message indexes.
+
+        Args:
+            payload: the Message records, back to back, in log-time order.
+            channel_ids: (M,) channel of each message.
+            log_times: (M,) log time of each message [ns].
+            offsets: (M,) byte offset of each message record in payload, increasing.
+        """
+        if not len(offsets):
+            return
+        data = memoryview(payload).cast("B")
+        if self._pending:  # the first chunk starts with the schemas and channels, as mcap's
+            offsets = offsets + len(self._pending)
+            data = memoryview(self._pending + data)
+            self._pending = b""
+        start, end = int(log_times.min()), int(log_times.max())
+        compressed = self._zstd.compress(data)
+        chunk = Chunk(
+            compression="zstd",
+            data=compressed,
+            message_start_time=start,
+            message_end_time=end,
+            uncompressed_crc=zlib.crc32(data),
+            uncompressed_size=data.nbytes,
+        )
+        chunk.write(self._builder)
+        record = self._builder.end()
+        chunk_offset = self._pos
+        self._write(record)
+        index_offsets, index_bytes = self._write_message_indexes(channel_ids, log_times, offsets)
+        self._chunk_indexes.append(
+            ChunkIndex(
+                message_start_time=start,
+                message_end_time=end,
+                chunk_start_offset=chunk_offset,
+                chunk_length=len(record),
+                message_index_offsets=index_offsets,
+                message_index_length=index_bytes,
+                compression="zstd",
+                compressed_size=len(compressed),
+                uncompressed_size=data.nbytes,
+            )
+        )
+        first = self._messages == 0
+        self._times = (
+            (start, end) if first else (min(self._times[0], start), max(self._times[1], end))
+        )
+        self._messages += len(offsets)
+
+    def _write_message_indexes(
+        self, channel_ids: np.ndarray, log_times: np.ndarray, offsets: np.ndarray
+    ) -> tuple[dict[int, int], int]:
+        """Message Index records (0x07), one per channel, entries in offset order."""
+        order = np.lexsort((offsets, channel_ids))
+        ids = channel_ids[order]
+        entries = np.column_stack([log_times[order], offsets[order]]).astype("<u8")
+        starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
+        ends = np.r_[starts[1:], ids.size]
+        index_offsets: dict[int, int] = {}
+        begin = self._pos
+        for a, b in zip(starts.tolist(), ends.tolist(), strict=True):
+            channel = int(ids[a])
+            body = entries[a:b].tobytes()
+            index_offsets[channel] = self._pos
+            self._write(
+                struct.pack("<BQHI", Opcode.MESSAGE_INDEX, 6 + len(body), channel, len(body))
+            )
+            self._write(body)
+            self._counts[channel] = self._counts.get(channel, 0) + (b - a)
+        return index_offsets, self._pos - begin
+
+    def finish(self) -> None:
+        """Write the data end, the summary and the footer (the stream is left open)."""
+        if self._pending:
+            raise ValueError("MCAP: schemas or channels registered but no chunk written")
+        DataEnd(self._crc).write(self._builder)
+        self._write(self._builder.end())
+        summary_start = self._pos
+        groups: list[tuple[Opcode, bytes]] = []
+        for opcode, records in (
+            (Opcode.SCHEMA, self._schemas),
+            (Opcode.CHANNEL, self._channels),
+            (Opcode.STATISTICS, [self._statistics()]),
+            (Opcode.CHUNK_INDEX, self._chunk_indexes),
+        ):
+            for r in records:
+                r.write(self._builder)
+            groups.append((opcode, self._builder.end()))
+        summary = b""
+        for opcode, data in groups:
+            SummaryOffset(opcode, summary_start + len(summary), len(data)).write(self._builder)
+            summary += data
+        offsets_start = summary_start + len(summary)
+        summary += self._builder.end()
+        crc = zlib.crc32(summary)
+        crc = zlib.crc32(struct.pack("<BQQQ", Opcode.FOOTER, 20, summary_start, offsets_start), crc)
+        Footer(summary_start, offsets_start, crc).write(self._builder)
+        self._out.write(summary + self._builder.end() + MAGIC)
+
+    def _statistics(self) -> Statistics:
+        return Statistics(
+            attachment_count=0,
+            channel_count=len(self._channels),
+            channel_message_counts=dict(sorted(self._counts.items())),
+            chunk_count=len(self._chunk_indexes),
+            message_count=self._messages,
+            message_end_time=self._times[1],
+            message_start_time=self._times[0],
+            metadata_count=0,
+            schema_count=len(self._schemas),
+        )

@@ -1,0 +1,292 @@
+"""One controller's steps as MCAP message records (CDR packed in numpy), window by window."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
+
+import numpy as np
+import pinocchio as pin
+
+from coordtool.errors import BadResultError
+from coordtool.logs.mcap_records import message_records
+from coordtool.logs.run_layouts import (
+    joint_state_layout,
+    odometry_layout,
+    pose_stamped_layout,
+    quaternions_from_matrices,
+    quaternions_from_rpy,
+    tf_layout,
+)
+
+if TYPE_CHECKING:
+    from coordtool.kinematics import MobileManipulator
+
+__all__ = ["NS", "WORLD_FRAME", "RunPacker", "RunSteps", "StepRecords", "step_records"]
+
+WORLD_FRAME = "world"
+NS = 1_000_000_000
+
+
+class RunSteps(Protocol):
+    """What a run log needs of one controller's run (a ControllerTrace has it).
+
+    Attributes:
+        controller: its name, the topic namespace and frame prefix.
+        t_s: (K,) non-decreasing step times [s].
+        pose, pose_ref: (K, 6) measured and reference end-effector pose x y z [m],
+            roll pitch yaw [rad]; NaN where undefined.
+        u: (K, 2 + n) commands u_l, u_r, u_1..u_n [rad/s].
+        base: (K, 3) measured base x [m], y [m], theta [rad].
+        q: (K, n) measured arm joints [rad].
+    """
+
+    @property
+    def controller(self) -> str: ...
+    @property
+    def t_s(self) -> np.ndarray: ...
+    @property
+    def pose(self) -> np.ndarray: ...
+    @property
+    def pose_ref(self) -> np.ndarray: ...
+    @property
+    def u(self) -> np.ndarray: ...
+    @property
+    def base(self) -> np.ndarray: ...
+    @property
+    def q(self) -> np.ndarray: ...
+
+
+@dataclass(frozen=True, slots=True)
+class StepRecords:
+    """The message records of K consecutive steps of one source, step after step.
+
+    Attributes:
+        blob: (B,) uint8 every written record, steps in order, each step's in channel order.
+        step_bytes: (K,) bytes of each step's records in blob.
+        t_ns: (K,) log time of each step [ns].
+        channel_ids: (C,) channel of each of a step's C messages.
+        present: (K, C) whether each message is written.
+        offsets: (K, C) offset of each message from the start of its step's records.
+    """
+
+    blob: np.ndarray
+    step_bytes: np.ndarray
+    t_ns: np.ndarray
+    channel_ids: np.ndarray
+    present: np.ndarray
+    offsets: np.ndarray
+
+
+def step_records(
+    t_ns: np.ndarray,
+    channel_ids: list[int],
+    records: list[np.ndarray],
+    present: list[np.ndarray | None],
+) -> StepRecords:
+    """Lay out K steps of C messages each (dropping the absent ones) as StepRecords.
+
+    Args:
+        t_ns: (K,) log times [ns].
+        channel_ids: the C channels.
+        records: C arrays (K, R_c) uint8 of Message records.
+        present: C masks (K,), None for all present.
+    """
+    k = t_ns.size
+    widths = np.array([r.shape[1] for r in records])
+    full = np.concatenate(records, axis=1) if len(records) > 1 else records[0]
+    mask = np.column_stack([np.ones(k, bool) if p is None else p for p in present])
+    if mask.all():
+        blob, step_bytes = full.reshape(-1), np.full(k, full.shape[1])
+    else:
+        blob = full[np.repeat(mask, widths, axis=1)]
+        step_bytes = mask @ widths
+    sizes = mask * widths
+    offsets = np.cumsum(sizes, axis=1) - sizes
+    return StepRecords(blob, step_bytes, t_ns, np.array(channel_ids), mask, offsets)
+
+
+def _unwrapped(theta: np.ndarray, correction: float) -> tuple[np.ndarray, np.ndarray]:
+    """np.unwrap(theta) continued from a running correction, and the corrections (K,).
+
+    Computed as np.unwrap does (period 2 pi), so that unwrapping a run window by window
+    gives the same numbers as unwrapping it whole.
+    """
+    dd = np.diff(theta)
+    ddmod = np.mod(dd + np.pi, 2 * np.pi) - np.pi
+    ddmod = np.where((ddmod == -np.pi) & (dd > 0), np.pi, ddmod)
+    fix = np.where(np.abs(dd) < np.pi, 0.0, ddmod - dd)
+    total = np.cumsum(np.concatenate([[correction], fix]))
+    return theta + total, total
+
+
+class RunPacker:
+    """Packs one controller's messages window by window, windows in order.
+
+    Messages per step, in order: ``joint_states`` (arm then wheel joints; wheel angles
+    integrated from u_l, u_r; velocities are the commands), ``odom`` (twist from the
+    measured base motion by backward differences), ``ee_pose`` and ``ee_pose_desired``
+    (left out where NaN) and ``/tf`` (world -> base_link -> arm root -> arm links, frames
+    prefixed ``<controller>/``).
+    """
+
+    def __init__(
+        self, robot: MobileManipulator, run: RunSteps, channels: dict[str, int], t0_ns: int
+    ) -> None:
+        self.robot, self.run, self.t0_ns = robot, run, t0_ns
+        ns, p = f"/{run.controller}", f"{run.controller}/"
+        names = [*robot.joint_names, *robot.wheel_joint_names]
+        links = robot.arm_link_poses(robot.home)
+        root = links[0][1] if links and links[0][0] == "arm_root" else "arm_base_link"
+        self.links = [(a, b) for a, b, _ in links if a != "arm_root"]
+        model = robot.model
+        self._model, self._data = model, model.createData()
+        self._ids = [(model.getFrameId(a), model.getFrameId(b)) for a, b in self.links]
+        frames = [(WORLD_FRAME, p + "base_link"), (p + "base_link", p + root)]
+        frames += [(p + a, p + b) for a, b in self.links]
+        self.layouts = {
+            "js": joint_state_layout(names),
+            "odom": odometry_layout(WORLD_FRAME, p + "base_link"),
+            "pose": pose_stamped_layout(WORLD_FRAME),
+            "tf": tf_layout(frames),
+        }
+        self.channels = [
+            channels[f"{ns}/joint_states"],
+            channels[f"{ns}/odom"],
+            channels[f"{ns}/ee_pose"],
+            channels[f"{ns}/ee_pose_desired"],
+            channels["/tf"],
+        ]
+        self.steps = int(run.t_s.size)
+        self._next = 0  # first step of the next window
+        self._wheels = np.zeros(2)  # wheel angles at step _next - 1
+        self._unwrap = 0.0  # np.unwrap's correction of theta at step _next - 1
+
+    def t_ns(self, a: int, b: int) -> np.ndarray:
+        """(b - a,) log times of steps a..b [ns]."""
+        return self.t0_ns + np.round(self.run.t_s[a:b] * NS).astype(np.int64)
+
+    def pack(self, a: int, b: int) -> StepRecords:
+        """The records of steps a..b (a < b); a must be where the previous window ended.
+
+        Raises:
+            BadResultError: the step times decrease.
+        """
+        if a != self._next or not a < b <= self.steps:
+            raise ValueError(f"window {a}..{b} after {self._next} of {self.steps} steps")
+        run, lay, n = self.run, self.layouts, self.robot.n_joints
+        lo = max(a - 1, 0)  # one step back, for the differences
+        hi = max(b, min(2, self.steps))  # one step on for the first: its speed is the second's
+        t = self.t_ns(lo, hi)
+        if np.any(np.diff(t) < 0):
+            raise BadResultError(f"{run.controller}: step times decrease near step {a}")
+        t_win = t[a - lo : b - lo]
+        stamp = {"stamp_sec": t_win // NS, "stamp_nsec": t_win % NS}
+        js = lay["js"].pack(
+            {
+                **stamp,
+                "position": np.hstack([run.q[a:b], self._wheel_angles(a, b, t)]),
+                "velocity": np.hstack([run.u[a:b, 2 : 2 + n], run.u[a:b, :2]]),
+            }
+        )
+        x, y, th = run.base[a:b].T
+        zeros = np.zeros_like(x)
+        yaw = quaternions_from_rpy(np.column_stack([zeros, zeros, th]))
+        tw = self._body_twist(a, b, hi, t)
+        odom = lay["odom"].pack(
+            {
+                **stamp,
+                "pose": np.column_stack([x, y, zeros, yaw]),
+                "twist": np.column_stack([tw[:, 0], zeros, zeros, zeros, zeros, tw[:, 1]]),
+            }
+        )
+        ch = self.channels
+        records = [message_records(ch[0], t_win, js), message_records(ch[1], t_win, odom)]
+        present: list[np.ndarray | None] = [None, None]
+        for c, rows in zip(ch[2:4], (run.pose[a:b], run.pose_ref[a:b]), strict=True):
+            clean = np.nan_to_num(rows)
+            pose = np.hstack([clean[:, :3], quaternions_from_rpy(clean[:, 3:])])
+            records.append(message_records(c, t_win, lay["pose"].pack({**stamp, "pose": pose})))
+            ok = np.all(np.isfinite(rows), axis=1)  # a reference may be undefined before it starts
+            present.append(None if ok.all() else ok)
+        records.append(message_records(ch[4], t_win, self._tf(a, b, stamp)))
+        present.append(None)
+        self._next = b
+        return step_records(t_win, ch, records, present)
+
+    def _wheel_angles(self, a: int, b: int, t: np.ndarray) -> np.ndarray:
+        """(b - a, 2) wheel angles [rad]: the commanded speeds integrated, each held over its step.
+
+        Args:
+            t: log times [ns] from step max(a - 1, 0) on.
+        """
+        lo = max(a - 1, 0)
+        dt = np.diff(t[: b - lo]) / NS
+        inc = self.run.u[lo : b - 1, :2] * dt[:, None]
+        if a == 0:
+            wheels = np.vstack([np.zeros(2), np.cumsum(inc, axis=0)])
+        else:
+            wheels = np.cumsum(np.vstack([self._wheels, inc]), axis=0)[1:]
+        self._wheels = wheels[-1]
+        return wheels
+
+    def _body_twist(self, a: int, b: int, hi: int, t: np.ndarray) -> np.ndarray:
+        """(b - a, 2) measured forward speed [m/s] and yaw rate [rad/s], backward differences.
+
+        The first step copies the second's; a run of one step has zeros.
+
+        Args:
+            hi: end of the steps in t, b or more.
+            t: log times [ns] of steps max(a - 1, 0) to hi.
+        """
+        lo = max(a - 1, 0)
+        base = self.run.base[lo:hi]
+        theta, corrections = _unwrapped(base[:, 2], self._unwrap)
+        self._unwrap = float(corrections[b - 1 - lo])
+        dt = np.diff(t) / NS
+        dt[dt <= 0] = np.inf  # repeated times carry no motion
+        dx, dy = np.diff(base[:, 0]), np.diff(base[:, 1])
+        th = base[:-1, 2]
+        rows = np.column_stack([(dx * np.cos(th) + dy * np.sin(th)) / dt, np.diff(theta) / dt])
+        if a > 0:
+            return rows[: b - a]
+        if not rows.shape[0]:
+            return np.zeros((b, 2))
+        return np.vstack([rows[:1], rows])[:b]
+
+    def _tf(self, a: int, b: int, stamp: dict[str, np.ndarray]) -> np.ndarray:
+        """world -> base_link -> arm root -> every arm link, all prefixed."""
+        run, k = self.run, b - a
+        x, y, th = run.base[a:b].T
+        c, s = np.cos(th), np.sin(th)
+        R = np.zeros((k, 3, 3))
+        R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1.0
+        cols: dict[str, np.ndarray] = {}
+        cols["T0"] = np.column_stack([x, y, np.zeros(k), quaternions_from_matrices(R)])
+        T_ba = self.robot.T_base_arm
+        cols["T1"] = np.tile(
+            np.concatenate([T_ba[:3, 3], quaternions_from_matrices(T_ba[None, :3, :3])[0]]), (k, 1)
+        )
+        T_pc = self._link_poses(run.q[a:b])  # (k, L, 4, 4)
+        flat = T_pc.reshape(-1, 4, 4)
+        quat = quaternions_from_matrices(flat[:, :3, :3]).reshape(k, -1, 4)
+        for j in range(T_pc.shape[1]):
+            cols[f"T{j + 2}"] = np.column_stack([T_pc[:, j, :3, 3], quat[:, j]])
+        for i in range(2 + T_pc.shape[1]):
+            cols[f"s{i}_sec"], cols[f"s{i}_nsec"] = stamp["stamp_sec"], stamp["stamp_nsec"]
+        return self.layouts["tf"].pack(cols)
+
+    def _link_poses(self, q: np.ndarray) -> np.ndarray:
+        """(K, L, 4, 4) T_parent_child of every arm link for joints q (K, n)."""
+        model, data, ids = self._model, self._data, self._ids
+        needed = sorted({i for pair in ids for i in pair})
+        at = {f: i for i, f in enumerate(needed)}
+        world = np.empty((q.shape[0], len(needed), 4, 4))
+        for k in range(q.shape[0]):
+            pin.framesForwardKinematics(model, data, q[k])
+            oMf = data.oMf
+            for f, i in at.items():
+                world[k, i] = oMf[f].homogeneous
+        parents = world[:, [at[p] for p, _ in ids]]
+        children = world[:, [at[c] for _, c in ids]]
+        return np.linalg.inv(parents) @ children

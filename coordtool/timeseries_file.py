@@ -1,0 +1,61 @@
+"""Write timeseries.parquet from controller traces, one bounded row group at a time."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from coordtool.trace import ControllerTrace
+
+__all__ = ["ROW_GROUP_ROWS", "timeseries_schema", "write_timeseries"]
+
+ROW_GROUP_ROWS = 65_536
+
+
+def timeseries_schema(trace: ControllerTrace) -> pa.Schema:
+    """The Arrow schema (with pandas' metadata) that DataFrame.to_parquet gives to_frame()'s rows.
+
+    It is taken from pandas itself on zero rows, so reading the file back with pandas gives
+    the same columns and dtypes as the concatenated to_frame() tables.
+    """
+    empty = pd.DataFrame({"controller": np.full(0, trace.controller)})
+    empty = empty.assign(**dict(trace.columns(slice(0, 0))))
+    return pa.Schema.from_pandas(empty, preserve_index=False)
+
+
+def _batch(trace: ControllerTrace, rows: slice, schema: pa.Schema) -> pa.RecordBatch:
+    """Rows of one trace as a record batch; float columns are wrapped, not copied, when dense."""
+    k = len(range(*rows.indices(trace.steps)))
+    arrays = [pa.repeat(pa.scalar(trace.controller, schema.field(0).type), k)]
+    arrays += [pa.array(values) for _, values in trace.columns(rows)]
+    return pa.RecordBatch.from_arrays(arrays, schema=schema)
+
+
+def write_timeseries(
+    path: Path, traces: Sequence[ControllerTrace], row_group_rows: int = ROW_GROUP_ROWS
+) -> None:
+    """Write every trace's rows, controller after controller, as timeseries.parquet.
+
+    The content equals ``pd.concat([tr.to_frame() for tr in traces]).to_parquet(path,
+    index=False)``, but no whole-run table is ever built: each row group holds at most
+    row_group_rows rows of one controller, made from views of the trace's arrays.
+
+    Args:
+        path: the file to write.
+        traces: the controllers, in file order; all with the same number of arm joints.
+        row_group_rows: rows per Parquet row group (and per batch held in memory).
+
+    Raises:
+        OSError: the file cannot be written.
+    """
+    schema = timeseries_schema(traces[0])
+    with pq.ParquetWriter(path, schema, compression="snappy") as writer:
+        for trace in traces:
+            for a in range(0, trace.steps, row_group_rows):
+                batch = _batch(trace, slice(a, a + row_group_rows), schema)
+                writer.write_batch(batch, row_group_size=row_group_rows)
