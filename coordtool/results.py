@@ -20,7 +20,7 @@ from coordtool.errors import CoordtoolError
 from coordtool.kinematics import MobileManipulator
 from coordtool.logs.mcap_writer import write_trace_log
 from coordtool.sim import SimInputs, simulate
-from coordtool.timeseries_file import write_timeseries
+from coordtool.timeseries_writer import write_timeseries
 from coordtool.trace import ControllerTrace
 
 __all__ = ["METRICS_SCHEMA", "WRITERS", "RunResult", "run", "write_result_dir"]

@@ -150,7 +150,7 @@ def _merge(
     which = np.concatenate([np.full(p.t_ns.size, i) for i, (_, p) in enumerate(parts)])
     starts = np.concatenate([np.cumsum(p.step_bytes) - p.step_bytes for _, p in parts])
     sizes = np.concatenate([p.step_bytes for _, p in parts])
-    blobs = [memoryview(p.blob) for _, p in parts]
+    blobs = [p.blob.data for _, p in parts]
     pieces = zip(which[order].tolist(), starts[order].tolist(), sizes[order].tolist(), strict=True)
     payload = b"".join([blobs[i][a : a + n] for i, a, n in pieces])
     placed = np.empty_like(starts)

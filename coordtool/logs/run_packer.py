@@ -6,9 +6,9 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
-import pinocchio as pin
 
 from coordtool.errors import BadResultError
+from coordtool.logs.link_poses import LinkPoses
 from coordtool.logs.mcap_records import message_records
 from coordtool.logs.run_layouts import (
     joint_state_layout,
@@ -139,9 +139,7 @@ class RunPacker:
         links = robot.arm_link_poses(robot.home)
         root = links[0][1] if links and links[0][0] == "arm_root" else "arm_base_link"
         self.links = [(a, b) for a, b, _ in links if a != "arm_root"]
-        model = robot.model
-        self._model, self._data = model, model.createData()
-        self._ids = [(model.getFrameId(a), model.getFrameId(b)) for a, b in self.links]
+        self._link_poses = LinkPoses(robot.model, self.links)
         frames = [(WORLD_FRAME, p + "base_link"), (p + "base_link", p + root)]
         frames += [(p + a, p + b) for a, b in self.links]
         self.layouts = {
@@ -275,18 +273,3 @@ class RunPacker:
         for i in range(2 + T_pc.shape[1]):
             cols[f"s{i}_sec"], cols[f"s{i}_nsec"] = stamp["stamp_sec"], stamp["stamp_nsec"]
         return self.layouts["tf"].pack(cols)
-
-    def _link_poses(self, q: np.ndarray) -> np.ndarray:
-        """(K, L, 4, 4) T_parent_child of every arm link for joints q (K, n)."""
-        model, data, ids = self._model, self._data, self._ids
-        needed = sorted({i for pair in ids for i in pair})
-        at = {f: i for i, f in enumerate(needed)}
-        world = np.empty((q.shape[0], len(needed), 4, 4))
-        for k in range(q.shape[0]):
-            pin.framesForwardKinematics(model, data, q[k])
-            oMf = data.oMf
-            for f, i in at.items():
-                world[k, i] = oMf[f].homogeneous
-        parents = world[:, [at[p] for p, _ in ids]]
-        children = world[:, [at[c] for _, c in ids]]
-        return np.linalg.inv(parents) @ children
