@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 import pandas as pd
 
 from coordtool.commands import CommandStream
 from coordtool.kinematics import MobileManipulator, rpy_from_rotation
+from coordtool.trace import POSE, ControllerTrace
 
 CONTROLLERS = ("traditional", "perceptive")
+SCALARS = ("e_pos", "e_yaw", "e_rot", "e_contour", "lag", "s_d", "s_star", "s_a", "s_b")
 
 
 def make_commands(duration_s: float = 2.0, rate_hz: float = 50.0) -> CommandStream:
@@ -59,3 +63,31 @@ def make_timeseries(
         cols["blocked_arm"] = np.zeros(t.size, dtype=bool)
         frames.append(pd.DataFrame(cols))
     return pd.concat(frames, ignore_index=True)
+
+
+def traces_from_frame(frame: pd.DataFrame, n_joints: int) -> tuple[ControllerTrace, ...]:
+    """The ControllerTraces whose to_frame() rows are frame's (progress zero, no tail)."""
+    out = []
+    joints = range(1, n_joints + 1)
+    for name, df in frame.groupby("controller", sort=False):
+
+        def cols(names: Iterable[str], df: pd.DataFrame = df) -> np.ndarray:
+            return df[list(names)].to_numpy(float)
+
+        out.append(
+            ControllerTrace(
+                controller=str(name),
+                t_s=df["t"].to_numpy(float),
+                pose=cols(POSE),
+                pose_ref=cols(f"{c}_d" for c in POSE),
+                **{k: df[k].to_numpy(float) for k in SCALARS},
+                u=cols(["u_l", "u_r", *(f"u_{i}" for i in joints)]),
+                base=cols(["base_x", "base_y", "base_theta"]),
+                q=cols(f"q_{i}" for i in joints),
+                blocked_base=df["blocked_base"].to_numpy(bool),
+                blocked_arm=df["blocked_arm"].to_numpy(bool),
+                progress=np.zeros(len(df)),
+                tail_s=None,
+            )
+        )
+    return tuple(out)

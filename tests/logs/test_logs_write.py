@@ -1,7 +1,9 @@
-"""write_run_log: a valid ROS 2 MCAP that mcap, mcap_ros2, rosbags and our reader all read."""
+"""write_run_log, write_trace_log: valid ROS 2 MCAPs that mcap, mcap_ros2, rosbags and we read."""
 
 from __future__ import annotations
 
+import dataclasses
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -12,8 +14,9 @@ from rosbags.highlevel import AnyReader
 
 from coordtool.errors import BadResultError
 from coordtool.logs import ReadOptions, read_recording
-from coordtool.logs.mcap_writer import write_run_log
-from tests.logs.logdata import CONTROLLERS
+from coordtool.logs.mcap_writer import write_run_log, write_trace_log
+from coordtool.trace import ControllerTrace
+from tests.logs.logdata import CONTROLLERS, traces_from_frame
 
 EXPECTED_TOPICS = {
     "/spacenav/twist": "geometry_msgs/msg/Twist",
@@ -128,3 +131,94 @@ def test_failure_at_the_rename_leaves_nothing_behind(tmp_path: Path, robot, run_
         write_run_log(target, robot, timeseries, commands)
     assert [p.name for p in tmp_path.iterdir()] == ["log.mcap"]
     assert target.is_dir() and not any(target.iterdir())
+
+
+def _messages(path: Path) -> list[tuple[str, int, bytes]]:
+    """(topic, log time, data) of every message in file order, CRCs checked."""
+    with path.open("rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        return [
+            (ch.topic, m.log_time, bytes(m.data))
+            for _, ch, m in reader.iter_messages(log_time_order=False)
+        ]
+
+
+@pytest.fixture(scope="module")
+def uneven_traces(robot, run_data) -> tuple[ControllerTrace, ...]:
+    """The run's traces, the perceptive one shorter and without a reference for 10 steps."""
+    trad, perc = traces_from_frame(run_data[0], robot.n_joints)
+    pose_ref = perc.pose_ref.copy()
+    pose_ref[:10] = np.nan
+    rows = slice(0, perc.steps - 23)
+    fields = {f: getattr(perc, f)[rows] for f in ("t_s", "pose", "u", "base", "q")}
+    return trad, dataclasses.replace(perc, pose_ref=pose_ref[rows], **fields)
+
+
+def test_traces_and_their_table_give_the_same_file(
+    tmp_path: Path, robot, run_log, run_data
+) -> None:
+    traces = traces_from_frame(run_data[0], robot.n_joints)
+    path = write_trace_log(tmp_path / "log.mcap", robot, traces, run_data[1])
+    assert _messages(path) == _messages(run_log)
+
+
+def test_chunks_do_not_change_the_messages(tmp_path: Path, robot, run_data, uneven_traces) -> None:
+    commands = run_data[1]
+    small = write_trace_log(tmp_path / "a.mcap", robot, uneven_traces, commands, window_steps=7)
+    whole = write_trace_log(tmp_path / "b.mcap", robot, uneven_traces, commands, window_steps=10**6)
+    messages = _messages(small)
+    assert messages == _messages(whole)
+    assert [t for _, t, _ in messages] == sorted(t for _, t, _ in messages)
+    with small.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None and summary.statistics is not None
+    assert summary.statistics.chunk_count > 200 / 7
+    topics = [topic for topic, _, _ in messages]
+    perc = uneven_traces[1]
+    assert topics.count("/perceptive/ee_pose_desired") == perc.steps - 10
+    assert topics.count("/perceptive/joint_states") == perc.steps
+    assert topics.count("/tf") == uneven_traces[0].steps + perc.steps
+
+
+def test_rosbags_reads_a_log_of_many_chunks(tmp_path: Path, robot, run_data, uneven_traces) -> None:
+    path = write_trace_log(tmp_path / "log.mcap", robot, uneven_traces, run_data[1], window_steps=5)
+    with AnyReader([path]) as reader:
+        conns = [c for c in reader.connections if c.topic == "/perceptive/joint_states"]
+        stamps = [
+            reader.deserialize(raw, conn.msgtype).header.stamp.nanosec
+            for conn, _, raw in reader.messages(connections=conns)
+        ]
+    expected = np.round(uneven_traces[1].t_s * 1e9).astype(np.int64) % 1_000_000_000
+    assert stamps == expected.tolist()
+
+
+def test_decreasing_times_leave_nothing_behind(tmp_path: Path, robot, run_data) -> None:
+    trad, perc = traces_from_frame(run_data[0], robot.n_joints)
+    t = perc.t_s.copy()
+    t[50] = t[10]
+    backwards = dataclasses.replace(perc, t_s=t)
+    with pytest.raises(BadResultError, match="perceptive: step times decrease"):
+        write_trace_log(tmp_path / "log.mcap", robot, (trad, backwards), run_data[1])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_memory_is_bounded_by_a_chunk_not_the_run(tmp_path: Path, robot, run_data) -> None:
+    """Writing 60 000 steps (15 MB of trace arrays) allocates a few chunks' worth (~5 MB)."""
+    trad, _ = traces_from_frame(run_data[0], robot.n_joints)
+    reps = 60_000 // trad.steps
+    long = dataclasses.replace(
+        trad,
+        t_s=np.arange(reps * trad.steps) / 100.0,
+        **{f: np.tile(getattr(trad, f), (reps, 1)) for f in ("pose", "pose_ref", "u", "base", "q")},
+    )
+    trace_bytes = sum(
+        getattr(long, f).nbytes for f in ("t_s", "pose", "pose_ref", "u", "base", "q")
+    )
+    tracemalloc.start()
+    try:
+        write_trace_log(tmp_path / "log.mcap", robot, (long,), run_data[1])
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert trace_bytes > 15e6
+    assert peak < trace_bytes / 2  # a copy of the run would be more than all of it
