@@ -34,9 +34,9 @@ def floor_step_s(robot: MobileManipulator, steps: int = 20_000) -> float:
     rhs = np.ones(6)
     start = time.perf_counter()
     for q in qs:
-        pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacement(model, data, frame)
-        J[:, 2:] = pin.getFrameJacobian(model, data, frame, pin.LOCAL_WORLD_ALIGNED)
+        # Pinocchio's cheapest route to both: one pass along the frame's support
+        J[:, 2:] = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
+        data.oMf[frame].homogeneous  # noqa: B018  (the pose, as the loop reads it)
         np.linalg.solve(J @ J.T, rhs)
     return (time.perf_counter() - start) / steps
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 from pathlib import Path
 
 import numpy as np
@@ -38,9 +38,10 @@ def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
     return np.asarray(pin.rpy.matrixToRpy(R))
 
 
-@dataclass(frozen=True, slots=True)
-class ArmKinematics:
+class ArmKinematics(NamedTuple):
     """The arm's end-effector pose and Jacobian in the arm base frame, for one q.
+
+    Immutable; a NamedTuple, as it is made once or twice per control step.
 
     Attributes:
         T_arm_ee: (4, 4) pose of the end-effector in the arm base frame (eq. 1).
@@ -135,11 +136,10 @@ class MobileManipulator:
         Args:
             q: (n,) joint positions [rad].
         """
-        model, data = self.model, self._data
-        pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacement(model, data, self._ee_id)
-        J = pin.getFrameJacobian(model, data, self._ee_id, pin.LOCAL_WORLD_ALIGNED)
-        return ArmKinematics(T_arm_ee=data.oMf[self._ee_id].homogeneous, J_a=J)
+        data, ee = self._data, self._ee_id
+        # one pass along the end-effector's support: its placement and its Jacobian
+        J = pin.computeFrameJacobian(self.model, data, q, ee, pin.LOCAL_WORLD_ALIGNED)
+        return ArmKinematics(T_arm_ee=data.oMf[ee].homogeneous, J_a=J)
 
     def arm_link_poses(self, q: np.ndarray) -> list[tuple[str, str, np.ndarray]]:
         """(parent link, child link, T_parent_child) of every arm joint, for /tf.

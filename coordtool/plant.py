@@ -6,10 +6,10 @@ import numpy as np
 
 from coordtool.config import PlantSettings
 from coordtool.control.base import Measurement
-from coordtool.kernels.plant import arc_step, arm_step, base_substeps
+from coordtool.kernels.plant import ArmLag, arc_step, base_substeps
 from coordtool.kinematics import MobileManipulator
 
-__all__ = ["Plant", "saturate"]
+__all__ = ["NormalStream", "Plant", "saturate"]
 
 
 def saturate(u: np.ndarray, limit: np.ndarray | float) -> np.ndarray:
@@ -20,6 +20,30 @@ def saturate(u: np.ndarray, limit: np.ndarray | float) -> np.ndarray:
     """
     ratio = float((np.abs(u) / limit).max())
     return u / ratio if ratio > 1.0 else u
+
+
+class NormalStream:
+    """Standard normal draws of one generator, fetched in blocks.
+
+    A numpy Generator fills an array one value after the other, so taking the values
+    from blocks gives exactly the sequence of drawing them a few at a time.
+    """
+
+    def __init__(self, rng: np.random.Generator, block: int = 4096) -> None:
+        self._rng = rng
+        self._block = block
+        self._buf = np.empty(0)
+        self._pos = 0
+
+    def take(self, m: int) -> np.ndarray:
+        """The next m draws (a view, valid until the next call)."""
+        pos = self._pos
+        if pos + m > self._buf.size:
+            rest = self._buf[pos:]
+            self._buf = np.concatenate((rest, self._rng.standard_normal(self._block + m)))
+            pos = 0
+        self._pos = pos + m
+        return self._buf[pos : pos + m]
 
 
 class Plant:
@@ -50,7 +74,7 @@ class Plant:
         self.q = np.asarray(q, dtype=float).copy()
         self.wheel = np.zeros(2)  # actual wheel speeds [rad/s]
         self.qd = np.zeros(robot.n_joints)  # actual joint velocities [rad/s]
-        self._rng = np.random.default_rng(seed)
+        self._normal = NormalStream(np.random.default_rng(seed))
         self._ideal = settings.ideal
         n = settings.substeps
         self._h = dt_s / n
@@ -62,10 +86,20 @@ class Plant:
             self._mean_b = tb / self._h * (1.0 - self._decay_b)  # mean of the decay over h
             self._decay_a = np.exp(-dt_s / ta)
             self._gain_a = ta * (1.0 - self._decay_a)  # integral of the decay over dt
-        self._slip_std = np.array([settings.slip_v_std, settings.slip_omega_std])
-        self._slip = not self._ideal and bool(self._slip_std.any())
-        self._no_slip = np.zeros(2)
+        self._slip_std = (settings.slip_v_std, settings.slip_omega_std)
+        self._slip = not self._ideal and any(self._slip_std)
         self._noisy = settings.measurement_noisy
+        self._arm = ArmLag(
+            self.q,
+            self.qd,
+            robot.qd_max,
+            robot.q_min,
+            robot.q_max,
+            dt_s,
+            self._gain_a,
+            self._decay_a,
+            self._ideal,
+        )
         r, W = robot.wheel_radius, robot.track_width
         eta = 1.0 if self._ideal else settings.turning_efficiency
         self._half_r, self._turn = r / 2, eta * r / W
@@ -75,8 +109,7 @@ class Plant:
         s = self.settings
         if not self._noisy:
             return Measurement(base=self.base.copy(), d_b=self.d_b, q=self.q.copy())
-        rng = self._rng
-        noise = rng.standard_normal(3 + self.q.size)
+        noise = self._normal.take(3 + self.q.size)
         base = self.base + noise[:3] * (s.base_noise_m, s.base_noise_m, s.base_noise_rad)
         return Measurement(
             base=base,
@@ -92,25 +125,19 @@ class Plant:
         ratio = max(abs(ul), abs(ur)) / robot.wheel_speed_limit
         if ratio > 1.0:
             ul, ur = ul / ratio, ur / ratio
-        slip = self._rng.standard_normal(2) * self._slip_std if self._slip else self._no_slip
-        self._step_base(ul, ur, blocked_base, slip)
+        v_scale = w_scale = 1.0
+        if self._slip:
+            e_v, e_w = self._normal.take(2).tolist()
+            v_scale, w_scale = 1.0 + e_v * self._slip_std[0], 1.0 + e_w * self._slip_std[1]
+        self._step_base(ul, ur, blocked_base, v_scale, w_scale)
         if blocked_arm:
             self.qd[:] = 0.0
         else:
-            arm_step(
-                self.q,
-                self.qd,
-                u_cmd[2:],
-                robot.qd_max,
-                robot.q_min,
-                robot.q_max,
-                self.dt_s,
-                self._gain_a,
-                self._decay_a,
-                self._ideal,
-            )
+            self._arm.step(u_cmd, 2)
 
-    def _step_base(self, ul: float, ur: float, blocked: bool, slip: np.ndarray) -> None:
+    def _step_base(
+        self, ul: float, ur: float, blocked: bool, v_scale: float, w_scale: float
+    ) -> None:
         if blocked:
             self.wheel[:] = 0.0
             return
@@ -126,8 +153,8 @@ class Plant:
             self.d_b,
             ul,
             ur,
-            1.0 + float(slip[0]),
-            1.0 + float(slip[1]),
+            v_scale,
+            w_scale,
             self._mean_b,
             self._decay_b,
             self._h,

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from coordtool.control.reference import DesiredPath
@@ -29,17 +27,16 @@ class PathTracker:
 
     def update(self, p: np.ndarray, R: np.ndarray, t_s: float) -> tuple[float, float, float]:
         """Contour error [m], progress s [m] and lag [s] of the pose (p, R) at time t_s."""
-        proj = self.path.polyline.project_pose(p, R, 1.0, self._w_rot, self._k)
+        path = self.path
+        proj = path.polyline.project_pose(p, R, 1.0, self._w_rot, self._k)
         self._k = proj.k
-        p_c = self.path.position_at(proj.k, proj.alpha)
         # the lag is read lag_tol_m further along the path: an end-effector a few microns
         # short of a hold point is at the hold, not one whole hold behind the operator
-        k, alpha = self.path.polyline.locate(min(proj.s + self.lag_tol_m, self.path.length))
+        k, alpha = path.polyline.locate(min(proj.s + self.lag_tol_m, path.length))
         if alpha >= 1.0:  # the end of segment k is node k + 1, which may be a hold
             k, alpha = k + 1, 0.0
-        lag = max(0.0, t_s - self.path.depart_time(k, alpha))
-        dx, dy, dz = (p_c - p).tolist()
-        return math.sqrt(dx * dx + dy * dy + dz * dz), proj.s, lag
+        lag = max(0.0, t_s - path.depart_time(k, alpha))
+        return path.distance_to(proj.k, proj.alpha, p), proj.s, lag
 
     @property
     def k(self) -> int:

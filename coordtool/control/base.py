@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -14,9 +13,11 @@ from coordtool.kinematics import MobileManipulator
 __all__ = ["ControlOutput", "Controller", "Measurement"]
 
 
-@dataclass(frozen=True, slots=True)
-class Measurement:
+class Measurement(NamedTuple):
     """Measured outputs of the robot at one instant.
+
+    Immutable. A NamedTuple rather than a frozen dataclass: one is made at every control
+    step, and a frozen dataclass costs several times more to make.
 
     Attributes:
         base: (3,) base pose (x_b [m], y_b [m], theta_b [rad], unwrapped) in the world.
@@ -29,9 +30,10 @@ class Measurement:
     q: np.ndarray
 
 
-@dataclass(frozen=True, slots=True)
-class ControlOutput:
+class ControlOutput(NamedTuple):
     """One control step.
+
+    Immutable; a NamedTuple for its per-step cost, as Measurement.
 
     Attributes:
         u: (2+n,) commanded motor velocities [u_l, u_r, u_1..u_n] (rad/s), pre-saturation.

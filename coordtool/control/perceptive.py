@@ -88,7 +88,16 @@ class PerceptiveController:
         u_a = u[2:]
         T_a = arm.T_arm_ee
         if not arm_command(
-            u_a, arm.J_a, T_a, p_a, R_a, ref.twist_a, ref.u_a, ff_arm, settings.k_a, settings.damping
+            u_a,
+            arm.J_a,
+            T_a,
+            p_a,
+            R_a,
+            ref.twist_a,
+            ref.u_a,
+            ff_arm,
+            settings.k_a,
+            settings.damping,
         ):
             u_a[:] = _singular_arm_command(arm, p_a, R_a, ref, ff_arm, settings)
         T_world_ee = np.empty((4, 4))
@@ -104,7 +113,6 @@ class PerceptiveController:
             s_a=proj_a.s,
         )
 
-
     def release_before(self, k: int) -> None:
         """The caller needs no desired-path node before k; nor does the next step's s*.
 
@@ -113,6 +121,7 @@ class PerceptiveController:
         """
         own = min(self._k_b, self._k_a) - self.settings.window_back - 1
         self.plan.release_before(min(k, own))
+
 
 def _singular_arm_command(
     arm: ArmKinematics,

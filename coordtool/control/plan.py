@@ -6,46 +6,14 @@ import numpy as np
 
 from coordtool.config import ControllerSettings
 from coordtool.control.base import Measurement
-from coordtool.control.polyline import GrowingArray, Polyline, Projection
+from coordtool.control.polyline import Polyline, Projection
 from coordtool.control.reference import DesiredPath
 from coordtool.control.traditional import task_space_command
-from coordtool.kernels.control import interpolate_rotation
-from coordtool.kinematics import MobileManipulator, integrate_base
+from coordtool.kernels.plan import PlanPoint, PlanTable
+from coordtool.kernels.plant import arc_step
+from coordtool.kinematics import MobileManipulator
 
 __all__ = ["MotionPlan", "PlanPoint"]
-
-_VEL = 14  # first velocity column of a plan node row
-_S_ROUNDING_M = 1e-12  # far below any physical resolution of s
-
-
-class PlanPoint:
-    """The plan at one progress s: references and feed-forward of both subsystems.
-
-    Attributes:
-        k: node index; the point lies at fraction alpha of the segment from node k.
-        r_b: (2,) base reference [d_b, theta_b]; rdot_b: (2,) its velocity [v, omega].
-        p_a, R_a: end-effector reference in the arm base frame; twist_a: (6,) its velocity.
-        u_a: (n,) planned joint velocities (the plan's own null-space motion).
-        sdot: the plan's nominal rate of progress ds/dt on this segment [m/s].
-    """
-
-    __slots__ = ("R_a", "alpha", "k", "p_a", "r_b", "rdot_b", "sdot", "twist_a", "u_a")
-
-    def __init__(
-        self,
-        k: int,
-        alpha: float,
-        r_b: np.ndarray,
-        rdot_b: np.ndarray,
-        p_a: np.ndarray,
-        R_a: np.ndarray,
-        twist_a: np.ndarray,
-        u_a: np.ndarray,
-        sdot: float,
-    ) -> None:
-        self.k, self.alpha, self.sdot = k, alpha, sdot
-        self.r_b, self.rdot_b = r_b, rdot_b
-        self.p_a, self.R_a, self.twist_a, self.u_a = p_a, R_a, twist_a, u_a
 
 
 class MotionPlan:
@@ -56,8 +24,8 @@ class MotionPlan:
     path advances (ds > 0), so a hold has zero length in s: the hold point's outgoing
     velocity is the one with which motion resumes, and the last point is at rest.
 
-    Per node i: s_i, base r_b = [d_b, theta_b] and rdot_b = J_b^u u_b, arm pose in the arm
-    base frame and its twist J_a u_a, and u_a (eq. 14).
+    Per node i (PlanTable): s_i, base r_b = [d_b, theta_b] and rdot_b = J_b^u u_b, arm
+    pose in the arm base frame and its twist J_a u_a, and u_a (eq. 14).
     """
 
     def __init__(
@@ -80,33 +48,30 @@ class MotionPlan:
         self._d = float(initial.d_b)
         self._q = initial.q.astype(float).copy()
         self._arm = robot.arm(self._q)
-        n = robot.n_joints
-        self._sqrt_wb = np.sqrt(np.asarray(settings.w_base, dtype=float))
-        self._w_pos, self._w_rot = settings.w_arm_pos, settings.w_arm_rot
-        self.base_line = Polyline(2, settings.window_back, settings.window_ahead)
-        self.arm_line = Polyline(12, settings.window_back, settings.window_ahead)
-        # one row per node: r_b (2) | p_a (3) | R_a (9) || rdot_b (2) | twist_a (6) | u_a (n) | sdot
-        self._nodes = GrowingArray(_VEL + 9 + n)
-        self._row = np.zeros(_VEL + 9 + n)
+        w_d, w_theta = settings.w_base
+        self._table = PlanTable(
+            robot.n_joints,
+            w_d,
+            w_theta,
+            settings.w_arm_pos,
+            settings.w_arm_rot,
+            settings.window_back,
+            settings.window_ahead,
+        )
         self._append_node()
 
-    # --- building (eq. 13-14) -----------------------------------------------------------
-    def base_embedding(self, d_b: float, theta_b: float) -> np.ndarray:
-        """(2,) r_b = [d_b, theta_b] weighted by sqrt(W_b)."""
-        return self._sqrt_wb * np.array([d_b, theta_b])
+    @property
+    def base_line(self) -> Polyline:
+        """The weighted base references sqrt(W_b) r_b^d(s)."""
+        return self._table.base_line
+
+    @property
+    def arm_line(self) -> Polyline:
+        """The weighted arm references (pose embedding with W_a) r_a^d(s)."""
+        return self._table.arm_line
 
     def _append_node(self) -> None:
-        s = self.desired.s
-        T_a = self._arm.T_arm_ee
-        row = self._row  # velocities stay zero: the newest point is at rest
-        row[0], row[1] = self._d, self._base[2]
-        row[2:5] = T_a[:3, 3]
-        row[5:_VEL] = T_a[:3, :3].reshape(9)
-        self._nodes.append(row)
-        self.base_line.append(s, self.base_embedding(self._d, self._base[2]))
-        self.arm_line.append_pose(
-            s, row[2:5], row[5:_VEL].reshape(3, 3), self._w_pos, self._w_rot
-        )
+        self._table.append_node(self.desired.s, self._d, self._base[2], self._arm.T_arm_ee)
 
     def extend(self, twist: np.ndarray, dt_s: float) -> None:
         """Take the operator's newest command (6,), held for dt_s, into the plan."""
@@ -117,62 +82,31 @@ class MotionPlan:
         u, _ = task_space_command(
             robot, self.settings, self._base, self._q, self._arm, p_d, R_d, twist
         )
-        rdot_b = robot.J_bu @ u[:2]
-        last = self._nodes.last
-        last[_VEL : _VEL + 2] = rdot_b
-        last[_VEL + 2 : _VEL + 8] = self._arm.J_a @ u[2:]
-        last[_VEL + 8 : -1] = u[2:]
-        last[-1] = (self.desired.s - s_before) / dt_s
-        self._base, self._d = integrate_base(self._base, self._d, rdot_b[0], rdot_b[1], dt_s)
+        sdot = (self.desired.s - s_before) / dt_s
+        v, omega = self._table.set_last_motion(u, self._arm.J_a, robot.J_bu, sdot)
+        arc_step(self._base, v, omega, dt_s)
+        self._d += v * dt_s
         self._q = self._q + u[2:] * dt_s
         self._arm = robot.arm(self._q)
         self._append_node()
 
     def __len__(self) -> int:
-        return len(self.base_line)
+        return len(self._table)
 
     # --- perceptive references (eq. 15) ----------------------------------------------
     def project_base(self, meas: Measurement, k_prev: int) -> Projection:
         """s_b = argmin_s (r_b^d(s) - r_b)^T W_b (r_b^d(s) - r_b), windowed."""
-        return self.base_line.project(self.base_embedding(meas.d_b, meas.base[2]), k_prev)
+        return self._table.project_base(meas.d_b, meas.base[2], k_prev)
 
     def project_arm(self, T_arm_ee: np.ndarray, k_prev: int) -> Projection:
         """s_a = argmin_s (r_a^d(s) - r_a)^T W_a (r_a^d(s) - r_a), windowed."""
-        return self.arm_line.project_pose(
-            T_arm_ee[:3, 3], T_arm_ee[:3, :3], self._w_pos, self._w_rot, k_prev
-        )
-
-    def release_before(self, k: int) -> None:
-        """Nodes before k will not be asked for again (their memory may be reused)."""
-        self._nodes.release_before(k)
-        self.base_line.release_before(k)
-        self.arm_line.release_before(k)
-        self.desired.release_before(k)
+        return self._table.project_arm(T_arm_ee, k_prev)
 
     def at(self, s: float) -> PlanPoint:
         """The plan at progress s: interpolated references, the segment's feed-forward."""
-        k, alpha = self.base_line.locate(s)
-        # a point within rounding of the segment's end is at the next node, whose
-        # feed-forward (zero at the plan's end) applies, not the segment's
-        if alpha >= 1.0 or self.base_line.s_at(k + 1) - s <= _S_ROUNDING_M:
-            k, alpha = k + 1, 0.0
-        nodes = self._nodes
-        node = nodes.row(k)
-        if alpha > 0.0:
-            nxt = nodes.row(k + 1)
-            pos = node[:5] + alpha * (nxt[:5] - node[:5])  # r_b and p_a
-            Ra = np.empty((3, 3))
-            interpolate_rotation(Ra, node[5:_VEL], nxt[5:_VEL], alpha)
-        else:
-            pos, Ra = node[:5].copy(), node[5:_VEL].reshape(3, 3).copy()
-        return PlanPoint(
-            k,
-            alpha,
-            pos[:2],
-            node[_VEL : _VEL + 2],
-            pos[2:5],
-            Ra,
-            node[_VEL + 2 : _VEL + 8],
-            node[_VEL + 8 : -1],
-            float(node[-1]),
-        )
+        return self._table.at(s)
+
+    def release_before(self, k: int) -> None:
+        """Nodes before k will not be asked for again (their memory may be reused)."""
+        self._table.release_before(k)
+        self.desired.release_before(k)

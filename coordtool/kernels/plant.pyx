@@ -57,33 +57,51 @@ def arc_step(double[::1] base, double v, double omega, double dt):
     base[0], base[1], base[2] = x, y, th
 
 
-def arm_step(double[::1] q, double[::1] qd, const double[::1] u_cmd,
-             const double[::1] qd_max, const double[::1] q_min, const double[::1] q_max,
-             double dt, double gain, double decay, bint ideal):
-    """Saturate the joint command (n) and advance q, qd (n) in place over dt.
+cdef class ArmLag:
+    """The arm's joints: saturation, exact first-order lag and limits, in place on q, qd.
 
-    The command is scaled down uniformly to the velocity limits; the joint velocities
-    follow it with an exact first-order lag (gain: integral of the decay over dt), or
-    at once when ideal; joints stop at their limits.
+    Args:
+        q, qd: (n,) joint positions and velocities, updated in place by step().
+        qd_max, q_min, q_max: (n,) limits.
+        dt: control period; gain: integral of the lag's decay over dt; decay: the decay.
+        ideal: the joints follow the command at once.
     """
-    cdef int n = q.shape[0], i
-    cdef double ratio = 0.0, r, u, qi
-    for i in range(n):
-        r = fabs(u_cmd[i]) / qd_max[i]
-        if r > ratio:
-            ratio = r
-    for i in range(n):
-        u = u_cmd[i] / ratio if ratio > 1.0 else u_cmd[i]
-        if ideal:
-            qi = q[i] + u * dt
-            qd[i] = u
-        else:
-            qi = q[i] + u * dt + (qd[i] - u) * gain
-            qd[i] = u + (qd[i] - u) * decay
-        if qi < q_min[i]:
-            qi = q_min[i]
-            qd[i] = 0.0
-        elif qi > q_max[i]:
-            qi = q_max[i]
-            qd[i] = 0.0
-        q[i] = qi
+
+    cdef double[::1] q, qd
+    cdef const double[::1] qd_max, q_min, q_max
+    cdef double dt, gain, decay
+    cdef bint ideal
+
+    def __init__(self, double[::1] q, double[::1] qd, const double[::1] qd_max,
+                 const double[::1] q_min, const double[::1] q_max, double dt, double gain,
+                 double decay, bint ideal):
+        self.q, self.qd, self.qd_max, self.q_min, self.q_max = q, qd, qd_max, q_min, q_max
+        self.dt, self.gain, self.decay, self.ideal = dt, gain, decay, ideal
+
+    def step(self, const double[::1] u_cmd, Py_ssize_t offset):
+        """Advance q, qd over dt under the joint command u_cmd[offset:offset + n].
+
+        The command is scaled down uniformly to the velocity limits; the joints stop at
+        their position limits.
+        """
+        cdef Py_ssize_t n = self.q.shape[0], i
+        cdef double ratio = 0.0, r, u, qi
+        for i in range(n):
+            r = fabs(u_cmd[offset + i]) / self.qd_max[i]
+            if r > ratio:
+                ratio = r
+        for i in range(n):
+            u = u_cmd[offset + i] / ratio if ratio > 1.0 else u_cmd[offset + i]
+            if self.ideal:
+                qi = self.q[i] + u * self.dt
+                self.qd[i] = u
+            else:
+                qi = self.q[i] + u * self.dt + (self.qd[i] - u) * self.gain
+                self.qd[i] = u + (self.qd[i] - u) * self.decay
+            if qi < self.q_min[i]:
+                qi = self.q_min[i]
+                self.qd[i] = 0.0
+            elif qi > self.q_max[i]:
+                qi = self.q_max[i]
+                self.qd[i] = 0.0
+            self.q[i] = qi

@@ -5,12 +5,11 @@ import numpy as np
 
 from libc.math cimport sqrt
 
+from coordtool.kernels.rows cimport RowTable
+
 
 cdef class Projection:
     """Where a point projects on a polyline: segment k, fraction alpha, progress s."""
-
-    cdef readonly Py_ssize_t k
-    cdef readonly double alpha, s, dist2
 
     def __init__(self, Py_ssize_t k, double alpha, double s, double dist2):
         self.k, self.alpha, self.s, self.dist2 = k, alpha, s, dist2
@@ -25,83 +24,126 @@ cdef class Polyline:
     their squared lengths are kept as nodes are appended, so a call does no setup.
 
     Node indices are global (0 = first node ever appended). Nodes before the mark set by
-    release_before may be dropped when the buffers would otherwise grow, so memory is
-    bounded by the span still in use, not by the length of the session.
+    release_before may be dropped, so memory follows the span still in use.
     """
-
-    cdef readonly Py_ssize_t window_back, window_ahead, width, start
-    cdef Py_ssize_t _n, _keep
-    cdef object _s_buf, _y_buf, _d_buf, _dd_buf, _dist_buf, _alpha_buf
-    cdef double[::1] _s, _dist, _alpha
-    cdef double[:, ::1] _y, _d, _dd
 
     def __init__(self, Py_ssize_t width, Py_ssize_t window_back, Py_ssize_t window_ahead,
                  Py_ssize_t capacity=1024):
         self.width, self.window_back, self.window_ahead = width, window_back, window_ahead
-        self.start = self._keep = self._n = 0
-        self._bind(np.empty(capacity), np.empty((capacity, width)),
-                   np.empty((capacity, width)), np.empty((capacity, 2)))
-        self._dist_buf = np.empty(window_back + window_ahead + 1)
-        self._alpha_buf = np.empty(window_back + window_ahead + 1)
-        self._dist, self._alpha = self._dist_buf, self._alpha_buf
+        # row i of _d and _dd is segment i -> i + 1, filled when node i + 1 arrives
+        self._s = RowTable(1, capacity)
+        self._y = RowTable(width, capacity)
+        self._d = RowTable(width, capacity)
+        self._dd = RowTable(2, capacity)  # |d_i|^2 and 1 / |d_i|^2 (0 for a zero-length segment)
+        self._dist = np.empty(window_back + window_ahead + 1)
+        self._alpha = np.empty(window_back + window_ahead + 1)
 
-    cdef void _bind(self, s, y, d, dd):
-        self._s_buf, self._y_buf, self._d_buf, self._dd_buf = s, y, d, dd
-        self._s, self._y, self._d, self._dd = s, y, d, dd
-
-    cdef void _make_room(self):
-        cdef Py_ssize_t used = self._n - self.start, cap = self._s.shape[0]
-        cdef Py_ssize_t drop = self._keep - self.start
-        if used < cap:
-            return
-        if 2 * drop >= cap:  # at least half is released: slide the live part to the front
-            for buf in (self._s_buf, self._y_buf, self._d_buf, self._dd_buf):
-                buf[: used - drop] = buf[drop:used]
-            self.start += drop
-            return
-        grown = []
-        for buf in (self._s_buf, self._y_buf, self._d_buf, self._dd_buf):
-            new = np.empty((2 * cap,) + buf.shape[1:])
-            new[:used] = buf[:used]
-            grown.append(new)
-        self._bind(grown[0], grown[1], grown[2], grown[3])
-
-    cpdef void append(self, double s, const double[::1] y):
-        """Append a node at progress s (non-decreasing) with weighted coordinates y."""
-        self._make_room()
-        cdef Py_ssize_t r = self._n - self.start, j
+    cdef void append_ptr(self, double s, const double* y) except *:
+        cdef Py_ssize_t j, k = self._s.n
         cdef double dj, dd = 0.0
-        self._s[r] = s
+        cdef double* d
+        cdef double* prev
+        self._s.append_row()[0] = s
+        cdef double* row = self._y.append_row()
+        self._d.append_row()
+        self._dd.append_row()
         for j in range(self.width):
-            self._y[r, j] = y[j]
-        if r > 0:
+            row[j] = y[j]
+        if k > 0:
+            prev = self._y.at(k - 1)
+            d = self._d.at(k - 1)
             for j in range(self.width):
-                dj = y[j] - self._y[r - 1, j]
-                self._d[r - 1, j] = dj
+                dj = y[j] - prev[j]
+                d[j] = dj
                 dd += dj * dj
-            self._dd[r - 1, 0] = dd
-            self._dd[r - 1, 1] = 1.0 / dd if dd > 0.0 else 0.0
-        self._n += 1
+            d = self._dd.at(k - 1)
+            d[0] = dd
+            d[1] = 1.0 / dd if dd > 0.0 else 0.0
 
-    def release_before(self, Py_ssize_t k):
+    def append(self, double s, const double[::1] y):
+        """Append a node at progress s (non-decreasing) with weighted coordinates y."""
+        self.append_ptr(s, &y[0])
+
+    def append_pose(self, double s, const double[:] p, const double[:, :] R,
+                    double w_pos, double w_rot):
+        """append() of the pose (p (3,), R (3, 3)) embedded as by pose_embedding."""
+        cdef double buf[12]
+        cdef double P[3]
+        cdef double M[9]
+        _pose_arrays(p, R, P, M)
+        embed_pose(P, M, w_pos, w_rot, buf)
+        self.append_ptr(s, buf)
+
+    cpdef void release_before(self, Py_ssize_t k):
         """Nodes before global index k will not be asked for again and may be dropped."""
-        if k > self._keep:
-            self._keep = min(k, self._n - 1)
+        self._s.release_before(k)
+        self._y.release_before(k)
+        self._d.release_before(k)
+        self._dd.release_before(k)
 
     def __len__(self):
-        return self._n
+        return self._s.n
+
+    @property
+    def start(self):
+        """Global index of the first node kept."""
+        return self._s.start
 
     @property
     def s(self):
         """(n,) progress of the nodes kept, from global index `start`."""
-        return self._s_buf[: self._n - self.start]
+        return self._s.view[:, 0]
 
     @property
     def y(self):
         """(n, width) weighted coordinates of the nodes kept."""
-        return self._y_buf[: self._n - self.start]
+        return self._y.view
 
-    cpdef Projection project(self, const double[::1] y, Py_ssize_t k_prev, double tie_tol=1e-12):
+    cdef Projection project_ptr(self, const double* y, Py_ssize_t k_prev, double tie_tol):
+        cdef Py_ssize_t n_seg = self._s.n - 1, lo, hi, i, j, w = self.width, best
+        cdef double num, rr, a, e, d2, lowest
+        cdef double* yi
+        cdef double* di
+        cdef double* ddi
+        if n_seg == 0:
+            d2 = 0.0
+            yi = self._y.at(0)
+            for j in range(w):
+                e = yi[j] - y[j]
+                d2 += e * e
+            return Projection(0, 0.0, self._s.at(0)[0], d2)
+        lo = max(self._s.start, k_prev - self.window_back)
+        hi = min(n_seg, k_prev + self.window_ahead + 1)
+        lowest = 1e300
+        for i in range(lo, hi):
+            yi, di, ddi = self._y.at(i), self._d.at(i), self._dd.at(i)
+            if w == 12:  # poses: a fixed width the compiler unrolls
+                _terms12(y, yi, di, &num, &rr)
+            else:
+                num = 0.0
+                rr = 0.0
+                for j in range(w):
+                    e = y[j] - yi[j]
+                    num += e * di[j]
+                    rr += e * e
+            a = num * ddi[1]
+            a = 0.0 if a < 0.0 else (1.0 if a > 1.0 else a)
+            # |rel - alpha d|^2 without forming the difference
+            d2 = rr - a * (2.0 * num - a * ddi[0])
+            self._dist[i - lo] = d2
+            self._alpha[i - lo] = a
+            if d2 < lowest:
+                lowest = d2
+        best = lo
+        for i in range(hi - 1, lo - 1, -1):
+            if self._dist[i - lo] <= lowest + tie_tol:
+                best = i
+                break
+        a = self._alpha[best - lo]
+        cdef double s0 = self._s.at(best)[0], s1 = self._s.at(best + 1)[0]
+        return Projection(best, a, s0 + a * (s1 - s0), self._dist[best - lo])
+
+    def project(self, const double[::1] y, Py_ssize_t k_prev, double tie_tol=1e-12):
         """Closest point to y on segments [k_prev - back, k_prev + ahead] (global indices).
 
         Among points equally close (within tie_tol in squared distance, e.g. a subsystem
@@ -112,88 +154,70 @@ cdef class Polyline:
             y: (width,) weighted coordinates of the measured output.
             k_prev: segment of the previous projection.
         """
-        cdef Py_ssize_t n_seg = self._n - 1, lo, hi, i, j, r, w = self.width, best
-        cdef double num, rr, a, e, d2, lowest
-        if n_seg == 0:
-            d2 = 0.0
-            for j in range(w):
-                e = self._y[0, j] - y[j]
-                d2 += e * e
-            return Projection(0, 0.0, self._s[0], d2)
-        lo = max(self.start, k_prev - self.window_back)
-        hi = min(n_seg, k_prev + self.window_ahead + 1)
-        lowest = 1e300
-        for i in range(lo, hi):
-            r = i - self.start
-            num = 0.0
-            rr = 0.0
-            for j in range(w):
-                e = y[j] - self._y[r, j]
-                num += e * self._d[r, j]
-                rr += e * e
-            a = num * self._dd[r, 1]
-            a = 0.0 if a < 0.0 else (1.0 if a > 1.0 else a)
-            # |rel - alpha d|^2 without forming the difference
-            d2 = rr - a * (2.0 * num - a * self._dd[r, 0])
-            self._dist[i - lo] = d2
-            self._alpha[i - lo] = a
-            if d2 < lowest:
-                lowest = d2
-        best = lo
-        for i in range(hi - 1, lo - 1, -1):
-            if self._dist[i - lo] <= lowest + tie_tol:
-                best = i
-                break
-        r = best - self.start
-        a = self._alpha[best - lo]
-        return Projection(best, a, self._s[r] + a * (self._s[r + 1] - self._s[r]),
-                          self._dist[best - lo])
+        return self.project_ptr(&y[0], k_prev, tie_tol)
 
     def project_pose(self, const double[:] p, const double[:, :] R, double w_pos,
                      double w_rot, Py_ssize_t k_prev):
         """project() of the pose (p (3,), R (3, 3)) embedded as by pose_embedding."""
         cdef double buf[12]
-        cdef double[::1] y = buf
-        embed_pose(p, R, w_pos, w_rot, buf)
-        return self.project(y, k_prev)
-
-    def append_pose(self, double s, const double[:] p, const double[:, :] R,
-                    double w_pos, double w_rot):
-        """append() of the pose (p (3,), R (3, 3)) embedded as by pose_embedding."""
-        cdef double buf[12]
-        cdef double[::1] y = buf
-        embed_pose(p, R, w_pos, w_rot, buf)
-        self.append(s, y)
+        cdef double P[3]
+        cdef double M[9]
+        _pose_arrays(p, R, P, M)
+        embed_pose(P, M, w_pos, w_rot, buf)
+        return self.project_ptr(buf, k_prev, 1e-12)
 
     cpdef tuple locate(self, double s):
         """Segment k (global) and fraction alpha at progress s (clamped to the kept ends)."""
-        cdef Py_ssize_t n = self._n - self.start, lo, hi, mid, k
+        cdef Py_ssize_t start = self._s.start, n = self._s.n - start, lo, hi, mid, k
+        cdef double[:, ::1] S = self._s.data
         cdef double span
-        if n == 1 or s <= self._s[0]:
-            return self.start, 0.0
-        if s >= self._s[n - 1]:
-            return self.start + n - 2, 1.0
+        if n == 1 or s <= S[0, 0]:
+            return start, 0.0
+        if s >= S[n - 1, 0]:
+            return start + n - 2, 1.0
         lo, hi = 0, n  # first index with S > s (searchsorted, side="right")
         while lo < hi:
             mid = (lo + hi) // 2
-            if self._s[mid] <= s:
+            if S[mid, 0] <= s:
                 lo = mid + 1
             else:
                 hi = mid
         k = min(lo - 1, n - 2)
-        span = self._s[k + 1] - self._s[k]
-        return self.start + k, ((s - self._s[k]) / span if span > 0.0 else 0.0)
+        span = S[k + 1, 0] - S[k, 0]
+        return start + k, ((s - S[k, 0]) / span if span > 0.0 else 0.0)
 
     cpdef double s_at(self, Py_ssize_t k):
         """Progress of node k (global index)."""
-        return self._s[k - self.start]
+        return self._s.at(k)[0]
 
 
-cdef inline void embed_pose(const double[:] p, const double[:, :] R, double w_pos,
-                            double w_rot, double* out) noexcept:
-    cdef double a = sqrt(w_pos), b = sqrt(0.5 * w_rot)
+cdef inline void _terms12(const double* y, const double* yi, const double* di, double* num,
+                          double* rr) noexcept nogil:
+    """(y - y_i) . d_i and |y - y_i|^2 for width 12, summed in index order."""
+    cdef double e, a = 0.0, b = 0.0
+    cdef int j
+    for j in range(12):
+        e = y[j] - yi[j]
+        a += e * di[j]
+        b += e * e
+    num[0], rr[0] = a, b
+
+
+cdef inline void _pose_arrays(const double[:] p, const double[:, :] R, double* P,
+                              double* M) noexcept:
     cdef int i, j
     for i in range(3):
-        out[i] = a * p[i]
+        P[i] = p[i]
         for j in range(3):
-            out[3 + 3 * i + j] = b * R[i, j]
+            M[3 * i + j] = R[i, j]
+
+
+cdef void embed_pose(const double* p, const double* R, double w_pos, double w_rot,
+                     double* out) noexcept:
+    """A pose as a Euclidean vector (12): sqrt(w_pos) p, sqrt(w_rot / 2) vec(R)."""
+    cdef double a = sqrt(w_pos), b = sqrt(0.5 * w_rot)
+    cdef int i
+    for i in range(3):
+        out[i] = a * p[i]
+    for i in range(9):
+        out[3 + i] = b * R[i]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from coordtool.control.polyline import GrowingArray, Polyline
+from coordtool.control.polyline import Polyline, RowTable
 
 
 def _brute_force(S, Y, y, n_sub=2000):
@@ -67,7 +67,7 @@ def test_locate_and_growth():
     assert line.locate(10.25) == (10, 0.25)
     assert line.locate(-1.0) == (0, 0.0)
     assert line.locate(1e9) == (4998, 1.0)
-    g = GrowingArray(2, capacity=1)
+    g = RowTable(2, capacity=1)
     for i in range(10):
-        g.append((i, -i))
+        g.append(np.array([i, -i], dtype=float))
     assert g.view.shape == (10, 2) and g.view[-1, 1] == -9

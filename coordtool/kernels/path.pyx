@@ -1,0 +1,169 @@
+# cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
+"""The operator's desired end-effector path: twists integrated in time, indexed by progress s."""
+
+import numpy as np
+
+from libc.math cimport sqrt
+
+from coordtool.kernels.polyline cimport Polyline, embed_pose
+from coordtool.kernels.rows cimport RowTable
+from coordtool.kernels.so3 cimport exp3, mat3_mul, slerp
+
+cdef enum:
+    _T_ARRIVE = 12  # node row: p (3) | R (9) | t_arrive | t_depart
+    _T_DEPART = 13
+    _WIDTH = 14
+
+
+cdef class DesiredPath:
+    """r_d: the desired end-effector pose, integrated from world-aligned twists.
+
+    Over a step dt with twist [v; omega] held: p += v dt, R = exp(omega dt) R (world-frame
+    angular velocity). Progress s grows by the generalised arc length. A node is kept only
+    when s grows, so an operator's hold collapses to one point of the path.
+
+    Per node (global index k): s, p (3), R (3x3), t_arrive_s, t_depart_s (last time the
+    desired pose was at that node: during a hold it is the time the hold ends). Nodes
+    before the mark of release_before may be dropped.
+    """
+
+    def __init__(self, const double[:, :] T_world_ee, double t0_s, double rho_m,
+                 Py_ssize_t window_back=50, Py_ssize_t window_ahead=400):
+        cdef int i, j
+        self.rho_m, self._w_rot = rho_m, rho_m * rho_m
+        for i in range(3):
+            self._p[i] = T_world_ee[i, 3]
+            for j in range(3):
+                self._R[3 * i + j] = T_world_ee[i, j]
+        self.s = 0.0
+        self.t_s = t0_s
+        self._nodes = RowTable(_WIDTH)
+        self.polyline = Polyline(12, window_back, window_ahead)
+        self._append_node()
+
+    cdef void _append_node(self) except *:
+        cdef double* row = self._nodes.append_row()
+        cdef double y[12]
+        cdef int i
+        for i in range(3):
+            row[i] = self._p[i]
+        for i in range(9):
+            row[3 + i] = self._R[i]
+        row[_T_ARRIVE] = row[_T_DEPART] = self.t_s
+        embed_pose(self._p, self._R, 1.0, self._w_rot, y)
+        self.polyline.append_ptr(self.s, y)
+
+    cpdef bint advance(self, const double[::1] twist, double dt) except -1:
+        """Integrate one step of the held twist (6,); True when a new node was added."""
+        cdef double v2 = twist[0] * twist[0] + twist[1] * twist[1] + twist[2] * twist[2]
+        cdef double w2 = twist[3] * twist[3] + twist[4] * twist[4] + twist[5] * twist[5]
+        cdef double ds = sqrt(v2 + self.rho_m * self.rho_m * w2) * dt
+        cdef double w[3]
+        cdef double E[9]
+        cdef double R0[9]
+        cdef int i
+        self.t_s += dt
+        if ds <= 0.0:
+            self._nodes.at(self._nodes.n - 1)[_T_DEPART] = self.t_s
+            return False
+        for i in range(3):
+            self._p[i] = self._p[i] + twist[i] * dt
+            w[i] = twist[3 + i] * dt
+        for i in range(9):
+            R0[i] = self._R[i]
+        exp3(w, E)
+        mat3_mul(E, R0, self._R)
+        self.s += ds
+        self._append_node()
+        return True
+
+    cpdef void release_before(self, Py_ssize_t k):
+        """Nodes before k will not be asked for again (their memory may be reused)."""
+        self._nodes.release_before(k)
+        self.polyline.release_before(k)
+
+    def __len__(self):
+        return self._nodes.n
+
+    @property
+    def p(self):
+        """(3,) the newest desired position (world) [m], a copy."""
+        return np.array([self._p[0], self._p[1], self._p[2]])
+
+    @property
+    def R(self):
+        """(3, 3) the newest desired orientation (world), a copy."""
+        out = np.empty((3, 3))
+        cdef double[:, ::1] o = out
+        cdef int i, j
+        for i in range(3):
+            for j in range(3):
+                o[i, j] = self._R[3 * i + j]
+        return out
+
+    @property
+    def node_s(self):
+        """(n,) progress of the nodes kept [m]."""
+        return self.polyline.s
+
+    @property
+    def length(self):
+        """Total progress s of the path so far [m]."""
+        return self.s
+
+    cdef void pose_ptr(self, Py_ssize_t k, double alpha, double* p, double* R) noexcept:
+        cdef double* node = self._nodes.at(k)
+        cdef int i
+        if alpha <= 0.0 or k + 1 >= self._nodes.n:
+            for i in range(3):
+                p[i] = node[i]
+            for i in range(9):
+                R[i] = node[3 + i]
+            return
+        self.position_ptr(k, alpha, p)
+        slerp(&node[3], &self._nodes.at(k + 1)[3], alpha, R)
+
+    def pose_at(self, Py_ssize_t k, double alpha):
+        """Desired (p (3,), R (3, 3)) at fraction alpha of segment k."""
+        p = np.empty(3)
+        R = np.empty((3, 3))
+        cdef double[::1] pv = p
+        cdef double[:, ::1] Rv = R
+        self.pose_ptr(k, alpha, &pv[0], &Rv[0, 0])
+        return p, R
+
+    cpdef double distance_to(self, Py_ssize_t k, double alpha, const double[:] p):
+        """|p - desired position at fraction alpha of segment k| [m], for p (3,)."""
+        cdef double P[3]
+        cdef double d, acc = 0.0
+        cdef int i
+        self.position_ptr(k, alpha, P)
+        for i in range(3):
+            d = P[i] - p[i]
+            acc += d * d
+        return sqrt(acc)
+
+    cdef void position_ptr(self, Py_ssize_t k, double alpha, double* P) noexcept:
+        cdef double* node = self._nodes.at(k)
+        cdef double* nxt
+        cdef int i
+        if alpha <= 0.0 or k + 1 >= self._nodes.n:
+            for i in range(3):
+                P[i] = node[i]
+            return
+        nxt = self._nodes.at(k + 1)
+        for i in range(3):
+            P[i] = node[i] + alpha * (nxt[i] - node[i])
+
+    def position_at(self, Py_ssize_t k, double alpha):
+        """Desired position (3,) at fraction alpha of segment k (pose_at without the rotation)."""
+        cdef double P[3]
+        self.position_ptr(k, alpha, P)
+        return np.array([P[0], P[1], P[2]])
+
+    cpdef double depart_time(self, Py_ssize_t k, double alpha):
+        """Last time [s] the desired pose was at fraction alpha of segment k."""
+        cdef double t_depart = self._nodes.at(k)[_T_DEPART]
+        if alpha <= 0.0 or k + 1 >= self._nodes.n:
+            return t_depart
+        return t_depart + alpha * (self._nodes.at(k + 1)[_T_ARRIVE] - t_depart)

@@ -1,0 +1,159 @@
+# cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
+"""The plan's node table indexed by s (eq. 13-14) and its projections (eq. 15)."""
+
+import numpy as np
+
+from libc.math cimport sqrt
+
+from coordtool.kernels.polyline cimport Polyline, Projection, embed_pose
+from coordtool.kernels.rows cimport RowTable
+from coordtool.kernels.so3 cimport slerp
+
+cdef enum:
+    _P_A = 2  # node row: r_b (2) | p_a (3) | R_a (9) || rdot_b (2) | twist_a (6) | u_a (n) | sdot
+    _R_A = 5
+    _VEL = 14
+    _TWIST = 16
+    _U_A = 22
+
+cdef double _S_ROUNDING_M = 1e-12  # far below any physical resolution of s
+
+
+cdef class PlanPoint:
+    """The plan at one progress s: references and feed-forward of both subsystems.
+
+    Attributes:
+        k: node index; the point lies at fraction alpha of the segment from node k.
+        r_b: (2,) base reference [d_b, theta_b]; rdot_b: (2,) its velocity [v, omega].
+        p_a, R_a: end-effector reference in the arm base frame; twist_a: (6,) its velocity.
+        u_a: (n,) planned joint velocities (the plan's own null-space motion).
+        sdot: the plan's nominal rate of progress ds/dt on this segment [m/s].
+    """
+
+    cdef readonly Py_ssize_t k
+    cdef readonly double alpha, sdot
+    cdef readonly object r_b, rdot_b, p_a, R_a, twist_a, u_a
+
+
+cdef class PlanTable:
+    """Per node: s, r_b = [d_b, theta_b] and rdot_b, the arm's pose in its base frame and
+    its twist J_a u_a, and u_a; with the weighted polylines that s_b and s_a project on.
+
+    The newest node is at rest until set_last_motion gives it the velocities with which
+    the plan leaves it.
+    """
+
+    cdef readonly Py_ssize_t n_joints
+    cdef RowTable _nodes
+    cdef readonly Polyline base_line, arm_line
+    cdef double _sqrt_wb0, _sqrt_wb1, _w_pos, _w_rot
+
+    def __init__(self, Py_ssize_t n_joints, double w_d, double w_theta, double w_pos,
+                 double w_rot, Py_ssize_t window_back, Py_ssize_t window_ahead):
+        self.n_joints = n_joints
+        self._sqrt_wb0, self._sqrt_wb1 = sqrt(w_d), sqrt(w_theta)
+        self._w_pos, self._w_rot = w_pos, w_rot
+        self._nodes = RowTable(_U_A + n_joints + 1)
+        self.base_line = Polyline(2, window_back, window_ahead)
+        self.arm_line = Polyline(12, window_back, window_ahead)
+
+    def __len__(self):
+        return self._nodes.n
+
+    def append_node(self, double s, double d_b, double theta_b, const double[:, :] T_arm_ee):
+        """A node at progress s with base r_b = [d_b, theta_b] and arm pose (4, 4), at rest."""
+        cdef double* row = self._nodes.append_row()
+        cdef Py_ssize_t i, j, width = self._nodes.width
+        cdef double y[12]
+        row[0], row[1] = d_b, theta_b
+        for i in range(3):
+            row[_P_A + i] = T_arm_ee[i, 3]
+            for j in range(3):
+                row[_R_A + 3 * i + j] = T_arm_ee[i, j]
+        for i in range(_VEL, width):
+            row[i] = 0.0
+        y[0], y[1] = self._sqrt_wb0 * d_b, self._sqrt_wb1 * theta_b
+        self.base_line.append_ptr(s, y)
+        embed_pose(&row[_P_A], &row[_R_A], self._w_pos, self._w_rot, y)
+        self.arm_line.append_ptr(s, y)
+
+    def set_last_motion(self, const double[::1] u, const double[:, :] J_a,
+                        const double[:, :] J_bu, double sdot):
+        """Velocities leaving the newest node: rdot_b = J_b^u u_b, J_a u_a, u_a, ds/dt.
+
+        Args:
+            u: (2+n,) the nominal controller's command; J_a: (6, n) the arm Jacobian there.
+            J_bu: (2, 2) wheel speeds -> [v, omega].
+
+        Returns:
+            (v [m/s], omega [rad/s]) of the base.
+        """
+        cdef double* row = self._nodes.at(self._nodes.n - 1)
+        cdef Py_ssize_t n = self.n_joints, i, k
+        cdef double acc
+        row[_VEL] = J_bu[0, 0] * u[0] + J_bu[0, 1] * u[1]
+        row[_VEL + 1] = J_bu[1, 0] * u[0] + J_bu[1, 1] * u[1]
+        for i in range(6):
+            acc = 0.0
+            for k in range(n):
+                acc += J_a[i, k] * u[2 + k]
+            row[_TWIST + i] = acc
+        for k in range(n):
+            row[_U_A + k] = u[2 + k]
+        row[_U_A + n] = sdot
+        return row[_VEL], row[_VEL + 1]
+
+    def project_base(self, double d_b, double theta_b, Py_ssize_t k_prev):
+        """s_b = argmin_s (r_b^d(s) - r_b)^T W_b (r_b^d(s) - r_b), windowed."""
+        cdef double y[2]
+        y[0], y[1] = self._sqrt_wb0 * d_b, self._sqrt_wb1 * theta_b
+        return self.base_line.project_ptr(y, k_prev, 1e-12)
+
+    def project_arm(self, const double[:, :] T_arm_ee, Py_ssize_t k_prev):
+        """s_a = argmin_s (r_a^d(s) - r_a)^T W_a (r_a^d(s) - r_a), windowed."""
+        cdef double p[3]
+        cdef double R[9]
+        cdef double y[12]
+        cdef int i, j
+        for i in range(3):
+            p[i] = T_arm_ee[i, 3]
+            for j in range(3):
+                R[3 * i + j] = T_arm_ee[i, j]
+        embed_pose(p, R, self._w_pos, self._w_rot, y)
+        return self.arm_line.project_ptr(y, k_prev, 1e-12)
+
+    cpdef void release_before(self, Py_ssize_t k):
+        """Nodes before k will not be asked for again (their memory may be reused)."""
+        self._nodes.release_before(k)
+        self.base_line.release_before(k)
+        self.arm_line.release_before(k)
+
+    def at(self, double s):
+        """The plan at progress s: interpolated references, the segment's feed-forward."""
+        cdef Py_ssize_t k, n = self.n_joints, i
+        cdef double alpha
+        k, alpha = self.base_line.locate(s)
+        # a point within rounding of the segment's end is at the next node, whose
+        # feed-forward (zero at the plan's end) applies, not the segment's
+        if alpha >= 1.0 or self.base_line.s_at(k + 1) - s <= _S_ROUNDING_M:
+            k, alpha = k + 1, 0.0
+        cdef double* node = self._nodes.at(k)
+        cdef double* nxt = node
+        buf = np.empty(_U_A + n)
+        cdef double[::1] out = buf
+        if alpha > 0.0:
+            nxt = self._nodes.at(k + 1)
+            for i in range(_R_A):  # r_b and p_a
+                out[i] = node[i] + alpha * (nxt[i] - node[i])
+            slerp(&node[_R_A], &nxt[_R_A], alpha, &out[_R_A])
+        else:
+            for i in range(_VEL):
+                out[i] = node[i]
+        for i in range(_VEL, _U_A + n):
+            out[i] = node[i]
+        cdef PlanPoint point = PlanPoint.__new__(PlanPoint)
+        point.k, point.alpha, point.sdot = k, alpha, node[_U_A + n]
+        point.r_b, point.p_a = buf[:2], buf[_P_A:_R_A]
+        point.R_a = buf[_R_A:_VEL].reshape(3, 3)
+        point.rdot_b, point.twist_a, point.u_a = buf[_VEL:_TWIST], buf[_TWIST:_U_A], buf[_U_A:]
+        return point

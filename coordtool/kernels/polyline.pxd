@@ -1,0 +1,24 @@
+# cython: language_level=3
+
+from coordtool.kernels.rows cimport RowTable
+
+
+cdef class Projection:
+    cdef readonly Py_ssize_t k
+    cdef readonly double alpha, s, dist2
+
+
+cdef class Polyline:
+    cdef readonly Py_ssize_t window_back, window_ahead, width
+    cdef RowTable _s, _y, _d, _dd
+    cdef double[::1] _dist, _alpha
+
+    cdef void append_ptr(self, double s, const double* y) except *
+    cdef Projection project_ptr(self, const double* y, Py_ssize_t k_prev, double tie_tol)
+    cpdef tuple locate(self, double s)
+    cpdef double s_at(self, Py_ssize_t k)
+    cpdef void release_before(self, Py_ssize_t k)
+
+
+cdef void embed_pose(const double* p, const double* R, double w_pos, double w_rot,
+                     double* out) noexcept
