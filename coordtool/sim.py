@@ -13,7 +13,7 @@ from coordtool.commands import BlockEvent, BlockTarget, CommandStream, InitialSt
 from coordtool.config import ControllerSettings, PlantSettings
 from coordtool.control import CONTROLLERS
 from coordtool.errors import BadConfigError
-from coordtool.kernels.control import record_pose, world_ee
+from coordtool.kernels.control import record_row, world_ee
 from coordtool.kinematics import MobileManipulator
 from coordtool.plant import Plant
 from coordtool.trace import ControllerTrace, TraceRecorder
@@ -29,6 +29,7 @@ __all__ = [
 
 COMPLETE_FRACTION = 0.999
 REST_SPEED_MPS = 1e-3
+_RELEASE_EVERY = 64  # steps between releases of path nodes no window reaches
 
 
 @dataclass(frozen=True, slots=True)
@@ -124,9 +125,7 @@ class ClosedLoop:
         self.path = self.controller.desired
         self._tracker = PathTracker(self.path)
         self._rec = TraceRecorder(capacity, robot.n_joints)
-        self._p_prev: tuple[float, float, float] | None = None
         self._window_back = control.window_back
-        self.speed_mps = float("nan")
         self.progress = 0.0
 
     def step(self, twist: np.ndarray, blocked_base: bool, blocked_arm: bool) -> np.ndarray:
@@ -144,21 +143,15 @@ class ClosedLoop:
         p, R = T[:3, 3], T[:3, :3]
         tracker = self._tracker
         contour, s_ee, lag = tracker.update(p, R, t)
-        # nothing behind the tracker's window is looked at again
-        self.controller.release_before(tracker.k - self._window_back - 1)
+        if self.k % _RELEASE_EVERY == 0:  # nothing behind the tracker's window is used again
+            self.controller.release_before(tracker.k - self._window_back - 1)
         length = self.path.length
         self.progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
-        x, y, z = p.tolist()
-        if self._p_prev is not None:
-            dx, dy, dz = x - self._p_prev[0], y - self._p_prev[1], z - self._p_prev[2]
-            self.speed_mps = math.sqrt(dx * dx + dy * dy + dz * dz) / dt
-        self._p_prev = (x, y, z)
         rec = self._rec
         row = rec.next_row()
-        row[0] = t
-        record_pose(row, T, out.p_ref, out.R_ref)
-        row[16], row[17], row[18] = contour, lag, s_d
-        row[19], row[20], row[21] = out.s_star, out.s_a, out.s_b
+        record_row(
+            row, t, T, out.p_ref, out.R_ref, contour, lag, s_d, out.s_star, out.s_a, out.s_b
+        )
         rec.record(out.u, self.meas.base, self.meas.q, blocked_base, blocked_arm, self.progress)
         self.plant.step(out.u, blocked_base, blocked_arm)
         self.meas = self.plant.measure()
@@ -175,6 +168,15 @@ class ClosedLoop:
     def t_s(self) -> float:
         """Time of the next step [s]."""
         return self.t0_s + self.k * self.dt_s
+
+    @property
+    def speed_mps(self) -> float:
+        """End-effector speed over the last step [m/s] (NaN before two steps)."""
+        n = self._rec.n
+        if n < 2:
+            return float("nan")
+        dx, dy, dz = (self._rec.f[n - 1, 1:4] - self._rec.f[n - 2, 1:4]).tolist()
+        return math.sqrt(dx * dx + dy * dy + dz * dz) / self.dt_s
 
     def done(self) -> bool:
         """The end-effector has completed the path so far and is at rest."""

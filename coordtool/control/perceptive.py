@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
 from coordtool.config import ControllerSettings
 from coordtool.control.base import ControlOutput, Measurement
-from coordtool.control.plan import MotionPlan, PlanPoint
-from coordtool.control.redundancy import resolve
-from coordtool.kernels.control import arm_command, world_ee
-from coordtool.kinematics import ArmKinematics, MobileManipulator
+from coordtool.control.plan import MotionPlan
+from coordtool.kernels.control import perceptive_command
+from coordtool.kinematics import MobileManipulator
 
 __all__ = ["PerceptiveController"]
 
@@ -48,6 +46,7 @@ class PerceptiveController:
         self._k_b = 0
         self._k_a = 0
         self._s_star = 0.0
+        self._world_reference = settings.arm_reference == "world"
 
     def step(self, twist: np.ndarray, meas: Measurement, dt_s: float) -> ControlOutput:
         """Extend the plan by the new command, locate s* from the measurement, apply eq. 16."""
@@ -58,57 +57,39 @@ class PerceptiveController:
         proj_b = plan.project_base(meas, self._k_b)
         proj_a = plan.project_arm(arm.T_arm_ee, self._k_a)
         self._k_b, self._k_a = proj_b.k, proj_a.k
-        s_star = min(proj_b.s, proj_a.s)
-        ref = plan.at(s_star)
-        sigma = 0.0
-        if ref.sdot > 0.0:
-            sigma = min(1.0, max(0.0, (s_star - self._s_star) / (dt_s * ref.sdot)))
-        self._s_star = s_star
-        lead = s_star + settings.lead_tol_m
-        ff_base = sigma if proj_b.s > lead else 1.0
-        ff_arm = sigma if proj_a.s > lead else 1.0
-
-        p_ref, R_ref = plan.desired.pose_at(ref.k, ref.alpha)
-        if settings.arm_reference == "world":
-            T_world_arm = robot.world_arm(meas.base)
-            R_arm_world = T_world_arm[:3, :3].T
-            p_a = R_arm_world @ (p_ref - T_world_arm[:3, 3])
-            R_a = R_arm_world @ R_ref
-        else:
-            p_a, R_a = ref.p_a, ref.R_a
-
         u = np.empty(robot.n_u)
-        # base: u_b = (J_b^u)^-1 (rdot_b^d + k_b e_b), the 2x2 map in plain floats
-        (a, b), (c, d) = robot.J_bu_inv.tolist()
-        d_ref, th_ref = ref.r_b.tolist()
-        v_ref, w_ref = ref.rdot_b.tolist()
-        v = ff_base * v_ref + settings.k_b * (d_ref - meas.d_b)
-        w = ff_base * w_ref + settings.k_b * (th_ref - float(meas.base[2]))
-        u[0], u[1] = a * v + b * w, c * v + d * w
-        u_a = u[2:]
-        T_a = arm.T_arm_ee
-        if not arm_command(
-            u_a,
+        T_world_ee = np.empty((4, 4))
+        p_ref = np.empty(3)
+        R_ref = np.empty((3, 3))
+        self._s_star = perceptive_command(
+            u,
+            T_world_ee,
+            p_ref,
+            R_ref,
+            plan.table,
+            plan.desired,
+            proj_b.s,
+            proj_a.s,
+            self._s_star,
+            dt_s,
             arm.J_a,
-            T_a,
-            p_a,
-            R_a,
-            ref.twist_a,
-            ref.u_a,
-            ff_arm,
+            arm.T_arm_ee,
+            meas.base,
+            meas.d_b,
+            robot.T_base_arm,
+            robot.J_bu_inv,
+            settings.k_b,
             settings.k_a,
             settings.damping,
-        ):
-            u_a[:] = _singular_arm_command(arm, p_a, R_a, ref, ff_arm, settings)
-        T_world_ee = np.empty((4, 4))
-        world_ee(T_world_ee, meas.base, robot.T_base_arm, T_a)
-
+            settings.lead_tol_m,
+            self._world_reference,
+        )
         return ControlOutput(
             u=u,
             p_ref=p_ref,
             R_ref=R_ref,
             T_world_ee=T_world_ee,
-            s_star=s_star,
+            s_star=self._s_star,
             s_b=proj_b.s,
             s_a=proj_a.s,
         )
@@ -122,18 +103,3 @@ class PerceptiveController:
         own = min(self._k_b, self._k_a) - self.settings.window_back - 1
         self.plan.release_before(min(k, own))
 
-
-def _singular_arm_command(
-    arm: ArmKinematics,
-    p_a: np.ndarray,
-    R_a: np.ndarray,
-    ref: PlanPoint,
-    ff_arm: float,
-    settings: ControllerSettings,
-) -> np.ndarray:
-    """The arm's command in numpy, with a least-squares solve for a singular J_a J_a^T."""
-    T_a = arm.T_arm_ee
-    xdot = np.empty(6)
-    xdot[:3] = ff_arm * ref.twist_a[:3] + settings.k_a * (p_a - T_a[:3, 3])
-    xdot[3:] = ff_arm * ref.twist_a[3:] + settings.k_a * pin.log3(R_a @ T_a[:3, :3].T)
-    return resolve(arm.J_a, xdot, ff_arm * ref.u_a, settings.damping)

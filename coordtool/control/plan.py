@@ -49,7 +49,8 @@ class MotionPlan:
         self._q = initial.q.astype(float).copy()
         self._arm = robot.arm(self._q)
         w_d, w_theta = settings.w_base
-        self._table = PlanTable(
+        # the node table with the polylines that s_b and s_a project on (eq. 15)
+        self.table = PlanTable(
             robot.n_joints,
             w_d,
             w_theta,
@@ -63,15 +64,15 @@ class MotionPlan:
     @property
     def base_line(self) -> Polyline:
         """The weighted base references sqrt(W_b) r_b^d(s)."""
-        return self._table.base_line
+        return self.table.base_line
 
     @property
     def arm_line(self) -> Polyline:
         """The weighted arm references (pose embedding with W_a) r_a^d(s)."""
-        return self._table.arm_line
+        return self.table.arm_line
 
     def _append_node(self) -> None:
-        self._table.append_node(self.desired.s, self._d, self._base[2], self._arm.T_arm_ee)
+        self.table.append_node(self.desired.s, self._d, self._base[2], self._arm.T_arm_ee)
 
     def extend(self, twist: np.ndarray, dt_s: float) -> None:
         """Take the operator's newest command (6,), held for dt_s, into the plan."""
@@ -83,7 +84,7 @@ class MotionPlan:
             robot, self.settings, self._base, self._q, self._arm, p_d, R_d, twist
         )
         sdot = (self.desired.s - s_before) / dt_s
-        v, omega = self._table.set_last_motion(u, self._arm.J_a, robot.J_bu, sdot)
+        v, omega = self.table.set_last_motion(u, self._arm.J_a, robot.J_bu, sdot)
         arc_step(self._base, v, omega, dt_s)
         self._d += v * dt_s
         self._q = self._q + u[2:] * dt_s
@@ -91,22 +92,22 @@ class MotionPlan:
         self._append_node()
 
     def __len__(self) -> int:
-        return len(self._table)
+        return len(self.table)
 
     # --- perceptive references (eq. 15) ----------------------------------------------
     def project_base(self, meas: Measurement, k_prev: int) -> Projection:
         """s_b = argmin_s (r_b^d(s) - r_b)^T W_b (r_b^d(s) - r_b), windowed."""
-        return self._table.project_base(meas.d_b, meas.base[2], k_prev)
+        return self.table.project_base(meas.d_b, meas.base[2], k_prev)
 
     def project_arm(self, T_arm_ee: np.ndarray, k_prev: int) -> Projection:
         """s_a = argmin_s (r_a^d(s) - r_a)^T W_a (r_a^d(s) - r_a), windowed."""
-        return self._table.project_arm(T_arm_ee, k_prev)
+        return self.table.project_arm(T_arm_ee, k_prev)
 
     def at(self, s: float) -> PlanPoint:
         """The plan at progress s: interpolated references, the segment's feed-forward."""
-        return self._table.at(s)
+        return self.table.at(s)
 
     def release_before(self, k: int) -> None:
         """Nodes before k will not be asked for again (their memory may be reused)."""
-        self._table.release_before(k)
+        self.table.release_before(k)
         self.desired.release_before(k)

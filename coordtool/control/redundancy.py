@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from coordtool.kernels.control import resolve_task
 from coordtool.linalg import spd_solve
 
 __all__ = ["damped_pinv", "resolve"]
@@ -22,12 +23,15 @@ def damped_pinv(J: np.ndarray, damping: float) -> np.ndarray:
 def resolve(J: np.ndarray, xdot: np.ndarray, u0: np.ndarray, damping: float) -> np.ndarray:
     """u = J^+ xdot + (I - J^+ J) u0 of eq. 11, as u0 + J^+ (xdot - J u0): one m x m solve.
 
+    The compiled solve the controllers use: Cholesky, or the pseudo-inverse when
+    J J^T + damping^2 I is singular (an undamped J at a singularity).
+
     Args:
-        J: (m, n) task Jacobian.
-        xdot: (m,) desired task velocity.
+        J: (6, n) task Jacobian.
+        xdot: (6,) desired task velocity.
         u0: (n,) secondary-task velocity, projected into the null space of J.
         damping: damping of the pseudo-inverse (0 for Moore-Penrose).
     """
-    A = J @ J.T
-    A.flat[:: A.shape[0] + 1] += damping * damping
-    return u0 + J.T @ spd_solve(A, xdot - J @ u0)
+    u = np.empty(J.shape[1])
+    resolve_task(u, J, np.ascontiguousarray(xdot, float), np.ascontiguousarray(u0, float), damping)
+    return u

@@ -3,11 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
 from coordtool.config import ControllerSettings
 from coordtool.control.base import ControlOutput, Measurement
-from coordtool.control.redundancy import resolve
 from coordtool.control.reference import DesiredPath
 from coordtool.kernels.control import task_space_command as task_space_command_kernel
 from coordtool.kinematics import ArmKinematics, MobileManipulator
@@ -41,7 +39,7 @@ def task_space_command(
     """
     u = np.empty(robot.n_u)
     T = np.empty((4, 4))
-    if not task_space_command_kernel(
+    task_space_command_kernel(
         u,
         T,
         arm.J_a,
@@ -56,34 +54,8 @@ def task_space_command(
         settings.damping,
         robot.half_r,
         robot.r_over_w,
-    ):
-        return _singular_command(robot, settings, base, q, arm, p_d, R_d, twist_d)
+    )
     return u, T
-
-
-def _singular_command(
-    robot: MobileManipulator,
-    settings: ControllerSettings,
-    base: np.ndarray,
-    q: np.ndarray,
-    arm: ArmKinematics,
-    p_d: np.ndarray,
-    R_d: np.ndarray,
-    twist_d: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """task_space_command in numpy, with a least-squares solve for a singular J J^T.
-
-    The kernel's Cholesky solve needs J J^T + damping^2 I positive definite, which an
-    undamped (damping = 0) singular configuration is not.
-    """
-    T, J = robot.whole_body(base, q, arm)
-    xdot = np.empty(6)
-    xdot[:3] = twist_d[:3] + settings.k_r * (p_d - T[:3, 3])
-    xdot[3:] = twist_d[3:] + settings.k_r * pin.log3(R_d @ T[:3, :3].T)
-    u0 = np.zeros(robot.n_u)
-    if settings.k_null > 0.0:
-        u0[2:] = settings.k_null * robot.manipulability_gradient(arm.J_a)[1]
-    return resolve(J, xdot, u0, settings.damping), T
 
 
 class TraditionalController:

@@ -3,8 +3,11 @@
 
 from libc.math cimport cos, fmod, sin, sqrt
 
+from coordtool.kernels.path cimport DesiredPath
+from coordtool.kernels.plan cimport _P_A, _R_A, _TWIST, _U_A, _VEL, PlanTable
 from coordtool.kernels.so3 cimport (
-    cholesky, cholesky_solve, exp3, log3, mat3_mul, mat3_mul_t, rpy, slerp,
+    cholesky, cholesky_solve, exp3, log3, mat3_mul, mat3_mul_t, mat3_t_mul, psd_solve, rpy,
+    slerp,
 )
 
 cdef enum:
@@ -126,12 +129,12 @@ cdef double manipulability_gradient(const double* Ja, int n, double* grad) noexc
     return w
 
 
-cdef bint resolve(const double* J, int m, const double* xdot, double* u,
+cdef void resolve(const double* J, int m, const double* xdot, double* u,
                   double damping) noexcept:
-    """u = u + J^+ (xdot - J u) with J^+ = J^T (J J^T + damping^2 I)^-1 (eq. 11).
+    """u = u + J^+ (xdot - J u) with J^+ = J^T (J J^T + damping^2 I)^+ (eq. 11).
 
-    J is (6, m) row-major and u holds u0 on entry. False if J J^T + damping^2 I is not
-    positive definite (an undamped singular J); u is then unchanged.
+    J is (6, m) row-major and u holds u0 on entry. A singular J J^T (undamped, at a
+    singularity) takes the pseudo-inverse, as numpy's lstsq would.
     """
     cdef double A[36]
     cdef double y[6]
@@ -149,19 +152,34 @@ cdef bint resolve(const double* J, int m, const double* xdot, double* u,
         for k in range(m):
             acc -= J[i * m + k] * u[k]
         y[i] = acc
-    if not cholesky(A, 6):
-        return False
-    cholesky_solve(A, 6, y)
+    psd_solve(A, 6, y)
     for k in range(m):
         acc = 0.0
         for i in range(6):
             acc += J[i * m + k] * y[i]
         u[k] += acc
-    return True
+
+
+def resolve_task(double[::1] u, const double[:, :] J, const double[::1] xdot,
+                 const double[::1] u0, double damping):
+    """u (m) = u0 + J^+ (xdot - J u0) for a (6, m) J: eq. 11's redundancy resolution."""
+    cdef int m = J.shape[1], i, k
+    cdef double Jc[6 * MAX_U]
+    cdef double x[6]
+    cdef double v[MAX_U]
+    for i in range(6):
+        x[i] = xdot[i]
+        for k in range(m):
+            Jc[i * m + k] = J[i, k]
+    for k in range(m):
+        v[k] = u0[k]
+    resolve(Jc, m, x, v, damping)
+    for k in range(m):
+        u[k] = v[k]
 
 
 cdef inline void pose_error(const double* p_d, const double* R_d, const double* p,
-                            const double* R, double gain, const double[::1] ff,
+                            const double* R, double gain, const double* ff,
                             double ff_scale, double* xdot) noexcept:
     """xdot = ff_scale ff + gain [p_d - p; log(R_d R^T)] (world-aligned, eq. 12)."""
     cdef double E[9]
@@ -186,9 +204,6 @@ def task_space_command(double[::1] u, double[:, ::1] T_out, const double[:, :] J
         base: (3,) base pose; T_base_arm: (4, 4) the arm's mounting.
         p_d, R_d: desired pose (world); twist: (6,) desired twist, world-aligned.
         half_r, r_over_w: wheel radius / 2 and wheel radius / track width.
-
-    Returns:
-        False if the damped system was singular (u is then not written).
     """
     cdef int n = J_a.shape[1], m = n + 2, i, k
     cdef double Rw[9]
@@ -223,7 +238,7 @@ def task_space_command(double[::1] u, double[:, ::1] T_out, const double[:, :] J
                                       + Rw[3 * i + 2] * Ja[5 * n + k])
     for i in range(3):
         Rd[3 * i], Rd[3 * i + 1], Rd[3 * i + 2] = R_d[i, 0], R_d[i, 1], R_d[i, 2]
-    pose_error(&p_d[0], Rd, p, R, k_r, twist, 1.0, x)
+    pose_error(&p_d[0], Rd, p, R, k_r, &twist[0], 1.0, x)
     u0[0] = u0[1] = 0.0
     if k_null > 0.0:
         manipulability_gradient(Ja, n, &u0[2])
@@ -232,45 +247,9 @@ def task_space_command(double[::1] u, double[:, ::1] T_out, const double[:, :] J
     else:
         for k in range(n):
             u0[2 + k] = 0.0
-    if not resolve(J, m, x, u0, damping):
-        return False
+    resolve(J, m, x, u0, damping)
     for k in range(m):
         u[k] = u0[k]
-    return True
-
-
-def arm_command(double[::1] u_a, const double[:, :] J_a, const double[:, :] T_arm_ee,
-                const double[::1] p_a, const double[:, ::1] R_a, const double[::1] twist_a,
-                const double[::1] u0, double ff, double k_a, double damping):
-    """The arm's half of eq. 16 in its base frame: u_a (n) is written.
-
-    u_a = J_a^+ (ff twist_a + k_a (r_a^d - r_a)) + (I - J_a^+ J_a) ff u0.
-
-    Returns:
-        False if the damped system was singular (u_a is then not written).
-    """
-    cdef int n = J_a.shape[1], i, k
-    cdef double Ja[6 * MAX_U]
-    cdef double R[9]
-    cdef double Rd[9]
-    cdef double p[3]
-    cdef double x[6]
-    cdef double u[MAX_U]
-    for i in range(6):
-        for k in range(n):
-            Ja[i * n + k] = J_a[i, k]
-    copy_rotation(T_arm_ee, R)
-    for i in range(3):
-        p[i] = T_arm_ee[i, 3]
-        Rd[3 * i], Rd[3 * i + 1], Rd[3 * i + 2] = R_a[i, 0], R_a[i, 1], R_a[i, 2]
-    pose_error(&p_a[0], Rd, p, R, k_a, twist_a, ff, x)
-    for k in range(n):
-        u[k] = ff * u0[k]
-    if not resolve(Ja, n, x, u, damping):
-        return False
-    for k in range(n):
-        u_a[k] = u[k]
-    return True
 
 
 def manipulability_gradient_of(const double[:, :] J_a, double[::1] grad):
@@ -283,40 +262,99 @@ def manipulability_gradient_of(const double[:, :] J_a, double[::1] grad):
     return manipulability_gradient(Ja, n, &grad[0])
 
 
-def rotate_world(double[:, ::1] R, const double[::1] omega, double dt):
-    """R = exp(omega dt) R in place: a world-frame angular velocity (3,) held over dt."""
-    cdef double w[3]
-    cdef double E[9]
-    cdef double R0[9]
-    cdef double out[9]
-    cdef int i, j
+def perceptive_command(double[::1] u, double[:, ::1] T_world_ee, double[::1] p_ref,
+                       double[:, ::1] R_ref, PlanTable plan, DesiredPath desired, double s_b,
+                       double s_a, double s_star_prev, double dt, const double[:, :] J_a,
+                       const double[:, :] T_a, const double[::1] base, double d_b,
+                       const double[:, ::1] T_base_arm, const double[:, ::1] J_bu_inv,
+                       double k_b, double k_a, double damping, double lead_tol_m,
+                       bint world_reference):
+    """Eq. 16 at s* = min(s_b, s_a): u (2+n), T_world_ee (4, 4), p_ref (3), R_ref (3, 3).
+
+    u_b = (J_b^u)^-1 (ff_b rdot_b^d(s*) + k_b (r_b^d(s*) - r_b))
+    u_a = J_a^+ (ff_a rdot_a^d(s*) + k_a (r_a^d(s*) - r_a)) + (I - J_a^+ J_a) ff_a u_a^d(s*)
+
+    The subsystem ahead of s* (by more than lead_tol_m) has its feed-forward ff scaled by
+    sigma = (ds*/dt) / (ds/dt of the plan) in [0, 1]; the one that sets s* keeps 1.
+    With world_reference the arm's reference is the desired pose at s* seen from the
+    measured arm base, instead of the plan's arm pose.
+
+    Args:
+        s_b, s_a: the projections of the measured base and arm (eq. 15).
+        s_star_prev: s* of the previous step; dt: control period.
+        J_a, T_a: the measured arm's Jacobian (6, n) and pose (4, 4) in its base frame.
+        base: (3,) measured base pose; d_b: its travelled distance.
+        J_bu_inv: (2, 2) [v, omega] -> wheel speeds.
+    """
+    cdef Py_ssize_t n = plan.n_joints, k, i, j
+    cdef double row[_U_A + MAX_U + 1]
+    cdef double Pr[3]
+    cdef double Rr[9]
+    cdef double Rw[9]
+    cdef double pw[3]
+    cdef double pa_w[3]
+    cdef double Ra_w[9]
+    cdef double Re[9]
+    cdef double pe[3]
+    cdef double Ja[6 * MAX_U]
+    cdef double Rm[9]
+    cdef double pm[3]
+    cdef double x[6]
+    cdef double ua[MAX_U]
+    cdef double* p_a = &row[_P_A]
+    cdef double* R_a = &row[_R_A]
+    cdef double alpha, sigma = 0.0, sdot, ff_b, ff_a, v, w, d
+    cdef double s_star = s_b if s_b < s_a else s_a
+    cdef double lead = s_star + lead_tol_m
+    k = plan.interpolate(s_star, row, &alpha)
+    sdot = row[_U_A + n]
+    if sdot > 0.0:
+        sigma = min(1.0, max(0.0, (s_star - s_star_prev) / (dt * sdot)))
+    ff_b = sigma if s_b > lead else 1.0
+    ff_a = sigma if s_a > lead else 1.0
+    desired.pose_ptr(k, alpha, Pr, Rr)
     for i in range(3):
-        w[i] = omega[i] * dt
+        p_ref[i] = Pr[i]
         for j in range(3):
-            R0[3 * i + j] = R[i, j]
-    exp3(w, E)
-    mat3_mul(E, R0, out)
+            R_ref[i, j] = Rr[3 * i + j]
+    world_arm(base, T_base_arm, Rw, pw)
+    if world_reference:
+        for i in range(3):
+            d = 0.0
+            for j in range(3):
+                d += Rw[3 * j + i] * (Pr[j] - pw[j])
+            pa_w[i] = d
+        mat3_t_mul(Rw, Rr, Ra_w)
+        p_a, R_a = pa_w, Ra_w
+    v = ff_b * row[_VEL] + k_b * (row[0] - d_b)
+    w = ff_b * row[_VEL + 1] + k_b * (row[1] - base[2])
+    u[0] = J_bu_inv[0, 0] * v + J_bu_inv[0, 1] * w
+    u[1] = J_bu_inv[1, 0] * v + J_bu_inv[1, 1] * w
+    for i in range(6):
+        for j in range(n):
+            Ja[i * n + j] = J_a[i, j]
+    copy_rotation(T_a, Rm)
     for i in range(3):
-        for j in range(3):
-            R[i, j] = out[3 * i + j]
+        pm[i] = T_a[i, 3]
+    pose_error(p_a, R_a, pm, Rm, k_a, &row[_TWIST], ff_a, x)
+    for j in range(n):
+        ua[j] = ff_a * row[_U_A + j]
+    resolve(Ja, n, x, ua, damping)
+    for j in range(n):
+        u[2 + j] = ua[j]
+    compose(Rw, pw, T_a, Re, pe)
+    store_pose(Re, pe, T_world_ee)
+    return s_star
 
 
-def interpolate_rotation(double[:, ::1] R, const double[::1] R0, const double[::1] R1,
-                         double alpha):
-    """R (3, 3) = R0 exp(alpha log(R0^T R1)) for rotations stored as rows of 9."""
-    cdef double out[9]
-    cdef int i, j
-    slerp(&R0[0], &R1[0], alpha, out)
-    for i in range(3):
-        for j in range(3):
-            R[i, j] = out[3 * i + j]
+def record_row(double[::1] row, double t_s, const double[:, ::1] T, const double[::1] p_ref,
+               const double[:, ::1] R_ref, double e_contour, double lag, double s_d,
+               double s_star, double s_a, double s_b):
+    """Fill the trace row (22): t, pose (6), reference pose (6), e_pos, e_yaw, e_rot,
+    e_contour, lag, s_d, s_star, s_a, s_b.
 
-
-def record_pose(double[::1] row, const double[:, ::1] T, const double[::1] p_ref,
-                const double[:, ::1] R_ref):
-    """Fill row[1:16]: pose (6), reference pose (6), e_pos, e_yaw (wrapped), e_rot.
-
-    Poses are x y z roll pitch yaw with the angles of Pinocchio's matrixToRpy.
+    Poses are x y z roll pitch yaw with the angles of Pinocchio's matrixToRpy; e_yaw is
+    wrapped to [-pi, pi) and e_rot is |log(R_ref R^T)|.
     """
     cdef double pi = 3.14159265358979323846
     cdef double R[9]
@@ -325,6 +363,7 @@ def record_pose(double[::1] row, const double[:, ::1] T, const double[::1] p_ref
     cdef double w[3]
     cdef double d, e2 = 0.0
     cdef int i, j
+    row[0] = t_s
     for i in range(3):
         row[1 + i] = T[i, 3]
         row[7 + i] = p_ref[i]
@@ -342,3 +381,5 @@ def record_pose(double[::1] row, const double[:, ::1] T, const double[::1] p_ref
     row[14] = d - pi
     mat3_mul_t(Rr, R, E)
     row[15] = log3(E, w)
+    row[16], row[17], row[18] = e_contour, lag, s_d
+    row[19], row[20], row[21] = s_star, s_a, s_b

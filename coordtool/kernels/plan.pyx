@@ -9,13 +9,6 @@ from coordtool.kernels.polyline cimport Polyline, Projection, embed_pose
 from coordtool.kernels.rows cimport RowTable
 from coordtool.kernels.so3 cimport slerp
 
-cdef enum:
-    _P_A = 2  # node row: r_b (2) | p_a (3) | R_a (9) || rdot_b (2) | twist_a (6) | u_a (n) | sdot
-    _R_A = 5
-    _VEL = 14
-    _TWIST = 16
-    _U_A = 22
-
 cdef double _S_ROUNDING_M = 1e-12  # far below any physical resolution of s
 
 
@@ -30,9 +23,6 @@ cdef class PlanPoint:
         sdot: the plan's nominal rate of progress ds/dt on this segment [m/s].
     """
 
-    cdef readonly Py_ssize_t k
-    cdef readonly double alpha, sdot
-    cdef readonly object r_b, rdot_b, p_a, R_a, twist_a, u_a
 
 
 cdef class PlanTable:
@@ -42,11 +32,6 @@ cdef class PlanTable:
     The newest node is at rest until set_last_motion gives it the velocities with which
     the plan leaves it.
     """
-
-    cdef readonly Py_ssize_t n_joints
-    cdef RowTable _nodes
-    cdef readonly Polyline base_line, arm_line
-    cdef double _sqrt_wb0, _sqrt_wb1, _w_pos, _w_rot
 
     def __init__(self, Py_ssize_t n_joints, double w_d, double w_theta, double w_pos,
                  double w_rot, Py_ssize_t window_back, Py_ssize_t window_ahead):
@@ -128,32 +113,45 @@ cdef class PlanTable:
         self.base_line.release_before(k)
         self.arm_line.release_before(k)
 
-    def at(self, double s):
-        """The plan at progress s: interpolated references, the segment's feed-forward."""
+    cdef Py_ssize_t interpolate(self, double s, double* out, double* alpha) except -1:
+        """The plan at progress s into out (_U_A + n + 1, a node row); returns k, sets alpha.
+
+        Positions are interpolated along the segment, the rotation by slerp; the
+        velocities are the segment's (they hold from node k on).
+        """
         cdef Py_ssize_t k, n = self.n_joints, i
-        cdef double alpha
-        k, alpha = self.base_line.locate(s)
+        cdef double a
+        k, a = self.base_line.locate(s)
         # a point within rounding of the segment's end is at the next node, whose
         # feed-forward (zero at the plan's end) applies, not the segment's
-        if alpha >= 1.0 or self.base_line.s_at(k + 1) - s <= _S_ROUNDING_M:
-            k, alpha = k + 1, 0.0
+        if a >= 1.0 or self.base_line.s_at(k + 1) - s <= _S_ROUNDING_M:
+            k, a = k + 1, 0.0
         cdef double* node = self._nodes.at(k)
-        cdef double* nxt = node
-        buf = np.empty(_U_A + n)
-        cdef double[::1] out = buf
-        if alpha > 0.0:
+        cdef double* nxt
+        if a > 0.0:
             nxt = self._nodes.at(k + 1)
             for i in range(_R_A):  # r_b and p_a
-                out[i] = node[i] + alpha * (nxt[i] - node[i])
-            slerp(&node[_R_A], &nxt[_R_A], alpha, &out[_R_A])
+                out[i] = node[i] + a * (nxt[i] - node[i])
+            slerp(&node[_R_A], &nxt[_R_A], a, &out[_R_A])
         else:
             for i in range(_VEL):
                 out[i] = node[i]
-        for i in range(_VEL, _U_A + n):
+        for i in range(_VEL, _U_A + n + 1):
             out[i] = node[i]
+        alpha[0] = a
+        return k
+
+    def at(self, double s):
+        """The plan at progress s: interpolated references, the segment's feed-forward."""
+        cdef Py_ssize_t n = self.n_joints
+        cdef double alpha
+        buf = np.empty(_U_A + n + 1)
+        cdef double[::1] out = buf
         cdef PlanPoint point = PlanPoint.__new__(PlanPoint)
-        point.k, point.alpha, point.sdot = k, alpha, node[_U_A + n]
+        point.k = self.interpolate(s, &out[0], &alpha)
+        point.alpha, point.sdot = alpha, out[_U_A + n]
         point.r_b, point.p_a = buf[:2], buf[_P_A:_R_A]
         point.R_a = buf[_R_A:_VEL].reshape(3, 3)
-        point.rdot_b, point.twist_a, point.u_a = buf[_VEL:_TWIST], buf[_TWIST:_U_A], buf[_U_A:]
+        point.rdot_b, point.twist_a = buf[_VEL:_TWIST], buf[_TWIST:_U_A]
+        point.u_a = buf[_U_A : _U_A + n]
         return point

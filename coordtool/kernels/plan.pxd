@@ -1,0 +1,27 @@
+# cython: language_level=3
+
+from coordtool.kernels.polyline cimport Polyline
+from coordtool.kernels.rows cimport RowTable
+
+cdef enum:
+    _P_A = 2  # node row: r_b (2) | p_a (3) | R_a (9) || rdot_b (2) | twist_a (6) | u_a (n) | sdot
+    _R_A = 5
+    _VEL = 14
+    _TWIST = 16
+    _U_A = 22
+
+
+cdef class PlanPoint:
+    cdef readonly Py_ssize_t k
+    cdef readonly double alpha, sdot
+    cdef readonly object r_b, rdot_b, p_a, R_a, twist_a, u_a
+
+
+cdef class PlanTable:
+    cdef readonly Py_ssize_t n_joints
+    cdef RowTable _nodes
+    cdef readonly Polyline base_line, arm_line
+    cdef double _sqrt_wb0, _sqrt_wb1, _w_pos, _w_rot
+
+    cdef Py_ssize_t interpolate(self, double s, double* out, double* alpha) except -1
+    cpdef void release_before(self, Py_ssize_t k)
