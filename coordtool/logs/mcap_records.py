@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import struct
 import zlib
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass
 from typing import IO
 
 import numpy as np
@@ -60,13 +62,30 @@ def message_records(channel_id: int, log_time_ns: np.ndarray, data: np.ndarray) 
     return out.view(np.uint8).reshape(k, MESSAGE_HEADER_BYTES + size)
 
 
+def _compress(zstd: zstandard.ZstdCompressor, data: memoryview) -> tuple[bytes, int]:
+    """(zstd frame, CRC-32) of a chunk's records; both release the GIL."""
+    return zstd.compress(data), zlib.crc32(data)
+
+
+@dataclass(frozen=True, slots=True)
+class _Chunk:
+    """A chunk being compressed: its job and what its indexes need."""
+
+    job: Future[tuple[bytes, int]]
+    size: int
+    channel_ids: np.ndarray
+    log_times: np.ndarray
+    offsets: np.ndarray
+
+
 class BulkMcapWriter:
     """Writes an indexed, CRC-checked MCAP whose chunks the caller lays out.
 
     The file has what mcap's own Writer writes with its defaults: a header, zstd chunks
     (schemas and channels in the first), each followed by its message indexes, a data end
     (with the data section's CRC), and a summary of schemas, channels, statistics and chunk
-    indexes with summary offsets and a CRC-checked footer.
+    indexes with summary offsets and a CRC-checked footer. Use it as a context manager
+    (its exit stops the compression thread), calling finish() to complete the file.
     """
 
     def __init__(self, out: IO[bytes], profile: str, library: str) -> None:
@@ -82,6 +101,8 @@ class BulkMcapWriter:
         self._times = (0, 0)
         self._messages = 0
         self._zstd = zstandard.ZstdCompressor(level=_ZSTD_LEVEL)
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="mcap-zstd")
+        self._inflight: _Chunk | None = None
         self._write(MAGIC)
         Header(profile, library).write(self._builder)
         self._write(self._builder.end())
@@ -122,8 +143,12 @@ class BulkMcapWriter:
     ) -> None:
         """Write one chunk of message records and its message indexes.
 
+        The chunk is compressed on a worker thread while the caller lays out the next one;
+        it is written (in order) when the next chunk comes, or at finish.
+
         Args:
-            payload: the Message records, back to back, in log-time order.
+            payload: the Message records, back to back, in log-time order (not changed
+                until the next write_chunk or finish).
             channel_ids: (M,) channel of each message.
             log_times: (M,) log time of each message [ns].
             offsets: (M,) byte offset of each message record in payload, increasing.
@@ -135,21 +160,31 @@ class BulkMcapWriter:
             offsets = offsets + len(self._pending)
             data = memoryview(self._pending + data)
             self._pending = b""
-        start, end = int(log_times.min()), int(log_times.max())
-        compressed = self._zstd.compress(data)
-        chunk = Chunk(
+        job = self._pool.submit(_compress, self._zstd, data)
+        self._drain()
+        self._inflight = _Chunk(job, data.nbytes, channel_ids, log_times, offsets)
+
+    def _drain(self) -> None:
+        """Write the chunk being compressed, if any, and its indexes."""
+        if self._inflight is None:
+            return
+        c, self._inflight = self._inflight, None
+        compressed, crc = c.job.result()
+        start, end = int(c.log_times.min()), int(c.log_times.max())
+        Chunk(
             compression="zstd",
             data=compressed,
             message_start_time=start,
             message_end_time=end,
-            uncompressed_crc=zlib.crc32(data),
-            uncompressed_size=data.nbytes,
-        )
-        chunk.write(self._builder)
+            uncompressed_crc=crc,
+            uncompressed_size=c.size,
+        ).write(self._builder)
         record = self._builder.end()
         chunk_offset = self._pos
         self._write(record)
-        index_offsets, index_bytes = self._write_message_indexes(channel_ids, log_times, offsets)
+        index_offsets, index_bytes = self._write_message_indexes(
+            c.channel_ids, c.log_times, c.offsets
+        )
         self._chunk_indexes.append(
             ChunkIndex(
                 message_start_time=start,
@@ -160,14 +195,14 @@ class BulkMcapWriter:
                 message_index_length=index_bytes,
                 compression="zstd",
                 compressed_size=len(compressed),
-                uncompressed_size=data.nbytes,
+                uncompressed_size=c.size,
             )
         )
         first = self._messages == 0
         self._times = (
             (start, end) if first else (min(self._times[0], start), max(self._times[1], end))
         )
-        self._messages += len(offsets)
+        self._messages += len(c.offsets)
 
     def _write_message_indexes(
         self, channel_ids: np.ndarray, log_times: np.ndarray, offsets: np.ndarray
@@ -191,8 +226,19 @@ class BulkMcapWriter:
             self._counts[channel] = self._counts.get(channel, 0) + (b - a)
         return index_offsets, self._pos - begin
 
+    def __enter__(self) -> BulkMcapWriter:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Stop the compression thread (after finish, or to give up on the file)."""
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
     def finish(self) -> None:
         """Write the data end, the summary and the footer (the stream is left open)."""
+        self._drain()
         if self._pending:
             raise ValueError("MCAP: schemas or channels registered but no chunk written")
         DataEnd(self._crc).write(self._builder)

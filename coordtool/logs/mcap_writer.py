@@ -204,29 +204,30 @@ def _write(
     t0_ns: int,
     window_steps: int,
 ) -> None:
-    writer = BulkMcapWriter(f, profile="ros2", library=_LIBRARY)
-    schemas = {
-        t: writer.add_schema(t, "ros2msg", message_definition(t).encode()) for t in WRITTEN_TYPES
-    }
-    channels = {
-        topic: writer.add_channel(topic, "cdr", schemas[msgtype])
-        for topic, msgtype in _topics(runs)
-    }
-    sources: list[_Source] = [_CommandPacker(commands, channels["/spacenav/twist"], t0_ns)]
-    sources += [RunPacker(robot, r, channels, t0_ns) for r in runs]
-    first = np.array([min([_time_at(s, 0) for s in sources[1:] if s.steps] + [t0_ns])])
-    urdf = np.frombuffer(string_message(robot.urdf_text), dtype=np.uint8)[None]
-    ch = channels["/robot_description"]
-    parts = [(0, step_records(first, [ch], [message_records(ch, first, urdf)], [None]))]
-    cursors = [0] * len(sources)
-    while any(c < s.steps for s, c in zip(sources, cursors, strict=True)):
-        ends = _window_ends(sources, cursors, window_steps)
-        for i, (s, a, b) in enumerate(zip(sources, cursors, ends, strict=True)):
-            if b > a:
-                parts.append((i + 1, s.pack(a, b)))
-        writer.write_chunk(*_merge(parts))
-        parts, cursors = [], ends
-    writer.finish()
+    with BulkMcapWriter(f, profile="ros2", library=_LIBRARY) as writer:
+        schemas = {
+            t: writer.add_schema(t, "ros2msg", message_definition(t).encode())
+            for t in WRITTEN_TYPES
+        }
+        channels = {
+            topic: writer.add_channel(topic, "cdr", schemas[msgtype])
+            for topic, msgtype in _topics(runs)
+        }
+        sources: list[_Source] = [_CommandPacker(commands, channels["/spacenav/twist"], t0_ns)]
+        sources += [RunPacker(robot, r, channels, t0_ns) for r in runs]
+        first = np.array([min([_time_at(s, 0) for s in sources[1:] if s.steps] + [t0_ns])])
+        urdf = np.frombuffer(string_message(robot.urdf_text), dtype=np.uint8)[None]
+        ch = channels["/robot_description"]
+        parts = [(0, step_records(first, [ch], [message_records(ch, first, urdf)], [None]))]
+        cursors = [0] * len(sources)
+        while any(c < s.steps for s, c in zip(sources, cursors, strict=True)):
+            ends = _window_ends(sources, cursors, window_steps)
+            for i, (s, a, b) in enumerate(zip(sources, cursors, ends, strict=True)):
+                if b > a:
+                    parts.append((i + 1, s.pack(a, b)))
+            writer.write_chunk(*_merge(parts))
+            parts, cursors = [], ends
+        writer.finish()
 
 
 def write_trace_log(
