@@ -7,7 +7,10 @@ OUT := out
 
 .PHONY: demo test lint bench results browser clean
 
-$(STAMP): pyproject.toml
+KERNELS := $(wildcard coordtool/kernels/*.pyx coordtool/kernels/*.pxd)
+
+# the compiled kernels are built by the install: a changed .pyx or .pxd reinstalls
+$(STAMP): pyproject.toml $(KERNELS)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e '.[dev,sweep]'

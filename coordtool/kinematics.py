@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -85,7 +85,8 @@ class MobileManipulator:
         self.n_joints = int(self.model.nq)
         if self.n_joints > MAX_JOINTS:
             raise BadConfigError(
-                f"{config.urdf_path}: {self.n_joints} arm joints; at most {MAX_JOINTS} are supported"
+                f"{config.urdf_path}: {self.n_joints} arm joints; "
+                f"at most {MAX_JOINTS} are supported"
             )
         self.joint_names: tuple[str, ...] = tuple(self.model.names[1:])
         if len(config.home) != self.n_joints:

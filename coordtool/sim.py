@@ -149,9 +149,7 @@ class ClosedLoop:
         self.progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
         rec = self._rec
         row = rec.next_row()
-        record_row(
-            row, t, T, out.p_ref, out.R_ref, contour, lag, s_d, out.s_star, out.s_a, out.s_b
-        )
+        record_row(row, t, T, out.p_ref, out.R_ref, contour, lag, s_d, out.s_star, out.s_a, out.s_b)
         rec.record(out.u, self.meas.base, self.meas.q, blocked_base, blocked_arm, self.progress)
         self.plant.step(out.u, blocked_base, blocked_arm)
         self.meas = self.plant.measure()

@@ -102,4 +102,3 @@ class PerceptiveController:
         """
         own = min(self._k_b, self._k_a) - self.settings.window_back - 1
         self.plan.release_before(min(k, own))
-

@@ -90,6 +90,11 @@ cdef class Polyline:
         return self._s.start
 
     @property
+    def capacity(self):
+        """Nodes the buffers hold before they slide or grow."""
+        return self._s.capacity
+
+    @property
     def s(self):
         """(n,) progress of the nodes kept, from global index `start`."""
         return self._s.view[:, 0]

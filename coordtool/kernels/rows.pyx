@@ -57,6 +57,11 @@ cdef class RowTable:
         return self.n
 
     @property
+    def capacity(self):
+        """Rows the buffer holds before it slides or grows."""
+        return self.data.shape[0]
+
+    @property
     def view(self):
         """(n, width) rows kept, from global index `start` (no copy)."""
         return self.buf[: self.n - self.start]

@@ -1,0 +1,35 @@
+"""The plant's per-step integration: base sub-steps along exact arcs, the arm's lag."""
+
+import numpy as np
+
+def base_substeps(
+    base: np.ndarray,
+    wheel: np.ndarray,
+    d_b: float,
+    ul: float,
+    ur: float,
+    v_scale: float,
+    w_scale: float,
+    mean_b: float,
+    decay_b: float,
+    h: float,
+    n_sub: int,
+    half_r: float,
+    turn: float,
+) -> float: ...
+def arc_step(base: np.ndarray, v: float, omega: float, dt: float) -> None: ...
+
+class ArmLag:
+    def __init__(
+        self,
+        q: np.ndarray,
+        qd: np.ndarray,
+        qd_max: np.ndarray,
+        q_min: np.ndarray,
+        q_max: np.ndarray,
+        dt: float,
+        gain: float,
+        decay: float,
+        ideal: bool,
+    ) -> None: ...
+    def step(self, u_cmd: np.ndarray, offset: int) -> None: ...
