@@ -133,12 +133,13 @@ cdef void resolve(const double* J, int m, const double* xdot, double* u,
                   double damping) noexcept:
     """u = u + J^+ (xdot - J u) with J^+ = J^T (J J^T + damping^2 I)^+ (eq. 11).
 
-    J is (6, m) row-major and u holds u0 on entry. A singular J J^T (undamped, at a
-    singularity) takes the pseudo-inverse, as numpy's lstsq would.
+    J is (6, m) row-major and u holds u0 on entry. A damping that is negligible against
+    J J^T (zero, as in the paper's eq. 11) takes the pseudo-inverse through an
+    eigen-decomposition, as numpy's lstsq would, so a singular J stays finite.
     """
     cdef double A[36]
     cdef double y[6]
-    cdef double acc
+    cdef double acc, diag_max = 0.0
     cdef int i, j, k
     for i in range(6):
         for j in range(i + 1):
@@ -147,12 +148,15 @@ cdef void resolve(const double* J, int m, const double* xdot, double* u,
                 acc += J[i * m + k] * J[j * m + k]
             A[i * 6 + j] = acc
             A[j * 6 + i] = acc
+        if A[i * 6 + i] > diag_max:
+            diag_max = A[i * 6 + i]
         A[i * 6 + i] += damping * damping
         acc = xdot[i]
         for k in range(m):
             acc -= J[i * m + k] * u[k]
         y[i] = acc
-    psd_solve(A, 6, y)
+    # the damping makes J J^T + damping^2 I definite only when it is not lost to rounding
+    psd_solve(A, 6, y, damping * damping > 1e-12 * diag_max)
     for k in range(m):
         acc = 0.0
         for i in range(6):

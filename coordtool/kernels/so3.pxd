@@ -214,22 +214,19 @@ cdef inline void jacobi_eig(double* A, int m, double* V) noexcept nogil:
                     V[k * m + q] = s * vkp + c * vkq
 
 
-cdef inline void psd_solve(double* A, int m, double* b) noexcept nogil:
+cdef inline void psd_solve(double* A, int m, double* b, bint definite) noexcept nogil:
     """b = A^+ b in place for a symmetric positive semi-definite m x m A (m <= 6).
 
-    Cholesky when A is positive definite; otherwise the pseudo-inverse through A's
-    eigen-decomposition, eigenvalues below eps * m * max dropped (numpy lstsq's default
-    cutoff). A is overwritten.
+    Cholesky when the caller knows A to be safely positive definite; otherwise the
+    pseudo-inverse through A's eigen-decomposition, eigenvalues below eps * m * max
+    dropped (numpy lstsq's default cutoff). A is overwritten.
     """
-    cdef double L[36]
     cdef double V[36]
     cdef double y[6]
     cdef double lam_max = 0.0, cutoff, acc
     cdef int i, j
-    for i in range(m * m):
-        L[i] = A[i]
-    if cholesky(L, m):
-        cholesky_solve(L, m, b)
+    if definite and cholesky(A, m):
+        cholesky_solve(A, m, b)
         return
     jacobi_eig(A, m, V)
     for i in range(m):
