@@ -41,9 +41,11 @@ def write_timeseries(
 ) -> None:
     """Write every trace's rows, controller after controller, as timeseries.parquet.
 
-    The content equals ``pd.concat([tr.to_frame() for tr in traces]).to_parquet(path,
-    index=False)``, but no whole-run table is ever built: each row group holds at most
-    row_group_rows rows of one controller, made from views of the trace's arrays.
+    Read back, it is the table ``pd.concat([tr.to_frame() for tr in traces]).to_parquet(path,
+    index=False)`` wrote (same schema and pandas metadata), but no whole-run table is ever
+    built: each row group holds at most row_group_rows rows of one controller, made from
+    views of the trace's arrays. Only "controller" is dictionary-encoded (the floats are
+    plain: smaller and several times faster to write than dictionaries per row group).
 
     Args:
         path: the file to write.
@@ -54,7 +56,9 @@ def write_timeseries(
         OSError: the file cannot be written.
     """
     schema = timeseries_schema(traces[0])
-    with pq.ParquetWriter(path, schema, compression="snappy") as writer:
+    # Dictionaries only where values repeat: on float columns they cost time and space.
+    dictionary = ["controller"]
+    with pq.ParquetWriter(path, schema, compression="snappy", use_dictionary=dictionary) as writer:
         for trace in traces:
             for a in range(0, trace.steps, row_group_rows):
                 batch = _batch(trace, slice(a, a + row_group_rows), schema)
