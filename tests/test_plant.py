@@ -113,3 +113,13 @@ def test_seeded_runs_are_bit_for_bit_reproducible(robot):
 def test_plant_outside_the_allowed_ranges_is_refused(field, value):
     with pytest.raises(BadConfigError, match=field):
         PlantSettings(**{field: value})
+
+
+def test_normal_draws_in_blocks_are_the_one_at_a_time_sequence():
+    from coordtool.plant import NormalStream
+
+    one_at_a_time = np.random.default_rng(7)
+    expected = [one_at_a_time.standard_normal(m) for m in (2, 10, 2, 10) * 800]
+    stream = NormalStream(np.random.default_rng(7), block=100)
+    for want in expected:
+        assert np.array_equal(stream.take(want.size), want)

@@ -20,7 +20,9 @@ class MotionPlan:
     """r_b^d(s), r_a^d(s) and their velocities, made as the operator's commands arrive.
 
     The nominal task-space controller (eq. 11-12) runs on the ideal model of the robot
-    (no lag, slip or obstacles; exact integration). A step is taken only when the desired
+    (no lag, slip or obstacles; exact integration), which has the real one's velocity
+    saturation and joint limits: a plan through poses the arm cannot reach would stop
+    s_a, and so s*, for good. A step is taken only when the desired
     path advances (ds > 0), so a hold has zero length in s: the hold point's outgoing
     velocity is the one with which motion resumes, and the last point is at rest.
 
@@ -84,15 +86,32 @@ class MotionPlan:
             robot, self.settings, self._base, self._q, self._arm, p_d, R_d, twist
         )
         sdot = (self.desired.s - s_before) / dt_s
-        v, omega = self.table.set_last_motion(u, self._arm.J_a, robot.J_bu, sdot)
+        q = self._q.copy()  # the node's arm pose (self._arm) was computed at the old q
+        v, omega = self.table.set_last_motion(
+            u,
+            self._arm.J_a,
+            robot.J_bu,
+            robot.wheel_speed_limit,
+            robot.qd_max,
+            robot.q_min,
+            robot.q_max,
+            q,
+            dt_s,
+            sdot,
+        )
         arc_step(self._base, v, omega, dt_s)
         self._d += v * dt_s
-        self._q = self._q + u[2:] * dt_s
-        self._arm = robot.arm(self._q)
+        self._q = q
+        self._arm = robot.arm(q)
         self._append_node()
 
     def __len__(self) -> int:
         return len(self.table)
+
+    @property
+    def nominal_q(self) -> np.ndarray:
+        """(n,) the nominal robot's joints at the newest node [rad], a copy."""
+        return self._q.copy()
 
     # --- perceptive references (eq. 15) ----------------------------------------------
     def project_base(self, meas: Measurement, k_prev: int) -> Projection:

@@ -32,7 +32,17 @@ class PlanTable:
     def __len__(self) -> int: ...
     def append_node(self, s: float, d_b: float, theta_b: float, T_arm_ee: np.ndarray) -> None: ...
     def set_last_motion(
-        self, u: np.ndarray, J_a: np.ndarray, J_bu: np.ndarray, sdot: float
+        self,
+        u: np.ndarray,
+        J_a: np.ndarray,
+        J_bu: np.ndarray,
+        wheel_limit: float,
+        qd_max: np.ndarray,
+        q_min: np.ndarray,
+        q_max: np.ndarray,
+        q: np.ndarray,
+        dt: float,
+        sdot: float,
     ) -> tuple[float, float]: ...
     def project_base(self, d_b: float, theta_b: float, k_prev: int) -> Projection: ...
     def project_arm(self, T_arm_ee: np.ndarray, k_prev: int) -> Projection: ...

@@ -3,7 +3,7 @@
 
 import numpy as np
 
-from libc.math cimport sqrt
+from libc.math cimport fabs, sqrt
 
 from coordtool.kernels.polyline cimport Polyline, Projection, embed_pose
 from coordtool.kernels.rows cimport RowTable
@@ -63,28 +63,46 @@ cdef class PlanTable:
         self.arm_line.append_ptr(s, y)
 
     def set_last_motion(self, const double[::1] u, const double[:, :] J_a,
-                        const double[:, :] J_bu, double sdot):
-        """Velocities leaving the newest node: rdot_b = J_b^u u_b, J_a u_a, u_a, ds/dt.
+                        const double[:, :] J_bu, double wheel_limit,
+                        const double[::1] qd_max, const double[::1] q_min,
+                        const double[::1] q_max, double[::1] q, double dt, double sdot):
+        """Move the nominal robot over dt as the ideal plant would; store how it left the node.
 
-        Args:
-            u: (2+n,) the nominal controller's command; J_a: (6, n) the arm Jacobian there.
-            J_bu: (2, 2) wheel speeds -> [v, omega].
+        The command u (2+n) is saturated uniformly per subsystem (wheels to wheel_limit,
+        joints to qd_max), q (n) advances and stops at the joint limits, and the newest
+        node gets rdot_b = J_b^u u_b, the joint velocities actually taken u_a, their twist
+        J_a u_a and ds/dt = sdot: a plan the robot can follow, and which is the ideal
+        plant's motion under the nominal controller (eq. 11-12).
 
         Returns:
             (v [m/s], omega [rad/s]) of the base.
         """
         cdef double* row = self._nodes.at(self._nodes.n - 1)
         cdef Py_ssize_t n = self.n_joints, i, k
-        cdef double acc
-        row[_VEL] = J_bu[0, 0] * u[0] + J_bu[0, 1] * u[1]
-        row[_VEL + 1] = J_bu[1, 0] * u[0] + J_bu[1, 1] * u[1]
+        cdef double acc, ratio, ul = u[0], ur = u[1], qk
+        ratio = max(fabs(ul), fabs(ur)) / wheel_limit
+        if ratio > 1.0:
+            ul, ur = ul / ratio, ur / ratio
+        row[_VEL] = J_bu[0, 0] * ul + J_bu[0, 1] * ur
+        row[_VEL + 1] = J_bu[1, 0] * ul + J_bu[1, 1] * ur
+        ratio = 0.0
+        for k in range(n):
+            acc = fabs(u[2 + k]) / qd_max[k]
+            if acc > ratio:
+                ratio = acc
+        for k in range(n):
+            acc = u[2 + k] / ratio if ratio > 1.0 else u[2 + k]
+            qk = q[k] + acc * dt
+            if qk < q_min[k] or qk > q_max[k]:
+                qk = q_min[k] if qk < q_min[k] else q_max[k]
+                acc = (qk - q[k]) / dt  # the motion the limit leaves
+            q[k] = qk
+            row[_U_A + k] = acc
         for i in range(6):
             acc = 0.0
             for k in range(n):
-                acc += J_a[i, k] * u[2 + k]
+                acc += J_a[i, k] * row[_U_A + k]
             row[_TWIST + i] = acc
-        for k in range(n):
-            row[_U_A + k] = u[2 + k]
         row[_U_A + n] = sdot
         return row[_VEL], row[_VEL + 1]
 

@@ -68,3 +68,41 @@ def test_s_star_is_the_smaller_of_s_b_and_s_a_at_every_step(robot):
     assert np.all(np.isfinite(tr.s_star))
     trad = run_controller("traditional", robot, PlantSettings(), ControllerSettings(), inputs)
     assert np.all(np.isnan(trad.s_star))
+
+
+@pytest.fixture(scope="module")
+def long_run(robot):
+    """Five minutes of the spaceball session under the perceptive controller."""
+    from coordtool.scenarios import build_inputs, load_scenario
+    from coordtool.sim import ClosedLoop
+
+    scenario = load_scenario("spaceball")
+    inputs = build_inputs(scenario, robot, duration_s=300.0)
+    t = inputs.commands.t_start_s + np.arange(30_000) * inputs.dt_s
+    loop = ClosedLoop(
+        "perceptive", robot, scenario.plant, scenario.controller, inputs.initial,
+        float(t[0]), inputs.dt_s, 0, capacity=len(t),
+    )  # fmt: skip
+    q_plan = []
+    for twist in inputs.commands.sample(t):
+        loop.step(twist, False, False)
+        q_plan.append(loop.controller.plan.nominal_q)
+    return loop, np.array(q_plan)
+
+
+def test_a_long_run_keeps_only_the_nodes_a_window_can_reach(long_run):
+    """Memory follows the span in use, not the session: released nodes are reused."""
+    loop, _ = long_run
+    plan = loop.controller.plan
+    assert len(plan) > 20_000  # nodes made over the session
+    for line in (plan.base_line, plan.arm_line, plan.desired.polyline):
+        assert line.start > 0 and line.capacity <= 0.75 * len(line)
+
+
+def test_the_plan_stays_within_the_joint_limits_and_s_star_keeps_going(long_run, robot):
+    """A plan beyond a joint limit stops s_a for good: this session did so after 90 s."""
+    loop, q_plan = long_run
+    assert (q_plan >= robot.q_min).all() and (q_plan <= robot.q_max).all()
+    s_star = loop.trace().s_star
+    gains = s_star[2000::2000] - s_star[:-2000:2000]  # progress over each 20 s
+    assert gains.min() > 0.2, gains
