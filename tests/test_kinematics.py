@@ -167,3 +167,33 @@ def test_robot_file_that_is_not_toml(tmp_path):
     path.write_text("name = \n")
     with pytest.raises(BadConfigError, match="not valid TOML"):
         MobileManipulator.load(path)
+
+
+def test_an_arm_beyond_the_kernels_joint_count_is_a_clear_error(tmp_path):
+    """The compiled kernels hold the arm in fixed-size buffers (MAX_JOINTS joints)."""
+    from coordtool.kernels.control import MAX_JOINTS
+
+    n = MAX_JOINTS + 1
+    links = "".join(f'  <link name="l{i}"/>\n' for i in range(n + 1))
+    joints = "".join(
+        f'  <joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/>'
+        f'<origin xyz="0 0 0.05"/><axis xyz="0 0 1"/>'
+        f'<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>\n'
+        for i in range(n)
+    )
+    urdf = tmp_path / "long.urdf"
+    urdf.write_text(f'<robot name="long">\n{links}{joints}</robot>\n')
+    path = _write_robot(
+        tmp_path,
+        **{
+            'ee_frame = "ee_link"': f'ee_frame = "l{n}"',
+            "home = [0.0, -1.0, 0.0, -1.3, 0.0, -1.0, 0.0]": f"home = {[0.0] * n}",
+        },
+    )
+    path.write_text(
+        path.read_text().replace(
+            str(Path(__file__).parents[1] / "coordtool/robots/msu_arm.urdf"), str(urdf)
+        )
+    )
+    with pytest.raises(BadConfigError, match=f"{n} arm joints; at most {MAX_JOINTS}"):
+        MobileManipulator.load(path)
