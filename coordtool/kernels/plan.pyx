@@ -142,7 +142,9 @@ cdef class PlanTable:
         k, a = self.base_line.locate(s)
         # a point within rounding of the segment's end is at the next node, whose
         # feed-forward (zero at the plan's end) applies, not the segment's
-        if a >= 1.0 or self.base_line.s_at(k + 1) - s <= _S_ROUNDING_M:
+        if a >= 1.0 or (
+            k + 1 < self._nodes.n and self.base_line.s_at(k + 1) - s <= _S_ROUNDING_M
+        ):
             k, a = k + 1, 0.0
         cdef double* node = self._nodes.at(k)
         cdef double* nxt

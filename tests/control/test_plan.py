@@ -106,3 +106,12 @@ def test_the_plan_stays_within_the_joint_limits_and_s_star_keeps_going(long_run,
     s_star = loop.trace().s_star
     gains = s_star[2000::2000] - s_star[:-2000:2000]  # progress over each 20 s
     assert gains.min() > 0.2, gains
+
+
+def test_a_plan_of_one_node_is_at_rest_there(robot):
+    """Before the first motion the plan has one node; nothing past it is read."""
+    plan = MotionPlan(robot, ControllerSettings(), _start(robot), 0.0)
+    for s in (0.0, 1e-13, 1.0):
+        point = plan.at(s)
+        assert point.k == 0 and point.alpha == 0.0 and point.sdot == 0.0
+        assert not point.rdot_b.any() and not point.twist_a.any() and not point.u_a.any()
