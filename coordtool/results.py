@@ -45,7 +45,10 @@ class RunResult:
         return max(float(tr.t_s[-1]) - t0 for tr in self.traces if tr.steps)
 
     def timeseries(self) -> pd.DataFrame:
-        """All controllers' rows of timeseries.parquet."""
+        """All controllers' rows of timeseries.parquet, as one table (a copy of every trace).
+
+        write_result_dir does not use it: it streams the file from the traces.
+        """
         return pd.concat([tr.to_frame() for tr in self.traces], ignore_index=True)
 
     def metrics_document(self) -> dict[str, object]:

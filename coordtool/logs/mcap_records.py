@@ -81,11 +81,12 @@ class _Chunk:
 class BulkMcapWriter:
     """Writes an indexed, CRC-checked MCAP whose chunks the caller lays out.
 
-    The file has what mcap's own Writer writes with its defaults: a header, zstd chunks
-    (schemas and channels in the first), each followed by its message indexes, a data end
-    (with the data section's CRC), and a summary of schemas, channels, statistics and chunk
-    indexes with summary offsets and a CRC-checked footer. Use it as a context manager
-    (its exit stops the compression thread), calling finish() to complete the file.
+    The file is laid out as mcap's own Writer lays it out: a header, zstd chunks (schemas
+    and channels in the first), each followed by its message indexes, a data end (with the
+    data section's CRC, which mcap's Writer leaves out by default), and a summary of
+    schemas, channels, statistics and chunk indexes with summary offsets and a CRC-checked
+    footer. Use it as a context manager (its exit stops the compression thread), calling
+    finish() to complete the file.
     """
 
     def __init__(self, out: IO[bytes], profile: str, library: str) -> None:

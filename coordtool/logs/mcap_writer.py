@@ -35,7 +35,7 @@ if TYPE_CHECKING:
 
 __all__ = ["WINDOW_STEPS", "WORLD_FRAME", "LoggedRun", "write_run_log", "write_trace_log"]
 
-WINDOW_STEPS = 256  # steps of each source per chunk: about 1 MB of messages per controller
+WINDOW_STEPS = 256  # steps of each source per chunk: ~0.7 MB of messages per controller
 _POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")
 _NEVER = 2**63
 _LIBRARY = f"coordtool (hand-packed CDR; mcap-ros2-support/{mcap_ros2_version} schemas)"
