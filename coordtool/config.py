@@ -124,6 +124,9 @@ class ControllerSettings:
         k_b: base gain of eq. 16 [1/s].
         k_a: arm gain of eq. 16 [1/s].
         k_null: gain on the manipulability gradient in the null space (eq. 11's u0).
+        k_posture: perceptive arm's null-space gain towards the plan's joints q^d(s*)
+            [1/s]; without it the arm's redundancy drifts from the plan's until a joint
+            stops at a limit the plan avoids, and s_a (so s*) stops for good.
         damping: damping of the pseudo-inverse (0 = plain Moore-Penrose).
         rho_m: length that weighs rotation in the generalised arc length and projections.
         w_base: weights W_b of eq. 15 on (travelled distance [m], heading [rad]).
@@ -144,6 +147,7 @@ class ControllerSettings:
     k_b: float = 5.0
     k_a: float = 5.0
     k_null: float = 1.0
+    k_posture: float = 5.0
     damping: float = 1e-3
     rho_m: float = 0.3
     w_base: tuple[float, float] = (1.0, 0.09)
@@ -158,6 +162,7 @@ class ControllerSettings:
         for name in ("k_r", "k_b", "k_a"):
             _check_range(f"controller.{name}", getattr(self, name), 1e-6, 1e3)
         _check_range("controller.k_null", self.k_null, 0.0, 1e3)
+        _check_range("controller.k_posture", self.k_posture, 0.0, 1e3)
         _check_range("controller.damping", self.damping, 0.0, 1.0)
         _check_range("controller.rho_m", self.rho_m, 0.0, 10.0)
         _check_range("controller.lead_tol_m", self.lead_tol_m, 0.0, 1.0)

@@ -17,10 +17,14 @@ class PerceptiveController:
     """Eq. 16 at s* = min(s_b, s_a), with the plan extended online from the commands.
 
     u_b = (J_b^u)^-1 (rdot_b^d(s*) + k_b (r_b^d(s*) - r_b))
-    u_a = J_a^+ (rdot_a^d(s*) + k_a (r_a^d(s*) - r_a)) + (I - J_a^+ J_a) u_a^d(s*)
+    u_a = J_a^+ (rdot_a^d(s*) + k_a (r_a^d(s*) - r_a))
+          + (I - J_a^+ J_a) (u_a^d(s*) + k_posture (q^d(s*) - q))
 
-    The null-space term (not in the paper) keeps the arm on the plan's posture, so on an
-    ideal robot the arm follows the plan exactly instead of only its end-effector.
+    The null-space term (not in the paper) keeps the arm on the plan's posture: the
+    plan's joint velocities, so that on an ideal robot the arm follows the plan exactly
+    instead of only its end-effector, and a pull towards the plan's joints, so that the
+    redundancy cannot drift until a joint stops at a limit the plan avoids (which stops
+    s_a, and so s*, for good).
 
     The subsystem that is ahead (its own s above s*) has its feed-forward scaled by
     sigma = (ds*/dt) / (ds/dt of the plan) in [0, 1]: it moves at the pace at which s*
@@ -74,12 +78,14 @@ class PerceptiveController:
             dt_s,
             arm.J_a,
             arm.T_arm_ee,
+            meas.q,
             meas.base,
             meas.d_b,
             robot.T_base_arm,
             robot.J_bu_inv,
             settings.k_b,
             settings.k_a,
+            settings.k_posture,
             settings.damping,
             settings.lead_tol_m,
             self._world_reference,

@@ -60,6 +60,11 @@ class MotionPlan:
             settings.w_arm_rot,
             settings.window_back,
             settings.window_ahead,
+            robot.J_bu,
+            robot.wheel_speed_limit,
+            robot.qd_max,
+            robot.q_min,
+            robot.q_max,
         )
         self._append_node()
 
@@ -74,7 +79,7 @@ class MotionPlan:
         return self.table.arm_line
 
     def _append_node(self) -> None:
-        self.table.append_node(self.desired.s, self._d, self._base[2], self._arm.T_arm_ee)
+        self.table.append_node(self.desired.s, self._d, self._base[2], self._arm.T_arm_ee, self._q)
 
     def extend(self, twist: np.ndarray, dt_s: float) -> None:
         """Take the operator's newest command (6,), held for dt_s, into the plan."""
@@ -87,18 +92,7 @@ class MotionPlan:
         )
         sdot = (self.desired.s - s_before) / dt_s
         q = self._q.copy()  # the node's arm pose (self._arm) was computed at the old q
-        v, omega = self.table.set_last_motion(
-            u,
-            self._arm.J_a,
-            robot.J_bu,
-            robot.wheel_speed_limit,
-            robot.qd_max,
-            robot.q_min,
-            robot.q_max,
-            q,
-            dt_s,
-            sdot,
-        )
+        v, omega = self.table.set_last_motion(u, self._arm.J_a, q, dt_s, sdot)
         arc_step(self._base, v, omega, dt_s)
         self._d += v * dt_s
         self._q = q

@@ -269,14 +269,16 @@ def manipulability_gradient_of(const double[:, :] J_a, double[::1] grad):
 def perceptive_command(double[::1] u, double[:, ::1] T_world_ee, double[::1] p_ref,
                        double[:, ::1] R_ref, PlanTable plan, DesiredPath desired, double s_b,
                        double s_a, double s_star_prev, double dt, const double[:, :] J_a,
-                       const double[:, :] T_a, const double[::1] base, double d_b,
-                       const double[:, ::1] T_base_arm, const double[:, ::1] J_bu_inv,
-                       double k_b, double k_a, double damping, double lead_tol_m,
+                       const double[:, :] T_a, const double[::1] q, const double[::1] base,
+                       double d_b, const double[:, ::1] T_base_arm,
+                       const double[:, ::1] J_bu_inv, double k_b, double k_a,
+                       double k_posture, double damping, double lead_tol_m,
                        bint world_reference):
     """Eq. 16 at s* = min(s_b, s_a): u (2+n), T_world_ee (4, 4), p_ref (3), R_ref (3, 3).
 
     u_b = (J_b^u)^-1 (ff_b rdot_b^d(s*) + k_b (r_b^d(s*) - r_b))
-    u_a = J_a^+ (ff_a rdot_a^d(s*) + k_a (r_a^d(s*) - r_a)) + (I - J_a^+ J_a) ff_a u_a^d(s*)
+    u_a = J_a^+ (ff_a rdot_a^d(s*) + k_a (r_a^d(s*) - r_a))
+          + (I - J_a^+ J_a) (ff_a u_a^d(s*) + k_posture (q^d(s*) - q))
 
     The subsystem ahead of s* (by more than lead_tol_m) has its feed-forward ff scaled by
     sigma = (ds*/dt) / (ds/dt of the plan) in [0, 1]; the one that sets s* keeps 1.
@@ -287,11 +289,12 @@ def perceptive_command(double[::1] u, double[:, ::1] T_world_ee, double[::1] p_r
         s_b, s_a: the projections of the measured base and arm (eq. 15).
         s_star_prev: s* of the previous step; dt: control period.
         J_a, T_a: the measured arm's Jacobian (6, n) and pose (4, 4) in its base frame.
+        q: (n,) the measured joints.
         base: (3,) measured base pose; d_b: its travelled distance.
         J_bu_inv: (2, 2) [v, omega] -> wheel speeds.
     """
     cdef Py_ssize_t n = plan.n_joints, k, i, j
-    cdef double row[_U_A + MAX_U + 1]
+    cdef double row[_U_A + 2 * MAX_U + 1]
     cdef double Pr[3]
     cdef double Rr[9]
     cdef double Rw[9]
@@ -342,7 +345,7 @@ def perceptive_command(double[::1] u, double[:, ::1] T_world_ee, double[::1] p_r
         pm[i] = T_a[i, 3]
     pose_error(p_a, R_a, pm, Rm, k_a, &row[_TWIST], ff_a, x)
     for j in range(n):
-        ua[j] = ff_a * row[_U_A + j]
+        ua[j] = ff_a * row[_U_A + j] + k_posture * (row[_U_A + n + 1 + j] - q[j])
     resolve(Ja, n, x, ua, damping)
     for j in range(n):
         u[2 + j] = ua[j]

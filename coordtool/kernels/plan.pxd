@@ -8,20 +8,22 @@ cdef enum:
     _R_A = 5
     _VEL = 14
     _TWIST = 16
-    _U_A = 22
+    _U_A = 22  # then sdot at _U_A + n, and the joints q (n) from _U_A + n + 1
 
 
 cdef class PlanPoint:
     cdef readonly Py_ssize_t k
     cdef readonly double alpha, sdot
-    cdef readonly object r_b, rdot_b, p_a, R_a, twist_a, u_a
+    cdef readonly object r_b, rdot_b, p_a, R_a, twist_a, u_a, q_a
 
 
 cdef class PlanTable:
     cdef readonly Py_ssize_t n_joints
     cdef RowTable _nodes
     cdef readonly Polyline base_line, arm_line
-    cdef double _sqrt_wb0, _sqrt_wb1, _w_pos, _w_rot
+    cdef double _sqrt_wb0, _sqrt_wb1, _w_pos, _w_rot, _wheel_limit
+    cdef double[:, ::1] _J_bu
+    cdef double[::1] _qd_max, _q_min, _q_max
 
     cdef Py_ssize_t interpolate(self, double s, double* out, double* alpha) except -1
     cpdef void release_before(self, Py_ssize_t k)

@@ -14,6 +14,7 @@ class PlanPoint:
     R_a: np.ndarray
     twist_a: np.ndarray
     u_a: np.ndarray
+    q_a: np.ndarray
 
 class PlanTable:
     n_joints: int
@@ -28,21 +29,18 @@ class PlanTable:
         w_rot: float,
         window_back: int,
         window_ahead: int,
-    ) -> None: ...
-    def __len__(self) -> int: ...
-    def append_node(self, s: float, d_b: float, theta_b: float, T_arm_ee: np.ndarray) -> None: ...
-    def set_last_motion(
-        self,
-        u: np.ndarray,
-        J_a: np.ndarray,
         J_bu: np.ndarray,
         wheel_limit: float,
         qd_max: np.ndarray,
         q_min: np.ndarray,
         q_max: np.ndarray,
-        q: np.ndarray,
-        dt: float,
-        sdot: float,
+    ) -> None: ...
+    def __len__(self) -> int: ...
+    def append_node(
+        self, s: float, d_b: float, theta_b: float, T_arm_ee: np.ndarray, q: np.ndarray
+    ) -> None: ...
+    def set_last_motion(
+        self, u: np.ndarray, J_a: np.ndarray, q: np.ndarray, dt: float, sdot: float
     ) -> tuple[float, float]: ...
     def project_base(self, d_b: float, theta_b: float, k_prev: int) -> Projection: ...
     def project_arm(self, T_arm_ee: np.ndarray, k_prev: int) -> Projection: ...

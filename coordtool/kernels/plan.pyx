@@ -20,6 +20,7 @@ cdef class PlanPoint:
         r_b: (2,) base reference [d_b, theta_b]; rdot_b: (2,) its velocity [v, omega].
         p_a, R_a: end-effector reference in the arm base frame; twist_a: (6,) its velocity.
         u_a: (n,) planned joint velocities (the plan's own null-space motion).
+        q_a: (n,) the plan's joints there.
         sdot: the plan's nominal rate of progress ds/dt on this segment [m/s].
     """
 
@@ -34,45 +35,53 @@ cdef class PlanTable:
     """
 
     def __init__(self, Py_ssize_t n_joints, double w_d, double w_theta, double w_pos,
-                 double w_rot, Py_ssize_t window_back, Py_ssize_t window_ahead):
+                 double w_rot, Py_ssize_t window_back, Py_ssize_t window_ahead,
+                 const double[:, :] J_bu, double wheel_limit, const double[::1] qd_max,
+                 const double[::1] q_min, const double[::1] q_max):
         self.n_joints = n_joints
         self._sqrt_wb0, self._sqrt_wb1 = sqrt(w_d), sqrt(w_theta)
         self._w_pos, self._w_rot = w_pos, w_rot
-        self._nodes = RowTable(_U_A + n_joints + 1)
+        self._nodes = RowTable(_U_A + 2 * n_joints + 1)
         self.base_line = Polyline(2, window_back, window_ahead)
         self.arm_line = Polyline(12, window_back, window_ahead)
+        self._J_bu = np.array(J_bu, dtype=float)
+        self._wheel_limit = wheel_limit
+        self._qd_max = np.array(qd_max, dtype=float)
+        self._q_min = np.array(q_min, dtype=float)
+        self._q_max = np.array(q_max, dtype=float)
 
     def __len__(self):
         return self._nodes.n
 
-    def append_node(self, double s, double d_b, double theta_b, const double[:, :] T_arm_ee):
-        """A node at progress s with base r_b = [d_b, theta_b] and arm pose (4, 4), at rest."""
+    def append_node(self, double s, double d_b, double theta_b, const double[:, :] T_arm_ee,
+                    const double[::1] q):
+        """A node at progress s: base r_b = [d_b, theta_b], arm pose (4, 4) at joints q, at rest."""
         cdef double* row = self._nodes.append_row()
-        cdef Py_ssize_t i, j, width = self._nodes.width
+        cdef Py_ssize_t i, j, n = self.n_joints
         cdef double y[12]
         row[0], row[1] = d_b, theta_b
         for i in range(3):
             row[_P_A + i] = T_arm_ee[i, 3]
             for j in range(3):
                 row[_R_A + 3 * i + j] = T_arm_ee[i, j]
-        for i in range(_VEL, width):
+        for i in range(_VEL, _U_A + n + 1):
             row[i] = 0.0
+        for i in range(n):
+            row[_U_A + n + 1 + i] = q[i]
         y[0], y[1] = self._sqrt_wb0 * d_b, self._sqrt_wb1 * theta_b
         self.base_line.append_ptr(s, y)
         embed_pose(&row[_P_A], &row[_R_A], self._w_pos, self._w_rot, y)
         self.arm_line.append_ptr(s, y)
 
-    def set_last_motion(self, const double[::1] u, const double[:, :] J_a,
-                        const double[:, :] J_bu, double wheel_limit,
-                        const double[::1] qd_max, const double[::1] q_min,
-                        const double[::1] q_max, double[::1] q, double dt, double sdot):
+    def set_last_motion(self, const double[::1] u, const double[:, :] J_a, double[::1] q,
+                        double dt, double sdot):
         """Move the nominal robot over dt as the ideal plant would; store how it left the node.
 
-        The command u (2+n) is saturated uniformly per subsystem (wheels to wheel_limit,
-        joints to qd_max), q (n) advances and stops at the joint limits, and the newest
-        node gets rdot_b = J_b^u u_b, the joint velocities actually taken u_a, their twist
-        J_a u_a and ds/dt = sdot: a plan the robot can follow, and which is the ideal
-        plant's motion under the nominal controller (eq. 11-12).
+        The command u (2+n) is saturated uniformly per subsystem (wheels to the wheel
+        speed limit, joints to theirs), q (n) advances and stops at the joint limits, and
+        the newest node gets rdot_b = J_b^u u_b, the joint velocities actually taken u_a,
+        their twist J_a u_a and ds/dt = sdot: a plan the robot can follow, and which is
+        the ideal plant's motion under the nominal controller (eq. 11-12).
 
         Returns:
             (v [m/s], omega [rad/s]) of the base.
@@ -80,7 +89,9 @@ cdef class PlanTable:
         cdef double* row = self._nodes.at(self._nodes.n - 1)
         cdef Py_ssize_t n = self.n_joints, i, k
         cdef double acc, ratio, ul = u[0], ur = u[1], qk
-        ratio = max(fabs(ul), fabs(ur)) / wheel_limit
+        cdef double[:, ::1] J_bu = self._J_bu
+        cdef double[::1] qd_max = self._qd_max, q_min = self._q_min, q_max = self._q_max
+        ratio = max(fabs(ul), fabs(ur)) / self._wheel_limit
         if ratio > 1.0:
             ul, ur = ul / ratio, ur / ratio
         row[_VEL] = J_bu[0, 0] * ul + J_bu[0, 1] * ur
@@ -132,10 +143,10 @@ cdef class PlanTable:
         self.arm_line.release_before(k)
 
     cdef Py_ssize_t interpolate(self, double s, double* out, double* alpha) except -1:
-        """The plan at progress s into out (_U_A + n + 1, a node row); returns k, sets alpha.
+        """The plan at progress s into out (a node row); returns k, sets alpha.
 
-        Positions are interpolated along the segment, the rotation by slerp; the
-        velocities are the segment's (they hold from node k on).
+        Positions and joints are interpolated along the segment, the rotation by slerp;
+        the velocities are the segment's (they hold from node k on).
         """
         cdef Py_ssize_t k, n = self.n_joints, i
         cdef double a
@@ -148,16 +159,21 @@ cdef class PlanTable:
             k, a = k + 1, 0.0
         cdef double* node = self._nodes.at(k)
         cdef double* nxt
+        cdef Py_ssize_t q0 = _U_A + n + 1
+        for i in range(_VEL, q0):  # the segment's velocities
+            out[i] = node[i]
         if a > 0.0:
             nxt = self._nodes.at(k + 1)
             for i in range(_R_A):  # r_b and p_a
                 out[i] = node[i] + a * (nxt[i] - node[i])
             slerp(&node[_R_A], &nxt[_R_A], a, &out[_R_A])
+            for i in range(q0, q0 + n):  # the joints
+                out[i] = node[i] + a * (nxt[i] - node[i])
         else:
             for i in range(_VEL):
                 out[i] = node[i]
-        for i in range(_VEL, _U_A + n + 1):
-            out[i] = node[i]
+            for i in range(q0, q0 + n):
+                out[i] = node[i]
         alpha[0] = a
         return k
 
@@ -165,7 +181,7 @@ cdef class PlanTable:
         """The plan at progress s: interpolated references, the segment's feed-forward."""
         cdef Py_ssize_t n = self.n_joints
         cdef double alpha
-        buf = np.empty(_U_A + n + 1)
+        buf = np.empty(_U_A + 2 * n + 1)
         cdef double[::1] out = buf
         cdef PlanPoint point = PlanPoint.__new__(PlanPoint)
         point.k = self.interpolate(s, &out[0], &alpha)
@@ -174,4 +190,5 @@ cdef class PlanTable:
         point.R_a = buf[_R_A:_VEL].reshape(3, 3)
         point.rdot_b, point.twist_a = buf[_VEL:_TWIST], buf[_TWIST:_U_A]
         point.u_a = buf[_U_A : _U_A + n]
+        point.q_a = buf[_U_A + n + 1 :]
         return point

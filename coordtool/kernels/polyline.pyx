@@ -27,14 +27,13 @@ cdef class Polyline:
     release_before may be dropped, so memory follows the span still in use.
     """
 
-    def __init__(self, Py_ssize_t width, Py_ssize_t window_back, Py_ssize_t window_ahead,
-                 Py_ssize_t capacity=1024):
+    def __init__(self, Py_ssize_t width, Py_ssize_t window_back, Py_ssize_t window_ahead):
         self.width, self.window_back, self.window_ahead = width, window_back, window_ahead
         # row i of _d and _dd is segment i -> i + 1, filled when node i + 1 arrives
-        self._s = RowTable(1, capacity)
-        self._y = RowTable(width, capacity)
-        self._d = RowTable(width, capacity)
-        self._dd = RowTable(2, capacity)  # |d_i|^2 and 1 / |d_i|^2 (0 for a zero-length segment)
+        self._s = RowTable(1)
+        self._y = RowTable(width)
+        self._d = RowTable(width)
+        self._dd = RowTable(2)  # |d_i|^2 and 1 / |d_i|^2 (0 for a zero-length segment)
         self._dist = np.empty(window_back + window_ahead + 1)
         self._alpha = np.empty(window_back + window_ahead + 1)
 
@@ -91,7 +90,7 @@ cdef class Polyline:
 
     @property
     def capacity(self):
-        """Nodes the buffers hold before they slide or grow."""
+        """Nodes the kept blocks hold."""
         return self._s.capacity
 
     @property
@@ -173,23 +172,24 @@ cdef class Polyline:
 
     cpdef tuple locate(self, double s):
         """Segment k (global) and fraction alpha at progress s (clamped to the kept ends)."""
-        cdef Py_ssize_t start = self._s.start, n = self._s.n - start, lo, hi, mid, k
-        cdef double[:, ::1] S = self._s.data
-        cdef double span
-        if n == 1 or s <= S[0, 0]:
-            return start, 0.0
-        if s >= S[n - 1, 0]:
-            return start + n - 2, 1.0
-        lo, hi = 0, n  # first index with S > s (searchsorted, side="right")
+        cdef RowTable S = self._s
+        cdef Py_ssize_t first = S.start, last = S.n - 1, lo, hi, mid, k
+        cdef double span, s_k
+        if last == first or s <= S.at(first)[0]:
+            return first, 0.0
+        if s >= S.at(last)[0]:
+            return last - 1, 1.0
+        lo, hi = first, last + 1  # first index with S > s (searchsorted, side="right")
         while lo < hi:
             mid = (lo + hi) // 2
-            if S[mid, 0] <= s:
+            if S.at(mid)[0] <= s:
                 lo = mid + 1
             else:
                 hi = mid
-        k = min(lo - 1, n - 2)
-        span = S[k + 1, 0] - S[k, 0]
-        return start + k, ((s - S[k, 0]) / span if span > 0.0 else 0.0)
+        k = min(lo - 1, last - 1)
+        s_k = S.at(k)[0]
+        span = S.at(k + 1)[0] - s_k
+        return k, ((s - s_k) / span if span > 0.0 else 0.0)
 
     cpdef double s_at(self, Py_ssize_t k):
         """Progress of node k (global index)."""

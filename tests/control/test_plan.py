@@ -103,6 +103,13 @@ def test_the_plan_stays_within_the_joint_limits_and_s_star_keeps_going(long_run,
     """A plan beyond a joint limit stops s_a for good: this session did so after 90 s."""
     loop, q_plan = long_run
     assert (q_plan >= robot.q_min).all() and (q_plan <= robot.q_max).all()
+    plan = loop.controller.plan
+    lo, hi = plan.base_line.s[0], plan.desired.length
+    for s in np.linspace(lo, hi, 500):
+        point = plan.at(s)  # the velocities the plan leaves each node with are reachable
+        assert (np.abs(point.u_a) <= robot.qd_max * (1 + 1e-12)).all()
+        wheels = robot.J_bu_inv @ point.rdot_b
+        assert np.abs(wheels).max() <= robot.wheel_speed_limit * (1 + 1e-12)
     s_star = loop.trace().s_star
     gains = s_star[2000::2000] - s_star[:-2000:2000]  # progress over each 20 s
     assert gains.min() > 0.2, gains

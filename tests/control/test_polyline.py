@@ -67,7 +67,7 @@ def test_locate_and_growth():
     assert line.locate(10.25) == (10, 0.25)
     assert line.locate(-1.0) == (0, 0.0)
     assert line.locate(1e9) == (4998, 1.0)
-    g = RowTable(2, capacity=1)
+    g = RowTable(2)
     for i in range(10):
         g.append(np.array([i, -i], dtype=float))
     assert g.view.shape == (10, 2) and g.view[-1, 1] == -9

@@ -133,7 +133,7 @@ def test_manipulability_gradient_is_zero_at_a_singularity():
     assert not grad.any()
 
 
-def _eq_16(plan, desired, s_b, s_a, s_prev, dt, arm, meas_base, d_b, robot, st, world):
+def _eq_16(plan, desired, s_b, s_a, s_prev, dt, arm, q, meas_base, d_b, robot, st, world):
     """Eq. 16 in numpy, from the plan point and the desired pose at s*."""
     s_star = min(s_b, s_a)
     ref = plan.at(s_star)
@@ -153,7 +153,8 @@ def _eq_16(plan, desired, s_b, s_a, s_prev, dt, arm, meas_base, d_b, robot, st, 
     xdot = ff_a * ref.twist_a + st.k_a * np.concatenate(
         (p_a - T_a[:3, 3], pin.log3(R_a @ T_a[:3, :3].T))
     )
-    u[2:] = _eq_11(arm.J_a, xdot, ff_a * ref.u_a, st.damping)
+    u0 = ff_a * ref.u_a + st.k_posture * (ref.q_a - q)  # the plan's posture, in the null space
+    u[2:] = _eq_11(arm.J_a, xdot, u0, st.damping)
     return u, T_wa @ T_a, p_ref, R_ref, s_star
 
 
@@ -178,11 +179,11 @@ def test_perceptive_command_is_eq_16_in_numpy(robot, world):
         p_ref, R_ref = np.empty(3), np.empty((3, 3))
         s_star = perceptive_command(
             u, T, p_ref, R_ref, plan.table, plan.desired, s_b, s_a, s_prev, 0.01, arm.J_a,
-            arm.T_arm_ee, base, d_b, robot.T_base_arm, robot.J_bu_inv, st.k_b, st.k_a,
-            st.damping, st.lead_tol_m, world,
+            arm.T_arm_ee, q, base, d_b, robot.T_base_arm, robot.J_bu_inv, st.k_b, st.k_a,
+            st.k_posture, st.damping, st.lead_tol_m, world,
         )  # fmt: skip
         expected = _eq_16(
-            plan, plan.desired, s_b, s_a, s_prev, 0.01, arm, base, d_b, robot, st, world
+            plan, plan.desired, s_b, s_a, s_prev, 0.01, arm, q, base, d_b, robot, st, world
         )
         for got, want in zip((u, T, p_ref, R_ref, s_star), expected, strict=True):
             assert np.allclose(got, want, atol=1e-9)

@@ -11,7 +11,7 @@ def test_release_behind_the_window_gives_the_same_projections():
     rng = np.random.default_rng(0)
     Y = np.cumsum(rng.normal(size=(20_000, 12)) * 0.01, axis=0)
     S = np.cumsum(rng.uniform(0.001, 0.01, size=20_000))
-    kept, released = Polyline(12, 5, 50, capacity=64), Polyline(12, 5, 50, capacity=64)
+    kept, released = Polyline(12, 5, 50), Polyline(12, 5, 50)
     k_kept = k_released = 0
     for i, (s, y) in enumerate(zip(S, Y, strict=True)):
         kept.append(s, y)
@@ -25,5 +25,5 @@ def test_release_behind_the_window_gives_the_same_projections():
         k_kept, k_released = a.k, b.k
         released.release_before(b.k - released.window_back - 1)
     assert kept.capacity >= 20_000
-    assert released.capacity <= 256
+    assert released.capacity <= 2048  # a block or two
     assert released.start > 19_000
