@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -41,6 +42,9 @@ def main() -> None:
 
     Usage errors keep click's message and exit status 2; Ctrl-C exits 130.
     """
+    # Arrow's default pool (mimalloc) keeps what one Parquet write took, about 50 MB more
+    # than the system allocator, which returns it. Read by pyarrow when it is imported.
+    os.environ.setdefault("ARROW_DEFAULT_MEMORY_POOL", "system")
     try:
         status = app(standalone_mode=False)
     except CoordtoolError as err:
