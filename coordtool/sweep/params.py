@@ -162,6 +162,8 @@ PARAMS: Mapping[str, Param] = MappingProxyType(
             Param("k_b", _C, "k_b", "float", "perceptive base gain k_b [1/s]"),
             Param("k_a", _C, "k_a", "float", "perceptive arm gain k_a [1/s]"),
             Param("k_null", _C, "k_null", "float", "null-space manipulability gain"),
+            Param("k_posture", _C, "k_posture", "float",
+                  "perceptive arm's null-space pull to the plan's joints [1/s]"),
             Param("damping", _C, "damping", "float", "pseudo-inverse damping"),
             Param("rho_m", _C, "rho_m", "float", "rotation length of the arc length [m]"),
             Param("seed", _I, "seed", "int", "operator and plant-noise seed", 0.0),
