@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ctypes
 import os
 import sys
 from pathlib import Path
@@ -18,6 +19,8 @@ from coordtool.console import (
     progress_hooks,
 )
 from coordtool.errors import CoordtoolError
+
+_M_MMAP_THRESHOLD = -3  # mallopt's parameter (malloc.h)
 
 app = typer.Typer(
     name="coordtool",
@@ -37,14 +40,28 @@ def _root(
     _DEBUG["on"] = debug
 
 
+def _return_freed_memory() -> None:
+    """Let freed buffers go back to the system, so a long run's peak is what it holds.
+
+    Arrow's default pool (mimalloc) keeps what one Parquet write took, about 50 MB more
+    than the system allocator (read by pyarrow when it is imported). glibc raises its
+    mmap threshold as large blocks are freed, after which the plan's freed node blocks
+    stay in the heap; a fixed threshold keeps them mapped, and unmapped once freed.
+    """
+    os.environ.setdefault("ARROW_DEFAULT_MEMORY_POOL", "system")
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+    except OSError:  # not glibc: nothing to tune
+        return
+    libc.mallopt(_M_MMAP_THRESHOLD, 128 * 1024)
+
+
 def main() -> None:
     """Entry point: run the app, turning CoordtoolError into one `error: ...` line, exit 1.
 
     Usage errors keep click's message and exit status 2; Ctrl-C exits 130.
     """
-    # Arrow's default pool (mimalloc) keeps what one Parquet write took, about 50 MB more
-    # than the system allocator, which returns it. Read by pyarrow when it is imported.
-    os.environ.setdefault("ARROW_DEFAULT_MEMORY_POOL", "system")
+    _return_freed_memory()
     try:
         status = app(standalone_mode=False)
     except CoordtoolError as err:

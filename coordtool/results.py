@@ -10,8 +10,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from types import MappingProxyType
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from coordtool import __version__
 from coordtool.analysis.metrics import METRICS_SCHEMA, ControllerMetrics, controller_metrics
@@ -22,6 +21,9 @@ from coordtool.logs.mcap_writer import write_trace_log
 from coordtool.sim import SimInputs, simulate
 from coordtool.timeseries_writer import write_timeseries
 from coordtool.trace import ControllerTrace
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["METRICS_SCHEMA", "WRITERS", "RunResult", "run", "write_result_dir"]
 
@@ -49,6 +51,8 @@ class RunResult:
 
         write_result_dir does not use it: it streams the file from the traces.
         """
+        import pandas as pd
+
         return pd.concat([tr.to_frame() for tr in self.traces], ignore_index=True)
 
     def metrics_document(self) -> dict[str, object]:

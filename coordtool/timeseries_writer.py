@@ -6,7 +6,6 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
@@ -14,7 +13,7 @@ from coordtool.trace import ControllerTrace
 
 __all__ = ["ROW_GROUP_ROWS", "timeseries_schema", "write_timeseries"]
 
-ROW_GROUP_ROWS = 65_536
+ROW_GROUP_ROWS = 16_384
 
 
 def timeseries_schema(trace: ControllerTrace) -> pa.Schema:
@@ -23,6 +22,8 @@ def timeseries_schema(trace: ControllerTrace) -> pa.Schema:
     It is taken from pandas itself on zero rows, so reading the file back with pandas gives
     the same columns and dtypes as the concatenated to_frame() tables.
     """
+    import pandas as pd  # for the pandas metadata of the schema, at writing time only
+
     empty = pd.DataFrame({"controller": np.full(0, trace.controller)})
     empty = empty.assign(**dict(trace.columns(slice(0, 0))))
     return pa.Schema.from_pandas(empty, preserve_index=False)

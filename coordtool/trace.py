@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 __all__ = ["TIMESERIES_COLUMNS", "ControllerTrace", "TraceRecorder"]
 
@@ -114,6 +117,8 @@ class ControllerTrace:
         """The rows of timeseries.parquet for this controller."""
         data: dict[str, object] = {"controller": np.full(self.steps, self.controller)}
         data.update(self.columns())
+        import pandas as pd  # lazily: 75 MB that a simulation need not hold
+
         return pd.DataFrame(data)
 
 
