@@ -59,7 +59,7 @@ class ProcessRun:
     """Wall time and peak resident memory of one child process."""
 
     wall_s: float
-    peak_rss_mb: float
+    peak_rss_mib: float
 
 
 def simulate_process(duration_s: float, out_dir: Path) -> ProcessRun:
@@ -198,7 +198,7 @@ def _print_table(r: dict) -> None:
     for key in ("short", "long"):
         table.add_row(
             f"simulate {sim[key]['session_s']:.0f} s session",
-            f"{sim[key]['wall_s']:.1f} s, {sim[key]['peak_rss_mb']:.0f} MB peak",
+            f"{sim[key]['wall_s']:.1f} s, {sim[key]['peak_rss_mib']:.0f} MiB peak",
         )
     table.add_row("simulate long / short", f"{sim['long_over_short']:.2f}x")
     j = r["joint_state_read"]
