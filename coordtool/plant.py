@@ -55,6 +55,9 @@ class Plant:
     noise, along exact unicycle arcs on `substeps` sub-steps. Arm: joint velocities follow
     with a lag tau_a, integrated exactly, clamped to the joint limits. A blocked subsystem
     does not move and its actuators stall (their velocity state is zero).
+
+    The state arrays (base, wheel, q, qd) are updated in place by the compiled steps;
+    measure() hands out copies.
     """
 
     def __init__(
