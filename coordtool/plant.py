@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from coordtool.config import PlantSettings
 from coordtool.control.base import Measurement
-from coordtool.kernels.plant import ArmLag, arc_step, base_substeps
+from coordtool.kernels.plant import ArmLag, BaseLag
 from coordtool.kinematics import MobileManipulator
 
 __all__ = ["NormalStream", "Plant", "saturate"]
@@ -78,34 +80,36 @@ class Plant:
         self.wheel = np.zeros(2)  # actual wheel speeds [rad/s]
         self.qd = np.zeros(robot.n_joints)  # actual joint velocities [rad/s]
         self._normal = NormalStream(np.random.default_rng(seed))
-        self._ideal = settings.ideal
-        n = settings.substeps
-        self._h = dt_s / n
-        self._n_sub = n
-        self._decay_b = self._mean_b = self._decay_a = self._gain_a = 0.0
-        if not self._ideal:
+        ideal = settings.ideal
+        h = dt_s / settings.substeps
+        decay_b = mean_b = decay_a = gain_a = 0.0
+        if not ideal:  # exact first-order lags: their decay over a step, and its mean
             tb, ta = settings.tau_base_s, settings.tau_arm_s
-            self._decay_b = np.exp(-self._h / tb)
-            self._mean_b = tb / self._h * (1.0 - self._decay_b)  # mean of the decay over h
-            self._decay_a = np.exp(-dt_s / ta)
-            self._gain_a = ta * (1.0 - self._decay_a)  # integral of the decay over dt
+            decay_b = math.exp(-h / tb)
+            mean_b = tb / h * (1.0 - decay_b)  # mean of the decay over h
+            decay_a = math.exp(-dt_s / ta)
+            gain_a = ta * (1.0 - decay_a)  # integral of the decay over dt
         self._slip_std = (settings.slip_v_std, settings.slip_omega_std)
-        self._slip = not self._ideal and any(self._slip_std)
+        self._slip = not ideal and any(self._slip_std)
         self._noisy = settings.measurement_noisy
-        self._arm = ArmLag(
-            self.q,
-            self.qd,
-            robot.qd_max,
-            robot.q_min,
-            robot.q_max,
-            dt_s,
-            self._gain_a,
-            self._decay_a,
-            self._ideal,
-        )
         r, W = robot.wheel_radius, robot.track_width
-        eta = 1.0 if self._ideal else settings.turning_efficiency
-        self._half_r, self._turn = r / 2, eta * r / W
+        eta = 1.0 if ideal else settings.turning_efficiency
+        self._base_lag = BaseLag(
+            self.base,
+            self.wheel,
+            robot.wheel_speed_limit,
+            r / 2,
+            eta * r / W,
+            mean_b,
+            decay_b,
+            h,
+            settings.substeps,
+            dt_s,
+            ideal,
+        )
+        self._arm = ArmLag(
+            self.q, self.qd, robot.qd_max, robot.q_min, robot.q_max, dt_s, gain_a, decay_a, ideal
+        )
 
     def measure(self) -> Measurement:
         """The measured outputs, with the configured noise."""
@@ -122,46 +126,15 @@ class Plant:
 
     def step(self, u_cmd: np.ndarray, blocked_base: bool, blocked_arm: bool) -> None:
         """Advance one control period under command u_cmd (2+n,)."""
-        robot = self.robot
-        # the wheel pair in plain floats: saturate() costs more than the arithmetic
-        ul, ur = float(u_cmd[0]), float(u_cmd[1])
-        ratio = max(abs(ul), abs(ur)) / robot.wheel_speed_limit
-        if ratio > 1.0:
-            ul, ur = ul / ratio, ur / ratio
         v_scale = w_scale = 1.0
         if self._slip:
             e_v, e_w = self._normal.take(2).tolist()
             v_scale, w_scale = 1.0 + e_v * self._slip_std[0], 1.0 + e_w * self._slip_std[1]
-        self._step_base(ul, ur, blocked_base, v_scale, w_scale)
+        if blocked_base:
+            self.wheel[:] = 0.0
+        else:
+            self.d_b = self._base_lag.step(u_cmd, v_scale, w_scale, self.d_b)
         if blocked_arm:
             self.qd[:] = 0.0
         else:
             self._arm.step(u_cmd, 2)
-
-    def _step_base(
-        self, ul: float, ur: float, blocked: bool, v_scale: float, w_scale: float
-    ) -> None:
-        if blocked:
-            self.wheel[:] = 0.0
-            return
-        if self._ideal:
-            self.wheel[:] = (ul, ur)
-            v, w = self._half_r * (ul + ur), self._turn * (ur - ul)
-            arc_step(self.base, v, w, self.dt_s)
-            self.d_b += v * self.dt_s
-            return
-        self.d_b = base_substeps(
-            self.base,
-            self.wheel,
-            self.d_b,
-            ul,
-            ur,
-            v_scale,
-            w_scale,
-            self._mean_b,
-            self._decay_b,
-            self._h,
-            self._n_sub,
-            self._half_r,
-            self._turn,
-        )

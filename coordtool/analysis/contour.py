@@ -21,9 +21,10 @@ class PathTracker:
     The window follows the previous projection, which can lose the end-effector where the
     path passes near an older part of itself: over an hour of spaceball commands it crept
     back 700 segments, and elsewhere stayed on a fold while the end-effector went on,
-    1.4 m away. Two more windows are searched when they are not already covered, and the
-    closest point of the three wins (the followed one on a tie): around the furthest
-    segment reached, once the projection is window_back behind it, and at the path's end.
+    1.4 m away. So two more windows are searched, around the furthest segment reached and
+    at the path's end, when the followed one does not cover them and the end-effector is
+    nearer to their node (that segment, the last node) than to the followed result; the
+    closest point wins (the followed one on a tie).
     """
 
     def __init__(self, path: DesiredPath, lag_tol_m: float = 1e-3) -> None:
@@ -39,12 +40,14 @@ class PathTracker:
         line = path.polyline
         proj = line.project_pose(p, R, 1.0, self._w_rot, self._k)
         back, ahead = line.window_back, line.window_ahead
-        k_end = max(0, len(line) - 2 - ahead)  # its window ends at the last segment
-        # the windows around the furthest segment reached and at the path's end, where
-        # the followed one does not cover them
-        for k in (self._k_front, k_end):
-            if k - back > self._k + ahead or k + ahead < self._k - back:
-                other = line.project_pose(p, R, 1.0, self._w_rot, k)
+        w_rot = self._w_rot
+        # the windows at the furthest segment reached and at the path's end, where the
+        # followed one does not cover them and their own node is nearer than its result
+        last = len(line) - 1
+        for k, node in ((self._k_front, self._k_front), (max(0, last - 1 - ahead), last)):
+            outside = k - back > self._k + ahead or k + ahead < self._k - back
+            if outside and line.node_dist2(p, R, 1.0, w_rot, node) < proj.dist2:
+                other = line.project_pose(p, R, 1.0, w_rot, k)
                 if other.dist2 < proj.dist2:
                     proj = other
         self._k = proj.k

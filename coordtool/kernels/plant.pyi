@@ -2,21 +2,23 @@
 
 import numpy as np
 
-def base_substeps(
-    base: np.ndarray,
-    wheel: np.ndarray,
-    d_b: float,
-    ul: float,
-    ur: float,
-    v_scale: float,
-    w_scale: float,
-    mean_b: float,
-    decay_b: float,
-    h: float,
-    n_sub: int,
-    half_r: float,
-    turn: float,
-) -> float: ...
+class BaseLag:
+    def __init__(
+        self,
+        base: np.ndarray,
+        wheel: np.ndarray,
+        wheel_limit: float,
+        half_r: float,
+        turn: float,
+        mean_b: float,
+        decay_b: float,
+        h: float,
+        n_sub: int,
+        dt: float,
+        ideal: bool,
+    ) -> None: ...
+    def step(self, u_cmd: np.ndarray, v_scale: float, w_scale: float, d_b: float) -> float: ...
+
 def arc_step(base: np.ndarray, v: float, omega: float, dt: float) -> None: ...
 
 class ArmLag:

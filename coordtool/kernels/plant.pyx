@@ -19,35 +19,61 @@ cdef inline void arc(double* x, double* y, double* th, double v, double omega,
     th[0] = th[0] + dth
 
 
-def base_substeps(double[::1] base, double[::1] wheel, double d_b, double ul, double ur,
-                  double v_scale, double w_scale, double mean_b, double decay_b, double h,
-                  int n_sub, double half_r, double turn):
-    """Lagged wheels and slipping body over n_sub sub-steps of h; base, wheel in place.
+cdef class BaseLag:
+    """The skid-steer base: saturation, lagged wheels, slip and exact arcs, in place.
 
-    Per sub-step the wheel speeds decay towards the command (their mean over the
-    sub-step drives the body), and the body moves along an exact arc.
+    The wheel pair is scaled down by one factor to the speed limit. The wheel speeds
+    follow it with a first-order lag over n_sub sub-steps of h (their mean over a
+    sub-step drives the body, which moves along an exact arc), or at once when ideal
+    (one arc over the whole period).
 
     Args:
-        base: (3,) pose (x, y, theta); wheel: (2,) actual wheel speeds [rad/s].
-        d_b: travelled distance at the start [m].
-        ul, ur: commanded wheel speeds; v_scale, w_scale: slip factors.
-
-    Returns:
-        The travelled distance at the end [m].
+        base: (3,) pose (x, y, theta); wheel: (2,) actual wheel speeds [rad/s]; both are
+            updated in place by step().
+        wheel_limit: wheel speed limit [rad/s]; half_r: r / 2; turn: eta r / W.
+        mean_b, decay_b: the lag's mean and decay over a sub-step; h, n_sub: sub-steps.
+        dt: control period; ideal: no lag.
     """
-    cdef double x = base[0], y = base[1], th = base[2]
-    cdef double wl = wheel[0], wr = wheel[1], ml, mr, v, w
-    cdef int i
-    for i in range(n_sub):
-        ml, mr = ul + (wl - ul) * mean_b, ur + (wr - ur) * mean_b
-        wl, wr = ul + (wl - ul) * decay_b, ur + (wr - ur) * decay_b
-        v = half_r * (ml + mr) * v_scale
-        w = turn * (mr - ml) * w_scale
-        arc(&x, &y, &th, v, w, h)
-        d_b += v * h
-    base[0], base[1], base[2] = x, y, th
-    wheel[0], wheel[1] = wl, wr
-    return d_b
+
+    cdef double[::1] base, wheel
+    cdef double wheel_limit, half_r, turn, mean_b, decay_b, h, dt
+    cdef int n_sub
+    cdef bint ideal
+
+    def __init__(self, double[::1] base, double[::1] wheel, double wheel_limit, double half_r,
+                 double turn, double mean_b, double decay_b, double h, int n_sub, double dt,
+                 bint ideal):
+        self.base, self.wheel = base, wheel
+        self.wheel_limit, self.half_r, self.turn = wheel_limit, half_r, turn
+        self.mean_b, self.decay_b, self.h, self.n_sub = mean_b, decay_b, h, n_sub
+        self.dt, self.ideal = dt, ideal
+
+    def step(self, const double[::1] u_cmd, double v_scale, double w_scale, double d_b):
+        """One period under the wheel command u_cmd[0:2] and slip factors; returns d_b."""
+        cdef double ul = u_cmd[0], ur = u_cmd[1]
+        cdef double ratio = max(fabs(ul), fabs(ur)) / self.wheel_limit
+        cdef double x = self.base[0], y = self.base[1], th = self.base[2]
+        cdef double wl, wr, ml, mr, v, w, mean_b = self.mean_b, decay_b = self.decay_b
+        cdef int i
+        if ratio > 1.0:
+            ul, ur = ul / ratio, ur / ratio
+        if self.ideal:
+            v, w = self.half_r * (ul + ur), self.turn * (ur - ul)
+            arc(&x, &y, &th, v, w, self.dt)
+            self.base[0], self.base[1], self.base[2] = x, y, th
+            self.wheel[0], self.wheel[1] = ul, ur
+            return d_b + v * self.dt
+        wl, wr = self.wheel[0], self.wheel[1]
+        for i in range(self.n_sub):
+            ml, mr = ul + (wl - ul) * mean_b, ur + (wr - ur) * mean_b
+            wl, wr = ul + (wl - ul) * decay_b, ur + (wr - ur) * decay_b
+            v = self.half_r * (ml + mr) * v_scale
+            w = self.turn * (mr - ml) * w_scale
+            arc(&x, &y, &th, v, w, self.h)
+            d_b += v * self.h
+        self.base[0], self.base[1], self.base[2] = x, y, th
+        self.wheel[0], self.wheel[1] = wl, wr
+        return d_b
 
 
 def arc_step(double[::1] base, double v, double omega, double dt):

@@ -170,6 +170,22 @@ cdef class Polyline:
         embed_pose(P, M, w_pos, w_rot, buf)
         return self.project_ptr(buf, k_prev, 1e-12)
 
+    def node_dist2(self, const double[:] p, const double[:, :] R, double w_pos, double w_rot,
+                   Py_ssize_t k):
+        """Squared distance of the pose (p (3,), R (3, 3)), embedded, to node k."""
+        cdef double buf[12]
+        cdef double P[3]
+        cdef double M[9]
+        cdef double e, d2 = 0.0
+        cdef double* yk = self._y.at(k)
+        cdef Py_ssize_t j
+        _pose_arrays(p, R, P, M)
+        embed_pose(P, M, w_pos, w_rot, buf)
+        for j in range(self.width):
+            e = buf[j] - yk[j]
+            d2 += e * e
+        return d2
+
     cpdef tuple locate(self, double s):
         """Segment k (global) and fraction alpha at progress s (clamped to the kept ends)."""
         cdef RowTable S = self._s
@@ -198,14 +214,26 @@ cdef class Polyline:
 
 cdef inline void _terms12(const double* y, const double* yi, const double* di, double* num,
                           double* rr) noexcept nogil:
-    """(y - y_i) . d_i and |y - y_i|^2 for width 12, summed in index order."""
-    cdef double e, a = 0.0, b = 0.0
+    """(y - y_i) . d_i and |y - y_i|^2 for width 12.
+
+    Summed as four interleaved partial sums (j mod 4), which the compiler can keep in
+    vector registers: a strict left-to-right sum cannot be vectorised.
+    """
+    cdef double e0, e1, e2, e3
+    cdef double a0 = 0.0, a1 = 0.0, a2 = 0.0, a3 = 0.0
+    cdef double b0 = 0.0, b1 = 0.0, b2 = 0.0, b3 = 0.0
     cdef int j
-    for j in range(12):
-        e = y[j] - yi[j]
-        a += e * di[j]
-        b += e * e
-    num[0], rr[0] = a, b
+    for j in range(0, 12, 4):
+        e0, e1, e2, e3 = y[j] - yi[j], y[j + 1] - yi[j + 1], y[j + 2] - yi[j + 2], y[j + 3] - yi[j + 3]
+        a0 += e0 * di[j]
+        a1 += e1 * di[j + 1]
+        a2 += e2 * di[j + 2]
+        a3 += e3 * di[j + 3]
+        b0 += e0 * e0
+        b1 += e1 * e1
+        b2 += e2 * e2
+        b3 += e3 * e3
+    num[0], rr[0] = (a0 + a1) + (a2 + a3), (b0 + b1) + (b2 + b3)
 
 
 cdef inline void _pose_arrays(const double[:] p, const double[:, :] R, double* P,

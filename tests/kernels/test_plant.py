@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from coordtool.kernels.plant import ArmLag, arc_step, base_substeps
+from coordtool.kernels.plant import ArmLag, BaseLag, arc_step
 from coordtool.kinematics import integrate_arc
 
 
@@ -43,7 +43,8 @@ def test_base_sub_steps_follow_the_arcs_of_the_python_integrator(omega):
     mean = 0.5 / h * (1 - decay)
     ul, ur = 1.0, 1.0 + omega / turn
     base, wheel = np.array([0.3, -0.2, 0.7]), np.array([0.2, -0.1])
-    d = base_substeps(base, wheel, 0.5, ul, ur, 1.01, 0.98, mean, decay, h, n, half_r, turn)
+    lag = BaseLag(base, wheel, 100.0, half_r, turn, mean, decay, h, n, h * n, False)
+    d = lag.step(np.array([ul, ur, 9.0]), 1.01, 0.98, 0.5)
     x, y, th, dd, wl, wr = 0.3, -0.2, 0.7, 0.5, 0.2, -0.1
     for _ in range(n):
         ml, mr = ul + (wl - ul) * mean, ur + (wr - ur) * mean
@@ -56,3 +57,13 @@ def test_base_sub_steps_follow_the_arcs_of_the_python_integrator(omega):
     pose = np.array([0.3, -0.2, 0.7])
     arc_step(pose, 0.4, omega, 0.01)
     assert np.allclose(pose, integrate_arc(0.3, -0.2, 0.7, 0.4, omega, 0.01), atol=1e-15)
+
+
+def test_the_ideal_base_saturates_uniformly_and_moves_along_one_arc():
+    base, wheel = np.zeros(3), np.zeros(2)
+    lag = BaseLag(base, wheel, 2.0, 0.1, 0.2, 0.0, 0.0, 0.001, 10, 0.01, True)
+    d = lag.step(np.array([4.0, 3.0]), 1.0, 1.0, 0.0)  # ratio 2: wheels [2.0, 1.5]
+    assert np.allclose(wheel, [2.0, 1.5])
+    v, w = 0.1 * 3.5, 0.2 * -0.5
+    assert np.allclose(base, integrate_arc(0.0, 0.0, 0.0, v, w, 0.01), atol=1e-15)
+    assert d == pytest.approx(v * 0.01)
