@@ -12,6 +12,7 @@ from coordtool.analysis.contour import PathTracker
 from coordtool.commands import BlockEvent, BlockTarget, CommandStream, InitialState
 from coordtool.config import ControllerSettings, PlantSettings
 from coordtool.control import CONTROLLERS
+from coordtool.control.base import RELEASE_BEHIND
 from coordtool.errors import BadConfigError
 from coordtool.kernels.control import record_row, world_ee
 from coordtool.kinematics import MobileManipulator
@@ -125,7 +126,6 @@ class ClosedLoop:
         self.path = self.controller.desired
         self._tracker = PathTracker(self.path)
         self._rec = TraceRecorder(capacity, robot.n_joints)
-        self._window_back = control.window_back
         self.progress = 0.0
 
     def step(self, twist: np.ndarray, blocked_base: bool, blocked_arm: bool) -> np.ndarray:
@@ -143,8 +143,8 @@ class ClosedLoop:
         p, R = T[:3, 3], T[:3, :3]
         tracker = self._tracker
         contour, s_ee, lag = tracker.update(p, R, t)
-        if self.k % _RELEASE_EVERY == 0:  # nothing behind the tracker's window is used again
-            self.controller.release_before(tracker.k - self._window_back - 1)
+        if self.k % _RELEASE_EVERY == 0:  # the path far behind the tracker is not used again
+            self.controller.release_before(tracker.k - RELEASE_BEHIND)
         length = self.path.length
         self.progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
         rec = self._rec

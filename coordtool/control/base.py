@@ -10,7 +10,11 @@ from coordtool.config import ControllerSettings
 from coordtool.control.reference import DesiredPath
 from coordtool.kinematics import MobileManipulator
 
-__all__ = ["ControlOutput", "Controller", "Measurement"]
+__all__ = ["RELEASE_BEHIND", "ControlOutput", "Controller", "Measurement"]
+
+# Path nodes kept behind the earliest projection when the rest are released: projections
+# may walk back along the path a few segments per step, and never search released nodes.
+RELEASE_BEHIND = 1024
 
 
 class Measurement(NamedTuple):

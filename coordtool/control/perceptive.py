@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from coordtool.config import ControllerSettings
-from coordtool.control.base import ControlOutput, Measurement
+from coordtool.control.base import RELEASE_BEHIND, ControlOutput, Measurement
 from coordtool.control.plan import MotionPlan
 from coordtool.kernels.control import perceptive_command
 from coordtool.kinematics import MobileManipulator
@@ -101,10 +101,6 @@ class PerceptiveController:
         )
 
     def release_before(self, k: int) -> None:
-        """The caller needs no desired-path node before k; nor does the next step's s*.
-
-        The next projections start window_back segments behind this step's, and s* and
-        the plan point lie at or after the earlier of the two.
-        """
-        own = min(self._k_b, self._k_a) - self.settings.window_back - 1
+        """The caller needs no desired-path node before k; nor does s* far behind its own."""
+        own = min(self._k_b, self._k_a) - RELEASE_BEHIND
         self.plan.release_before(min(k, own))

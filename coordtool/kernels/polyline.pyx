@@ -116,8 +116,10 @@ cdef class Polyline:
                 e = yi[j] - y[j]
                 d2 += e * e
             return Projection(0, 0.0, self._s.at(0)[0], d2)
+        # released nodes are not searched: a window that would start before them starts
+        # at the first kept segment
         lo = max(self._s.start, k_prev - self.window_back)
-        hi = min(n_seg, k_prev + self.window_ahead + 1)
+        hi = max(lo + 1, min(n_seg, k_prev + self.window_ahead + 1))
         lowest = 1e300
         for i in range(lo, hi):
             yi, di, ddi = self._y.at(i), self._d.at(i), self._dd.at(i)

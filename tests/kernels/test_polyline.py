@@ -27,3 +27,16 @@ def test_release_behind_the_window_gives_the_same_projections():
     assert kept.capacity >= 20_000
     assert released.capacity <= 2048  # a block or two
     assert released.start > 19_000
+
+
+def test_a_window_reaching_back_before_the_released_nodes_starts_at_the_first_kept():
+    line = Polyline(1, 5, 200)
+    for i in range(5000):
+        line.append(float(i), np.array([float(i)]))
+    line.release_before(3000)
+    assert line.start == 2048  # whole blocks of 1024 are freed
+    walked_back = line.project(np.array([100.0]), 2050)  # its window reaches 2045: gone
+    assert walked_back.k == 2048 and walked_back.s == 2048.0
+    far_back = line.project(np.array([100.0]), 1000)  # its whole window is released
+    assert far_back.k == 2048 and far_back.s == 2048.0
+    assert line.locate(10.0) == (2048, 0.0)
