@@ -5,10 +5,8 @@ from libc.math cimport cos, fmod, sin, sqrt
 
 from coordtool.kernels.path cimport DesiredPath
 from coordtool.kernels.plan cimport _P_A, _R_A, _TWIST, _U_A, _VEL, PlanTable
-from coordtool.kernels.so3 cimport (
-    cholesky, cholesky_solve, exp3, log3, mat3_mul, mat3_mul_t, mat3_t_mul, psd_solve, rpy,
-    slerp,
-)
+from coordtool.kernels.dense cimport cholesky, cholesky_solve, psd_solve
+from coordtool.kernels.so3 cimport log3, mat3_mul, mat3_mul_t, mat3_t_mul, rpy
 
 cdef enum:
     MAX_U = 34  # two wheels and up to 32 arm joints
