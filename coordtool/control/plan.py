@@ -7,7 +7,7 @@ import numpy as np
 from coordtool.config import ControllerSettings
 from coordtool.control.base import Measurement
 from coordtool.control.polyline import Polyline, Projection
-from coordtool.control.reference import DesiredPath
+from coordtool.control.reference import desired_path_from
 from coordtool.control.traditional import task_space_command
 from coordtool.kernels.plan import PlanPoint, PlanTable
 from coordtool.kernels.plant import arc_step
@@ -39,13 +39,7 @@ class MotionPlan:
     ) -> None:
         self.robot = robot
         self.settings = settings
-        self.desired = DesiredPath(
-            robot.fk(initial.base, initial.q),
-            t0_s,
-            settings.rho_m,
-            settings.window_back,
-            settings.window_ahead,
-        )
+        self.desired = desired_path_from(robot, settings, initial, t0_s)
         self._base = initial.base.astype(float).copy()
         self._d = float(initial.d_b)
         self._q = initial.q.astype(float).copy()

@@ -3,12 +3,31 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from coordtool.kernels.path import DesiredPath
 
-__all__ = ["DesiredPath", "arc_length_rate", "pose_embedding"]
+if TYPE_CHECKING:
+    from coordtool.config import ControllerSettings
+    from coordtool.control.base import Measurement
+    from coordtool.kinematics import MobileManipulator
+
+__all__ = ["DesiredPath", "arc_length_rate", "desired_path_from", "pose_embedding"]
+
+
+def desired_path_from(
+    robot: MobileManipulator, settings: ControllerSettings, initial: Measurement, t0_s: float
+) -> DesiredPath:
+    """The operator's desired path, starting at the end-effector pose of `initial` at t0_s."""
+    return DesiredPath(
+        robot.fk(initial.base, initial.q),
+        t0_s,
+        settings.rho_m,
+        settings.window_back,
+        settings.window_ahead,
+    )
 
 
 def arc_length_rate(twist: np.ndarray, rho_m: float) -> float:

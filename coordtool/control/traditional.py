@@ -6,7 +6,7 @@ import numpy as np
 
 from coordtool.config import ControllerSettings
 from coordtool.control.base import ControlOutput, Measurement
-from coordtool.control.reference import DesiredPath
+from coordtool.control.reference import desired_path_from
 from coordtool.kernels.control import task_space_command as task_space_command_kernel
 from coordtool.kinematics import ArmKinematics, MobileManipulator
 
@@ -72,13 +72,7 @@ class TraditionalController:
     ) -> None:
         self.robot = robot
         self.settings = settings
-        self.desired = DesiredPath(
-            robot.fk(initial.base, initial.q),
-            t0_s,
-            settings.rho_m,
-            settings.window_back,
-            settings.window_ahead,
-        )
+        self.desired = desired_path_from(robot, settings, initial, t0_s)
 
     def step(self, twist: np.ndarray, meas: Measurement, dt_s: float) -> ControlOutput:
         """Eq. 11-12 against the time-based reference r_d(t), then advance r_d by dt."""
