@@ -62,20 +62,15 @@ class ProcessRun:
     peak_rss_mib: float
 
 
+def _simulate_command(*args: str) -> list[str]:
+    """`coordtool simulate --scenario spaceball ARGS` in this interpreter."""
+    cli = "from coordtool.cli import main; main()"
+    return [sys.executable, "-c", cli, "simulate", "--scenario", "spaceball", *args]
+
+
 def simulate_process(duration_s: float, out_dir: Path) -> ProcessRun:
     """Run `coordtool simulate` on the spaceball scenario as its own process."""
-    cmd = [
-        sys.executable,
-        "-c",
-        "from coordtool.cli import main; main()",
-        "simulate",
-        "--scenario",
-        "spaceball",
-        "--duration",
-        str(duration_s),
-        "--out",
-        str(out_dir),
-    ]
+    cmd = _simulate_command("--duration", str(duration_s), "--out", str(out_dir))
     start = time.perf_counter()
     with tempfile.TemporaryFile() as err:
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
@@ -150,18 +145,7 @@ def main(argv: list[str] | None = None) -> None:
         for seed in (0, 1):
             d = Path(tmp) / f"sb{seed}"
             subprocess.run(
-                [
-                    sys.executable,
-                    "-c",
-                    "from coordtool.cli import main; main()",
-                    "simulate",
-                    "--scenario",
-                    "spaceball",
-                    "--seed",
-                    str(seed),
-                    "--out",
-                    str(d),
-                ],
+                _simulate_command("--seed", str(seed), "--out", str(d)),
                 check=True,
                 stdout=subprocess.DEVNULL,
             )

@@ -10,38 +10,23 @@ import pyarrow.parquet as pq
 import pytest
 
 from coordtool.timeseries_writer import write_timeseries
-from coordtool.trace import ControllerTrace
+from coordtool.trace import ControllerTrace, TraceRecorder
 
 
 def _trace(name: str, steps: int, n_joints: int, seed: int) -> ControllerTrace:
-    """A trace as TraceRecorder.finish makes it: columns are views of shared buffers."""
+    """A trace as the loop makes it (TraceRecorder.finish: columns are views of buffers)."""
     rng = np.random.default_rng(seed)
-    f = rng.standard_normal((steps, 22))
-    f[:, 0] = np.arange(steps) / 100.0
-    f[: steps // 3, 19:22] = np.nan  # perceptive references unused at first
-    blocked = rng.random((steps, 2)) > 0.7
-    return ControllerTrace(
-        controller=name,
-        t_s=f[:, 0],
-        pose=f[:, 1:7],
-        pose_ref=f[:, 7:13],
-        e_pos=f[:, 13],
-        e_yaw=f[:, 14],
-        e_rot=f[:, 15],
-        e_contour=f[:, 16],
-        lag=f[:, 17],
-        s_d=f[:, 18],
-        s_star=f[:, 19],
-        s_a=f[:, 20],
-        s_b=f[:, 21],
-        u=rng.standard_normal((steps, 2 + n_joints)),
-        base=rng.standard_normal((steps, 3)),
-        q=rng.standard_normal((steps, n_joints)),
-        blocked_base=blocked[:, 0],
-        blocked_arm=blocked[:, 1],
-        progress=np.zeros(steps),
-        tail_s=None,
-    )
+    rec = TraceRecorder(steps, n_joints)
+    rec.f[:] = rng.standard_normal((steps, 22))
+    rec.f[:, 0] = np.arange(steps) / 100.0
+    rec.f[: steps // 3, 19:22] = np.nan  # perceptive references unused at first
+    rec.u[:] = rng.standard_normal((steps, 2 + n_joints))
+    rec.base[:] = rng.standard_normal((steps, 3))
+    rec.q[:] = rng.standard_normal((steps, n_joints))
+    rec.blocked[:] = rng.random((steps, 2)) > 0.7
+    rec.progress[:] = 0.0
+    rec.n = steps
+    return rec.finish(name, None)
 
 
 @pytest.mark.parametrize("n_joints", [7, 6])

@@ -102,11 +102,6 @@ cdef class DesiredPath:
         return out
 
     @property
-    def node_s(self):
-        """(n,) progress of the nodes kept [m]."""
-        return self.polyline.s
-
-    @property
     def length(self):
         """Total progress s of the path so far [m]."""
         return self.s
@@ -154,12 +149,6 @@ cdef class DesiredPath:
         nxt = self._nodes.at(k + 1)
         for i in range(3):
             P[i] = node[i] + alpha * (nxt[i] - node[i])
-
-    def position_at(self, Py_ssize_t k, double alpha):
-        """Desired position (3,) at fraction alpha of segment k (pose_at without the rotation)."""
-        cdef double P[3]
-        self.position_ptr(k, alpha, P)
-        return np.array([P[0], P[1], P[2]])
 
     cpdef double depart_time(self, Py_ssize_t k, double alpha):
         """Last time [s] the desired pose was at fraction alpha of segment k."""
