@@ -40,7 +40,7 @@ bench: $(STAMP)
 	$(PY) -m coordtool.bench --out bench.json
 
 results: $(STAMP)
-	$(PY) -m coordtool.analysis.results --out docs/results.md
+	$(PY) -m coordtool.bench.results --out docs/results.md
 
 clean:
 	rm -rf $(OUT) bench.json .pytest_cache

@@ -19,12 +19,13 @@ from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Ros2Writer
 from rosbags.typesys import Stores, get_typestore
 
-from coordtool.commands import BlockEvent, BlockTarget
-from coordtool.kinematics import MobileManipulator
+from coordtool.core.commands import BlockEvent, BlockTarget
+from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.trace import ControllerTrace
 from coordtool.logs.rosmsg import quaternion_from_rpy
-from coordtool.results import run
+from coordtool.results.directory import run
 from coordtool.scenarios import build_inputs, load_scenario
-from coordtool.trace import ControllerTrace
+from coordtool.settings.robot import load_robot
 
 HERE = Path(__file__).parent
 EPOCH_NS = 1_700_000_000 * 10**9  # 2023-11-14 22:13:20 UTC: realistic stamps
@@ -201,7 +202,7 @@ OUTPUTS: dict[str, tuple[Stores, Callable[[Path, list, object], None]]] = {
 
 def main() -> None:
     """Write every sample log, replacing old ones."""
-    robot = MobileManipulator.default()
+    robot = load_robot()
     session = simulate_session(robot)
     for name, (store_id, write) in OUTPUTS.items():
         store = get_typestore(store_id)

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import pytest
 
-from coordtool.kinematics import MobileManipulator
+from coordtool.core.kinematics import MobileManipulator
+from coordtool.settings.robot import load_robot
 
 
 @pytest.fixture(scope="session")
 def robot() -> MobileManipulator:
-    return MobileManipulator.default()
+    return load_robot()

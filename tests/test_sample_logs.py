@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from coordtool.config import ControllerSettings
+from coordtool.core.settings import ControllerSettings
 from coordtool.logs import LogFormat, ReadOptions, read_recording
-from coordtool.replay import ReplaySettings, identify_recording, replay_inputs
+from coordtool.replay.inputs import ReplaySettings, identify_recording, replay_inputs
 
 SAMPLES = Path(__file__).parents[1] / "sample_logs"
 FILES = {

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from coordtool.commands import BlockEvent
+from coordtool.core.commands import BlockEvent
 from coordtool.live.recording import LiveRecording, LiveStatus
 
 __all__ = ["block_text", "status_line", "summary_lines"]

@@ -13,7 +13,6 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 from coordtool.errors import BadConfigError, CoordtoolError
-from coordtool.kinematics import MobileManipulator
 from coordtool.live.clock import Clock
 from coordtool.live.display import block_text
 from coordtool.live.protocol import DEFAULT_SOCKET, SpacenavClient
@@ -21,6 +20,7 @@ from coordtool.live.recording import LiveRecording, LiveStatus
 from coordtool.live.session import RecordSession
 from coordtool.live.settings import RecordSettings, load_record_settings, resolve_controllers
 from coordtool.logs.live_writer import JoyMessage, write_live_log
+from coordtool.settings.robot import load_robot
 
 __all__ = [
     "RECORD_METADATA",
@@ -156,11 +156,7 @@ def record_to_mcap(
     settings = load_record_settings(options.config)
     if options.controller is not None:
         settings = replace(settings, controllers=resolve_controllers(options.controller))
-    robot = (
-        MobileManipulator.default()
-        if options.robot is None
-        else MobileManipulator.load(options.robot)
-    )
+    robot = load_robot(options.robot)
     stop = stop if stop is not None else threading.Event()
     # The handlers stay while the file is written: a Ctrl-C too many must not lose it.
     with stop_on_signals(stop):

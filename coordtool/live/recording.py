@@ -7,10 +7,11 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from coordtool.commands import BlockEvent, BlockTarget, CommandStream
+from coordtool.core.commands import BlockEvent, BlockTarget, CommandStream
+from coordtool.core.trace import ControllerTrace
 from coordtool.errors import CoordtoolError
 from coordtool.live.timing import TimingStats
-from coordtool.trace import ControllerTrace
+from coordtool.results.timeseries_writer import timeseries_frame
 
 __all__ = ["ControllerStatus", "JoySample", "LiveRecording", "LiveStatus"]
 
@@ -137,4 +138,4 @@ class LiveRecording:
 
     def timeseries(self) -> pd.DataFrame:
         """Every controller's rows of the timeseries table (DESIGN.md)."""
-        return pd.concat([tr.to_frame() for tr in self.traces], ignore_index=True)
+        return timeseries_frame(self.traces)

@@ -11,9 +11,10 @@ from enum import StrEnum
 
 import numpy as np
 
-from coordtool.commands import InitialState
+from coordtool.core.commands import InitialState
+from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.loop import ClosedLoop
 from coordtool.errors import BadConfigError
-from coordtool.kinematics import MobileManipulator
 from coordtool.live.buttons import BlockButtons
 from coordtool.live.clock import Clock, MonotonicClock
 from coordtool.live.mapping import AxisMapper
@@ -22,7 +23,6 @@ from coordtool.live.recording import ControllerStatus, JoySample, LiveRecording,
 from coordtool.live.settings import RecordSettings
 from coordtool.live.timing import TimingRecorder
 from coordtool.logs.buffers import RowBuffer
-from coordtool.sim import ClosedLoop
 
 __all__ = ["RecordSession", "StopReason"]
 

@@ -8,17 +8,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from coordtool.config import (
-    ControllerSettings,
-    PlantSettings,
-    number_list,
-    read_toml,
-    settings_from_table,
-)
-from coordtool.control import CONTROLLERS
+from coordtool.core.control import CONTROLLERS
+from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError
 from coordtool.live.buttons import ButtonSettings
 from coordtool.live.mapping import SpacenavMapping
+from coordtool.settings.tables import number_list, read_toml, settings_from_table
 
 __all__ = ["BOTH", "RecordSettings", "load_record_settings", "resolve_controllers"]
 

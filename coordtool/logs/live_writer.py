@@ -22,8 +22,8 @@ from coordtool.logs.rosmsg import header, message_definition
 if TYPE_CHECKING:
     import pandas as pd
 
-    from coordtool.commands import CommandStream
-    from coordtool.kinematics import MobileManipulator
+    from coordtool.core.commands import CommandStream
+    from coordtool.core.kinematics import MobileManipulator
 
 __all__ = ["JOY_TOPIC", "JoyMessage", "write_live_log"]
 

@@ -30,8 +30,8 @@ from coordtool.logs.run_packer import (
 if TYPE_CHECKING:
     import pandas as pd
 
-    from coordtool.commands import CommandStream
-    from coordtool.kinematics import MobileManipulator
+    from coordtool.core.commands import CommandStream
+    from coordtool.core.kinematics import MobileManipulator
 
 __all__ = ["WINDOW_STEPS", "WORLD_FRAME", "LoggedRun", "write_run_log", "write_trace_log"]
 

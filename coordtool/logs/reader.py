@@ -30,7 +30,7 @@ from coordtool.logs.topics import (
 )
 
 if TYPE_CHECKING:
-    from coordtool.kinematics import MobileManipulator
+    from coordtool.core.kinematics import MobileManipulator
 
 __all__ = [
     "DEFAULT_ARM_JOINTS",

@@ -20,7 +20,7 @@ from coordtool.logs.run_layouts import (
 )
 
 if TYPE_CHECKING:
-    from coordtool.kinematics import MobileManipulator
+    from coordtool.core.kinematics import MobileManipulator
 
 __all__ = ["NS", "WORLD_FRAME", "RunPacker", "RunSteps", "StepRecords", "step_records"]
 

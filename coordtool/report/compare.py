@@ -6,8 +6,8 @@ from collections.abc import Sequence
 
 from matplotlib.figure import Figure
 
-from coordtool.report.model import Run, controller_sort_key
 from coordtool.report.style import MAX_POINTS, draw_series, new_figure, pretty_name
+from coordtool.results.model import Run, controller_sort_key
 
 __all__ = ["comparison_error_figure", "run_color"]
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from markupsafe import Markup
 
-from coordtool.report.model import SettingsGroup
+from coordtool.results.model import SettingsGroup
 
 __all__ = [
     "Cell",

@@ -10,7 +10,6 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from coordtool.report.decimate import path_decimate
-from coordtool.report.model import ControllerSeries, Run
 from coordtool.report.style import (
     MAX_POINTS,
     color_of,
@@ -20,6 +19,7 @@ from coordtool.report.style import (
     pretty_name,
     shade_events,
 )
+from coordtool.results.model import ControllerSeries, Run
 
 __all__ = [
     "commands_figure",

@@ -26,11 +26,11 @@ from coordtool.report.figures import (
     progress_figure,
     topdown_figure,
 )
-from coordtool.report.load import load_runs
-from coordtool.report.model import Run
 from coordtool.report.output import check_output_dir, check_output_file, write_atomic
 from coordtool.report.render import render_png, render_svg
 from coordtool.report.tables import comparison_table, headline, metrics_table, run_facts
+from coordtool.results.load import load_runs
+from coordtool.results.model import Run
 
 __all__ = ["RenderedPage", "ReportSummary", "build_page", "report_version", "write_report"]
 
@@ -129,13 +129,18 @@ def write_report(
     Raises:
         BadResultError: bad or inconsistent input, or an output path that cannot be used.
     """
-    if len(directories) == 1 and _is_sweep_dir(Path(directories[0])):
-        return _write_sweep_report(Path(directories[0]), Path(html_path), png_dir)
     html_path = check_output_file(Path(html_path))
     if png_dir is not None:
         png_dir = check_output_dir(Path(png_dir))
     runs = load_runs([Path(d) for d in directories])
-    page = build_page(runs, with_png=png_dir is not None)
+    return write_page(build_page(runs, with_png=png_dir is not None), html_path, png_dir)
+
+
+def write_page(page: RenderedPage, html_path: Path, png_dir: Path | None) -> ReportSummary:
+    """Write a rendered page: its PNGs first (if png_dir is given), the HTML last, each atomically.
+
+    The paths must have been checked (check_output_file, check_output_dir).
+    """
     png_paths: list[Path] = []
     if png_dir is not None:
         png_dir.mkdir(exist_ok=True)
@@ -232,20 +237,3 @@ def _png_stems(labels: Sequence[str]) -> list[str]:
         stem = re.sub(r"[^A-Za-z0-9._-]+", "-", label).strip("-.") or "run"
         stems.append(stem if stem not in stems and stem != "comparison" else f"{stem}-{i + 1}")
     return stems
-
-
-def _is_sweep_dir(directory: Path) -> bool:
-    """Whether a directory is a ``coordtool sweep`` output (coordtool.sweep.is_sweep_dir).
-
-    Checked here without importing coordtool.sweep (and Dask) for ordinary result dirs.
-    """
-    return (directory / "sweep.parquet").is_file() or (directory / ".sweep-parts").is_dir()
-
-
-def _write_sweep_report(directory: Path, html_path: Path, png_dir: Path | None) -> ReportSummary:
-    """A sweep directory's page: metric-versus-parameter figures and tables (coordtool.sweep)."""
-    from coordtool.sweep.page import write_sweep_report
-
-    written = write_sweep_report(directory, html_path, png_dir)
-    return ReportSummary(written.html_path, written.html_bytes, written.figure_count,
-                         written.png_paths)  # fmt: skip

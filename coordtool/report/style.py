@@ -9,7 +9,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from coordtool.report.decimate import minmax_decimate
-from coordtool.report.model import BlockInterval
+from coordtool.results.model import BlockInterval
 
 __all__ = [
     "MAX_POINTS",

@@ -7,8 +7,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from coordtool.report.context import Cell, Table, TableRow
-from coordtool.report.model import ControllerMetrics, Run
 from coordtool.report.style import pretty_name
+from coordtool.results.model import ControllerMetrics, Run
 
 __all__ = [
     "METRIC_ROWS",
@@ -25,7 +25,7 @@ class MetricRow:
     """How one metric is shown: label, unit, which way is better, and its formatting.
 
     Attributes:
-        key: attribute of coordtool.analysis.metrics.ControllerMetrics.
+        key: attribute of coordtool.core.metrics.ControllerMetrics.
         label: row label.
         unit: unit shown beside the label.
         better: "lower", "higher", or "" when neither value is better.

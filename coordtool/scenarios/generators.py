@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from coordtool.commands import CommandStream
+from coordtool.core.commands import CommandStream
 from coordtool.errors import BadConfigError
 
 __all__ = ["GENERATORS", "ConstantCommands", "SpaceballCommands", "generate"]

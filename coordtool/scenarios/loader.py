@@ -9,18 +9,13 @@ from typing import Any
 
 import numpy as np
 
-from coordtool.commands import BlockEvent, BlockTarget, InitialState
-from coordtool.config import (
-    ControllerSettings,
-    PlantSettings,
-    number_list,
-    read_toml,
-    settings_from_table,
-)
+from coordtool.core.commands import BlockEvent, BlockTarget, InitialState
+from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.loop import SimInputs
+from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError
-from coordtool.kinematics import MobileManipulator
 from coordtool.scenarios.generators import GENERATORS, ConstantCommands, SpaceballCommands, generate
-from coordtool.sim import SimInputs
+from coordtool.settings.tables import number_list, read_toml, settings_from_table
 
 __all__ = ["BUILTIN_SCENARIOS", "Scenario", "build_inputs", "load_scenario"]
 

@@ -6,12 +6,12 @@ import functools
 from dataclasses import dataclass
 from pathlib import Path
 
-from coordtool.commands import BlockEvent
+from coordtool.core.commands import BlockEvent
+from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.loop import SimInputs
+from coordtool.core.trace import ControllerTrace
 from coordtool.errors import CoordtoolError
-from coordtool.kinematics import MobileManipulator
-from coordtool.sim import SimInputs
 from coordtool.sweep.params import RunSettings
-from coordtool.trace import ControllerTrace
 
 __all__ = ["DEFAULT_LOG_RATE_HZ", "Recording", "prepare_log"]
 
@@ -46,7 +46,7 @@ def prepare_log(path: Path, robot: MobileManipulator, settings: RunSettings) -> 
             session is its own).
     """
     try:
-        from coordtool.replay import ReplaySettings, replay_inputs
+        from coordtool.replay.inputs import ReplaySettings, replay_inputs
     except ImportError as err:
         raise CoordtoolError(f"{path}: replaying logs needs coordtool.replay ({err})") from err
     if settings.duration_s is not None:

@@ -9,8 +9,8 @@ from jinja2 import Environment, StrictUndefined
 from markupsafe import Markup
 
 from coordtool import __version__
-from coordtool.report.output import check_output_dir, check_output_file, write_atomic
-from coordtool.report.page import RenderedPage, ReportSummary
+from coordtool.report.output import check_output_dir, check_output_file
+from coordtool.report.page import RenderedPage, ReportSummary, write_page
 from coordtool.report.render import render_png, render_svg
 from coordtool.sweep.figures import sweep_figures
 from coordtool.sweep.summary import SweepSummary, controller_stats, load_sweep
@@ -141,12 +141,4 @@ def write_sweep_report(
     if png_dir is not None:
         png_dir = check_output_dir(Path(png_dir))
     page = build_sweep_page(load_sweep(Path(directory)), __version__, with_png=png_dir is not None)
-    png_paths = []
-    if png_dir is not None:
-        png_dir.mkdir(exist_ok=True)
-        for name, data in page.pngs:
-            write_atomic(png_dir / name, data)
-            png_paths.append(png_dir / name)
-    data = page.html.encode("utf-8")
-    write_atomic(html_path, data)
-    return ReportSummary(html_path, len(data), page.figure_count, tuple(png_paths))
+    return write_page(page, html_path, png_dir)

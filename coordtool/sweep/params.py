@@ -9,8 +9,8 @@ from enum import StrEnum
 from types import MappingProxyType
 from typing import Literal
 
-from coordtool.commands import BlockEvent, BlockTarget
-from coordtool.config import ControllerSettings, PlantSettings
+from coordtool.core.commands import BlockEvent, BlockTarget
+from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError
 
 __all__ = [

@@ -7,10 +7,10 @@ import math
 from collections.abc import Mapping
 from pathlib import Path
 
-from coordtool.commands import BlockTarget
-from coordtool.config import read_toml
+from coordtool.core.commands import BlockTarget
 from coordtool.errors import BadConfigError
 from coordtool.scenarios import BUILTIN_SCENARIOS
+from coordtool.settings.tables import read_toml
 from coordtool.sweep.params import PARAMS
 from coordtool.sweep.spec import (
     Choice,

@@ -8,12 +8,14 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from types import MappingProxyType
 
-from coordtool.commands import BlockTarget
-from coordtool.config import ControllerSettings, PlantSettings
+from coordtool.core.commands import BlockTarget
+from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.loop import SimInputs
+from coordtool.core.settings import ControllerSettings, PlantSettings
+from coordtool.core.trace import ControllerTrace
 from coordtool.errors import BadConfigError, CoordtoolError
-from coordtool.kinematics import MobileManipulator
 from coordtool.scenarios import Scenario, build_inputs, load_scenario
-from coordtool.sim import SimInputs
+from coordtool.settings.robot import load_robot
 from coordtool.sweep.logs import prepare_log
 from coordtool.sweep.params import PARAMS, RunSettings, apply_value
 from coordtool.sweep.spec import (
@@ -25,14 +27,13 @@ from coordtool.sweep.spec import (
     SweepPlan,
     Uniform,
 )
-from coordtool.trace import ControllerTrace
 
 __all__ = ["PreparedRun", "base_settings", "check_plan", "prepare", "settings_of"]
 
 
 @dataclass(frozen=True, slots=True)
 class PreparedRun:
-    """What ``coordtool.results.run`` needs for one run of a sweep.
+    """What ``coordtool.results.directory.run`` needs for one run of a sweep.
 
     Attributes:
         settings: the run's effective settings (scenario defaults filled in).
@@ -49,7 +50,7 @@ class PreparedRun:
 @functools.lru_cache(maxsize=8)
 def _robot(path: str | None) -> MobileManipulator:
     """The robot, built once per process (it holds a Pinocchio model: never pickled)."""
-    return MobileManipulator.default() if path is None else MobileManipulator.load(Path(path))
+    return load_robot(path)
 
 
 @functools.lru_cache(maxsize=64)

@@ -9,7 +9,7 @@ from enum import StrEnum
 
 import pyarrow as pa
 
-from coordtool.analysis.metrics import ControllerMetrics
+from coordtool.core.metrics import ControllerMetrics
 from coordtool.sweep.params import PARAMS
 from coordtool.sweep.spec import RunSpec, Setting
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 from coordtool.errors import CoordtoolError
-from coordtool.results import run
+from coordtool.results.directory import run
 from coordtool.sweep.params import read_value
 from coordtool.sweep.resolve import prepare
 from coordtool.sweep.rows import PARAM_COLUMNS, RunStatus, SweepRow, failed_row

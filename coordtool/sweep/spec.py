@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 
-from coordtool.commands import BlockTarget
+from coordtool.core.commands import BlockTarget
 
 __all__ = [
     "Choice",

@@ -12,6 +12,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from coordtool.errors import BadResultError, CoordtoolError
+from coordtool.results.sweep_layout import PARTS_DIR, SWEEP_FILE
 from coordtool.sweep.rows import SCHEMA, RunStatus, SweepRow, rows_to_table
 
 __all__ = [
@@ -22,9 +23,6 @@ __all__ = [
     "has_sweep_rows",
     "read_sweep_table",
 ]
-
-SWEEP_FILE = "sweep.parquet"
-PARTS_DIR = ".sweep-parts"
 
 
 def _read(path: Path) -> pa.Table:

@@ -8,8 +8,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from coordtool.results.sweep_layout import is_sweep_dir
 from coordtool.sweep.rows import METRIC_COLUMNS, PARAM_COLUMNS, RunStatus
-from coordtool.sweep.store import PARTS_DIR, SWEEP_FILE, read_sweep_table
+from coordtool.sweep.store import read_sweep_table
 
 __all__ = [
     "ControllerStats",
@@ -96,12 +97,6 @@ class ControllerStats:
     median: float
     max: float
     runs: int
-
-
-def is_sweep_dir(directory: Path) -> bool:
-    """Whether a directory was written by ``coordtool sweep``."""
-    directory = Path(directory)
-    return (directory / SWEEP_FILE).is_file() or (directory / PARTS_DIR).is_dir()
 
 
 def load_sweep(directory: Path) -> SweepSummary:

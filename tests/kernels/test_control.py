@@ -6,7 +6,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from coordtool.config import ControllerSettings
+from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.settings import ControllerSettings
 from coordtool.kernels.control import (
     manipulability_gradient_of,
     perceptive_command,
@@ -14,7 +15,6 @@ from coordtool.kernels.control import (
     resolve_task,
     task_space_command,
 )
-from coordtool.kinematics import MobileManipulator
 
 
 def _rotation(rng: np.random.Generator, angle: float | None = None) -> np.ndarray:
@@ -160,8 +160,8 @@ def _eq_16(plan, desired, s_b, s_a, s_prev, dt, arm, q, meas_base, d_b, robot, s
 
 @pytest.mark.parametrize("world", [False, True])
 def test_perceptive_command_is_eq_16_in_numpy(robot, world):
-    from coordtool.control.base import Measurement
-    from coordtool.control.plan import MotionPlan
+    from coordtool.core.control.plan import MotionPlan
+    from coordtool.core.state import Measurement
 
     st = ControllerSettings()
     rng = np.random.default_rng(4)

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from coordtool.core.kinematics import integrate_arc
 from coordtool.kernels.plant import ArmLag, BaseLag, arc_step
-from coordtool.kinematics import integrate_arc
 
 
 def test_arm_lag_is_the_exact_first_order_response():

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from coordtool.cli import main
+from coordtool.app.cli import main
 from coordtool.live.mapping import SpacenavMapping, normalised_axes
 from coordtool.live.protocol import ButtonEvent, MotionEvent
 from tests.live.fake_spacenavd import FakeSpacenavd, Scripted
@@ -37,7 +37,7 @@ def run_cli(
     env: dict[str, str] | None = None,
     interrupt: tuple[FakeSpacenavd, float] | None = None,
 ) -> subprocess.CompletedProcess[str]:
-    cmd = [sys.executable, "-c", "from coordtool.cli import main; main()", *args]
+    cmd = [sys.executable, "-c", "from coordtool.app.cli import main; main()", *args]
     full_env = {k: v for k, v in os.environ.items() if k != "SPNAV_SOCKET"}
     full_env.update(env or {})
     proc = subprocess.Popen(

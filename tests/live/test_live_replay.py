@@ -8,6 +8,7 @@ import pandas as pd
 from coordtool.live import RecordOptions, record_to_mcap
 from coordtool.live.display import block_text
 from coordtool.live.protocol import ButtonEvent, MotionEvent
+from coordtool.results.timeseries_writer import timeseries_frame
 from tests.live.fake_spacenavd import FakeSpacenavd, LockstepClock, Scripted
 from tests.support.cli import run_cli
 
@@ -45,7 +46,7 @@ def test_replay_of_a_recording_reproduces_the_live_run(sock_dir) -> None:
     ts = pd.read_parquet(sock_dir / "replay" / "timeseries.parquet")
     cols = ["base_x", "base_y", "base_theta", *(f"q_{i}" for i in range(1, 8)), "x", "y", "yaw"]
     for trace in rec.traces:
-        live = trace.to_frame()
+        live = timeseries_frame([trace])
         again = ts[ts["controller"] == trace.controller].head(rec.steps)
         assert len(again) == rec.steps
         np.testing.assert_allclose(again["t"], live["t"], atol=1e-9)

@@ -8,7 +8,7 @@ import threading
 import numpy as np
 import pytest
 
-from coordtool.commands import BlockEvent, BlockTarget
+from coordtool.core.commands import BlockEvent, BlockTarget
 from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.live import RecordOptions, RecordSettings, StopReason, record_to_mcap
 from coordtool.live.protocol import (

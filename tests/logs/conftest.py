@@ -10,9 +10,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from coordtool.cli import main
-from coordtool.commands import CommandStream
-from coordtool.kinematics import MobileManipulator
+from coordtool.app.cli import main
+from coordtool.core.commands import CommandStream
+from coordtool.core.kinematics import MobileManipulator
 from coordtool.logs.mcap_writer import write_run_log
 from tests.logs.logdata import make_commands, make_timeseries
 
@@ -59,7 +59,7 @@ def cli(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch):
 
 def run_subprocess(*args: str | Path) -> CliResult:
     """`coordtool ARGS` in a fresh interpreter: proves there is no traceback end to end."""
-    code = "from coordtool.cli import main; main()"
+    code = "from coordtool.app.cli import main; main()"
     cmd = [sys.executable, "-c", code, *(str(a) for a in args)]
     env = {"COLUMNS": "200", "PATH": "/usr/bin:/bin"}
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=60, env=env, check=False)

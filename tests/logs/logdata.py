@@ -7,9 +7,9 @@ from collections.abc import Iterable
 import numpy as np
 import pandas as pd
 
-from coordtool.commands import CommandStream
-from coordtool.kinematics import MobileManipulator, rpy_from_rotation
-from coordtool.trace import POSE, ControllerTrace
+from coordtool.core.commands import CommandStream
+from coordtool.core.kinematics import MobileManipulator, rpy_from_rotation
+from coordtool.core.trace import POSE, ControllerTrace
 
 CONTROLLERS = ("traditional", "perceptive")
 SCALARS = ("e_pos", "e_yaw", "e_rot", "e_contour", "lag", "s_d", "s_star", "s_a", "s_b")
@@ -66,7 +66,7 @@ def make_timeseries(
 
 
 def traces_from_frame(frame: pd.DataFrame, n_joints: int) -> tuple[ControllerTrace, ...]:
-    """The ControllerTraces whose to_frame() rows are frame's (progress zero, no tail)."""
+    """The ControllerTraces whose timeseries_frame rows are frame's (progress zero, no tail)."""
     out = []
     joints = range(1, n_joints + 1)
     for name, df in frame.groupby("controller", sort=False):

@@ -10,9 +10,9 @@ import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
+from coordtool.bench.logs import make_joint_state_log, measure_joint_state_read_rate
 from coordtool.errors import BadLogError
 from coordtool.logs import TimeSource, read_joint_states
-from coordtool.logs.bench import make_joint_state_log, measure_joint_state_read_rate
 from coordtool.logs.decoders import JointSink
 from coordtool.logs.rawjoints import decode_names, parse_cdr, parse_ros1
 

@@ -12,10 +12,10 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 
+from coordtool.core.trace import ControllerTrace
 from coordtool.errors import BadResultError
 from coordtool.logs import ReadOptions, read_recording
 from coordtool.logs.mcap_writer import write_run_log, write_trace_log
-from coordtool.trace import ControllerTrace
 from tests.logs.logdata import CONTROLLERS, traces_from_frame
 
 EXPECTED_TOPICS = {

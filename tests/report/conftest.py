@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from coordtool.report import ReportTiming, measure_report_time
+from coordtool.bench.report import ReportTiming, measure_report_time
 
 from .helpers import coordtool, coordtool_all, write_result_dir
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from coordtool import cli
+from coordtool.app import cli
 from coordtool.errors import BadResultError
 from coordtool.report import load_run
 

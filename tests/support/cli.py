@@ -6,7 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-_ENTRY = "from coordtool.cli import main; main()"
+_ENTRY = "from coordtool.app.cli import main; main()"
 
 
 def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:

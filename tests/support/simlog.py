@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from coordtool.jobs import SimulateOptions, simulate_to_dir
-from coordtool.results import RunResult
+from coordtool.app.jobs import SimulateOptions, simulate_to_dir
+from coordtool.results.directory import RunResult
 
 PLANT = {"tau_base_s": 0.7, "turning_efficiency": 0.85, "tau_arm_s": 0.03}
 BLOCK = (2.0, 3.0)

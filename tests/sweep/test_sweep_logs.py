@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from coordtool.app.jobs import EventOptions, SimulateOptions, simulate_to_dir
 from coordtool.errors import BadConfigError
-from coordtool.jobs import EventOptions, SimulateOptions, simulate_to_dir
 from coordtool.sweep import expand, load_plan, run_one
 from coordtool.sweep.resolve import check_plan
 

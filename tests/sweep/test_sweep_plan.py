@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from dask.distributed import LocalCluster
 
-from coordtool.cli import main
+from coordtool.app.cli import main
 from coordtool.sweep import expand, load_plan
 from coordtool.sweep.spec import SourceKind
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
+from coordtool.app.jobs import report_to_file
 from coordtool.errors import BadResultError
-from coordtool.report import write_report
 from coordtool.sweep import (
     SweepRow,
     SweepStore,
@@ -58,7 +58,7 @@ def test_metric_figure_draws_both_controllers(sweep_dir: Path):
 
 
 def test_report_of_a_sweep_dir(sweep_dir: Path, tmp_path: Path):
-    summary = write_report([sweep_dir], tmp_path / "sweep.html")
+    summary = report_to_file([sweep_dir], tmp_path / "sweep.html")
     html = summary.html_path.read_text()
     assert summary.figure_count == 5 and summary.png_paths == ()
     for text in ("pos_rms_m against tau_b_s", "contour_rms_m against block_start_s",

@@ -1,0 +1,1 @@
+"""The command line: options, console output and every check of a flag or an output path."""

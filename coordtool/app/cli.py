@@ -1,0 +1,363 @@
+"""The coordtool command line: each command parses options, calls one library function, prints."""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from coordtool.app.console import (
+    console,
+    err_console,
+    print_log_summary,
+    print_metrics,
+    progress_enabled,
+    progress_hooks,
+)
+from coordtool.errors import CoordtoolError
+from coordtool.settings.robot import load_robot
+
+_M_MMAP_THRESHOLD = -3  # mallopt's parameter (malloc.h)
+
+app = typer.Typer(
+    name="coordtool",
+    help="Coordinate a nonholonomic mobile base and an on-board arm: simulate, replay, report.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+_DEBUG = {"on": False}
+
+
+@app.callback()
+def _root(
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks on errors.")] = False,
+) -> None:
+    _DEBUG["on"] = debug
+
+
+def _return_freed_memory() -> None:
+    """Let freed buffers go back to the system, so a long run's peak is what it holds.
+
+    Arrow's default pool (mimalloc) keeps what one Parquet write took, about 50 MB more
+    than the system allocator (read by pyarrow when it is imported). glibc raises its
+    mmap threshold as large blocks are freed, after which the plan's freed node blocks
+    stay in the heap; a fixed threshold keeps them mapped, and unmapped once freed.
+    """
+    os.environ.setdefault("ARROW_DEFAULT_MEMORY_POOL", "system")
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+    except OSError:  # not glibc: nothing to tune
+        return
+    libc.mallopt(_M_MMAP_THRESHOLD, 128 * 1024)
+
+
+def main() -> None:
+    """Entry point: run the app, turning CoordtoolError into one `error: ...` line, exit 1.
+
+    Usage errors keep click's message and exit status 2; Ctrl-C exits 130.
+    """
+    _return_freed_memory()
+    try:
+        status = app(standalone_mode=False)
+    except CoordtoolError as err:
+        if _DEBUG["on"]:
+            raise
+        err_console.print(f"error: {err}", markup=False, highlight=False, soft_wrap=True)
+        sys.exit(1)
+    except typer.Exit as err:
+        sys.exit(err.exit_code)
+    except typer.Abort:
+        err_console.print("error: aborted", markup=False, highlight=False)
+        sys.exit(1)
+    except KeyboardInterrupt:
+        err_console.print("error: interrupted", markup=False, highlight=False)
+        sys.exit(130)
+    except typer.TyperException as err:  # typer's (vendored click's) usage errors
+        show = getattr(err, "show", None)
+        if show is None:
+            raise
+        show()
+        sys.exit(getattr(err, "exit_code", 2))
+    if status == 130:  # click turns Ctrl-C into a returned 130 when not standalone
+        err_console.print("error: interrupted", markup=False, highlight=False)
+        sys.exit(130)
+    if isinstance(status, int) and status:
+        sys.exit(status)
+
+
+@app.command()
+def simulate(
+    out: Annotated[Path, typer.Option("--out", help="Result directory to write.")],
+    scenario: Annotated[
+        str, typer.Option(help="straight-line, spaceball, or a TOML file.")
+    ] = "straight-line",
+    duration: Annotated[float | None, typer.Option(help="Session length [s].")] = None,
+    seed: Annotated[
+        int | None, typer.Option(help="Seed of the operator and the plant noise.")
+    ] = None,
+    block: Annotated[
+        list[str] | None,
+        typer.Option(help="Obstacle TARGET:START-END, e.g. base:6.5-8.0 (repeatable)."),
+    ] = None,
+    no_events: Annotated[bool, typer.Option("--no-events", help="No obstacles.")] = False,
+    ideal: Annotated[bool, typer.Option("--ideal", help="No lag, slip, noise or events.")] = False,
+    rate: Annotated[float | None, typer.Option(help="Control rate [Hz].")] = None,
+    robot: Annotated[
+        Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")
+    ] = None,
+) -> None:
+    """Simulate both controllers on a scenario; write metrics.json, timeseries.parquet, log.mcap."""
+    from coordtool.app.jobs import EventOptions, SimulateOptions, simulate_to_dir
+
+    options = SimulateOptions(
+        scenario=scenario,
+        duration_s=duration,
+        seed=seed,
+        events=EventOptions(
+            blocks=tuple(block or ()), no_events=no_events, ideal=ideal, rate_hz=rate, robot=robot
+        ),
+    )
+    bar, on_step, on_total = progress_hooks()
+    if bar is not None:
+        with bar:
+            result = simulate_to_dir(options, out, on_step, on_total)
+    else:
+        result = simulate_to_dir(options, out)
+    print_metrics(result)
+    console.print(f"wrote {out}/metrics.json, timeseries.parquet, log.mcap")
+
+
+@app.command()
+def info(
+    log: Annotated[Path, typer.Argument(help="An .mcap file, a ROS 1 .bag or a ROS 2 bag folder.")],
+    robot: Annotated[Path | None, typer.Option(help="Robot TOML naming the joints.")] = None,
+    twist_topic: Annotated[str | None, typer.Option(help="Spaceball topic.")] = None,
+    joints_topic: Annotated[str | None, typer.Option(help="JointState topic.")] = None,
+    odom_topic: Annotated[str | None, typer.Option(help="Odometry (or /tf) topic.")] = None,
+) -> None:
+    """Describe a log: topics, rates, time range, what coordtool would use, what is missing."""
+    from coordtool.logs import ReadOptions
+    from coordtool.logs.info import describe_log
+
+    if robot is None:
+        options = ReadOptions(
+            twist_topic=twist_topic, joints_topic=joints_topic, odom_topic=odom_topic
+        )
+    else:
+        options = ReadOptions.for_robot(
+            load_robot(robot),
+            twist_topic=twist_topic,
+            joints_topic=joints_topic,
+            odom_topic=odom_topic,
+        )
+    print_log_summary(describe_log(log, options))
+
+
+@app.command()
+def replay(
+    log: Annotated[Path, typer.Argument(help="An .mcap file, a ROS 1 .bag or a ROS 2 bag folder.")],
+    out: Annotated[Path, typer.Option("--out", help="Result directory to write.")],
+    block: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="Obstacle TARGET:START-END in the log's time, e.g. base:6.5-8.0 (repeatable)."
+        ),
+    ] = None,
+    no_events: Annotated[bool, typer.Option("--no-events", help="No obstacles.")] = False,
+    ideal: Annotated[bool, typer.Option("--ideal", help="No lag, slip, noise or events.")] = False,
+    robot: Annotated[
+        Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")
+    ] = None,
+    rate: Annotated[float | None, typer.Option(help="Control rate [Hz] (default 100).")] = None,
+    identify: Annotated[
+        bool,
+        typer.Option("--identify", help="Fit lags, turning efficiency and blockages from the log."),
+    ] = False,
+    twist_topic: Annotated[str | None, typer.Option(help="Spaceball topic.")] = None,
+    joints_topic: Annotated[str | None, typer.Option(help="JointState topic.")] = None,
+    odom_topic: Annotated[str | None, typer.Option(help="Odometry (or /tf) topic.")] = None,
+    command_frame: Annotated[
+        str, typer.Option(help="Frame of the logged twists: world, base or tool.")
+    ] = "world",
+    scale: Annotated[float, typer.Option(help="Factor on every logged twist.")] = 1.0,
+    time: Annotated[
+        str, typer.Option("--time", help="Message times: header (stamps) or log.")
+    ] = "header",
+    seed: Annotated[int, typer.Option(help="Seed of the plant noise.")] = 0,
+) -> None:
+    """Rerun both controllers on a recorded session; write the same outputs as simulate."""
+    from coordtool.app.jobs import EventOptions, ReplayOptions, replay_to_dir
+    from coordtool.errors import BadConfigError
+    from coordtool.logs import TimeSource
+    from coordtool.replay.inputs import CommandFrame
+
+    frames, sources = {f.value: f for f in CommandFrame}, {t.value: t for t in TimeSource}
+    for flag, value, known in (
+        ("--command-frame", command_frame, frames),
+        ("--time", time, sources),
+    ):
+        if value not in known:
+            raise BadConfigError(f"{flag} {value!r}: expected one of {', '.join(known)}")
+    options = ReplayOptions(
+        events=EventOptions(
+            blocks=tuple(block or ()), no_events=no_events, ideal=ideal, rate_hz=rate, robot=robot
+        ),
+        identify=identify,
+        twist_topic=twist_topic,
+        joints_topic=joints_topic,
+        odom_topic=odom_topic,
+        command_frame=frames[command_frame],
+        scale=scale,
+        time_source=sources[time],
+        seed=seed,
+    )
+    bar, on_step, on_total = progress_hooks()
+    if bar is not None:
+        with bar:
+            outcome = replay_to_dir(options, log, out, on_step, on_total)
+    else:
+        outcome = replay_to_dir(options, log, out)
+    for line in (
+        *(f"note: {n}" for n in outcome.notes),
+        *(() if outcome.identified is None else outcome.identified.lines()),
+    ):
+        console.print(line, markup=False, highlight=False, soft_wrap=True)
+    print_metrics(outcome.result)
+    console.print(
+        f"wrote {out}/metrics.json, timeseries.parquet, log.mcap",
+        markup=False,
+        highlight=False,
+        soft_wrap=True,
+    )
+
+
+@app.command()
+def report(
+    dirs: Annotated[list[Path], typer.Argument(help="Result directories of simulate or replay.")],
+    html: Annotated[Path, typer.Option("--html", help="The HTML file to write.")],
+    png: Annotated[
+        Path | None, typer.Option("--png", help="Also write every figure as 300 dpi PNG here.")
+    ] = None,
+) -> None:
+    """Write one self-contained HTML report of one or more result directories."""
+    from coordtool.app.jobs import report_to_file
+
+    summary = report_to_file(dirs, html, png_dir=png)
+    if summary.png_paths:
+        console.print(f"wrote {len(summary.png_paths)} PNG figures to {png}", highlight=False)
+    console.print(
+        f"wrote {summary.html_path} ({summary.html_bytes / 1e6:.2f} MB, "
+        f"{summary.figure_count} figures)",
+        highlight=False,
+        soft_wrap=True,
+    )
+
+
+@app.command()
+def record(
+    out: Annotated[Path, typer.Option("--out", help="The .mcap file to write.")],
+    spacenav: Annotated[
+        bool, typer.Option("--spacenav", help="Read a SpaceMouse through spacenavd (required).")
+    ] = False,
+    socket: Annotated[
+        Path | None,
+        typer.Option(help="spacenavd's socket (default: $SPNAV_SOCKET, else /var/run/spnav.sock)."),
+    ] = None,
+    duration: Annotated[float | None, typer.Option(help="Stop after S seconds.")] = None,
+    controller: Annotated[
+        str | None, typer.Option(help="traditional, perceptive (default) or both.")
+    ] = None,
+    config: Annotated[
+        Path | None,
+        typer.Option(help="Record TOML: mapping, buttons, rate, plant (docs/record.md)."),
+    ] = None,
+    robot: Annotated[
+        Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")
+    ] = None,
+) -> None:
+    """Drive the simulated robot live with a SpaceMouse; log it as MCAP for replay and report."""
+    from rich.live import Live
+    from rich.text import Text
+
+    from coordtool.live import RecordOptions, record_to_mcap, status_line, summary_lines
+
+    if not spacenav:
+        raise typer.BadParameter("give --spacenav (the only input record supports)")
+    options = RecordOptions(
+        socket=socket, duration_s=duration, controller=controller, config=config, robot=robot
+    )
+    if progress_enabled():
+        with Live(
+            Text("connecting to spacenavd..."),
+            console=err_console,
+            refresh_per_second=10,
+            transient=True,
+        ) as live:
+            recording = record_to_mcap(
+                options,
+                out,
+                on_status=lambda s: live.update(Text(status_line(s))),
+                on_writing=lambda r: live.update(Text(f"writing {out} ({r.steps} steps)...")),
+            )
+    else:
+        recording = record_to_mcap(options, out)
+    for line in summary_lines(recording):
+        console.print(line, markup=False, highlight=False, soft_wrap=True)
+    console.print(f"wrote {out}", markup=False, highlight=False)
+
+
+@app.command()
+def sweep(
+    plan: Annotated[Path, typer.Argument(help="SWEEP.toml: what to run, what to vary.")],
+    out: Annotated[Path, typer.Option("--out", help="Sweep directory (DIR/sweep.parquet).")],
+    workers: Annotated[
+        int | None, typer.Option(help="Local Dask cluster size (default: one per core).")
+    ] = None,
+    scheduler: Annotated[
+        str | None, typer.Option(help="Submit to an existing Dask scheduler, tcp://HOST:PORT.")
+    ] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Skip runs already in DIR.")] = False,
+) -> None:
+    """Run a parameter sweep on Dask, one task per run; write DIR/sweep.parquet (docs/sweep.md)."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    from coordtool.sweep import ClusterOptions, SweepOptions, sweep_to_dir
+
+    options = SweepOptions(plan, out, ClusterOptions(workers=workers, scheduler=scheduler), resume)
+    try:
+        if progress_enabled():
+            bar = Progress(
+                "[progress.description]{task.description}",
+                BarColumn(),
+                MofNCompleteColumn(),
+                TimeElapsedColumn(),
+                console=err_console,
+            )
+            task = bar.add_task("runs", total=None)
+            with bar:
+                outcome = sweep_to_dir(
+                    options,
+                    on_total=lambda n: bar.update(task, total=n),
+                    on_run=lambda p: bar.update(
+                        task, completed=p.done, description=f"runs ({p.failed} failed)"
+                    ),
+                )
+        else:
+            outcome = sweep_to_dir(options)
+    except KeyboardInterrupt:  # typer would turn it into a silent return; exit 130 here
+        err_console.print(
+            f"error: interrupted; finished runs are in {out}/sweep.parquet, --resume continues",
+            markup=False,
+            highlight=False,
+            soft_wrap=True,
+        )
+        sys.exit(130)
+    console.print(f"{outcome.runs} runs: {outcome.skipped} already done, {outcome.ran} run, "
+                  f"{outcome.failed} failed; wrote {outcome.path} ({outcome.rows} rows)",
+                  markup=False, highlight=False, soft_wrap=True)  # fmt: skip

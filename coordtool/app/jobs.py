@@ -1,0 +1,225 @@
+"""The commands' work as library calls: settings in, a result directory out."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from coordtool.core.commands import BlockEvent
+from coordtool.core.settings import ControllerSettings, PlantSettings
+from coordtool.errors import BadConfigError, MissingTopicError
+from coordtool.logs import ReadOptions, TimeSource, describe_log, read_recording
+from coordtool.logs.digest import log_sha256
+from coordtool.replay.identify import IdentifiedPlant
+from coordtool.replay.inputs import CommandFrame, ReplaySettings, identify_recording, replay_inputs
+from coordtool.results.directory import RunResult, run, write_result_dir
+from coordtool.results.sweep_layout import is_sweep_dir
+from coordtool.scenarios import build_inputs, load_scenario
+from coordtool.settings.robot import load_robot
+
+if TYPE_CHECKING:
+    from coordtool.report.page import ReportSummary
+
+__all__ = [
+    "EventOptions",
+    "ReplayOptions",
+    "ReplayOutcome",
+    "SimulateOptions",
+    "load_robot",
+    "replay_to_dir",
+    "report_to_file",
+    "resolve_events",
+    "simulate_to_dir",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class EventOptions:
+    """Plant and event options shared by simulate and replay.
+
+    Attributes:
+        blocks: ``--block`` texts such as ``base:6.5-8.0``; replace the scenario's events.
+        no_events: drop every event.
+        ideal: no lag, slip, noise or events.
+        rate_hz: control rate override.
+        robot: robot TOML, None for the shipped "msu" robot.
+    """
+
+    blocks: Sequence[str] = ()
+    no_events: bool = False
+    ideal: bool = False
+    rate_hz: float | None = None
+    robot: Path | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class SimulateOptions:
+    """`coordtool simulate` options."""
+
+    scenario: str = "straight-line"
+    duration_s: float | None = None
+    seed: int | None = None
+    events: EventOptions = EventOptions()
+
+
+def resolve_events(
+    options: EventOptions, default: tuple[BlockEvent, ...]
+) -> tuple[BlockEvent, ...]:
+    """The events of a run: --no-events, else --block if given, else the default."""
+    if options.no_events and options.blocks:
+        raise BadConfigError("--no-events and --block: choose one")
+    if options.no_events or options.ideal:
+        return ()
+    if options.blocks:
+        return tuple(BlockEvent.parse(text) for text in options.blocks)
+    return default
+
+
+def simulate_to_dir(
+    options: SimulateOptions,
+    out_dir: Path,
+    on_step: Callable[[int], None] | None = None,
+    on_total: Callable[[int], None] | None = None,
+) -> RunResult:
+    """Run both controllers on a scenario and write the result directory.
+
+    Args:
+        on_total: told the largest number of steps the run can take (for a progress bar).
+        on_step: told each finished step.
+    """
+    robot = load_robot(options.events.robot)
+    scenario = load_scenario(options.scenario)
+    ev = options.events
+    events = resolve_events(ev, scenario.events)
+    inputs = build_inputs(
+        scenario,
+        robot,
+        duration_s=options.duration_s,
+        seed=options.seed,
+        rate_hz=ev.rate_hz,
+        events=events,
+    )
+    plant = scenario.plant.as_ideal() if ev.ideal else scenario.plant
+    if on_total is not None:
+        per = inputs.window_s[1] - inputs.window_s[0] + inputs.tail_max_s
+        on_total(int(2 * per * inputs.rate_hz) + 2)
+    result = run(robot, plant, scenario.controller, inputs, on_step=on_step)
+    write_result_dir(result, out_dir)
+    return result
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayOptions:
+    """`coordtool replay` options.
+
+    Attributes:
+        events: plant and event options, as simulate's.
+        identify: fit the plant (lags, turning efficiency, blockages) from the log itself.
+        twist_topic, joints_topic, odom_topic: topic overrides.
+        command_frame: frame of the logged twists; scale: factor on them.
+        time_source: header stamps or log times.
+        seed: seed of the plant's noise.
+    """
+
+    events: EventOptions = EventOptions()
+    identify: bool = False
+    twist_topic: str | None = None
+    joints_topic: str | None = None
+    odom_topic: str | None = None
+    command_frame: CommandFrame = CommandFrame.WORLD
+    scale: float = 1.0
+    time_source: TimeSource = TimeSource.HEADER
+    seed: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayOutcome:
+    """A finished replay: the result written, what was identified, what was assumed."""
+
+    result: RunResult
+    identified: IdentifiedPlant | None
+    notes: tuple[str, ...]
+
+
+def replay_to_dir(
+    options: ReplayOptions,
+    log_path: Path,
+    out_dir: Path,
+    on_step: Callable[[int], None] | None = None,
+    on_total: Callable[[int], None] | None = None,
+) -> ReplayOutcome:
+    """Rerun both controllers on a recorded session and write the result directory.
+
+    The log must hold the commands and the arm joints or the base pose (the other then
+    starts at the robot's home posture or the world origin). The plant is PlantSettings'
+    defaults; --ideal: no lag, slip or noise; --identify: fitted from the log, and its
+    blockages become the events unless --block or --no-events is given. Times of --block
+    are the recording's, from its earliest kept message. metrics.json's source is the log
+    path, source_sha256 the SHA-256 of the file (of a ROS 2 folder's .db3/.mcap files,
+    concatenated in name order).
+
+    Raises:
+        BadLogError, MissingTopicError: the log is unreadable or lacks what replay needs.
+    """
+    robot = load_robot(options.events.robot)
+    ev = options.events
+    read = ReadOptions.for_robot(
+        robot,
+        twist_topic=options.twist_topic,
+        joints_topic=options.joints_topic,
+        odom_topic=options.odom_topic,
+        time_source=options.time_source,
+    )
+    recording = read_recording(log_path, read)
+    if recording.arm is None and recording.base is None:  # no robot to start from
+        missing = "; ".join(describe_log(log_path, read).missing)
+        raise MissingTopicError(
+            f"{recording.path}: cannot replay, it holds no measured state of the robot: {missing}"
+        )
+    settings = ReplaySettings(
+        options.command_frame,
+        options.scale,
+        100.0 if ev.rate_hz is None else ev.rate_hz,
+        options.seed,
+    )
+    plant, control = PlantSettings(), ControllerSettings()
+    identified = identify_recording(recording, robot) if options.identify and not ev.ideal else None
+    default_events = () if identified is None else identified.blocks
+    if identified is not None:
+        plant = identified.apply(plant)
+    replay = replay_inputs(recording, robot, settings, resolve_events(ev, default_events))
+    plant = plant.as_ideal() if ev.ideal else plant
+    if on_total is not None:
+        inputs = replay.inputs
+        per = inputs.window_s[1] - inputs.window_s[0] + inputs.tail_max_s
+        on_total(int(2 * per * inputs.rate_hz) + 2)
+    result = run(
+        robot,
+        plant,
+        control,
+        replay.inputs,
+        on_step=on_step,
+        recorded=replay.recorded(robot, control),
+        source_sha256=log_sha256(log_path),
+    )
+    write_result_dir(result, out_dir)
+    return ReplayOutcome(result, identified, replay.notes)
+
+
+def report_to_file(
+    directories: Sequence[Path], html_path: Path, png_dir: Path | None = None
+) -> ReportSummary:
+    """The HTML report of result directories, or the page of one sweep directory.
+
+    Raises:
+        BadResultError: bad or inconsistent input, or an output path that cannot be used.
+    """
+    if len(directories) == 1 and is_sweep_dir(directories[0]):
+        from coordtool.sweep.page import write_sweep_report  # Dask is imported for sweeps only
+
+        return write_sweep_report(Path(directories[0]), Path(html_path), png_dir)
+    from coordtool.report.page import write_report  # matplotlib is imported for reports only
+
+    return write_report(directories, html_path, png_dir)

@@ -1,0 +1,1 @@
+"""Benchmarks (`make bench`) and the generator of docs/results.md (`make results`)."""

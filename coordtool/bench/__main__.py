@@ -1,0 +1,201 @@
+"""`make bench`: closed-loop speed against a Pinocchio floor, simulate's time and memory, I/O."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.loop import run_controller
+from coordtool.scenarios import build_inputs, load_scenario
+from coordtool.settings.robot import load_robot
+
+__all__ = ["floor_step_s", "loop_step_s", "main", "simulate_process"]
+
+
+def floor_step_s(robot: MobileManipulator, steps: int = 20_000) -> float:
+    """Seconds per step of the floor: arm FK + frame Jacobian (Pinocchio) + one 6x9 solve."""
+    model, data = robot.model, robot.model.createData()
+    frame = model.getFrameId(robot.config.ee_frame)
+    rng = np.random.default_rng(0)
+    qs = robot.home + 0.1 * rng.standard_normal((steps, robot.n_joints))
+    J = np.empty((6, 9))
+    J[:, :2] = 0.3
+    rhs = np.ones(6)
+    start = time.perf_counter()
+    for q in qs:
+        # Pinocchio's cheapest route to both: one pass along the frame's support
+        J[:, 2:] = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
+        data.oMf[frame].homogeneous  # noqa: B018  (the pose, as the loop reads it)
+        np.linalg.solve(J @ J.T, rhs)
+    return (time.perf_counter() - start) / steps
+
+
+def loop_step_s(robot: MobileManipulator, controller: str, duration_s: float) -> tuple[int, float]:
+    """(steps, seconds per closed-loop step) of one controller on the spaceball scenario.
+
+    A step is everything the loop does per period: the controller (and its plan), the
+    plant, the contour tracker and the recording.
+    """
+    scenario = load_scenario("spaceball")
+    inputs = build_inputs(scenario, robot, duration_s=duration_s)
+    start = time.perf_counter()
+    trace = run_controller(controller, robot, scenario.plant, scenario.controller, inputs)
+    return trace.steps, (time.perf_counter() - start) / trace.steps
+
+
+@dataclass(frozen=True, slots=True)
+class ProcessRun:
+    """Wall time and peak resident memory of one child process."""
+
+    wall_s: float
+    peak_rss_mib: float
+
+
+def _simulate_command(*args: str) -> list[str]:
+    """`coordtool simulate --scenario spaceball ARGS` in this interpreter."""
+    cli = "from coordtool.app.cli import main; main()"
+    return [sys.executable, "-c", cli, "simulate", "--scenario", "spaceball", *args]
+
+
+def simulate_process(duration_s: float, out_dir: Path) -> ProcessRun:
+    """Run `coordtool simulate` on the spaceball scenario as its own process."""
+    cmd = _simulate_command("--duration", str(duration_s), "--out", str(out_dir))
+    start = time.perf_counter()
+    with tempfile.TemporaryFile() as err:
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - start
+        if status != 0:
+            err.seek(0)
+            raise RuntimeError(f"simulate --duration {duration_s} failed: {err.read()!r}")
+    return ProcessRun(wall, usage.ru_maxrss / 1024.0)
+
+
+def _best(fn: Callable[[], float], repeats: int) -> float:
+    return min(fn() for _ in range(repeats))
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Measure everything in one run, print a table, write bench.json."""
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--out", type=Path, default=Path("bench.json"))
+    parser.add_argument("--quick", action="store_true", help="short sessions (a smoke run)")
+    args = parser.parse_args(argv)
+    short, long = (60.0, 300.0) if args.quick else (600.0, 3600.0)
+    robot = load_robot()
+    results: dict[str, object] = {"machine": {"cpus": os.cpu_count()}}
+
+    def say(text: str) -> None:
+        print(text, file=sys.stderr, flush=True)
+
+    say("floor and controller steps ...")
+    floor = _best(lambda: floor_step_s(robot), 3)
+    steps: dict[str, dict[str, float]] = {}
+    for name in ("traditional", "perceptive"):
+        n, per = min((loop_step_s(robot, name, 60.0) for _ in range(2)), key=lambda r: r[1])
+        steps[name] = {
+            "steps": n,
+            "us_per_step": per * 1e6,
+            "steps_per_s": 1.0 / per,
+            "ratio_to_floor": per / floor,
+        }
+    results["floor_us_per_step"] = floor * 1e6
+    results["closed_loop"] = steps
+
+    say(f"both controllers in-process on a {short:.0f} s session ...")
+    start = time.perf_counter()
+    for name in ("traditional", "perceptive"):
+        loop_step_s(robot, name, short)
+    results["controllers_session_s"] = {"session_s": short, "wall_s": time.perf_counter() - start}
+
+    with tempfile.TemporaryDirectory(prefix="coordtool-bench-") as tmp:
+        say(f"coordtool simulate, {short:.0f} s and {long:.0f} s sessions ...")
+        a = simulate_process(short, Path(tmp) / "short")
+        b = simulate_process(long, Path(tmp) / "long")
+        results["simulate"] = {
+            "short": {"session_s": short, **asdict(a)},
+            "long": {"session_s": long, **asdict(b)},
+            "long_over_short": b.wall_s / a.wall_s,
+        }
+        say("log reading ...")
+        from coordtool.bench.logs import make_joint_state_log, measure_joint_state_read_rate
+
+        log = make_joint_state_log(Path(tmp) / "joints.mcap")
+        rates = measure_joint_state_read_rate(log)
+        results["joint_state_read"] = {
+            "coordtool_msgs_per_s": rates.coordtool_msgs_per_s,
+            "rosbags_msgs_per_s": rates.rosbags_msgs_per_s,
+            "ratio": rates.coordtool_msgs_per_s / rates.rosbags_msgs_per_s,
+        }
+        say("report of two 30 s runs ...")
+        from coordtool.bench.report import measure_report_time
+
+        dirs = []
+        for seed in (0, 1):
+            d = Path(tmp) / f"sb{seed}"
+            subprocess.run(
+                _simulate_command("--seed", str(seed), "--out", str(d)),
+                check=True,
+                stdout=subprocess.DEVNULL,
+            )
+            dirs.append(d)
+        timing = measure_report_time(dirs)
+        results["report"] = {"seconds": timing.seconds, "html_bytes": timing.html_bytes}
+    say("sweep engine ...")
+    from coordtool.bench.sweep import measure_sweep
+
+    sweep = measure_sweep()
+    results["sweep"] = asdict(sweep)
+
+    args.out.write_text(json.dumps(results, indent=2, default=str) + "\n")
+    _print_table(results)
+
+
+def _print_table(r: dict) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="coordtool bench (one run, this machine)")
+    table.add_column("figure")
+    table.add_column("value", justify="right")
+    table.add_row("floor: FK + Jacobian + 6x9 solve", f"{r['floor_us_per_step']:.1f} us/step")
+    for name, s in r["closed_loop"].items():
+        table.add_row(
+            f"{name} closed-loop step",
+            f"{s['us_per_step']:.1f} us "
+            f"({s['steps_per_s']:.0f}/s, {s['ratio_to_floor']:.2f}x floor)",
+        )
+    c = r["controllers_session_s"]
+    table.add_row(f"both controllers, {c['session_s']:.0f} s session", f"{c['wall_s']:.2f} s")
+    sim = r["simulate"]
+    for key in ("short", "long"):
+        table.add_row(
+            f"simulate {sim[key]['session_s']:.0f} s session",
+            f"{sim[key]['wall_s']:.1f} s, {sim[key]['peak_rss_mib']:.0f} MiB peak",
+        )
+    table.add_row("simulate long / short", f"{sim['long_over_short']:.2f}x")
+    j = r["joint_state_read"]
+    table.add_row(
+        "JointState read vs rosbags", f"{j['ratio']:.2f}x ({j['coordtool_msgs_per_s']:.0f} msg/s)"
+    )
+    table.add_row("report of two 30 s runs", f"{r['report']['seconds']:.2f} s")
+    sw = r["sweep"]
+    table.add_row("sweep scaling 2 vs 1 workers", f"{sw['scaling_ratio']:.2f}x")
+    table.add_row("sweep engine overhead per run", f"{sw['overhead_per_run_s'] * 1e3:.0f} ms")
+    Console().print(table)
+
+
+if __name__ == "__main__":
+    main()

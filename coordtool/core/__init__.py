@@ -1,0 +1,1 @@
+"""The paper's model, pure: kinematics, settings, commands, plant, controllers, loop, metrics."""

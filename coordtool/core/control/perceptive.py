@@ -1,0 +1,107 @@
+"""Planning and control in the perceptive reference frame (eq. 15-16)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from coordtool.core.control.base import RELEASE_BEHIND, ControlOutput
+from coordtool.core.control.plan import MotionPlan
+from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.settings import ControllerSettings
+from coordtool.core.state import Measurement
+from coordtool.kernels.control import perceptive_command
+
+__all__ = ["PerceptiveController"]
+
+
+class PerceptiveController:
+    """Eq. 16 at s* = min(s_b, s_a), with the plan extended online from the commands.
+
+    u_b = (J_b^u)^-1 (rdot_b^d(s*) + k_b (r_b^d(s*) - r_b))
+    u_a = J_a^+ (rdot_a^d(s*) + k_a (r_a^d(s*) - r_a))
+          + (I - J_a^+ J_a) (u_a^d(s*) + k_posture (q^d(s*) - q))
+
+    The null-space term (not in the paper) keeps the arm on the plan's posture: the
+    plan's joint velocities, so that on an ideal robot the arm follows the plan exactly
+    instead of only its end-effector, and a pull towards the plan's joints, so that the
+    redundancy cannot drift until a joint stops at a limit the plan avoids (which stops
+    s_a, and so s*, for good).
+
+    The subsystem that is ahead (its own s above s*) has its feed-forward scaled by
+    sigma = (ds*/dt) / (ds/dt of the plan) in [0, 1]: it moves at the pace at which s*
+    actually advances, so it waits for the slower one instead of running ahead of a
+    frozen reference by rdot / k (the paper: "slow down the motion of the faster one
+    until the slower one catches up"). The subsystem that sets s* keeps the full plan
+    feed-forward, so it is never starved of its own drive.
+    """
+
+    name = "perceptive"
+
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        settings: ControllerSettings,
+        initial: Measurement,
+        t0_s: float,
+    ) -> None:
+        self.robot = robot
+        self.settings = settings
+        self.plan = MotionPlan(robot, settings, initial, t0_s)
+        self.desired = self.plan.desired
+        self._k_b = 0
+        self._k_a = 0
+        self._s_star = 0.0
+        self._world_reference = settings.arm_reference == "world"
+
+    def step(self, twist: np.ndarray, meas: Measurement, dt_s: float) -> ControlOutput:
+        """Extend the plan by the new command, locate s* from the measurement, apply eq. 16."""
+        plan, robot, settings = self.plan, self.robot, self.settings
+        # s* for this instant uses the plan up to the newest command, never beyond it.
+        plan.extend(twist, dt_s)
+        arm = robot.arm(meas.q)
+        proj_b = plan.project_base(meas, self._k_b)
+        proj_a = plan.project_arm(arm.T_arm_ee, self._k_a)
+        self._k_b, self._k_a = proj_b.k, proj_a.k
+        u = np.empty(robot.n_u)
+        T_world_ee = np.empty((4, 4))
+        p_ref = np.empty(3)
+        R_ref = np.empty((3, 3))
+        self._s_star = perceptive_command(
+            u,
+            T_world_ee,
+            p_ref,
+            R_ref,
+            plan.table,
+            plan.desired,
+            proj_b.s,
+            proj_a.s,
+            self._s_star,
+            dt_s,
+            arm.J_a,
+            arm.T_arm_ee,
+            meas.q,
+            meas.base,
+            meas.d_b,
+            robot.T_base_arm,
+            robot.J_bu_inv,
+            settings.k_b,
+            settings.k_a,
+            settings.k_posture,
+            settings.damping,
+            settings.lead_tol_m,
+            self._world_reference,
+        )
+        return ControlOutput(
+            u=u,
+            p_ref=p_ref,
+            R_ref=R_ref,
+            T_world_ee=T_world_ee,
+            s_star=self._s_star,
+            s_b=proj_b.s,
+            s_a=proj_a.s,
+        )
+
+    def release_before(self, k: int) -> None:
+        """The caller needs no desired-path node before k; nor does s* far behind its own."""
+        own = min(self._k_b, self._k_a) - RELEASE_BEHIND
+        self.plan.release_before(min(k, own))

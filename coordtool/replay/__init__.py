@@ -1,0 +1,1 @@
+"""Replay a robot log: the operator's commands, the recorded motion and the identified plant."""

@@ -1,0 +1,285 @@
+"""A recording (from coordtool.logs) -> the same SimInputs simulate builds, plus what it did."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from enum import StrEnum
+from types import MappingProxyType
+
+import numpy as np
+
+from coordtool.core.commands import BlockEvent, CommandStream, InitialState
+from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.loop import SimInputs
+from coordtool.core.settings import ControllerSettings
+from coordtool.core.trace import ControllerTrace
+from coordtool.errors import BadConfigError, BadLogError, MissingTopicError
+from coordtool.logs import Recording
+from coordtool.replay.identify import ArmSamples, BaseSamples, IdentifiedPlant, identify_plant
+from coordtool.replay.recorded import MeasuredMotion, recorded_trace
+
+__all__ = [
+    "TIME_TOLERANCE_S",
+    "CommandFrame",
+    "ReplayInputs",
+    "ReplaySettings",
+    "command_stream",
+    "hold",
+    "identify_recording",
+    "initial_state",
+    "measured_motion",
+    "replay_inputs",
+    "world_twists",
+]
+
+# Log times are stored in whole nanoseconds; a sample this close after a control instant
+# counts as already there, so a log written on the control grid is read back on it.
+TIME_TOLERANCE_S = 1e-6
+
+
+class CommandFrame(StrEnum):
+    """The frame the spaceball's twists are expressed in (``--command-frame``).
+
+    WORLD: already world-aligned (coordtool's own logs, the paper's convention).
+    BASE: the mobile base frame; rotated into the world by the recorded base heading.
+    TOOL: the end-effector frame; rotated by the recorded end-effector orientation.
+    Both rotations use the latest measurement at or before each twist (what a real-time
+    teleoperation node would have had), the first one before the first measurement.
+    """
+
+    WORLD = "world"
+    BASE = "base"
+    TOOL = "tool"
+
+
+@dataclass(frozen=True, slots=True)
+class ReplaySettings:
+    """How a recording becomes closed-loop inputs.
+
+    Attributes:
+        command_frame: frame of the logged twists.
+        scale: factor on every twist (e.g. a spaceball's counts to m/s); > 0.
+        rate_hz: control rate; the commands are resampled onto its grid.
+        seed: seed of the plant's noise.
+        tail_max_s: longest run after the last command [s].
+    """
+
+    command_frame: CommandFrame = CommandFrame.WORLD
+    scale: float = 1.0
+    rate_hz: float = 100.0
+    seed: int = 0
+    tail_max_s: float = 20.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.scale) and self.scale > 0):
+            raise BadConfigError(f"--scale {self.scale}: expected a positive number")
+        if not (math.isfinite(self.rate_hz) and self.rate_hz > 0):
+            raise BadConfigError(f"--rate {self.rate_hz}: expected a positive number of Hz")
+        if self.seed < 0:
+            raise BadConfigError(f"--seed {self.seed}: expected a non-negative integer")
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayInputs:
+    """A recording turned into a run's inputs.
+
+    Attributes:
+        inputs: what simulate would build: commands on the control grid, initial state.
+        motion: the measured joints and base pose, when the log holds both.
+        notes: what was assumed or chosen, one phrase each, for the CLI to print.
+    """
+
+    inputs: SimInputs
+    motion: MeasuredMotion | None
+    notes: tuple[str, ...]
+
+    def recorded(
+        self, robot: MobileManipulator, control: ControllerSettings
+    ) -> ControllerTrace | None:
+        """What the real robot did, on the control grid, with the errors of a controller."""
+        if self.motion is None:
+            return None
+        return recorded_trace(robot, control, self.inputs, self.motion)
+
+
+def hold(t_samples_s: np.ndarray, t_query_s: np.ndarray) -> np.ndarray:
+    """Index (M,) of the latest sample at or before each query time (0 before the first).
+
+    Args:
+        t_samples_s: (N,) non-decreasing sample times [s].
+        t_query_s: (M,) query times [s].
+    """
+    idx = np.searchsorted(t_samples_s, t_query_s + TIME_TOLERANCE_S, side="right") - 1
+    return np.clip(idx, 0, None)
+
+
+def _yaw_rotations(theta_rad: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) rotations about world z."""
+    c, s = np.cos(theta_rad), np.sin(theta_rad)
+    R = np.zeros((theta_rad.size, 3, 3))
+    R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1.0
+    return R
+
+
+def _base_rotations(rec: Recording, robot: MobileManipulator, t_s: np.ndarray) -> np.ndarray:
+    if rec.base is None:
+        raise MissingTopicError(
+            f"{rec.path}: --command-frame base needs the base pose; the log has no odometry "
+            "or /tf to base_link (choose a topic with --odom-topic)"
+        )
+    del robot
+    return _yaw_rotations(rec.base.theta_rad[hold(rec.base.t_s, t_s)])
+
+
+def _tool_rotations(rec: Recording, robot: MobileManipulator, t_s: np.ndarray) -> np.ndarray:
+    if rec.ee_pose is not None:
+        return rec.ee_pose.T[hold(rec.ee_pose.t_s, t_s), :3, :3]
+    motion = measured_motion(rec)
+    if motion is None:
+        raise MissingTopicError(
+            f"{rec.path}: --command-frame tool needs the end-effector orientation; the log has "
+            "no PoseStamped end-effector pose and not both joint states and a base pose"
+        )
+    k = hold(motion.t_s, t_s)
+    return np.stack([robot.fk(motion.base[i], motion.q[i])[:3, :3] for i in k])
+
+
+_ROTATIONS: Mapping[
+    CommandFrame, Callable[[Recording, MobileManipulator, np.ndarray], np.ndarray]
+] = MappingProxyType({CommandFrame.BASE: _base_rotations, CommandFrame.TOOL: _tool_rotations})
+
+
+def world_twists(
+    rec: Recording, robot: MobileManipulator, frame: CommandFrame, scale: float
+) -> np.ndarray:
+    """(N, 6) the logged twists, scaled and world-aligned (at the end-effector point)."""
+    twist = rec.commands.twist * scale
+    if frame is CommandFrame.WORLD:
+        return twist
+    R = _ROTATIONS[frame](rec, robot, rec.commands.t_s)
+    return np.concatenate(
+        [np.einsum("nij,nj->ni", R, twist[:, :3]), np.einsum("nij,nj->ni", R, twist[:, 3:])],
+        axis=1,
+    )
+
+
+def command_stream(
+    rec: Recording, t_s: np.ndarray, twist: np.ndarray, rate_hz: float
+) -> CommandStream:
+    """The commands zero-order held onto the control grid t0 + k / rate_hz.
+
+    The session runs from the first command message to the last: the last message
+    starts the operator's release (in coordtool's own logs it is the zero twist at the
+    end of the session), so it is not held.
+
+    Args:
+        rec: the recording (for errors).
+        t_s: (N,) message times [s]; twist: (N, 6) world-aligned twists.
+        rate_hz: control rate.
+    """
+    t0, t1 = float(t_s[0]), float(t_s[-1])
+    if not t1 > t0:
+        raise BadLogError(
+            f"{rec.path}: {rec.commands.topic}: {t_s.size} command message(s) spanning no "
+            "time; expected an operator session (at least two messages at different times)"
+        )
+    n = max(1, math.ceil((t1 - t0) * rate_hz - 1e-9))
+    grid = t0 + np.arange(n) * (1.0 / rate_hz)
+    return CommandStream(grid, twist[hold(t_s, grid)].copy(), t_end_s=t1)
+
+
+def measured_motion(rec: Recording) -> MeasuredMotion | None:
+    """Measured arm joints and base pose on the joint states' times, when the log has both."""
+    if rec.arm is None or rec.base is None or not rec.arm.t_s.size or not rec.base.t_s.size:
+        return None
+    t = rec.arm.t_s
+    base = np.column_stack(
+        [np.interp(t, rec.base.t_s, v) for v in (rec.base.x_m, rec.base.y_m, rec.base.theta_rad)]
+    )
+    u = np.zeros((t.size, 2 + rec.arm.q.shape[1]))
+    u[:, 2:] = rec.arm.qd
+    if rec.wheels is not None and rec.wheels.t_s.size:
+        for j in range(2):
+            u[:, j] = np.interp(t, rec.wheels.t_s, rec.wheels.qd[:, j])
+    return MeasuredMotion(t_s=t, q=rec.arm.q, base=base, u=np.nan_to_num(u))
+
+
+def initial_state(
+    rec: Recording, robot: MobileManipulator, t_start_s: float
+) -> tuple[InitialState, tuple[str, ...]]:
+    """The measured state when the session starts (latest sample at or before it).
+
+    Falls back to the robot's home posture and the world origin, with a note each.
+    """
+    notes = []
+    if rec.arm is not None and rec.arm.t_s.size:
+        q = rec.arm.q[hold(rec.arm.t_s, np.array([t_start_s]))[0]].astype(float)
+    else:
+        q = np.asarray(robot.home, float).copy()
+        notes.append("initial joints: none in the log; starting from the robot's home posture")
+    if rec.base is not None and rec.base.t_s.size:
+        i = hold(rec.base.t_s, np.array([t_start_s]))[0]
+        base = np.array([rec.base.x_m[i], rec.base.y_m[i], rec.base.theta_rad[i]], float)
+    else:
+        base = np.zeros(3)
+        notes.append("initial base pose: none in the log; starting at the world origin")
+    return InitialState(base, q), tuple(notes)
+
+
+def replay_inputs(
+    rec: Recording,
+    robot: MobileManipulator,
+    settings: ReplaySettings,
+    events: tuple[BlockEvent, ...] = (),
+) -> ReplayInputs:
+    """The closed-loop inputs of a recording; times are those of the recording [s].
+
+    Args:
+        rec: the recording; its times count from its earliest kept message.
+        robot: the robot replayed (its joint count must match the log's).
+        settings: command frame, scale, rate, seed.
+        events: obstacles, in the recording's time [s].
+    """
+    twist = world_twists(rec, robot, settings.command_frame, settings.scale)
+    commands = command_stream(rec, rec.commands.t_s, twist, settings.rate_hz)
+    initial, notes = initial_state(rec, robot, commands.t_start_s)
+    motion = measured_motion(rec)
+    if motion is None:
+        notes += ("recorded: the log lacks joint states or a base pose; no recorded entry",)
+    inputs = SimInputs(
+        scenario=f"replay:{rec.path.name}",
+        source=str(rec.path),
+        commands=commands,
+        initial=initial,
+        events=events,
+        rate_hz=settings.rate_hz,
+        tail_max_s=settings.tail_max_s,
+        seed=settings.seed,
+    )
+    return ReplayInputs(inputs, motion, (*rec.notes, *notes))
+
+
+def identify_recording(rec: Recording, robot: MobileManipulator) -> IdentifiedPlant:
+    """Fit the plant from a recording's commanded (JointState velocity) and measured motion.
+
+    Base: wheel velocities as the commands, the base pose as the measured motion. Arm:
+    joint velocities as the commands, joint positions as the measured motion. A part
+    whose velocities are missing (NaN) or whose pose is absent is not fitted.
+    """
+    base = arm = None
+    if rec.wheels is not None and rec.base is not None and np.all(np.isfinite(rec.wheels.qd)):
+        b = rec.base
+        base = BaseSamples(
+            rec.wheels.t_s,
+            rec.wheels.qd,
+            b.t_s,
+            np.column_stack([b.x_m, b.y_m, b.theta_rad]),
+            robot.wheel_radius,
+            robot.track_width,
+            robot.wheel_speed_limit,
+        )
+    if rec.arm is not None and np.all(np.isfinite(rec.arm.qd)):
+        arm = ArmSamples(rec.arm.t_s, rec.arm.q, rec.arm.qd, np.asarray(robot.qd_max, float))
+    return identify_plant(base, arm)

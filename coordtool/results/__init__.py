@@ -1,0 +1,1 @@
+"""The result directory format, both directions: metrics.json, timeseries.parquet, log.mcap."""

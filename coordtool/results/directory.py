@@ -1,0 +1,167 @@
+"""A finished run (traces, metrics, settings) and its result directory, written atomically."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from types import MappingProxyType
+from typing import TYPE_CHECKING
+
+from coordtool import __version__
+from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.loop import SimInputs, simulate
+from coordtool.core.metrics import METRICS_SCHEMA, ControllerMetrics, controller_metrics
+from coordtool.core.settings import ControllerSettings, PlantSettings
+from coordtool.core.trace import ControllerTrace
+from coordtool.errors import CoordtoolError
+from coordtool.logs.mcap_writer import write_trace_log
+from coordtool.results.timeseries_writer import timeseries_frame, write_timeseries
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+__all__ = ["METRICS_SCHEMA", "WRITERS", "RunResult", "run", "write_result_dir"]
+
+
+@dataclass(frozen=True, slots=True)
+class RunResult:
+    """Every controller's trace and metrics for one set of inputs and settings."""
+
+    inputs: SimInputs
+    robot: MobileManipulator
+    plant: PlantSettings
+    control: ControllerSettings
+    traces: tuple[ControllerTrace, ...]
+    metrics: Mapping[str, ControllerMetrics]
+    source_sha256: str | None = None
+
+    @property
+    def duration_s(self) -> float:
+        """Longest controller run [s], from the first command."""
+        t0 = self.inputs.window_s[0]
+        return max(float(tr.t_s[-1]) - t0 for tr in self.traces if tr.steps)
+
+    def timeseries(self) -> pd.DataFrame:
+        """All controllers' rows of timeseries.parquet, as one table (a copy of every trace).
+
+        write_result_dir does not use it: it streams the file from the traces.
+        """
+
+        return timeseries_frame(self.traces)
+
+    def metrics_document(self) -> dict[str, object]:
+        """The content of metrics.json (schema coordtool.metrics/1)."""
+        robot = self.robot
+        return {
+            "schema": METRICS_SCHEMA,
+            "coordtool_version": __version__,
+            "scenario": self.inputs.scenario,
+            "source": self.inputs.source,
+            "source_sha256": self.source_sha256,
+            "duration_s": self.duration_s,
+            "window_s": list(self.inputs.window_s),
+            "events": [
+                {"target": e.target.value, "start": e.start_s, "end": e.end_s}
+                for e in (() if self.plant.ideal else self.inputs.events)
+            ],
+            "seed": self.inputs.seed,
+            "rate_hz": self.inputs.rate_hz,
+            "robot": {
+                "name": robot.name,
+                "wheel_radius_m": robot.wheel_radius,
+                "track_width_m": robot.track_width,
+                "wheel_speed_limit_rad_s": robot.wheel_speed_limit,
+                "joint_velocity_limit_rad_s": robot.qd_max.tolist(),
+                "joint_names": list(robot.joint_names),
+            },
+            "plant": asdict(self.plant),
+            "controller_settings": asdict(self.control),
+            "controllers": {name: m.to_json() for name, m in self.metrics.items()},
+        }
+
+
+def run(
+    robot: MobileManipulator,
+    plant: PlantSettings,
+    control: ControllerSettings,
+    inputs: SimInputs,
+    on_step: Callable[[int], None] | None = None,
+    recorded: ControllerTrace | None = None,
+    source_sha256: str | None = None,
+) -> RunResult:
+    """Simulate both controllers on the inputs and compute their metrics.
+
+    Args:
+        recorded: what the real robot did, when the inputs come from a log; it gets
+            metrics over the same window and is kept beside the controllers.
+    """
+    traces = simulate(robot, plant, control, inputs, on_step=on_step)
+    if recorded is not None:
+        traces = (*traces, recorded)
+    metrics = {tr.controller: controller_metrics(tr, inputs.window_s) for tr in traces}
+    return RunResult(
+        inputs, robot, plant, control, traces, MappingProxyType(metrics), source_sha256
+    )
+
+
+Writer = Callable[[RunResult, Path], None]
+
+
+def _write_metrics(result: RunResult, path: Path) -> None:
+    path.write_text(json.dumps(result.metrics_document(), indent=2) + "\n")
+
+
+def _write_timeseries(result: RunResult, path: Path) -> None:
+    write_timeseries(path, result.traces)
+
+
+def _write_log(result: RunResult, path: Path) -> None:
+    write_trace_log(path, result.robot, result.traces, result.inputs.commands)
+
+
+WRITERS: Mapping[str, Writer] = MappingProxyType(
+    {
+        "metrics.json": _write_metrics,
+        "timeseries.parquet": _write_timeseries,
+        "log.mcap": _write_log,
+    }
+)
+
+
+def write_result_dir(
+    result: RunResult, out_dir: Path, writers: Mapping[str, Writer] = WRITERS
+) -> None:
+    """Write metrics.json, timeseries.parquet and log.mcap into out_dir.
+
+    Everything is written into a temporary sibling directory first and moved into place
+    at the end, so a failure leaves no half-written output behind. Each writer streams
+    from the traces in bounded pieces: no whole-run table is built.
+    """
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise CoordtoolError(f"--out {out_dir}: exists and is not a directory")
+    try:
+        out_dir.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise CoordtoolError(f"--out {out_dir}: cannot create its folder ({err.strerror})") from err
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    try:
+        umask = os.umask(0)
+        os.umask(umask)
+        tmp.chmod(0o777 & ~umask)  # mkdtemp makes it private; results are shared files
+        for name, writer in writers.items():
+            writer(result, tmp / name)
+        if not out_dir.exists():
+            os.replace(tmp, out_dir)
+            return
+        for name in writers:
+            os.replace(tmp / name, out_dir / name)
+    except OSError as err:
+        raise CoordtoolError(f"--out {out_dir}: cannot write results ({err})") from err
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)

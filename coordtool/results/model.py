@@ -1,0 +1,179 @@
+"""Typed, frozen contents of one result directory: run facts, metrics and series."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from coordtool.core.metrics import ControllerMetrics as Metrics
+
+__all__ = [
+    "CONTROLLER_ORDER",
+    "BlockInterval",
+    "ControllerMetrics",
+    "ControllerSeries",
+    "RobotLimits",
+    "Run",
+    "RunInfo",
+    "Setting",
+    "SettingsGroup",
+    "controller_sort_key",
+]
+
+CONTROLLER_ORDER = ("traditional", "perceptive", "recorded")
+"""Display order of the known controllers; any others follow alphabetically."""
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerMetrics:
+    """One controller's entry of metrics.json: its name and its metrics (null read as NaN).
+
+    Error statistics cover the operator's window; command peaks cover the whole run.
+    """
+
+    name: str
+    values: Metrics
+
+
+@dataclass(frozen=True, slots=True)
+class BlockInterval:
+    """An obstacle event: ``target`` ("base" or "arm") is stopped during [start_s, end_s)."""
+
+    target: str
+    start_s: float
+    end_s: float
+
+
+@dataclass(frozen=True, slots=True)
+class RobotLimits:
+    """The robot's name and the speed limits drawn beside the commands."""
+
+    name: str
+    wheel_speed_limit_rad_s: float
+    joint_velocity_limit_rad_s: tuple[float, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Setting:
+    """One flattened setting, e.g. ``base.wheel_radius_m`` = ``0.2667``."""
+
+    key: str
+    value: str
+
+
+@dataclass(frozen=True, slots=True)
+class SettingsGroup:
+    """A titled list of settings (robot, plant, controllers)."""
+
+    title: str
+    items: tuple[Setting, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class RunInfo:
+    """The facts of metrics.json other than the per-controller numbers."""
+
+    scenario: str
+    source: str
+    source_sha256: str | None
+    coordtool_version: str
+    duration_s: float
+    window_s: tuple[float, float]
+    events: tuple[BlockInterval, ...]
+    seed: int | None
+    rate_hz: float
+    robot: RobotLimits
+    settings: tuple[SettingsGroup, ...]
+    metrics: tuple[ControllerMetrics, ...]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class ControllerSeries:
+    """The time series of one controller (rows of timeseries.parquet), as float arrays.
+
+    Attributes:
+        name: controller name.
+        t: (N,) time [s].
+        x, y, yaw: actual end-effector position [m] and yaw [rad].
+        x_d, y_d: reference end-effector position [m].
+        e_pos, e_yaw, e_rot, e_contour: position [m], yaw [rad], rotation [rad] and
+            contour [m] errors.
+        lag: how far behind the operator's timing the end-effector is [s].
+        s_d, s_star, s_a, s_b: operator progress and perceptive references (NaN if unused).
+        u_wheel: (N, 2) commanded wheel speeds u_l, u_r [rad/s].
+        u_joint: (N, 7) commanded joint speeds u_1..u_7 [rad/s].
+        base_x, base_y: measured base position [m].
+        blocked_base, blocked_arm: (N,) bool, whether an obstacle stops that part.
+    """
+
+    name: str
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    yaw: np.ndarray
+    x_d: np.ndarray
+    y_d: np.ndarray
+    e_pos: np.ndarray
+    e_yaw: np.ndarray
+    e_rot: np.ndarray
+    e_contour: np.ndarray
+    lag: np.ndarray
+    s_d: np.ndarray
+    s_star: np.ndarray
+    s_a: np.ndarray
+    s_b: np.ndarray
+    u_wheel: np.ndarray
+    u_joint: np.ndarray
+    base_x: np.ndarray
+    base_y: np.ndarray
+    blocked_base: np.ndarray
+    blocked_arm: np.ndarray
+
+    @property
+    def steps(self) -> int:
+        """Number of control steps."""
+        return int(self.t.size)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Run:
+    """One loaded result directory.
+
+    Attributes:
+        directory: where it was read from.
+        label: short unique name for the page (the directory name, or more if ambiguous).
+        info: metrics.json facts and numbers.
+        series: one entry per controller, in display order.
+    """
+
+    directory: Path
+    label: str
+    info: RunInfo
+    series: tuple[ControllerSeries, ...]
+
+    @property
+    def controllers(self) -> tuple[str, ...]:
+        """Controller names in display order."""
+        return tuple(s.name for s in self.series)
+
+    @property
+    def t_end_s(self) -> float:
+        """Time of the last step of any controller."""
+        return max(float(s.t[-1]) for s in self.series if s.t.size)
+
+    def metrics_of(self, name: str) -> ControllerMetrics | None:
+        """The metrics of controller ``name``, or None if the run has no such controller."""
+        return next((m for m in self.info.metrics if m.name == name), None)
+
+    def series_of(self, name: str) -> ControllerSeries | None:
+        """The series of controller ``name``, or None if the run has no such controller."""
+        return next((s for s in self.series if s.name == name), None)
+
+
+def controller_sort_key(name: str) -> tuple[int, str]:
+    """Sort key putting traditional, perceptive, recorded first, then the rest by name."""
+    if name in CONTROLLER_ORDER:
+        return (CONTROLLER_ORDER.index(name), "")
+    return (len(CONTROLLER_ORDER), name)

@@ -1,0 +1,102 @@
+"""TOML at the edge: read a file, build settings dataclasses from tables, one number rule."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import MISSING, fields
+from pathlib import Path
+from typing import Any, TypeVar
+
+from coordtool.errors import BadConfigError
+
+__all__ = ["number_list", "read_toml", "settings_from_table"]
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    """Read a TOML file, turning every failure into a BadConfigError naming the file."""
+    try:
+        with path.open("rb") as handle:
+            return tomllib.load(handle)
+    except FileNotFoundError as err:
+        raise BadConfigError(f"{path}: no such file") from err
+    except IsADirectoryError as err:
+        raise BadConfigError(f"{path}: is a directory, expected a TOML file") from err
+    except tomllib.TOMLDecodeError as err:
+        raise BadConfigError(f"{path}: not valid TOML ({err})") from err
+    except UnicodeDecodeError as err:
+        raise BadConfigError(f"{path}: not a text file") from err
+
+
+T = TypeVar("T")
+
+
+def settings_from_table(cls: type[T], table: Mapping[str, Any], where: str) -> T:
+    """Build a frozen settings dataclass from a TOML table, rejecting unknown keys.
+
+    Args:
+        cls: the dataclass type.
+        table: the TOML table.
+        where: how to name the table in errors, e.g. ``"scenario.toml [plant]"``.
+    """
+    if not isinstance(table, Mapping):
+        raise BadConfigError(f"{where}: expected a table")
+    known = {f.name: f for f in fields(cls)}  # type: ignore[arg-type]
+    kwargs: dict[str, Any] = {}
+    for key, value in table.items():
+        if key not in known:
+            raise BadConfigError(
+                f"{where}: unknown key {key!r}; expected one of {', '.join(sorted(known))}"
+            )
+        default = known[key].default
+        kwargs[key] = _coerce(value, None if default is MISSING else default, f"{where} {key}")
+    try:
+        return cls(**kwargs)
+    except TypeError as err:
+        raise BadConfigError(f"{where}: {err}") from err
+
+
+def _coerce(value: Any, default: Any, where: str) -> Any:
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise BadConfigError(f"{where} = {value!r}: expected true or false")
+        return value
+    if isinstance(default, int) and not isinstance(default, bool):
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise BadConfigError(f"{where} = {value!r}: expected an integer")
+        return value
+    if isinstance(default, float) or default is None:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            if default is None and isinstance(value, list | str):
+                return tuple(value) if isinstance(value, list) else value
+            raise BadConfigError(f"{where} = {value!r}: expected a number")
+        return float(value)
+    if isinstance(default, tuple):
+        if not isinstance(value, list) or len(value) != len(default):
+            raise BadConfigError(f"{where} = {value!r}: expected a list of {len(default)} values")
+        return tuple(_coerce(v, d, where) for v, d in zip(value, default, strict=True))
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise BadConfigError(f"{where} = {value!r}: expected a string")
+        return value
+    return value
+
+
+def number_list(value: Any, n: int | None, where: str) -> tuple[float, ...]:
+    """A TOML list of n finite numbers (any length when n is None), as floats.
+
+    Raises:
+        BadConfigError: naming ``where`` and the value.
+    """
+    if (
+        not isinstance(value, list)
+        or (n is not None and len(value) != n)
+        or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+            for v in value
+        )
+    ):
+        size = f"{n} " if n is not None else ""
+        raise BadConfigError(f"{where} = {value!r}: expected a list of {size}numbers")
+    return tuple(float(v) for v in value)

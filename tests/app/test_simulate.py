@@ -1,0 +1,128 @@
+"""`coordtool simulate`: output files, and one clear line for every kind of bad input."""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+
+from coordtool.core.metrics import METRIC_NAMES
+from coordtool.core.trace import TIMESERIES_COLUMNS
+from tests.support.cli import assert_one_line_error, run_cli
+
+METRIC_KEYS = set(METRIC_NAMES)
+
+
+def test_simulate_writes_the_result_directory(tmp_path):
+    out = tmp_path / "run"
+    proc = run_cli(
+        "simulate",
+        "--scenario",
+        "straight-line",
+        "--duration",
+        "3",
+        "--block",
+        "base:1-2",
+        "--out",
+        str(out),
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "pos_rms_m" in proc.stdout and proc.stderr == ""
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["schema"] == "coordtool.metrics/1"
+    assert doc["window_s"] == [0.0, 3.0]
+    assert doc["events"] == [{"target": "base", "start": 1.0, "end": 2.0}]
+    assert set(doc["controllers"]) == {"traditional", "perceptive"}
+    for metrics in doc["controllers"].values():
+        assert set(metrics) == METRIC_KEYS
+    frame = pd.read_parquet(out / "timeseries.parquet")
+    assert list(frame.columns) == TIMESERIES_COLUMNS
+    for name, rows in frame.groupby("controller"):
+        assert len(rows) == doc["controllers"][name]["steps"]
+    assert frame.loc[frame.t.between(1.0, 1.99), "blocked_base"].all()
+    assert (out / "log.mcap").stat().st_size > 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no temporary left
+
+
+def test_simulate_is_reproducible_bit_for_bit(tmp_path):
+    frames = []
+    for name in ("a", "b"):
+        proc = run_cli(
+            "simulate",
+            "--scenario",
+            "spaceball",
+            "--duration",
+            "2",
+            "--seed",
+            "7",
+            "--out",
+            str(tmp_path / name),
+        )
+        assert proc.returncode == 0, proc.stderr
+        frames.append(pd.read_parquet(tmp_path / name / "timeseries.parquet"))
+    pd.testing.assert_frame_equal(frames[0], frames[1], check_exact=True)
+
+
+@pytest.mark.parametrize(
+    ("args", "fragments"),
+    [
+        (["--block", "base:8-6"], ["base:8.0-6.0", "start < end"]),
+        (["--block", "wheel:1-2"], ["wheel:1-2", "unknown target 'wheel'"]),
+        (["--block", "base:one-2"], ["base:one-2", "numbers"]),
+        (["--block", "base"], ["'base'", "TARGET:START-END"]),
+        (["--rate", "0"], ["--rate 0.0", "positive"]),
+        (["--rate", "-5"], ["--rate -5.0", "positive"]),
+        (["--duration", "0"], ["--duration 0.0", "positive"]),
+        (["--duration", "-1"], ["--duration -1.0", "positive"]),
+        (["--scenario", "circle"], ["'circle'", "straight-line, spaceball"]),
+        (["--robot", "/nonexistent/robot.toml"], ["/nonexistent/robot.toml", "no such file"]),
+        (["--no-events", "--block", "base:1-2"], ["--no-events", "--block"]),
+    ],
+)
+def test_bad_option_is_one_clear_line_and_no_output(tmp_path, args, fragments):
+    out = tmp_path / "out"
+    proc = run_cli("simulate", "--duration", "2", *args, "--out", str(out))
+    assert_one_line_error(proc, *fragments)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("text", "fragments"),
+    [
+        ("name = \n", ["scenario.toml", "not valid TOML"]),
+        ('[commands]\nkind = "circle"\n', ["kind = 'circle'", "constant, spaceball"]),
+        ('speed = 3\n[commands]\nkind = "constant"\n', ["unknown key 'speed'"]),
+        ('[commands]\nkind = "constant"\ntwist = [1, 2]\n', ["twist", "list of 6"]),
+        (
+            '[commands]\nkind = "constant"\n[plant]\ntau_base_s = 3.0\n',
+            ["tau_base_s = 3.0", "[0.3, 1.0]"],
+        ),
+        (
+            '[commands]\nkind = "constant"\n[[events]]\ntarget = "base"\nstart = 5\nend = 4\n',
+            ["start < end"],
+        ),
+        ('duration_s = "long"\n[commands]\nkind = "constant"\n', ["duration_s = 'long'"]),
+    ],
+)
+def test_bad_scenario_file_is_one_clear_line(tmp_path, text, fragments):
+    path = tmp_path / "scenario.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    proc = run_cli("simulate", "--scenario", str(path), "--out", str(out))
+    assert_one_line_error(proc, *fragments)
+    assert not out.exists()
+
+
+def test_bad_robot_file_is_one_clear_line(tmp_path):
+    robot = tmp_path / "robot.toml"
+    robot.write_text(
+        'urdf = "arm.urdf"\nee_frame = "tool"\nhome = [0]\n[base]\nwheel_radius_m = 0.2\n'
+    )
+    proc = run_cli("simulate", "--robot", str(robot), "--out", str(tmp_path / "out"))
+    assert_one_line_error(proc, "robot.toml", "does not exist")
+
+
+def test_debug_shows_the_traceback(tmp_path):
+    proc = run_cli("--debug", "simulate", "--rate", "0", "--out", str(tmp_path / "out"))
+    assert proc.returncode == 1 and "Traceback" in proc.stderr

@@ -1,0 +1,53 @@
+"""write_timeseries: the file DataFrame.to_parquet wrote, in row groups of one controller."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+
+from coordtool.core.trace import ControllerTrace, TraceRecorder
+from coordtool.results.timeseries_writer import timeseries_frame, write_timeseries
+
+
+def _trace(name: str, steps: int, n_joints: int, seed: int) -> ControllerTrace:
+    """A trace as the loop makes it (TraceRecorder.finish: columns are views of buffers)."""
+    rng = np.random.default_rng(seed)
+    rec = TraceRecorder(steps, n_joints)
+    rec.f[:] = rng.standard_normal((steps, 22))
+    rec.f[:, 0] = np.arange(steps) / 100.0
+    rec.f[: steps // 3, 19:22] = np.nan  # perceptive references unused at first
+    rec.u[:] = rng.standard_normal((steps, 2 + n_joints))
+    rec.base[:] = rng.standard_normal((steps, 3))
+    rec.q[:] = rng.standard_normal((steps, n_joints))
+    rec.blocked[:] = rng.random((steps, 2)) > 0.7
+    rec.progress[:] = 0.0
+    rec.n = steps
+    return rec.finish(name, None)
+
+
+@pytest.mark.parametrize("n_joints", [7, 6])
+def test_same_table_as_the_concatenated_frames(tmp_path: Path, n_joints: int) -> None:
+    traces = [
+        _trace("traditional", 2500, n_joints, 0),
+        _trace("perceptive", 1700, n_joints, 1),
+        _trace("recorded", 1, n_joints, 2),
+    ]
+    expected = timeseries_frame(traces)
+    expected.to_parquet(tmp_path / "frame.parquet", index=False)  # the file as it used to be
+    write_timeseries(tmp_path / "new.parquet", traces, row_group_rows=1000)
+    got = pd.read_parquet(tmp_path / "new.parquet")
+    pd.testing.assert_frame_equal(got, expected)
+    pd.testing.assert_frame_equal(got, pd.read_parquet(tmp_path / "frame.parquet"))
+    new, old = pq.ParquetFile(tmp_path / "new.parquet"), pq.ParquetFile(tmp_path / "frame.parquet")
+    assert new.schema_arrow.equals(old.schema_arrow, check_metadata=True)
+    groups = [new.metadata.row_group(i).num_rows for i in range(new.metadata.num_row_groups)]
+    assert groups == [1000, 1000, 500, 1000, 700, 1]  # bounded, never across controllers
+
+
+def test_unwritable_path_raises_oserror(tmp_path: Path) -> None:
+    with pytest.raises(OSError):
+        write_timeseries(tmp_path / "missing" / "t.parquet", [_trace("traditional", 10, 7, 0)])

@@ -1,0 +1,113 @@
+"""The package's layers: imports run downward only, with no cycle, and the core stays pure."""
+
+from __future__ import annotations
+
+import ast
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+PACKAGE = Path(__file__).parents[1] / "coordtool"
+
+# Lowest first; a package may import its own layer's and lower layers' packages only.
+LAYERS = (
+    ("errors", "kernels"),
+    ("core",),
+    ("settings", "logs"),
+    ("results", "scenarios"),
+    ("replay",),
+    ("live", "report"),
+    ("sweep",),
+    ("app",),
+    ("bench",),
+)
+LAYER_OF = {pkg: i for i, layer in enumerate(LAYERS) for pkg in layer}
+# What core may import besides itself, the kernels and errors: no file I/O, TOML, tables,
+# CLI (pathlib only for the type of settings that name a file).
+CORE_THIRD_PARTY = {"numpy", "pinocchio"}
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports() -> dict[str, set[str]]:
+    """Every module's imports (absolute names, modules rather than their members)."""
+    modules = {_module_name(p): p for p in PACKAGE.rglob("*.py")}
+    edges: dict[str, set[str]] = defaultdict(set)
+    for name, path in modules.items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                for alias in node.names:
+                    full = f"{node.module}.{alias.name}"
+                    edges[name].add(full if full in modules else node.module)
+            elif isinstance(node, ast.Import):
+                edges[name].update(alias.name for alias in node.names)
+    return edges
+
+
+def _package(module: str) -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else ""
+
+
+def test_every_package_has_a_layer():
+    packages = {p.stem if p.is_file() else p.name for p in PACKAGE.iterdir()}
+    packages -= {"__init__", "__pycache__", "robots"}
+    assert packages <= set(LAYER_OF), sorted(packages - set(LAYER_OF))
+
+
+def test_imports_run_downward():
+    upward = [
+        f"{src} -> {dst}"
+        for src, dsts in _imports().items()
+        for dst in dsts
+        if dst.startswith("coordtool.")
+        and _package(src) in LAYER_OF
+        and LAYER_OF[_package(dst)] > LAYER_OF[_package(src)]
+    ]
+    assert not upward
+
+
+def test_no_import_cycle_between_modules():
+    edges = {
+        src: {d for d in dsts if d.startswith("coordtool.")} for src, dsts in _imports().items()
+    }
+    state: dict[str, int] = {}
+    cycle: list[str] = []
+
+    def visit(node: str, stack: list[str]) -> bool:
+        state[node] = 1
+        for nxt in edges.get(node, ()):
+            if state.get(nxt) == 1:
+                cycle.extend([*stack[stack.index(nxt) :], nxt] if nxt in stack else [node, nxt])
+                return True
+            if nxt not in state and visit(nxt, [*stack, nxt]):
+                return True
+        state[node] = 2
+        return False
+
+    for module in sorted(edges):
+        if module not in state and visit(module, [module]):
+            break
+    assert not cycle, " -> ".join(cycle)
+
+
+def test_core_imports_only_core_kernels_errors_and_math():
+    allowed_std = set(sys.stdlib_module_names) - {
+        "tomllib", "io", "os", "shutil", "tempfile", "subprocess", "socket",
+    }  # fmt: skip
+    bad = []
+    for src, dsts in _imports().items():
+        if _package(src) != "core":
+            continue
+        for dst in dsts:
+            top = dst.split(".")[0]
+            if top == "coordtool":
+                ok = _package(dst) in {"core", "kernels", "errors"}
+            else:
+                ok = top in CORE_THIRD_PARTY or top in allowed_std or top == "__future__"
+            if not ok:
+                bad.append(f"{src} -> {dst}")
+    assert not bad
