@@ -11,7 +11,7 @@ PACKAGE = Path(__file__).parents[1] / "coordtool"
 
 # Lowest first; a package may import its own layer's and lower layers' packages only.
 LAYERS = (
-    ("errors", "kernels"),
+    ("errors", "atomic", "kernels"),
     ("core",),
     ("settings", "logs"),
     ("results", "scenarios"),

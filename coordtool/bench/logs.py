@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -13,6 +12,7 @@ from mcap_ros2.writer import Writer
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import get_typestore
 
+from coordtool.atomic import atomic_open
 from coordtool.errors import BadLogError
 from coordtool.logs.reader import read_joint_states
 from coordtool.logs.rosmsg import header, message_definition
@@ -109,8 +109,7 @@ def make_joint_state_log(path: str | Path, messages: int = 20_000, rate_hz: floa
     names = [f"arm_joint_{i}" for i in range(1, 8)] + ["left_wheel_joint", "right_wheel_joint"]
     rng = np.random.default_rng(0)
     q = np.cumsum(rng.normal(0.0, 1e-3, (messages, len(names))), axis=0)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with tmp.open("wb") as f:
+    with atomic_open(path) as f:
         writer = Writer(f)
         msgtype = "sensor_msgs/msg/JointState"
         schema = writer.register_msgdef(msgtype, message_definition(msgtype))
@@ -125,5 +124,4 @@ def make_joint_state_log(path: str | Path, messages: int = 20_000, rate_hz: floa
             }
             writer.write_message("/joint_states", schema, msg, log_time=t_ns)
         writer.finish()
-    tmp.replace(path)
     return path

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
-import os
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,6 +14,7 @@ from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 from mcap_ros2._dynamic import serialize_dynamic  # mcap_ros2's own CDR encoder factory
 
+from coordtool.atomic import atomic_open, temp_sibling
 from coordtool.logs.mcap_writer import write_run_log
 from coordtool.logs.rosmsg import header, message_definition
 
@@ -74,20 +73,13 @@ def write_live_log(
         The path written.
     """
     path = Path(path)
-    run_tmp = path.with_name(f".{path.name}.{os.getpid()}.run")
-    out_tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    run_tmp = temp_sibling(path)
     try:
         write_run_log(run_tmp, robot, timeseries, commands, t0_ns=t0_ns)
-        with run_tmp.open("rb") as src, out_tmp.open("wb") as dst:
+        with run_tmp.open("rb") as src, atomic_open(path) as dst:
             _merge_joy(src, dst, joy, metadata)
-        out_tmp.replace(path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            out_tmp.unlink()
-        raise
     finally:
-        with contextlib.suppress(OSError):
-            run_tmp.unlink()
+        run_tmp.unlink(missing_ok=True)
     return path
 
 

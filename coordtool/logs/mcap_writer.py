@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import bisect
-import contextlib
-import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import partial
@@ -14,6 +12,7 @@ from typing import IO, TYPE_CHECKING, Protocol
 import numpy as np
 from mcap_ros2 import __version__ as mcap_ros2_version
 
+from coordtool.atomic import atomic_open
 from coordtool.errors import BadResultError
 from coordtool.logs.mcap_records import BulkMcapWriter, message_records
 from coordtool.logs.rosmsg import WRITTEN_TYPES, message_definition
@@ -268,15 +267,8 @@ def write_trace_log(
         OSError: the file cannot be written.
     """
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with tmp.open("wb") as f:
-            _write(f, robot, runs, commands, t0_ns, window_steps)
-        tmp.replace(path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        raise
+    with atomic_open(path) as f:
+        _write(f, robot, runs, commands, t0_ns, window_steps)
     return path
 
 

@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import contextlib
-import os
-import tempfile
 from pathlib import Path
 
+from coordtool import atomic
 from coordtool.errors import BadResultError
 
 __all__ = ["check_output_dir", "check_output_file", "write_atomic"]
@@ -49,19 +47,7 @@ def write_atomic(path: Path, data: bytes) -> None:
         BadResultError: if the file cannot be written; no partial file is left behind.
     """
     check_output_file(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
+        atomic.write_atomic(path, data)
     except OSError as err:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
         raise BadResultError(f"{path}: cannot write ({err.strerror or err})") from err
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise

@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -13,6 +10,7 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from coordtool import __version__
+from coordtool.atomic import atomic_dir
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import SimInputs, simulate
 from coordtool.core.metrics import METRICS_SCHEMA, ControllerMetrics, controller_metrics
@@ -149,19 +147,9 @@ def write_result_dir(
         out_dir.parent.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise CoordtoolError(f"--out {out_dir}: cannot create its folder ({err.strerror})") from err
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
     try:
-        umask = os.umask(0)
-        os.umask(umask)
-        tmp.chmod(0o777 & ~umask)  # mkdtemp makes it private; results are shared files
-        for name, writer in writers.items():
-            writer(result, tmp / name)
-        if not out_dir.exists():
-            os.replace(tmp, out_dir)
-            return
-        for name in writers:
-            os.replace(tmp / name, out_dir / name)
+        with atomic_dir(out_dir) as tmp:
+            for name, writer in writers.items():
+                writer(result, tmp / name)
     except OSError as err:
         raise CoordtoolError(f"--out {out_dir}: cannot write results ({err})") from err
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import contextlib
-import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from coordtool.atomic import write_atomic
 from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.sweep.engine import ClusterOptions, RunProgress, open_client, run_specs
 from coordtool.sweep.expand import expand
@@ -56,10 +56,8 @@ class SweepOutcome:
 
 def _copy_plan(plan: Path, out_dir: Path) -> None:
     target = out_dir / PLAN_COPY
-    tmp = target.with_suffix(".toml.tmp")
     try:
-        tmp.write_bytes(plan.read_bytes())
-        os.replace(tmp, target)
+        write_atomic(target, plan.read_bytes())
     except OSError as err:
         raise CoordtoolError(f"--out {out_dir}: cannot write {PLAN_COPY} ({err})") from err
 

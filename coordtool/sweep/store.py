@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -11,6 +10,7 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
+from coordtool.atomic import atomic_path
 from coordtool.errors import BadResultError, CoordtoolError
 from coordtool.results.sweep_layout import PARTS_DIR, SWEEP_FILE
 from coordtool.sweep.rows import SCHEMA, RunStatus, SweepRow, rows_to_table
@@ -121,11 +121,10 @@ class SweepStore:
         if not rows:
             return
         path = self.parts_dir / f"part-{self._next:06d}.parquet"
-        tmp = path.with_suffix(".tmp")
         try:
             self.parts_dir.mkdir(exist_ok=True)
-            pq.write_table(rows_to_table(rows), tmp)
-            os.replace(tmp, path)
+            with atomic_path(path) as tmp:
+                pq.write_table(rows_to_table(rows), tmp)
         except OSError as err:
             raise CoordtoolError(f"{path}: cannot write sweep rows ({err})") from err
         self._next += 1
@@ -140,10 +139,9 @@ class SweepStore:
         if not parts and self.path.is_file():
             return pq.read_metadata(self.path).num_rows
         table = read_sweep_table(self.out_dir) if parts else SCHEMA.empty_table()
-        tmp = self.path.with_suffix(".parquet.tmp")
         try:
-            pq.write_table(table, tmp)
-            os.replace(tmp, self.path)
+            with atomic_path(self.path) as tmp:
+                pq.write_table(table, tmp)
         except OSError as err:
             raise CoordtoolError(f"{self.path}: cannot write ({err})") from err
         for part in parts:

@@ -1,0 +1,97 @@
+"""Atomic writes: the whole new content or the old, no temporary left behind."""
+
+from __future__ import annotations
+
+import os
+import stat
+from pathlib import Path
+
+import pytest
+
+from coordtool.atomic import atomic_dir, atomic_open, atomic_path, temp_sibling, write_atomic
+
+
+class BoomError(Exception):
+    pass
+
+
+def _mode(path: Path) -> int:
+    return stat.S_IMODE(path.stat().st_mode)
+
+
+def test_write_atomic_replaces_the_file_with_a_plain_files_mode(tmp_path):
+    path = tmp_path / "a.bin"
+    path.write_bytes(b"old")
+    old = os.umask(0o027)
+    try:
+        write_atomic(path, b"new")
+    finally:
+        os.umask(old)
+    assert path.read_bytes() == b"new"
+    assert _mode(path) == 0o640
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.bin"]
+
+
+def test_a_failed_write_keeps_the_old_file_and_leaves_no_temporary(tmp_path):
+    path = tmp_path / "a.bin"
+    path.write_bytes(b"old")
+    with pytest.raises(BoomError), atomic_open(path) as fh:
+        fh.write(b"half")
+        raise BoomError
+    assert path.read_bytes() == b"old"
+    assert [p.name for p in tmp_path.iterdir()] == ["a.bin"]
+
+
+def test_atomic_path_hands_a_hidden_sibling_and_renames_it(tmp_path):
+    path = tmp_path / "part-000001.parquet"
+    with atomic_path(path) as tmp:
+        assert tmp.parent == tmp_path
+        assert tmp.name.startswith(".part-000001.parquet.") and tmp.suffix == ".tmp"
+        assert not list(tmp_path.glob("part-*.parquet"))
+        tmp.write_text("rows")
+    assert path.read_text() == "rows"
+    assert not tmp.exists()
+
+
+def test_a_missing_folder_is_an_oserror(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        write_atomic(tmp_path / "no" / "a.bin", b"x")
+
+
+def test_temp_sibling_folder_is_not_private(tmp_path):
+    old = os.umask(0o022)
+    try:
+        folder = temp_sibling(tmp_path / "out", directory=True)
+    finally:
+        os.umask(old)
+    assert folder.is_dir() and _mode(folder) == 0o755
+
+
+def test_atomic_dir_makes_a_new_folder_whole(tmp_path):
+    out = tmp_path / "out"
+    with atomic_dir(out) as tmp:
+        assert not out.exists()
+        (tmp / "a.json").write_text("a")
+        (tmp / "b.parquet").write_text("b")
+    assert sorted(p.name for p in out.iterdir()) == ["a.json", "b.parquet"]
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_atomic_dir_over_a_folder_replaces_what_it_wrote_and_keeps_the_rest(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "a.json").write_text("old")
+    (out / "notes.txt").write_text("mine")
+    with atomic_dir(out) as tmp:
+        (tmp / "a.json").write_text("new")
+    assert (out / "a.json").read_text() == "new"
+    assert (out / "notes.txt").read_text() == "mine"
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_a_failed_atomic_dir_leaves_nothing(tmp_path):
+    out = tmp_path / "out"
+    with pytest.raises(BoomError), atomic_dir(out) as tmp:
+        (tmp / "a.json").write_text("half")
+        raise BoomError
+    assert not list(tmp_path.iterdir())
