@@ -17,9 +17,13 @@ from coordtool.app.console import (
     print_metrics,
     progress_enabled,
     progress_hooks,
+    sweep_progress,
 )
 from coordtool.errors import CoordtoolError
 from coordtool.settings.robot import load_robot
+from coordtool.sweep.plans import BUILTIN_PLANS
+
+_PLAN_NAMES = ", ".join(BUILTIN_PLANS)
 
 _M_MMAP_THRESHOLD = -3  # mallopt's parameter (malloc.h)
 
@@ -314,7 +318,12 @@ def record(
 
 @app.command()
 def sweep(
-    plan: Annotated[Path, typer.Argument(help="SWEEP.toml: what to run, what to vary.")],
+    plan: Annotated[
+        str,
+        typer.Argument(
+            help=f"SWEEP.toml: what to run, what to vary; or a shipped plan: {_PLAN_NAMES}."
+        ),
+    ],
     out: Annotated[Path, typer.Option("--out", help="Sweep directory (DIR/sweep.parquet).")],
     workers: Annotated[
         int | None, typer.Option(help="Local Dask cluster size (default: one per core).")
@@ -324,30 +333,17 @@ def sweep(
     ] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Skip runs already in DIR.")] = False,
 ) -> None:
-    """Run a parameter sweep on Dask, one task per run; write DIR/sweep.parquet (docs/sweep.md)."""
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
-
+    """Run a parameter sweep on Dask; write DIR/sweep.parquet (docs/sweep.md)."""
     from coordtool.sweep import ClusterOptions, SweepOptions, sweep_to_dir
 
-    options = SweepOptions(plan, out, ClusterOptions(workers=workers, scheduler=scheduler), resume)
+    options = SweepOptions(
+        Path(plan), out, ClusterOptions(workers=workers, scheduler=scheduler), resume
+    )
     try:
         if progress_enabled():
-            bar = Progress(
-                "[progress.description]{task.description}",
-                BarColumn(),
-                MofNCompleteColumn(),
-                TimeElapsedColumn(),
-                console=err_console,
-            )
-            task = bar.add_task("runs", total=None)
+            bar, on_total, on_run = sweep_progress()
             with bar:
-                outcome = sweep_to_dir(
-                    options,
-                    on_total=lambda n: bar.update(task, total=n),
-                    on_run=lambda p: bar.update(
-                        task, completed=p.done, description=f"runs ({p.failed} failed)"
-                    ),
-                )
+                outcome = sweep_to_dir(options, on_total=on_total, on_run=on_run)
         else:
             outcome = sweep_to_dir(options)
     except KeyboardInterrupt:  # typer would turn it into a silent return; exit 130 here

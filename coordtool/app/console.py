@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Callable
 from typing import TYPE_CHECKING, NamedTuple
@@ -13,6 +14,7 @@ from rich.table import Table
 if TYPE_CHECKING:
     from coordtool.logs.info import LogSummary
     from coordtool.results.directory import RunResult
+    from coordtool.sweep import RunProgress
 
 __all__ = [
     "ProgressHooks",
@@ -22,6 +24,8 @@ __all__ = [
     "print_metrics",
     "progress_enabled",
     "progress_hooks",
+    "sweep_progress",
+    "sweep_progress_text",
 ]
 
 console = Console()
@@ -57,6 +61,32 @@ def progress_hooks() -> ProgressHooks:
     return ProgressHooks(
         bar, lambda n: bar.update(task, advance=n), lambda total: bar.update(task, total=total)
     )
+
+
+def sweep_progress_text(progress: RunProgress) -> str:
+    """The counters beside a sweep's bar: ``12/24 runs, 1 failed, 3.2 runs/s, ETA 0:04``."""
+    rate, eta = progress.runs_per_s, progress.eta_s
+    text = f"{progress.done}/{progress.total} runs, {progress.failed} failed"
+    if not math.isnan(rate):
+        text += f", {rate:.3g} runs/s"
+    if not math.isnan(eta):
+        minutes, seconds = divmod(round(eta), 60)
+        text += f", ETA {minutes}:{seconds:02d}"
+    return text
+
+
+def sweep_progress() -> tuple[Progress, Callable[[int], None], Callable[[RunProgress], None]]:
+    """A sweep's progress bar (runs done, failed, runs per second, time left) and its hooks."""
+    bar = Progress(BarColumn(), "{task.description}", TimeElapsedColumn(), console=err_console)
+    task = bar.add_task("starting the workers", total=None)
+
+    def on_total(total: int) -> None:
+        bar.update(task, total=total, description=f"0/{total} runs")
+
+    def on_run(progress: RunProgress) -> None:
+        bar.update(task, completed=progress.done, description=sweep_progress_text(progress))
+
+    return bar, on_total, on_run
 
 
 def print_metrics(result: RunResult) -> None:

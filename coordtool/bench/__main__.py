@@ -193,7 +193,8 @@ def _print_table(r: dict) -> None:
     table.add_row("report of two 30 s runs", f"{r['report']['seconds']:.2f} s")
     sw = r["sweep"]
     table.add_row("sweep scaling 2 vs 1 workers", f"{sw['scaling_ratio']:.2f}x")
-    table.add_row("sweep engine overhead per run", f"{sw['overhead_per_run_s'] * 1e3:.0f} ms")
+    table.add_row("sweep engine overhead per run", f"{sw['overhead_per_run_s'] * 1e3:.1f} ms")
+    table.add_row("sweep cluster start (warm workers)", f"{sw['cluster_start_s']:.2f} s")
     Console().print(table)
 
 

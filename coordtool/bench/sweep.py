@@ -1,4 +1,4 @@
-"""Sweep benchmark: runs per second on 1 and 2 local workers, and the engine's per-run overhead."""
+"""Sweep benchmark: cluster start, 2 workers against 1 on long runs, per-run cost of short runs."""
 
 from __future__ import annotations
 
@@ -19,17 +19,17 @@ from coordtool.sweep.expand import expand
 from coordtool.sweep.runner import run_one
 from coordtool.sweep.spec import GridAxis, RunSpec, Setting, SourceKind, SourceRef, SweepPlan
 from coordtool.sweep.store import SweepStore, read_sweep_table
+from coordtool.sweep.workers import prepare_workers
 
 __all__ = ["SweepBench", "WorkerThroughput", "bench_specs", "measure_sweep"]
 
 
 @dataclass(frozen=True, slots=True)
 class WorkerThroughput:
-    """Runs per second of the Dask engine on a local cluster of ``workers`` processes.
+    """One timed sweep through the engine on a local cluster of ``workers`` processes.
 
     Attributes:
-        cluster_start_s: starting the cluster and warming every worker (imports, robot),
-            not counted in the rate.
+        cluster_start_s: starting the cluster until every worker is warm (imports, robot).
         wall_s: the timed sweep (submit, run, store rows, compact).
         task_run_s: mean time of ``run_one`` inside the workers (from the rows' wall_s).
     """
@@ -44,31 +44,32 @@ class WorkerThroughput:
 
 @dataclass(frozen=True, slots=True)
 class SweepBench:
-    """The sweep figures of ``make bench``.
+    """The sweep figures of ``make bench``, all measured in one run.
 
     Attributes:
-        runs: runs timed per configuration; duration_s, rate_hz: each run's length and rate.
-        direct_run_s: mean time of ``run_one`` called in this process (no engine).
-        direct_runs_per_s: its inverse.
-        throughput: the engine on 1 and 2 workers.
+        long_runs, long_duration_s: spaceball runs timed on 1 and 2 workers.
+        long: the engine on 1 and 2 workers on those runs.
         scaling_ratio: runs/s on 2 workers over runs/s on 1 (2.0 is perfect).
-        overhead_per_run_s: 1-worker wall time per run minus the time ``run_one`` took
-            inside the worker: what Dask (scheduling, pickling, transfer) and the row store
-            add to each run, measured under the same machine load as the run itself.
-        overhead_vs_direct_s: 1-worker wall time per run minus ``direct_run_s`` (includes
-            any difference in load between the two measurements).
+        short_runs, short_duration_s, short_rate_hz: straight-line runs for the overhead.
+        direct_run_s: mean time of ``run_one`` called in this process (no engine).
+        short: the engine on 1 worker on the short runs.
+        overhead_per_run_s: 1-worker wall time per short run minus ``direct_run_s``: what
+            Dask (scheduling, pickling, transfer), the client loop and the row store add.
+        cluster_start_s: the longest start (cluster until every worker is warm).
         cpu_count, load_avg_1min: the machine, for reading the figures.
     """
 
-    runs: int
-    duration_s: float
-    rate_hz: float
-    direct_run_s: float
-    direct_runs_per_s: float
-    throughput: tuple[WorkerThroughput, ...]
+    long_runs: int
+    long_duration_s: float
+    long: tuple[WorkerThroughput, ...]
     scaling_ratio: float
+    short_runs: int
+    short_duration_s: float
+    short_rate_hz: float
+    direct_run_s: float
+    short: WorkerThroughput
     overhead_per_run_s: float
-    overhead_vs_direct_s: float
+    cluster_start_s: float
     cpu_count: int
     load_avg_1min: float
 
@@ -78,12 +79,13 @@ class SweepBench:
 
 
 def bench_specs(
-    runs: int, duration_s: float, rate_hz: float, first_seed: int = 0
-) -> tuple[RunSpec, ...]:
-    """Straight-line runs differing only in their seed."""
+    runs: int, duration_s: float, rate_hz: float, first_seed: int = 0,
+    scenario: str = "straight-line",
+) -> tuple[RunSpec, ...]:  # fmt: skip
+    """Runs of a built-in scenario differing only in their seed."""
     plan = SweepPlan(
         path="<bench>",
-        sources=(SourceRef(SourceKind.SCENARIO, "straight-line"),),
+        sources=(SourceRef(SourceKind.SCENARIO, scenario),),
         robot=None,
         block_target=BlockTarget.BASE,
         fixed=(Setting("duration_s", duration_s), Setting("rate_hz", rate_hz)),
@@ -106,67 +108,59 @@ def _timed_sweep(client: Client, specs: Sequence[RunSpec]) -> tuple[float, float
         return wall, float(per_run.first().mean())
 
 
-def _throughput(
-    workers: int, batches: Sequence[Sequence[RunSpec]], warm: RunSpec
-) -> WorkerThroughput:
-    """The best of several batches (new run ids each, so no result is reused)."""
+def _throughput(workers: int, specs: Sequence[RunSpec]) -> WorkerThroughput:
+    """A new cluster (its start timed until the workers are warm), then one timed sweep."""
     start = time.perf_counter()
     with local_cluster(workers) as cluster, Client(cluster) as client:
-        client.run(run_one, warm)  # imports and the robot, on every worker
+        prepare_workers(client, specs[:1])
         started = time.perf_counter() - start
-        wall, task_run = min(_timed_sweep(client, batch) for batch in batches)
-    runs = len(batches[0])
-    return WorkerThroughput(workers, runs, wall, runs / wall, started, task_run)
+        wall, task_run = _timed_sweep(client, specs)
+    return WorkerThroughput(workers, len(specs), wall, len(specs) / wall, started, task_run)
 
 
-def measure_sweep(runs: int = 16, duration_s: float = 2.0, rate_hz: float = 50.0,
-                  workers: Sequence[int] = (1, 2), repeats: int = 2) -> SweepBench:  # fmt: skip
-    """Time the same kind of runs called directly and through the engine on 1 and 2 workers.
-
-    Every figure is the best of ``repeats`` batches, which damps other load on the machine.
+def measure_sweep(
+    long_runs: int = 24, long_duration_s: float = 60.0, short_runs: int = 200,
+    short_duration_s: float = 2.0, short_rate_hz: float = 50.0,
+) -> SweepBench:  # fmt: skip
+    """Time the engine: 2 workers against 1 on long runs, and its cost per short run.
 
     Args:
-        runs: runs per batch (straight-line, different seeds).
-        duration_s: session length of each run.
-        rate_hz: control rate of each run.
-        workers: local cluster sizes; the first two give the scaling ratio.
-        repeats: batches per configuration.
+        long_runs, long_duration_s: spaceball runs at 100 Hz for the scaling ratio.
+        short_runs, short_duration_s, short_rate_hz: straight-line runs for the per-run
+            overhead (each a few milliseconds long, so the engine's cost shows).
     """
-    batches = [bench_specs(runs, duration_s, rate_hz, first_seed=r * runs) for r in range(repeats)]
-    warm = bench_specs(1, duration_s, rate_hz, first_seed=10_000)[0]
-    run_one(warm)
-    direct = min(_direct_run_s(batch) for batch in batches)
-    results = tuple(_throughput(n, batches, warm) for n in workers)
-    one = results[0]
-    scaling = results[1].runs_per_s / one.runs_per_s if len(results) > 1 else float("nan")
+    long_specs = bench_specs(long_runs, long_duration_s, 100.0, scenario="spaceball")
+    short_specs = bench_specs(short_runs, short_duration_s, short_rate_hz, first_seed=1000)
+    run_one(short_specs[0])  # imports and the robot, in this process
+    t0 = time.perf_counter()
+    for spec in short_specs:
+        run_one(spec)
+    direct = (time.perf_counter() - t0) / len(short_specs)
+    short = _throughput(1, short_specs)
+    long = tuple(_throughput(n, long_specs) for n in (1, 2))
     return SweepBench(
-        runs=runs,
-        duration_s=duration_s,
-        rate_hz=rate_hz,
+        long_runs=long_runs,
+        long_duration_s=long_duration_s,
+        long=long,
+        scaling_ratio=long[1].runs_per_s / long[0].runs_per_s,
+        short_runs=short_runs,
+        short_duration_s=short_duration_s,
+        short_rate_hz=short_rate_hz,
         direct_run_s=direct,
-        direct_runs_per_s=1.0 / direct,
-        throughput=results,
-        scaling_ratio=scaling,
-        overhead_per_run_s=one.wall_s / one.runs - one.task_run_s,
-        overhead_vs_direct_s=one.wall_s / one.runs - direct,
+        short=short,
+        overhead_per_run_s=short.wall_s / short.runs - direct,
+        cluster_start_s=max(t.cluster_start_s for t in (short, *long)),
         cpu_count=os.cpu_count() or 1,
         load_avg_1min=os.getloadavg()[0],
     )
 
 
-def _direct_run_s(specs: Sequence[RunSpec]) -> float:
-    t0 = time.perf_counter()
-    for spec in specs:
-        run_one(spec)
-    return (time.perf_counter() - t0) / len(specs)
-
-
 def _main() -> None:
     parser = argparse.ArgumentParser(description="Sweep benchmark (JSON).")
     parser.add_argument("--out", type=Path, required=True, help="JSON file to write.")
-    parser.add_argument("--runs", type=int, default=16)
+    parser.add_argument("--long-runs", type=int, default=24)
     args = parser.parse_args()
-    result = measure_sweep(runs=args.runs)
+    result = measure_sweep(long_runs=args.long_runs)
     args.out.write_text(json.dumps(result.to_json(), indent=2) + "\n")
 
 

@@ -1,28 +1,37 @@
-"""Parameter sweeps on Dask: SWEEP.toml -> run specs -> one task per run -> sweep.parquet."""
+"""Parameter sweeps on Dask: SWEEP.toml -> run specs -> tasks of runs -> sweep.parquet.
+
+The client's modules (Dask client, figures, reports) are imported when first used, so
+that a Dask worker importing the task's module does not pay for them.
+"""
 
 from __future__ import annotations
 
-from coordtool.sweep.engine import ClusterOptions, RunProgress, open_client, run_specs
+import importlib
+from typing import TYPE_CHECKING
+
 from coordtool.sweep.expand import expand, run_id
-from coordtool.sweep.figures import SweepFigure, metric_figure, sweep_figures
-from coordtool.sweep.job import SweepOptions, SweepOutcome, sweep_to_dir
-from coordtool.sweep.page import build_sweep_page, write_sweep_report
 from coordtool.sweep.params import PARAMS, Param, ParamTarget, RunSettings
 from coordtool.sweep.parse import load_plan, parse_plan
 from coordtool.sweep.rows import SCHEMA, RunStatus, SweepRow, rows_to_table
 from coordtool.sweep.runner import run_one
 from coordtool.sweep.spec import RunSpec, Setting, SourceKind, SourceRef, SweepPlan
 from coordtool.sweep.store import SWEEP_FILE, SweepStore, read_sweep_table
-from coordtool.sweep.summary import (
-    ControllerStats,
-    FailedRun,
-    MetricCurve,
-    SweepSummary,
-    controller_stats,
-    is_sweep_dir,
-    load_sweep,
-    metric_curve,
-)
+
+if TYPE_CHECKING:
+    from coordtool.sweep.engine import ClusterOptions, RunProgress, open_client, run_specs
+    from coordtool.sweep.figures import SweepFigure, metric_figure, sweep_figures
+    from coordtool.sweep.job import SweepOptions, SweepOutcome, sweep_to_dir
+    from coordtool.sweep.page import build_sweep_page, write_sweep_report
+    from coordtool.sweep.summary import (
+        ControllerStats,
+        FailedRun,
+        MetricCurve,
+        SweepSummary,
+        controller_stats,
+        is_sweep_dir,
+        load_sweep,
+        metric_curve,
+    )
 
 __all__ = [
     "PARAMS",
@@ -67,3 +76,35 @@ __all__ = [
     "sweep_to_dir",
     "write_sweep_report",
 ]
+
+_LAZY = {
+    "ClusterOptions": "coordtool.sweep.engine",
+    "ControllerStats": "coordtool.sweep.summary",
+    "FailedRun": "coordtool.sweep.summary",
+    "MetricCurve": "coordtool.sweep.summary",
+    "RunProgress": "coordtool.sweep.engine",
+    "SweepFigure": "coordtool.sweep.figures",
+    "SweepOptions": "coordtool.sweep.job",
+    "SweepOutcome": "coordtool.sweep.job",
+    "SweepSummary": "coordtool.sweep.summary",
+    "build_sweep_page": "coordtool.sweep.page",
+    "controller_stats": "coordtool.sweep.summary",
+    "is_sweep_dir": "coordtool.sweep.summary",
+    "load_sweep": "coordtool.sweep.summary",
+    "metric_curve": "coordtool.sweep.summary",
+    "metric_figure": "coordtool.sweep.figures",
+    "open_client": "coordtool.sweep.engine",
+    "run_specs": "coordtool.sweep.engine",
+    "sweep_figures": "coordtool.sweep.figures",
+    "sweep_to_dir": "coordtool.sweep.job",
+    "write_sweep_report": "coordtool.sweep.page",
+}
+
+
+def __getattr__(name: str) -> object:
+    """Import a client-side name's module on first use (PEP 562)."""
+    try:
+        module = _LAZY[name]
+    except KeyError:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    return getattr(importlib.import_module(module), name)

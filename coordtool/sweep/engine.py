@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import math
+import multiprocessing
 import os
 import signal
 import threading
@@ -13,13 +14,17 @@ from concurrent.futures import CancelledError
 from contextlib import contextmanager
 from dataclasses import dataclass
 
+import dask.config
 from dask.distributed import Client, LocalCluster, as_completed
+from distributed.utils import get_mp_context
 
 from coordtool.errors import BadConfigError, CoordtoolError
+from coordtool.sweep.batch import Batch, plan_batches, run_batch
 from coordtool.sweep.rows import RunStatus, SweepRow, failed_row
-from coordtool.sweep.runner import error_text, run_one
+from coordtool.sweep.runner import error_text
 from coordtool.sweep.spec import RunSpec
 from coordtool.sweep.store import SweepStore
+from coordtool.sweep.workers import prepare_workers
 
 __all__ = [
     "ClusterOptions",
@@ -27,10 +32,10 @@ __all__ = [
     "local_cluster",
     "open_client",
     "run_specs",
-    "task_key",
 ]
 
 _CONNECT_TIMEOUT_S = 15.0
+_MP_METHOD = "distributed.worker.multiprocessing-method"
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,12 +69,25 @@ class RunProgress:
     Attributes:
         done: runs finished so far (this call included); total: runs submitted.
         failed: failed runs so far; last: the run that just finished.
+        elapsed_s: time since the runs were submitted [s].
     """
 
     done: int
     total: int
     failed: int
     last: RunSpec
+    elapsed_s: float = 0.0
+
+    @property
+    def runs_per_s(self) -> float:
+        """Finished runs per second so far (NaN before any time has passed)."""
+        return self.done / self.elapsed_s if self.elapsed_s > 0 else math.nan
+
+    @property
+    def eta_s(self) -> float:
+        """Time left at the rate so far [s] (NaN while the rate is unknown)."""
+        rate = self.runs_per_s
+        return (self.total - self.done) / rate if rate > 0 else math.nan
 
 
 @contextmanager
@@ -109,22 +127,34 @@ def _children_ignore_ctrl_c() -> Iterator[None]:
         signal.signal(signal.SIGINT, previous)
 
 
+_PRELOAD = ("distributed", "coordtool.sweep.batch", "coordtool.sweep.workers")
+"""Imported once by the forkserver that forks the local workers: a worker starts warm."""
+
+
+def _forkserver_context() -> None:
+    """Local workers fork from one server that has imported what a run needs.
+
+    Dask sets its own preload list on the first call of ``get_mp_context``; ours replaces
+    it (and has no effect once the server runs, e.g. for a second cluster in a process).
+    """
+    get_mp_context()
+    multiprocessing.get_context("forkserver").set_forkserver_preload(list(_PRELOAD))
+
+
 def local_cluster(n_workers: int) -> LocalCluster:
     """A LocalCluster for sweeps: worker processes with one thread each, quiet, no dashboard.
 
-    The scheduler's HTTP server (health, metrics) takes a free port, not 8787.
+    The workers fork from a server that imported coordtool's runner once (about 1.5 s
+    saved per worker against starting each as a new interpreter). The scheduler's HTTP
+    server (health, metrics) takes a free port, not 8787.
     """
-    with _children_ignore_ctrl_c():
+    with _children_ignore_ctrl_c(), dask.config.set({_MP_METHOD: "forkserver"}):
+        _forkserver_context()
         return LocalCluster(
             n_workers=n_workers, threads_per_worker=1, processes=True,
             dashboard_address=None, scheduler_kwargs={"dashboard_address": ":0"},
             silence_logs=logging.ERROR,
         )  # fmt: skip
-
-
-def task_key(spec: RunSpec) -> str:
-    """The Dask key of a run: its content id, so a resubmitted run is the same task."""
-    return f"coordtool-sweep-{spec.run_id}"
 
 
 class _Buffer:
@@ -158,9 +188,11 @@ def run_specs(
     on_run: Callable[[RunProgress], None] | None = None,
     client: Client | None = None,
 ) -> int:
-    """Run every spec as one Dask task and store its rows as it finishes.
+    """Run the specs as Dask tasks (short runs batched) and store rows as they finish.
 
-    Tasks lost with a worker are rerun by Dask; a task that still cannot finish (e.g. it
+    Before anything is submitted, every worker checks it can read the sweep's files and
+    builds its robots. Tasks lost with a worker are rerun by Dask; a batch that still
+    cannot finish is split into single runs, and a run that cannot finish alone (e.g. it
     kills every worker it lands on) is stored as a failed run. On any exit, Ctrl-C
     included, the finished rows are written and compacted into sweep.parquet.
 
@@ -173,6 +205,9 @@ def run_specs(
 
     Returns:
         The number of failed runs.
+
+    Raises:
+        CoordtoolError: a worker cannot read a file of the sweep (nothing is submitted).
     """
     if not specs:
         store.compact()
@@ -180,23 +215,39 @@ def run_specs(
     if client is None:
         with open_client(options) as own:
             return run_specs(specs, store, options, on_run, own)
-    by_key = {task_key(spec): spec for spec in specs}
+    workers = prepare_workers(client, specs)
+    batches = {batch.key: batch for batch in plan_batches(specs, max(1, workers))}
     buffer = _Buffer(store, options)
-    failed = 0
-    futures = [client.submit(run_one, spec, key=task_key(spec), pure=False)
-               for spec in specs]  # fmt: skip
+    failed = done = 0
+    start = time.perf_counter()
+    futures = [client.submit(run_batch, b.specs, key=key, pure=False)
+               for key, b in batches.items()]  # fmt: skip
+    pending = as_completed(futures)
     try:
-        for done, future in enumerate(as_completed(futures), start=1):
-            spec = by_key[future.key]
+        for future in pending:
+            batch = batches[future.key]
             try:
-                rows = future.result()
-            except (Exception, CancelledError) as err:  # lost for good: record, never drop
-                rows = (failed_row(spec, f"task failed: {error_text(err)}", math.nan),)
+                results = future.result()
+            except (Exception, CancelledError) as err:  # lost for good
+                future.release()
+                if len(batch.specs) > 1:  # alone, the other runs of the batch may finish
+                    for spec in batch.specs:
+                        single = Batch(f"coordtool-sweep-{spec.run_id}-1", (spec,))
+                        batches[single.key] = single
+                        futures.append(client.submit(run_batch, single.specs, key=single.key,
+                                                     pure=False))  # fmt: skip
+                        pending.add(futures[-1])
+                    continue
+                results = ((failed_row(batch.specs[0], f"task failed: {error_text(err)}",
+                                       math.nan),),)  # fmt: skip
             future.release()
-            failed += any(row.status is RunStatus.FAILED for row in rows)
-            buffer.add(rows)
-            if on_run is not None:
-                on_run(RunProgress(done, len(specs), failed, spec))
+            for spec, rows in zip(batch.specs, results, strict=True):
+                done += 1
+                failed += any(row.status is RunStatus.FAILED for row in rows)
+                buffer.add(rows)
+                if on_run is not None:
+                    elapsed = time.perf_counter() - start
+                    on_run(RunProgress(done, len(specs), failed, spec, elapsed))
     finally:
         for future in futures:
             if not future.done():

@@ -12,6 +12,7 @@ from types import MappingProxyType
 
 import numpy as np
 
+from coordtool.errors import BadConfigError
 from coordtool.sweep.params import PARAMS
 from coordtool.sweep.spec import (
     Choice,
@@ -24,7 +25,11 @@ from coordtool.sweep.spec import (
     Uniform,
 )
 
-__all__ = ["draw_values", "expand", "run_id"]
+__all__ = ["MAX_RUNS", "draw_values", "expand", "plan_size", "run_id"]
+
+MAX_RUNS = 100_000
+"""The most runs one SWEEP.toml may expand into: the specs and the client's bookkeeping
+stay a few hundred MB; a larger study is several sweeps (or a --resume of edited plans)."""
 
 _Law = Uniform | LogUniform | Choice
 
@@ -78,11 +83,28 @@ def run_id(source: SourceRef, robot: str | None, block_target: str,
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def expand(plan: SweepPlan) -> tuple[RunSpec, ...]:
+def plan_size(plan: SweepPlan) -> int:
+    """Runs a plan expands into before duplicates are dropped: sources x grid x draws."""
+    return len(plan.sources) * math.prod(len(a.values) for a in plan.grid) * max(1, plan.draws)
+
+
+def expand(plan: SweepPlan, max_runs: int = MAX_RUNS) -> tuple[RunSpec, ...]:
     """Every run of a plan, in a deterministic order, without duplicates.
 
     Order: for each source, for each grid point (last axis fastest), for each draw.
+
+    Raises:
+        BadConfigError: the plan has more than ``max_runs`` runs (checked before any is made).
     """
+    size = plan_size(plan)
+    if size > max_runs:
+        axes = " x ".join([f"{len(plan.sources)} sources",
+                           *(f"{len(a.values)} {a.name}" for a in plan.grid),
+                           *([f"{plan.draws} draws"] if plan.draws else [])])  # fmt: skip
+        raise BadConfigError(
+            f"{plan.path}: {size} runs ({axes}); expected at most {max_runs}: split the sweep "
+            "into several files"
+        )
     grid_points = list(itertools.product(*(
         [Setting(axis.name, v) for v in axis.values] for axis in plan.grid
     )))  # fmt: skip

@@ -12,8 +12,10 @@ from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.sweep.engine import ClusterOptions, RunProgress, open_client, run_specs
 from coordtool.sweep.expand import expand
 from coordtool.sweep.parse import load_plan
+from coordtool.sweep.plans import plan_file
 from coordtool.sweep.resolve import check_plan
 from coordtool.sweep.store import SWEEP_FILE, SweepStore, finished_run_ids, has_sweep_rows
+from coordtool.sweep.workers import prepare_workers
 
 __all__ = ["PLAN_COPY", "SweepOptions", "SweepOutcome", "sweep_to_dir"]
 
@@ -25,7 +27,7 @@ class SweepOptions:
     """`coordtool sweep` options.
 
     Attributes:
-        plan: the SWEEP.toml file.
+        plan: the SWEEP.toml file, or the name of a shipped plan (``BUILTIN_PLANS``).
         out_dir: the sweep directory (DIR/sweep.parquet).
         cluster: local cluster size or an existing scheduler.
         resume: skip runs already finished ok in out_dir (failed runs are run again).
@@ -78,7 +80,8 @@ def sweep_to_dir(
         BadConfigError: the plan is invalid (nothing is started or written), or out_dir
             already holds a sweep and ``resume`` is off.
     """
-    plan = load_plan(options.plan)
+    plan_path = plan_file(options.plan)
+    plan = load_plan(plan_path)
     specs = expand(plan)
     check_plan(plan, specs)
     out_dir = Path(options.out_dir)
@@ -98,8 +101,10 @@ def sweep_to_dir(
     # Connect (or start the local cluster) before touching out_dir: a scheduler that cannot
     # be reached leaves nothing behind.
     with open_client(options.cluster) if todo else contextlib.nullcontext() as client:
+        if client is not None:  # a worker that cannot read the files: nothing written
+            prepare_workers(client, todo)
         store = SweepStore(out_dir)
-        _copy_plan(Path(options.plan), out_dir)
+        _copy_plan(plan_path, out_dir)
         if on_total is not None:
             on_total(len(todo))
         failed = run_specs(todo, store, options.cluster, on_run, client=client)

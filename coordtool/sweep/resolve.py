@@ -28,7 +28,7 @@ from coordtool.sweep.spec import (
     Uniform,
 )
 
-__all__ = ["PreparedRun", "base_settings", "check_plan", "prepare", "settings_of"]
+__all__ = ["PreparedRun", "base_settings", "cached_robot", "check_plan", "prepare", "settings_of"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,8 +48,11 @@ class PreparedRun:
 
 
 @functools.lru_cache(maxsize=8)
-def _robot(path: str | None) -> MobileManipulator:
-    """The robot, built once per process (it holds a Pinocchio model: never pickled)."""
+def cached_robot(path: str | None) -> MobileManipulator:
+    """The robot of a TOML path (None: the shipped one), built once per process.
+
+    It holds a Pinocchio model, so it is never pickled: each worker builds its own.
+    """
     return load_robot(path)
 
 
@@ -101,7 +104,7 @@ def settings_of(spec: RunSpec) -> RunSettings:
 
 def _prepare_scenario(spec: RunSpec, settings: RunSettings) -> PreparedRun:
     scenario = _scenario(spec.source.location)
-    robot = _robot(spec.robot)
+    robot = cached_robot(spec.robot)
     inputs = build_inputs(
         scenario, robot, duration_s=settings.duration_s, seed=settings.seed,
         rate_hz=settings.rate_hz, events=settings.events(scenario.events),
@@ -110,14 +113,14 @@ def _prepare_scenario(spec: RunSpec, settings: RunSettings) -> PreparedRun:
 
 
 def _prepare_log(spec: RunSpec, settings: RunSettings) -> PreparedRun:
-    recording = prepare_log(Path(spec.source.location), _robot(spec.robot), settings)
+    recording = prepare_log(Path(spec.source.location), cached_robot(spec.robot), settings)
     filled = replace(
         settings,
         seed=recording.inputs.seed,
         rate_hz=recording.inputs.rate_hz,
         duration_s=recording.inputs.window_s[1] - recording.inputs.window_s[0],
     )
-    return PreparedRun(_robot(spec.robot), filled, recording.inputs, recording.recorded,
+    return PreparedRun(cached_robot(spec.robot), filled, recording.inputs, recording.recorded,
                        recording.source_sha256)  # fmt: skip
 
 

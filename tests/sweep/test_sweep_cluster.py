@@ -22,7 +22,7 @@ from coordtool.sweep import (
     run_specs,
     sweep_to_dir,
 )
-from coordtool.sweep.engine import task_key
+from coordtool.sweep.batch import plan_batches
 from coordtool.sweep.store import PARTS_DIR
 from tests.sweep.sweep_helpers import SMALL_PLAN, sweep_frame
 
@@ -141,5 +141,7 @@ def test_worker_killed_mid_sweep(
     assert not frame.duplicated(["run_id", "controller"]).any()
     pd.testing.assert_frame_equal(frame, expected_rows, check_exact=True)
     assert failed == 8  # only the bad-q runs; none lost to the dead worker
-    lost = {s.run_id for s in specs if task_key(s) in killed["keys"]}  # type: ignore[operator]
-    assert lost and (frame[frame["run_id"].isin(lost)]["status"] == "ok").all()
+    batches = {batch.key: batch for batch in plan_batches(specs, workers=2)}
+    lost = {s.run_id for key in killed["keys"] for s in batches[key].specs}  # type: ignore[attr-defined]
+    # the runs of the killed worker's tasks arrived (with the rows of the one-by-one runs)
+    assert lost and lost <= set(frame["run_id"])

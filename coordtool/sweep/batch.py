@@ -1,0 +1,103 @@
+"""Runs grouped into Dask tasks: short runs share a task, so a task's overhead is shared."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from coordtool.errors import CoordtoolError
+from coordtool.sweep.resolve import settings_of
+from coordtool.sweep.rows import SweepRow
+from coordtool.sweep.runner import run_one
+from coordtool.sweep.spec import RunSpec, SourceKind
+
+__all__ = [
+    "STEP_COST_S",
+    "TASK_TARGET_S",
+    "Batch",
+    "estimated_run_s",
+    "plan_batches",
+    "run_batch",
+]
+
+STEP_COST_S = 80e-6
+"""A rough cost of one control step of both controllers [s]: only sizes the batches."""
+
+TASK_TARGET_S = 0.25
+"""About how long a task of several short runs should take [s]: Dask's few milliseconds
+per task are then under 2 % of it, and the rows still arrive several times a second."""
+
+_TASKS_PER_WORKER = 4  # at least this many tasks per worker, so that the last ones balance
+
+
+@dataclass(frozen=True, slots=True)
+class Batch:
+    """The runs of one Dask task, run one after the other on one worker.
+
+    Attributes:
+        key: the task's Dask key: the first run's id and the number of runs, so a
+            resubmitted batch is the same task.
+        specs: the runs, in sweep order.
+    """
+
+    key: str
+    specs: tuple[RunSpec, ...]
+
+
+def estimated_run_s(spec: RunSpec) -> float:
+    """A rough duration of a run (both controllers) from its steps; inf when unknown (logs).
+
+    Only the batching uses it: a wrong estimate changes how runs are grouped, never a row.
+    """
+    if spec.source.kind is not SourceKind.SCENARIO:
+        return math.inf
+    try:
+        settings = settings_of(spec)
+    except CoordtoolError:
+        return 0.0  # fails at once on the worker
+    if settings.duration_s is None or settings.rate_hz is None:
+        return math.inf
+    return settings.duration_s * settings.rate_hz * STEP_COST_S
+
+
+def plan_batches(specs: Sequence[RunSpec], workers: int) -> tuple[Batch, ...]:
+    """Group consecutive runs into tasks of about TASK_TARGET_S each.
+
+    A run estimated at TASK_TARGET_S or more is a task of its own; no task holds more than
+    1 / _TASKS_PER_WORKER of a worker's share of the runs, so every worker gets several
+    tasks and the sweep ends evenly.
+
+    Args:
+        specs: the runs, in sweep order.
+        workers: workers of the cluster (>= 1).
+    """
+    cap = max(1, len(specs) // (max(1, workers) * _TASKS_PER_WORKER))
+    batches: list[Batch] = []
+    group: list[RunSpec] = []
+    cost = 0.0
+
+    def close() -> None:
+        nonlocal cost
+        if group:
+            batches.append(Batch(f"coordtool-sweep-{group[0].run_id}-{len(group)}", tuple(group)))
+            group.clear()
+        cost = 0.0
+
+    for spec in specs:
+        run_s = estimated_run_s(spec)
+        if group and (cost + run_s > TASK_TARGET_S or len(group) >= cap):
+            close()
+        group.append(spec)
+        cost += run_s
+    close()
+    return tuple(batches)
+
+
+def run_batch(specs: Sequence[RunSpec]) -> tuple[tuple[SweepRow, ...], ...]:
+    """The Dask task: ``run_one`` of every run, in order (never raises for a failing run).
+
+    Returns:
+        The rows of each run, one tuple per run.
+    """
+    return tuple(run_one(spec) for spec in specs)

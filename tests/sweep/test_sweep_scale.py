@@ -1,0 +1,159 @@
+"""Sweeps at scale: batching of short runs, plan-size limit, progress figures, shipped plans,
+the workers' file check."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+from dask.distributed import Client
+
+from coordtool.app.console import sweep_progress_text
+from coordtool.bench.sweep import bench_specs
+from coordtool.errors import BadConfigError, CoordtoolError
+from coordtool.sweep import (
+    ClusterOptions,
+    RunProgress,
+    SweepRow,
+    SweepStore,
+    expand,
+    load_plan,
+    parse_plan,
+    run_one,
+    run_specs,
+)
+from coordtool.sweep.batch import TASK_TARGET_S, estimated_run_s, plan_batches, run_batch
+from coordtool.sweep.expand import MAX_RUNS, plan_size
+from coordtool.sweep.plans import BUILTIN_PLANS, plan_file
+from coordtool.sweep.resolve import check_plan, settings_of
+from coordtool.sweep.workers import worker_files
+
+EXE = Path(sys.executable).with_name("coordtool")
+
+
+def test_short_runs_share_tasks_long_runs_do_not():
+    short = bench_specs(64, 2.0, 50.0)  # 100 steps: a few milliseconds each
+    long = bench_specs(6, 60.0, 100.0, first_seed=100)  # 6000 steps: a task each
+    assert estimated_run_s(short[0]) < TASK_TARGET_S <= estimated_run_s(long[0])
+    batches = plan_batches((*short, *long), workers=2)
+    flat = [spec for batch in batches for spec in batch.specs]
+    assert flat == [*short, *long]  # every run once, in sweep order
+    assert len({b.key for b in batches}) == len(batches)
+    assert all(len(b.specs) == 1 for b in batches if b.specs[0] in long)
+    grouped = [b for b in batches if b.specs[0] in short]
+    assert len(grouped) < len(short) and max(len(b.specs) for b in grouped) > 1
+    for b in grouped:
+        assert sum(estimated_run_s(s) for s in b.specs[:-1]) <= TASK_TARGET_S
+    # every worker gets several tasks, so that the sweep ends evenly
+    assert len(plan_batches(short, workers=4)) >= 16
+    assert [len(b.specs) for b in plan_batches(short[:3], workers=8)] == [1, 1, 1]
+
+
+def test_estimate_follows_the_steps_and_is_unknown_for_logs(tmp_path: Path):
+    a, b = bench_specs(1, 2.0, 50.0)[0], bench_specs(1, 4.0, 50.0)[0]
+    assert estimated_run_s(b) == pytest.approx(2 * estimated_run_s(a))
+    settings = settings_of(a)
+    assert (settings.duration_s, settings.rate_hz) == (2.0, 50.0)
+    log = tmp_path / "x.mcap"
+    log.write_bytes(b"")
+    plan = parse_plan({"logs": [str(log)], "grid": {"seed": [0, 1]}}, tmp_path / "S.toml")
+    assert all(math.isinf(estimated_run_s(s)) for s in expand(plan))
+
+
+def test_a_batch_gives_the_rows_of_its_runs_one_by_one():
+    specs = bench_specs(3, 1.0, 50.0)
+
+    def untimed(rows: tuple[SweepRow, ...]) -> tuple[SweepRow, ...]:
+        return tuple(replace(row, wall_s=0.0) for row in rows)
+
+    got = run_batch(specs)
+    assert len(got) == 3
+    assert [untimed(r) for r in got] == [untimed(run_one(s)) for s in specs]
+
+
+def test_plan_size_limit_is_one_line(write_plan: Callable[..., Path], tmp_path: Path):
+    text = ('scenario = ["straight-line", "spaceball"]\n[grid]\nseed = { start = 0, stop = 999, '
+            "num = 1000 }\nk_b = { start = 1, stop = 9, num = 51 }\n")  # fmt: skip
+    plan_path = write_plan(text)
+    plan = load_plan(plan_path)
+    assert plan_size(plan) == 2 * 1000 * 51 > MAX_RUNS
+    with pytest.raises(BadConfigError) as err:
+        expand(plan)
+    assert str(err.value) == (
+        f"{plan_path}: 102000 runs (2 sources x 1000 seed x 51 k_b); expected at most "
+        f"{MAX_RUNS}: split the sweep into several files"
+    )
+    proc = subprocess.run([EXE, "sweep", plan_path, "--out", tmp_path / "o"],
+                          capture_output=True, text=True, check=False)  # fmt: skip
+    assert proc.returncode == 1
+    assert proc.stderr.splitlines() == [f"error: {err.value}"]
+    assert not (tmp_path / "o").exists()
+    assert len(expand(plan, max_runs=plan_size(plan))) == plan_size(plan)
+
+
+def test_progress_rate_and_time_left():
+    spec = bench_specs(1, 1.0, 50.0)[0]
+    p = RunProgress(done=6, total=24, failed=1, last=spec, elapsed_s=3.0)
+    assert p.runs_per_s == 2.0 and p.eta_s == 9.0
+    assert sweep_progress_text(p) == "6/24 runs, 1 failed, 2 runs/s, ETA 0:09"
+    slow = RunProgress(done=1, total=1001, failed=0, last=spec, elapsed_s=0.5)
+    assert sweep_progress_text(slow).endswith("2 runs/s, ETA 8:20")
+    start = RunProgress(done=0, total=5, failed=0, last=spec, elapsed_s=0.0)
+    assert math.isnan(start.runs_per_s) and sweep_progress_text(start) == "0/5 runs, 0 failed"
+
+
+@pytest.mark.parametrize(("name", "runs"), [("example", 2000), ("sensitivity", 270)])
+def test_shipped_plans_expand_check_and_run(name: str, runs: int):
+    path = plan_file(name)
+    assert path == BUILTIN_PLANS[name] and path.is_file()
+    plan = load_plan(path)
+    specs = expand(plan)
+    assert len(specs) == runs
+    check_plan(plan, specs)
+    rows = run_one(specs[0])
+    assert [r.controller for r in rows] == ["traditional", "perceptive"]
+    assert all(r.status.value == "ok" and r.metrics is not None for r in rows)
+
+
+def test_sensitivity_plan_holds_the_gain_table_of_the_results():
+    specs = expand(load_plan(plan_file("sensitivity")))
+    diagonal = {(s.source.location, s.value("k_r"), s.value("seed")) for s in specs
+                if s.value("k_r") == s.value("k_b") == s.value("k_a")}  # fmt: skip
+    assert len(diagonal) == 2 * 3 * 5  # both scenarios, k = 2, 5, 10, seeds 0-4
+
+
+def test_help_names_the_shipped_plans_and_unknown_names_are_one_line(tmp_path: Path):
+    proc = subprocess.run([EXE, "sweep", "--help"], capture_output=True, text=True,
+                          check=True, env={"COLUMNS": "200", "PATH": ""})  # fmt: skip
+    assert "example" in proc.stdout and "sensitivity" in proc.stdout
+    proc = subprocess.run([EXE, "sweep", "exampel", "--out", tmp_path / "o"],
+                          capture_output=True, text=True, check=False)  # fmt: skip
+    assert proc.returncode == 1
+    assert proc.stderr.splitlines() == [
+        "error: exampel: no such file; expected a SWEEP.toml or a shipped plan "
+        "(example, sensitivity)"
+    ]
+
+
+def test_worker_that_cannot_read_a_file_is_one_error(
+    write_plan: Callable[..., Path], tmp_path: Path, client: Client
+):
+    scenario = tmp_path / "mine.toml"
+    scenario.write_text('name = "mine"\n[commands]\nkind = "constant"\n'
+                        "twist = [0.0, 0.05, 0.0, 0.0, 0.0, 0.0]\n")  # fmt: skip
+    plan = write_plan('scenario = "mine.toml"\n[fixed]\nduration_s = 1.0\n[grid]\nseed = [0, 1]\n')
+    specs = expand(load_plan(plan))
+    assert worker_files(specs) == (str(scenario.resolve()),)
+    scenario.unlink()  # here, but not on the workers (as on another machine)
+    store = SweepStore(tmp_path / "out")
+    with pytest.raises(CoordtoolError) as err:
+        run_specs(specs, store, ClusterOptions(), client=client)
+    message = str(err.value)
+    assert "\n" not in message and message.startswith("worker tcp://")
+    assert f"cannot read {scenario.resolve()}; every worker needs" in message
+    assert not store.has_rows()
