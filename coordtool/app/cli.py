@@ -5,8 +5,9 @@ from __future__ import annotations
 import ctypes
 import os
 import sys
+from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, TypeVar
 
 import typer
 
@@ -24,6 +25,8 @@ from coordtool.settings.robot import load_robot
 from coordtool.sweep.plans import BUILTIN_PLANS
 
 _PLAN_NAMES = ", ".join(BUILTIN_PLANS)
+
+E = TypeVar("E", bound=StrEnum)
 
 _M_MMAP_THRESHOLD = -3  # mallopt's parameter (malloc.h)
 
@@ -137,6 +140,16 @@ def simulate(
     console.print(f"wrote {out}/metrics.json, timeseries.parquet, log.mcap")
 
 
+def _choice(flag: str, value: str, choices: type[E]) -> E:
+    """The member of a StrEnum named by a flag's value (one line naming the flag otherwise)."""
+    from coordtool.errors import BadConfigError
+
+    known = {c.value: c for c in choices}
+    if value not in known:
+        raise BadConfigError(f"{flag} {value!r}: expected one of {', '.join(known)}")
+    return known[value]
+
+
 @app.command()
 def info(
     log: Annotated[Path, typer.Argument(help="An .mcap file, a ROS 1 .bag or a ROS 2 bag folder.")],
@@ -144,22 +157,29 @@ def info(
     twist_topic: Annotated[str | None, typer.Option(help="Spaceball topic.")] = None,
     joints_topic: Annotated[str | None, typer.Option(help="JointState topic.")] = None,
     odom_topic: Annotated[str | None, typer.Option(help="Odometry (or /tf) topic.")] = None,
+    joint_map: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="Joint LOG_NAME=URDF_NAME for a log naming joints otherwise (repeatable)."
+        ),
+    ] = None,
+    base_from: Annotated[
+        str, typer.Option(help="Base pose from: auto, odom, tf or wheels (integrated).")
+    ] = "auto",
 ) -> None:
     """Describe a log: topics, rates, time range, what coordtool would use, what is missing."""
-    from coordtool.logs import ReadOptions
+    from coordtool.logs import BaseFrom, ReadOptions
     from coordtool.logs.info import describe_log
+    from coordtool.logs.jointnames import parse_joint_map
 
-    if robot is None:
-        options = ReadOptions(
-            twist_topic=twist_topic, joints_topic=joints_topic, odom_topic=odom_topic
-        )
-    else:
-        options = ReadOptions.for_robot(
-            load_robot(robot),
-            twist_topic=twist_topic,
-            joints_topic=joints_topic,
-            odom_topic=odom_topic,
-        )
+    options = ReadOptions.for_robot(
+        load_robot(robot),
+        twist_topic=twist_topic,
+        joints_topic=joints_topic,
+        odom_topic=odom_topic,
+        joint_map=parse_joint_map(joint_map or ()),
+        base_from=_choice("--base-from", base_from, BaseFrom),
+    )
     print_log_summary(describe_log(log, options))
 
 
@@ -187,18 +207,29 @@ def replay(
     joints_topic: Annotated[str | None, typer.Option(help="JointState topic.")] = None,
     odom_topic: Annotated[str | None, typer.Option(help="Odometry (or /tf) topic.")] = None,
     command_frame: Annotated[
-        str, typer.Option(help="Frame of the logged twists: world, base or tool.")
-    ] = "world",
+        str,
+        typer.Option(help="Frame of the logged twists: auto (from frame_id), world, base or tool."),
+    ] = "auto",
     scale: Annotated[float, typer.Option(help="Factor on every logged twist.")] = 1.0,
     time: Annotated[
         str, typer.Option("--time", help="Message times: header (stamps) or log.")
     ] = "header",
     seed: Annotated[int, typer.Option(help="Seed of the plant noise.")] = 0,
+    joint_map: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="Joint LOG_NAME=URDF_NAME for a log naming joints otherwise (repeatable)."
+        ),
+    ] = None,
+    base_from: Annotated[
+        str, typer.Option(help="Base pose from: auto, odom, tf or wheels (integrated).")
+    ] = "auto",
 ) -> None:
     """Rerun both controllers on a recorded session; write the same outputs as simulate."""
     from coordtool.app.jobs import EventOptions, ReplayOptions, replay_to_dir
     from coordtool.errors import BadConfigError
-    from coordtool.logs import TimeSource
+    from coordtool.logs import BaseFrom, TimeSource
+    from coordtool.logs.jointnames import parse_joint_map
     from coordtool.replay.inputs import CommandFrame
 
     frames, sources = {f.value: f for f in CommandFrame}, {t.value: t for t in TimeSource}
@@ -220,6 +251,8 @@ def replay(
         scale=scale,
         time_source=sources[time],
         seed=seed,
+        joint_map=parse_joint_map(joint_map or ()),
+        base_from=_choice("--base-from", base_from, BaseFrom),
     )
     bar, on_step, on_total = progress_hooks()
     if bar is not None:

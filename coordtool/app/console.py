@@ -142,9 +142,22 @@ def print_log_summary(summary: LogSummary) -> None:
     for c in summary.choices:
         uses.add_row(c.role.value, c.topic or "-", c.reason)
     console.print(uses)
+    clock = Table("topic", "time", "why", "zero stamps dropped")
+    clock.columns[0].no_wrap = True
+    for rule in summary.times:
+        shift = (
+            f", shifted {rule.offset_ns / 1e9:+.6f} s onto the log's clock"
+            if rule.offset_ns
+            else ""
+        )
+        clock.add_row(rule.topic, rule.rule.value + shift, rule.reason, str(rule.dropped))
+    console.print(clock)
     for note in summary.notes:
         console.print(f"note: {note}", markup=False, highlight=False)
     if summary.replay_ready:
         console.print("replay: everything it needs is here")
+    elif summary.replay_runs:
+        console.print("replay: runs, but without the recorded entry (what the robot did)")
+    what = "lacking for the recorded entry" if summary.replay_runs else "missing for replay"
     for item in summary.missing:
-        console.print(f"missing for replay: {item}", markup=False, highlight=False)
+        console.print(f"{what}: {item}", markup=False, highlight=False, soft_wrap=True)

@@ -10,8 +10,9 @@ from typing import TYPE_CHECKING
 from coordtool.core.commands import BlockEvent
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError, MissingTopicError
-from coordtool.logs import ReadOptions, TimeSource, describe_log, read_recording
+from coordtool.logs import BaseFrom, ReadOptions, TimeSource, describe_log, read_recording
 from coordtool.logs.digest import log_sha256
+from coordtool.replay.base_pose import resolve_base
 from coordtool.replay.identify import IdentifiedPlant
 from coordtool.replay.inputs import CommandFrame, ReplaySettings, identify_recording, replay_inputs
 from coordtool.results.directory import RunResult, run, write_result_dir
@@ -121,6 +122,8 @@ class ReplayOptions:
         command_frame: frame of the logged twists; scale: factor on them.
         time_source: header stamps or log times.
         seed: seed of the plant's noise.
+        joint_map: (log name, URDF name) pairs, over the robot TOML's [joint_map].
+        base_from: odometry, /tf or the wheel joints (AUTO: the first the log has).
     """
 
     events: EventOptions = EventOptions()
@@ -128,10 +131,12 @@ class ReplayOptions:
     twist_topic: str | None = None
     joints_topic: str | None = None
     odom_topic: str | None = None
-    command_frame: CommandFrame = CommandFrame.WORLD
+    command_frame: CommandFrame = CommandFrame.AUTO
     scale: float = 1.0
     time_source: TimeSource = TimeSource.HEADER
     seed: int = 0
+    joint_map: tuple[tuple[str, str], ...] = ()
+    base_from: BaseFrom = BaseFrom.AUTO
 
 
 @dataclass(frozen=True, slots=True)
@@ -171,8 +176,12 @@ def replay_to_dir(
         joints_topic=options.joints_topic,
         odom_topic=options.odom_topic,
         time_source=options.time_source,
+        joint_map=options.joint_map,
+        base_from=options.base_from,
     )
+    plant, control = PlantSettings(), ControllerSettings()
     recording = read_recording(log_path, read)
+    recording = resolve_base(recording, robot, options.base_from, plant.turning_efficiency)
     if recording.arm is None and recording.base is None:  # no robot to start from
         missing = "; ".join(describe_log(log_path, read).missing)
         raise MissingTopicError(
@@ -184,7 +193,6 @@ def replay_to_dir(
         100.0 if ev.rate_hz is None else ev.rate_hz,
         options.seed,
     )
-    plant, control = PlantSettings(), ControllerSettings()
     identified = identify_recording(recording, robot) if options.identify and not ev.ideal else None
     default_events = () if identified is None else identified.blocks
     if identified is not None:

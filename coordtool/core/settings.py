@@ -9,7 +9,9 @@ from typing import Literal
 from coordtool.errors import BadConfigError
 
 __all__ = [
+    "BASE_MODELS",
     "ArmReference",
+    "BaseModel",
     "BaseSettings",
     "ControllerSettings",
     "MountSettings",
@@ -18,16 +20,25 @@ __all__ = [
 ]
 
 ArmReference = Literal["plan", "world"]
+BaseModel = Literal["differential", "skid-steer"]
+BASE_MODELS: tuple[BaseModel, ...] = ("differential", "skid-steer")
 
 
 @dataclass(frozen=True, slots=True)
 class BaseSettings:
-    """Skid-steer base geometry; both wheels of a side share one speed (eq. 9)."""
+    """Base geometry; both wheels of a side share one speed (eq. 9).
+
+    Attributes:
+        model: how the wheels move the base, for odometry from wheel joints: a
+            "differential" drive turns as its wheels say, a "skid-steer" base less (by the
+            plant's turning efficiency).
+    """
 
     wheel_radius_m: float
     track_width_m: float
     wheelbase_m: float
     wheel_speed_limit_rad_s: float = 8.0
+    model: BaseModel = "differential"
 
 
 @dataclass(frozen=True, slots=True)
@@ -50,6 +61,7 @@ class RobotConfig:
     mount: MountSettings
     wheel_joints: tuple[str, str] = ("left_wheel_joint", "right_wheel_joint")
     source: Path | None = None
+    joint_map: tuple[tuple[str, str], ...] = ()  # (log name, URDF name) of [joint_map]
 
 
 @dataclass(frozen=True, slots=True)

@@ -20,11 +20,12 @@ from coordtool.logs.series import (
     TwistSeries,
 )
 from coordtool.logs.source import LogSource, TopicInfo, open_log
-from coordtool.logs.topics import Role, TopicChoice, select_topic
+from coordtool.logs.topics import BaseFrom, Role, TopicChoice, select_topic
 
 __all__ = [
     "DEFAULT_ARM_JOINTS",
     "DEFAULT_WHEEL_JOINTS",
+    "BaseFrom",
     "BasePoseSeries",
     "JointSeries",
     "JoyScale",

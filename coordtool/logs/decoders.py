@@ -12,7 +12,7 @@ import numpy as np
 from coordtool.errors import BadLogError
 from coordtool.logs.buffers import RowBuffer
 from coordtool.logs.rawjoints import decode_names, parse_cdr, parse_ros1
-from coordtool.logs.series import TimeSource
+from coordtool.logs.timing import TopicTime, sample_times
 from coordtool.logs.topics import (
     JOY,
     ODOMETRY,
@@ -36,6 +36,13 @@ class Sink(Protocol):
 
     topic: str
     messages: int  # messages pushed, whether or not they gave a sample
+    stamped: bool  # whether its messages have a header stamp
+
+    def stamps(self) -> tuple[np.ndarray, ...]:
+        """(N_i,) header stamps [ns] of each series it collects (0 where unset)."""
+
+    def log_times(self) -> tuple[np.ndarray, ...]:
+        """(N_i,) log times [ns] of each series it collects."""
 
     def push(self, msg: Msg, log_ns: int) -> None:
         """Take one decoded message logged at log_ns."""
@@ -44,12 +51,19 @@ class Sink(Protocol):
         """Number of samples kept."""
 
 
-def _stamp(header: Msg, log_ns: int, source: TimeSource) -> int:
-    """Message time [ns]: the header stamp when non-zero (and wanted), else the log time."""
-    if source is TimeSource.LOG:
-        return log_ns
-    t = header.stamp.sec * _NS + header.stamp.nanosec
-    return t if t else log_ns
+def _stamp(header: Msg) -> int:
+    """Header stamp [ns] (0 when unset); which time a sample takes is decided per topic."""
+    return int(header.stamp.sec * _NS + header.stamp.nanosec)
+
+
+def _timed(
+    source: Path, topic: str, buf: RowBuffer, time: TopicTime
+) -> tuple[np.ndarray, np.ndarray]:
+    """(K,) validated times [ns] and (K, width) rows kept under the topic's time rule."""
+    keep, t_ns = sample_times(buf.times(), buf.log_times(), time)
+    rows = buf.values()[keep] if not keep.all() else buf.values()
+    check_times(source, topic, t_ns)
+    return t_ns, rows
 
 
 def _yaw(q: Msg) -> float:
@@ -103,11 +117,11 @@ class TwistSink:
         topic: str,
         *,
         msgtype: str,
-        time_source: TimeSource,
         joy_scale: JoyScale,
         capacity: int,
     ) -> None:
-        self.source, self.topic, self.time_source = source, topic, time_source
+        self.source, self.topic = source, topic
+        self.stamped = msgtype != TWIST
         self.buffer = RowBuffer(6, capacity)
         self.frame_id = ""
         self._scale = np.repeat([joy_scale.linear_mps, joy_scale.angular_rad_s], 3)
@@ -122,11 +136,11 @@ class TwistSink:
         self.messages += 1
 
     def _twist(self, msg: Msg, log_ns: int) -> None:
-        _twist_row(msg, self.buffer.next_row(log_ns))
+        _twist_row(msg, self.buffer.next_row(0, log_ns))
 
     def _twist_stamped(self, msg: Msg, log_ns: int) -> None:
         self.frame_id = self.frame_id or msg.header.frame_id
-        _twist_row(msg.twist, self.buffer.next_row(_stamp(msg.header, log_ns, self.time_source)))
+        _twist_row(msg.twist, self.buffer.next_row(_stamp(msg.header), log_ns))
 
     def _joy(self, msg: Msg, log_ns: int) -> None:
         axes = np.asarray(msg.axes, dtype=float)
@@ -136,14 +150,17 @@ class TwistSink:
                 "expected at least 6 (spacenav x y z rx ry rz)"
             )
         self.frame_id = self.frame_id or msg.header.frame_id
-        self.buffer.next_row(_stamp(msg.header, log_ns, self.time_source))[:] = (
-            axes[:6] * self._scale
-        )
+        self.buffer.next_row(_stamp(msg.header), log_ns)[:] = axes[:6] * self._scale
 
-    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        """Validated (N,) times [ns] and (N, 6) twists."""
-        t_ns, rows = self.buffer.times(), self.buffer.values()
-        check_times(self.source, self.topic, t_ns)
+    def stamps(self) -> tuple[np.ndarray, ...]:
+        return (self.buffer.times(),)
+
+    def log_times(self) -> tuple[np.ndarray, ...]:
+        return (self.buffer.log_times(),)
+
+    def arrays(self, time: TopicTime) -> tuple[np.ndarray, np.ndarray]:
+        """Validated (N,) times [ns] and (N, 6) twists, timed by the topic's rule."""
+        t_ns, rows = _timed(self.source, self.topic, self.buffer, time)
         check_finite(self.source, self.topic, rows, _TWIST_FIELDS)
         return t_ns, rows
 
@@ -167,19 +184,22 @@ class JointSink:
         source: Path,
         topic: str,
         *,
-        time_source: TimeSource,
         arm_names: Sequence[str],
         wheel_names: Sequence[str],
         capacity: int,
+        renames: Mapping[str, str] | None = None,
         cdr: bool = True,
         deserialize: Callable[[bytes | memoryview], Msg] | None = None,
     ) -> None:
-        self.source, self.topic, self.time_source = source, topic, time_source
+        self.source, self.topic, self.stamped = source, topic, True
         self.arm_names, self.wheel_names = tuple(arm_names), tuple(wheel_names)
         # Columns: q then qd, so one row write per message; qd is NaN when absent.
         self.arm = RowBuffer(2 * len(arm_names), capacity)
         self.wheels = RowBuffer(2 * len(wheel_names), capacity if wheel_names else 16)
+        self.received = RowBuffer(0, capacity)  # stamp and log time of every message
         self.first_names: tuple[str, ...] | None = None
+        self.seen_names: dict[str, None] = {}  # every name met, in order (log names)
+        self._renames = dict(renames or {})
         self._index: dict[object, tuple[np.ndarray | None, np.ndarray | None]] = {}
         self._cdr = cdr
         self._parse = parse_cdr if cdr else parse_ros1
@@ -195,7 +215,9 @@ class JointSink:
     ) -> tuple[np.ndarray | None, np.ndarray | None]:
         if self.first_names is None:
             self.first_names = names
-        where = {name: i for i, name in enumerate(names)}
+        self.seen_names.update(dict.fromkeys(names))
+        renames = self._renames
+        where = {renames.get(name, name): i for i, name in enumerate(names)}
         groups = []
         for wanted in (self.arm_names, self.wheel_names):
             ok = bool(wanted) and all(n in where for n in wanted)
@@ -206,8 +228,7 @@ class JointSink:
     def push(self, msg: Msg, log_ns: int) -> None:
         key = tuple(msg.name)
         idx = self._index.get(key) or self._lookup(key, key)
-        t = _stamp(msg.header, log_ns, self.time_source)
-        self._take(t, len(key), msg.position, msg.velocity, idx)
+        self._take(_stamp(msg.header), log_ns, len(key), msg.position, msg.velocity, idx)
 
     def push_raw(self, raw: bytes | memoryview, log_ns: int) -> None:
         """Take one raw message; 2-3 times faster than deserialize then push."""
@@ -220,13 +241,12 @@ class JointSink:
         t, key, n, pos, vel = parsed
         self._last_key = key
         idx = self._index.get(key) or self._lookup(key, decode_names(key, self._cdr))
-        if self.time_source is TimeSource.LOG or not t:
-            t = log_ns
-        self._take(t, n, pos, vel, idx)
+        self._take(t, log_ns, n, pos, vel, idx)
 
     def _take(
         self,
         t: int,
+        log_ns: int,
         n_names: int,
         pos: np.ndarray,
         vel: np.ndarray,
@@ -239,26 +259,37 @@ class JointSink:
                 "(and none or one velocity) per name"
             )
         self.messages += 1
+        self.received.next_row(t, log_ns)
         for group, buf in zip(idx, (self.arm, self.wheels), strict=True):
             if group is None:
                 continue
-            row = buf.next_row(t)
+            row = buf.next_row(t, log_ns)
             k = group.size
             row[:k] = pos[group]
             row[k:] = vel[group] if len(vel) else np.nan
 
+    def stamps(self) -> tuple[np.ndarray, ...]:
+        return (self.received.times(),)  # per message: a message feeds arm and wheels
+
+    def log_times(self) -> tuple[np.ndarray, ...]:
+        return (self.received.log_times(),)
+
     def arrays(
-        self, group: str
+        self, group: str, time: TopicTime
     ) -> tuple[np.ndarray, tuple[str, ...], np.ndarray, np.ndarray] | None:
-        """Validated (times [ns], names, (N, n) q, (N, n) qd) of "arm" or "wheels", or None."""
+        """Validated (times [ns], names, (N, n) q, (N, n) qd) of "arm" or "wheels", or None.
+
+        Times follow the topic's rule; samples it drops (zero stamps) are left out.
+        """
         buf, names = (
             (self.arm, self.arm_names) if group == "arm" else (self.wheels, self.wheel_names)
         )
         if not len(buf):
             return None
-        t_ns, rows = buf.times(), buf.values()
+        t_ns, rows = _timed(self.source, self.topic, buf, time)
+        if not t_ns.size:
+            return None
         n = len(names)
-        check_times(self.source, self.topic, t_ns)
         fields = [f"position of {j}" for j in names] + [f"velocity of {j}" for j in names]
         # A whole-NaN velocity block is a message without velocities; a single NaN is bad data.
         absent = np.zeros(rows.shape, dtype=bool)
@@ -285,11 +316,10 @@ class BaseSink:
         topic: str,
         *,
         msgtype: str,
-        time_source: TimeSource,
         base_frame: str,
         capacity: int,
     ) -> None:
-        self.source, self.topic, self.time_source = source, topic, time_source
+        self.source, self.topic, self.stamped = source, topic, True
         self.base_frame = base_frame.lstrip("/")
         # Columns: x, y, yaw, v, omega.
         self.buffer = RowBuffer(5, capacity)
@@ -310,7 +340,7 @@ class BaseSink:
         if not self.frame_id:
             self.frame_id, self.child_frame_id = msg.header.frame_id, msg.child_frame_id
         pose, tw = msg.pose.pose, msg.twist.twist
-        self.buffer.next_row(_stamp(msg.header, log_ns, self.time_source))[:] = (
+        self.buffer.next_row(_stamp(msg.header), log_ns)[:] = (
             pose.position.x,
             pose.position.y,
             _yaw(pose.orientation),
@@ -330,7 +360,7 @@ class BaseSink:
             elif parent != self.frame_id:
                 continue  # the first parent seen fixes the frame; others would mix frames
             tr = tf.transform
-            self.buffer.next_row(_stamp(tf.header, log_ns, self.time_source))[:] = (
+            self.buffer.next_row(_stamp(tf.header), log_ns)[:] = (
                 tr.translation.x,
                 tr.translation.y,
                 _yaw(tr.rotation),
@@ -338,10 +368,16 @@ class BaseSink:
                 np.nan,
             )
 
-    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+    def stamps(self) -> tuple[np.ndarray, ...]:
+        return (self.buffer.times(),)
+
+    def log_times(self) -> tuple[np.ndarray, ...]:
+        return (self.buffer.log_times(),)
+
+    def arrays(self, time: TopicTime) -> tuple[np.ndarray, np.ndarray]:
         """Validated (N,) times [ns] and (N, 5) rows x, y, yaw (unwrapped), v, omega."""
-        t_ns, rows = self.buffer.times(), self.buffer.values()
-        check_times(self.source, self.topic, t_ns)
+        t_ns, rows = _timed(self.source, self.topic, self.buffer, time)
+        rows = rows.copy()
         allow = np.zeros(rows.shape, dtype=bool)
         allow[:, 3:] = self._decode is BaseSink._tf  # /tf carries no velocities
         check_finite(self.source, self.topic, rows, _BASE_FIELDS, allow_nan=allow)
@@ -359,8 +395,8 @@ _BASE_DECODERS: Mapping[str, Callable[[BaseSink, Msg, int], None]] = {
 class PoseSink:
     """Measured poses from geometry_msgs/PoseStamped."""
 
-    def __init__(self, source: Path, topic: str, time_source: TimeSource, capacity: int) -> None:
-        self.source, self.topic, self.time_source = source, topic, time_source
+    def __init__(self, source: Path, topic: str, capacity: int) -> None:
+        self.source, self.topic, self.stamped = source, topic, True
         self.buffer = RowBuffer(16, capacity)
         self.frame_id = ""
         self.messages = 0
@@ -372,12 +408,17 @@ class PoseSink:
         self.messages += 1
         self.frame_id = self.frame_id or msg.header.frame_id
         T = pose_matrix(msg.pose.position, msg.pose.orientation)
-        self.buffer.next_row(_stamp(msg.header, log_ns, self.time_source))[:] = T.ravel()
+        self.buffer.next_row(_stamp(msg.header), log_ns)[:] = T.ravel()
 
-    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+    def stamps(self) -> tuple[np.ndarray, ...]:
+        return (self.buffer.times(),)
+
+    def log_times(self) -> tuple[np.ndarray, ...]:
+        return (self.buffer.log_times(),)
+
+    def arrays(self, time: TopicTime) -> tuple[np.ndarray, np.ndarray]:
         """Validated (N,) times [ns] and (N, 4, 4) poses."""
-        t_ns, rows = self.buffer.times(), self.buffer.values()
-        check_times(self.source, self.topic, t_ns)
+        t_ns, rows = _timed(self.source, self.topic, self.buffer, time)
         fields = [f"pose element T[{i // 4},{i % 4}]" for i in range(16)]
         check_finite(self.source, self.topic, rows, fields)
         return t_ns, rows.reshape(-1, 4, 4)

@@ -7,10 +7,18 @@ from pathlib import Path
 
 from coordtool.errors import BadLogError
 from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink
-from coordtool.logs.reader import ReadOptions, choose_topics, handlers, make_sinks
+from coordtool.logs.reader import (
+    ReadOptions,
+    choose_topics,
+    handlers,
+    lacking_joints,
+    make_sinks,
+    topic_times,
+)
 from coordtool.logs.series import LogFormat
 from coordtool.logs.source import LogSource, open_log
-from coordtool.logs.topics import ODOMETRY, Role, TopicChoice
+from coordtool.logs.timing import TopicTime
+from coordtool.logs.topics import ODOMETRY, BaseFrom, Role, TopicChoice
 
 __all__ = ["LogSummary", "TopicSummary", "describe_log"]
 
@@ -50,7 +58,10 @@ class LogSummary:
         end_ns: log time of the last message [ns since the epoch].
         topics: every topic, sorted by name.
         choices: the topic chosen (or not) for commands, joints, base pose, end-effector pose.
-        missing: what a replay needs and the log lacks, one phrase each; empty when ready.
+        times: which time each chosen topic's samples take, and why.
+        missing: what a replay with a recorded entry needs and the log lacks, one phrase
+            each; empty when ready.
+        missing_roles: the role of each missing item.
         notes: further facts (optional data absent, joint names seen, frames).
     """
 
@@ -61,7 +72,9 @@ class LogSummary:
     end_ns: int
     topics: tuple[TopicSummary, ...]
     choices: tuple[TopicChoice, ...]
+    times: tuple[TopicTime, ...]
     missing: tuple[str, ...]
+    missing_roles: tuple[Role, ...]
     notes: tuple[str, ...]
 
     @property
@@ -71,8 +84,14 @@ class LogSummary:
 
     @property
     def replay_ready(self) -> bool:
-        """Whether the log holds everything a replay needs."""
+        """Whether the log holds everything a replay with a recorded entry needs."""
         return not self.missing
+
+    @property
+    def replay_runs(self) -> bool:
+        """Whether a replay runs at all: commands, and arm joints or a base pose."""
+        roles = set(self.missing_roles)
+        return Role.COMMANDS not in roles and not {Role.JOINTS, Role.BASE} <= roles
 
     def choice(self, role: Role) -> TopicChoice:
         """The topic choice for one role."""
@@ -94,49 +113,75 @@ def _scan(log: LogSource, sinks: dict[Role, Sink]) -> dict[str, tuple[int, int]]
     return times
 
 
-def _validate(sinks: dict[Role, Sink]) -> None:
+def _validate(sinks: dict[Role, Sink], times: dict[Role, TopicTime]) -> None:
     """Raise BadLogError on invalid samples of any chosen topic."""
-    for sink in sinks.values():
+    for role, sink in sinks.items():
         if isinstance(sink, JointSink):
-            sink.arrays("arm")
-            sink.arrays("wheels")
+            sink.arrays("arm", times[role])
+            sink.arrays("wheels", times[role])
         elif len(sink) and isinstance(sink, TwistSink | BaseSink | PoseSink):
-            sink.arrays()
+            sink.arrays(times[role])
 
 
 def _missing(
     choices: dict[Role, TopicChoice], sinks: dict[Role, Sink], options: ReadOptions
-) -> tuple[list[str], list[str]]:
-    """(what a replay lacks, further notes)."""
-    missing, notes = [], []
+) -> tuple[list[tuple[Role, str]], list[str]]:
+    """((role, what a replay lacks), further notes)."""
+    missing: list[tuple[Role, str]] = []
+    notes: list[str] = []
     for role, what in ((Role.COMMANDS, "commands (the spaceball)"), (Role.JOINTS, "arm joints")):
         choice = choices[role]
         if choice.topic is None:
-            missing.append(f"{what}: {choice.reason}")
+            missing.append((role, f"{what}: {choice.reason}"))
         elif not sinks[role].messages:
-            missing.append(f"{what}: {choice.topic} holds no messages")
+            missing.append((role, f"{what}: {choice.topic} holds no messages"))
     joints = sinks.get(Role.JOINTS)
+    wheel_sink = sinks.get(Role.WHEELS, joints)
+    if isinstance(joints, JointSink) and joints.messages and not len(joints.arm):
+        lack = lacking_joints(joints, options.arm_joint_names, options)
+        missing.append((Role.JOINTS, f"arm joints: {lack}"))
+    if (
+        isinstance(wheel_sink, JointSink)
+        and wheel_sink.messages
+        and options.wheel_joint_names
+        and not len(wheel_sink.wheels)
+    ):
+        lack = lacking_joints(wheel_sink, options.wheel_joint_names, options)
+        notes.append(f"wheel joints (optional): {lack}")
     if isinstance(joints, JointSink) and joints.messages:
-        seen = ", ".join(joints.first_names or ()) or "no joints"
-        if not len(joints.arm):
-            arm_names = ", ".join(options.arm_joint_names)
-            missing.append(f"arm joints: {joints.topic} names {seen}; expected {arm_names}")
-        if options.wheel_joint_names and not len(joints.wheels):
-            notes.append(
-                f"wheel joints (optional): {joints.topic} does not name "
-                f"{', '.join(options.wheel_joint_names)}"
-            )
+        seen = set(joints.seen_names)
+        if isinstance(wheel_sink, JointSink):
+            seen |= set(wheel_sink.seen_names)
+        unused = [k for k, _ in options.joint_map if k not in seen]
+        if unused:
+            notes.append(f"joint map: {joints.topic} never names {', '.join(unused)}")
     base, base_sink = choices[Role.BASE], sinks.get(Role.BASE)
-    if base.topic is None:
-        missing.append(f"base pose: {base.reason}")
+    wheels = isinstance(wheel_sink, JointSink) and len(wheel_sink.wheels) > 1
+    if options.base_from is BaseFrom.WHEELS or (
+        wheels
+        and (base.topic is None or (isinstance(base_sink, BaseSink) and not len(base_sink)))
+        and options.base_from is BaseFrom.AUTO
+    ):
+        if wheels:
+            notes.append(
+                f"base pose: integrated from the wheel joints "
+                f"{', '.join(options.wheel_joint_names)} (no odometry or /tf used)"
+            )
+        else:
+            missing.append((Role.BASE, "base pose: --base-from wheels, but no wheel joints"))
+    elif base.topic is None:
+        missing.append((Role.BASE, f"base pose: {base.reason}"))
     elif isinstance(base_sink, BaseSink) and not len(base_sink):
         if base.msgtype == ODOMETRY:
-            missing.append(f"base pose: {base.topic} holds no messages")
+            missing.append((Role.BASE, f"base pose: {base.topic} holds no messages"))
         else:
             frames = ", ".join(sorted(base_sink.child_frames)) or "none"
             missing.append(
-                f"base pose: no nav_msgs/msg/Odometry topic and no transform to "
-                f"{options.base_frame} in {base.topic} (its child frames: {frames})"
+                (
+                    Role.BASE,
+                    f"base pose: no nav_msgs/msg/Odometry topic and no transform to "
+                    f"{options.base_frame} in {base.topic} (its child frames: {frames})",
+                )
             )
     if choices[Role.EE_POSE].topic is None:
         notes.append(f"end-effector pose (optional): {choices[Role.EE_POSE].reason}")
@@ -159,10 +204,11 @@ def describe_log(path: str | Path, options: ReadOptions | None = None) -> LogSum
     with open_log(path) as log:
         if log.message_count == 0:
             raise BadLogError(f"{log.path}: the log holds no messages; expected a recording")
-        choices = choose_topics(log.topics, options)
+        choices = choose_topics(log, options)
         sinks = make_sinks(log, choices, options)
         times = _scan(log, sinks)
-        _validate(sinks)
+        rules = topic_times(sinks, options.time_source)
+        _validate(sinks, rules)
         start_ns, end_ns = log.time_range_ns
         topics = []
         for t in log.topics:
@@ -187,6 +233,8 @@ def describe_log(path: str | Path, options: ReadOptions | None = None) -> LogSum
             end_ns=end_ns,
             topics=tuple(topics),
             choices=tuple(choices[r] for r in Role),
-            missing=tuple(missing),
+            times=tuple(rules[r] for r in Role if r in rules and len(sinks[r])),
+            missing=tuple(text for _, text in missing),
+            missing_roles=tuple(role for role, _ in missing),
             notes=tuple(notes),
         )

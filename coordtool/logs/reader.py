@@ -9,8 +9,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from coordtool.errors import BadLogError, MissingTopicError
+from coordtool.errors import BadConfigError, BadLogError, MissingTopicError
 from coordtool.logs.decoders import BaseSink, JointSink, JoyScale, PoseSink, Sink, TwistSink
+from coordtool.logs.jointnames import describe_map, suggest_joint_map
+from coordtool.logs.jointtopics import split_joint_topics
 from coordtool.logs.series import (
     BasePoseSeries,
     JointSeries,
@@ -19,11 +21,14 @@ from coordtool.logs.series import (
     TimeSource,
     TwistSeries,
 )
-from coordtool.logs.source import LogSource, TopicInfo, open_log
+from coordtool.logs.source import LogSource, open_log
+from coordtool.logs.timing import TopicTime, align_clocks, clock_offset_ns, decide_time
 from coordtool.logs.topics import (
+    BASE_TYPES,
     JOINT_STATE,
     ROLE_FLAGS,
     ROLE_TYPES,
+    BaseFrom,
     Role,
     TopicChoice,
     select_topic,
@@ -38,9 +43,11 @@ __all__ = [
     "ReadOptions",
     "choose_topics",
     "handlers",
+    "lacking_joints",
     "make_sinks",
     "read_joint_states",
     "read_recording",
+    "topic_times",
 ]
 
 # The shipped "msu" robot's joints (coordtool/robots/msu.toml and its URDF).
@@ -57,29 +64,64 @@ class ReadOptions:
         wheel_joint_names: the left and right wheel joints; optional in the log.
         twist_topic: spaceball topic to use instead of the automatic choice.
         joints_topic: JointState topic to use instead of the automatic choice.
+        wheels_topic: JointState topic of the wheels, when not the joints topic.
         odom_topic: Odometry (or /tf) topic to use instead of the automatic choice.
         ee_pose_topic: PoseStamped topic of the measured end-effector pose.
-        time_source: header stamps (when non-zero) or log times.
+        time_source: HEADER decides per topic (header stamps unless all zero); LOG forces
+            log times.
         joy_scale: scale of spacenav Joy axes to a twist.
         base_frame: child frame of the base in /tf, used when there is no odometry.
+        joint_map: (log name, URDF name) pairs for a log whose joints are named otherwise.
+        base_from: odometry, /tf or the wheel joints; AUTO takes the first the log has.
     """
 
     arm_joint_names: tuple[str, ...] = DEFAULT_ARM_JOINTS
     wheel_joint_names: tuple[str, ...] = DEFAULT_WHEEL_JOINTS
     twist_topic: str | None = None
     joints_topic: str | None = None
+    wheels_topic: str | None = None
     odom_topic: str | None = None
     ee_pose_topic: str | None = None
     time_source: TimeSource = TimeSource.HEADER
     joy_scale: JoyScale = field(default_factory=JoyScale)
     base_frame: str = "base_link"
+    joint_map: tuple[tuple[str, str], ...] = ()
+    base_from: BaseFrom = BaseFrom.AUTO
+
+    def __post_init__(self) -> None:
+        known = (*self.arm_joint_names, *self.wheel_joint_names)
+        taken: dict[str, str] = {}
+        for log_name, urdf_name in self.joint_map:
+            if urdf_name not in known:
+                raise BadConfigError(
+                    f"joint map {log_name}={urdf_name}: {urdf_name} is no joint of the robot; "
+                    f"its joints are {', '.join(known)}"
+                )
+            if urdf_name in taken and taken[urdf_name] != log_name:
+                raise BadConfigError(
+                    f"joint map {log_name}={urdf_name}: {taken[urdf_name]} is mapped to "
+                    f"{urdf_name} already"
+                )
+            taken[urdf_name] = log_name
+
+    @property
+    def renames(self) -> dict[str, str]:
+        """{log name: URDF name} of the joint map."""
+        return dict(self.joint_map)
 
     @classmethod
     def for_robot(cls, robot: MobileManipulator, **overrides: object) -> ReadOptions:
-        """Options naming a robot's arm and wheel joints; keyword overrides for the rest."""
+        """Options naming a robot's arm and wheel joints; keyword overrides for the rest.
+
+        A ``joint_map`` override (the command line's) extends and overrides the robot
+        TOML's [joint_map].
+        """
+        joint_map = dict(robot.config.joint_map)
+        joint_map.update(dict(overrides.pop("joint_map", ())))  # type: ignore[call-overload]
         return cls(
             arm_joint_names=tuple(robot.joint_names),
             wheel_joint_names=tuple(robot.wheel_joint_names),
+            joint_map=tuple(joint_map.items()),
             **overrides,  # type: ignore[arg-type]
         )
 
@@ -88,14 +130,22 @@ class ReadOptions:
         return {
             Role.COMMANDS: self.twist_topic,
             Role.JOINTS: self.joints_topic,
+            Role.WHEELS: self.wheels_topic,
             Role.BASE: self.odom_topic,
             Role.EE_POSE: self.ee_pose_topic,
         }[role]
 
 
-def choose_topics(topics: tuple[TopicInfo, ...], options: ReadOptions) -> dict[Role, TopicChoice]:
+def choose_topics(log: LogSource, options: ReadOptions) -> dict[Role, TopicChoice]:
     """The topic choice of every role (ambiguous or empty choices included)."""
-    return {role: select_topic(role, topics, options.override(role)) for role in Role}
+    types = {Role.BASE: BASE_TYPES[options.base_from]}
+    choices = {
+        role: select_topic(role, log.topics, options.override(role), types.get(role))
+        for role in Role
+    }
+    return split_joint_topics(
+        log, choices, options.arm_joint_names, options.wheel_joint_names, options.renames
+    )
 
 
 def _no_commands(source: Path, choice: TopicChoice) -> MissingTopicError:
@@ -118,23 +168,24 @@ def make_sinks(
         if choice.topic is None or choice.msgtype is None:
             continue
         topic, msgtype, cap = choice.topic, choice.msgtype, counts[choice.topic] + 1
-        src, ts = log.path, options.time_source
+        src = log.path
         if role is Role.COMMANDS:
             sinks[role] = TwistSink(
                 src,
                 topic,
                 msgtype=msgtype,
-                time_source=ts,
                 joy_scale=options.joy_scale,
                 capacity=cap,
             )
-        elif role is Role.JOINTS:
+        elif role in (Role.JOINTS, Role.WHEELS):
+            if role is Role.WHEELS and topic == choices[Role.JOINTS].topic:
+                continue  # the joints topic collects the wheels too
             sinks[role] = JointSink(
                 src,
                 topic,
-                time_source=ts,
-                arm_names=options.arm_joint_names,
+                arm_names=options.arm_joint_names if role is Role.JOINTS else (),
                 wheel_names=options.wheel_joint_names,
+                renames=options.renames,
                 capacity=cap,
                 cdr=log.is_cdr,
                 deserialize=log.deserializer(msgtype),
@@ -144,12 +195,11 @@ def make_sinks(
                 src,
                 topic,
                 msgtype=msgtype,
-                time_source=ts,
                 base_frame=options.base_frame,
                 capacity=cap,
             )
         else:
-            sinks[role] = PoseSink(src, topic, ts, cap)
+            sinks[role] = PoseSink(src, topic, cap)
     return sinks
 
 
@@ -167,6 +217,22 @@ def handlers(
     return out
 
 
+def topic_times(sinks: dict[Role, Sink], source: TimeSource) -> dict[Role, TopicTime]:
+    """The time rule of every sink's topic, on one clock (see coordtool.logs.timing)."""
+    times = {
+        sink.topic: decide_time(sink.topic, sink.stamps(), sink.stamped, source)
+        for sink in sinks.values()
+    }
+    # topics without samples have no clock to align
+    offsets = {}
+    for sink in sinks.values():
+        stamps, logs = np.concatenate(sink.stamps()), np.concatenate(sink.log_times())
+        if stamps.size:
+            offsets[sink.topic] = clock_offset_ns(stamps, logs)
+    aligned = align_clocks({t: times[t] for t in offsets}, offsets)
+    return {role: aligned.get(sink.topic, times[sink.topic]) for role, sink in sinks.items()}
+
+
 def _decoding(
     deserialize: Callable[[bytes | memoryview], object], push: Callable[[object, int], None]
 ) -> Callable[[bytes | memoryview, int], None]:
@@ -176,19 +242,33 @@ def _decoding(
     return handle
 
 
-def _joint_notes(sink: JointSink, options: ReadOptions) -> list[str]:
+def _joint_notes(
+    sink: JointSink, options: ReadOptions, wheels: bool, arm: bool = True
+) -> list[str]:
     notes = []
-    seen = ", ".join(sink.first_names or ()) or "no joints"
-    if not len(sink.arm):
-        notes.append(
-            f"arm joints: no message on {sink.topic} names all of "
-            f"{', '.join(options.arm_joint_names)}; it names {seen}"
-        )
-    if options.wheel_joint_names and not len(sink.wheels):
-        notes.append(
-            f"wheel joints: no message on {sink.topic} names {', '.join(options.wheel_joint_names)}"
-        )
+    if arm and not len(sink.arm):
+        notes.append(f"arm joints: {lacking_joints(sink, options.arm_joint_names, options)}")
+    if wheels and options.wheel_joint_names and not len(sink.wheels):
+        notes.append(f"wheel joints: {lacking_joints(sink, options.wheel_joint_names, options)}")
     return notes
+
+
+def lacking_joints(sink: JointSink, wanted: tuple[str, ...], options: ReadOptions) -> str:
+    """What a JointState topic lacks of the wanted joints, what it names, and a map to try."""
+    renames = options.renames
+    back = {v: k for k, v in renames.items()}
+    seen = tuple(sink.seen_names)
+    names = [f"{back[w]} (mapped to {w})" if w in back else w for w in wanted]
+    absent = [n for n, w in zip(names, wanted, strict=True) if back.get(w, w) not in seen]
+    text = (
+        f"{sink.topic} never names {', '.join(absent or names)} together; "
+        f"it names {', '.join(seen) or 'no joints'}"
+    )
+    robot = (*options.arm_joint_names, *options.wheel_joint_names)
+    found = suggest_joint_map([w for w in robot if w not in back], seen)
+    if found:
+        text += f"; they look renamed, try {describe_map(found)} (or a [joint_map] table)"
+    return text
 
 
 def read_recording(path: str | Path, options: ReadOptions | None = None) -> Recording:
@@ -206,10 +286,10 @@ def read_recording(path: str | Path, options: ReadOptions | None = None) -> Reco
     with open_log(path) as log:
         if log.message_count == 0:
             raise BadLogError(f"{log.path}: the log holds no messages; expected a recording")
-        choices = choose_topics(log.topics, options)
+        choices = choose_topics(log, options)
         if choices[Role.COMMANDS].topic is None:
             raise _no_commands(log.path, choices[Role.COMMANDS])
-        for role in (Role.JOINTS, Role.BASE):
+        for role in (Role.JOINTS, Role.WHEELS, Role.BASE):
             if choices[role].ambiguous:
                 choices[role].require(log.path)
         notes = [c.note for c in choices.values()]
@@ -232,7 +312,8 @@ def read_joint_states(
         path: an ``.mcap`` file, a ROS 1 ``.bag`` or a ROS 2 bag folder.
         joint_names: (n,) joints to keep, in this order; matched by name in each message.
         topic: JointState topic; chosen by usual names when None.
-        time_source: header stamps (when non-zero) or log times.
+        time_source: HEADER decides per topic (header stamps unless all zero); LOG forces
+            log times.
 
     Returns:
         The series, with t_s counted from its first sample.
@@ -248,7 +329,6 @@ def read_joint_states(
         sink = JointSink(
             log.path,
             name,
-            time_source=time_source,
             arm_names=joint_names,
             wheel_names=(),
             capacity=count + 1,
@@ -256,7 +336,7 @@ def read_joint_states(
             deserialize=log.deserializer(JOINT_STATE),
         )
         log.feed(handlers(log, {Role.JOINTS: sink}))
-        arrays = sink.arrays("arm")
+        arrays = sink.arrays("arm", topic_times({Role.JOINTS: sink}, time_source)[Role.JOINTS])
         if arrays is None:
             seen = ", ".join(sink.first_names or ()) or "no joints"
             raise BadLogError(
@@ -278,18 +358,27 @@ def _assemble(
             f"{log.path}: {cmd.topic}: the spaceball topic holds no messages; "
             "expected the operator's commands"
         )
-    cmd_t, cmd_twist = cmd.arrays()
+    times = topic_times(sinks, options.time_source)
+    notes += [t.note for t in times.values()]
+    cmd_t, cmd_twist = cmd.arrays(times[Role.COMMANDS])
     timed: list[np.ndarray] = [cmd_t]
     arm = wheels = base = pose = None
     joints = sinks.get(Role.JOINTS)
+    wheel_sink = sinks.get(Role.WHEELS, joints)
     if isinstance(joints, JointSink):
-        arm, wheels = joints.arrays("arm"), joints.arrays("wheels")
-        notes += _joint_notes(joints, options)
+        arm = joints.arrays("arm", times[Role.JOINTS])
+        notes += _joint_notes(joints, options, wheel_sink is joints)
+    if isinstance(wheel_sink, JointSink):
+        role = Role.WHEELS if Role.WHEELS in sinks else Role.JOINTS
+        wheels = wheel_sink.arrays("wheels", times[role])
+        if wheel_sink is not joints:
+            notes += _joint_notes(wheel_sink, options, True, arm=False)
+    if isinstance(joints, JointSink) or isinstance(wheel_sink, JointSink):
         timed += [a[0] for a in (arm, wheels) if a is not None]
     base_sink = sinks.get(Role.BASE)
     if isinstance(base_sink, BaseSink):
         if len(base_sink):
-            base = base_sink.arrays()
+            base = base_sink.arrays(times[Role.BASE])
             timed.append(base[0])
             if base_sink.frame_id and base_sink.child_frame_id:
                 notes.append(
@@ -304,17 +393,17 @@ def _assemble(
             )
     pose_sink = sinks.get(Role.EE_POSE)
     if isinstance(pose_sink, PoseSink) and len(pose_sink):
-        pose = pose_sink.arrays()
+        pose = pose_sink.arrays(times[Role.EE_POSE])
         timed.append(pose[0])
     t0 = int(min(int(t[0]) for t in timed if t.size))
 
     def rel(t_ns: np.ndarray) -> np.ndarray:
         return (t_ns - t0).astype(np.float64) / 1e9
 
-    def joint_series(a: tuple | None) -> JointSeries | None:
-        if a is None or not isinstance(joints, JointSink):
+    def joint_series(a: tuple | None, sink: Sink | None) -> JointSeries | None:
+        if a is None or not isinstance(sink, JointSink):
             return None
-        return JointSeries(joints.topic, rel(a[0]), a[1], a[2].copy(), a[3].copy())
+        return JointSeries(sink.topic, rel(a[0]), a[1], a[2].copy(), a[3].copy())
 
     base_series = None
     if base is not None and isinstance(base_sink, BaseSink):
@@ -338,8 +427,8 @@ def _assemble(
         format=log.format,
         t0_ns=t0,
         commands=TwistSeries(cmd.topic, cmd.frame_id, rel(cmd_t), cmd_twist.copy()),
-        arm=joint_series(arm),
-        wheels=joint_series(wheels),
+        arm=joint_series(arm, joints),
+        wheels=joint_series(wheels, wheel_sink),
         base=base_series,
         ee_pose=pose_series,
         notes=tuple(notes),

@@ -205,6 +205,12 @@ class LogSource(AbstractContextManager["LogSource"]):
         except _LIBRARY_ERRORS as err:
             raise self._error(err) from err
 
+    def first_message(self, topic: str) -> object | None:
+        """The first decoded message of a topic in log order, None when it has none."""
+        for _, _, msg in self.messages([topic]):
+            return msg
+        return None
+
     def messages(self, topics: Collection[str]) -> Iterator[tuple[str, int, object]]:
         """(topic, log time [ns], decoded message) of every message on topics, in log order."""
         decode = {t: self.deserializer(self._by_topic[t][0].msgtype) for t in topics}

@@ -10,7 +10,15 @@ from pathlib import Path
 from coordtool.errors import MissingTopicError
 from coordtool.logs.source import TopicInfo
 
-__all__ = ["ROLE_FLAGS", "ROLE_TYPES", "Role", "TopicChoice", "select_topic"]
+__all__ = [
+    "BASE_TYPES",
+    "ROLE_FLAGS",
+    "ROLE_TYPES",
+    "BaseFrom",
+    "Role",
+    "TopicChoice",
+    "select_topic",
+]
 
 TWIST = "geometry_msgs/msg/Twist"
 TWIST_STAMPED = "geometry_msgs/msg/TwistStamped"
@@ -27,6 +35,7 @@ class Role(StrEnum):
 
     COMMANDS = "commands"
     JOINTS = "joints"
+    WHEELS = "wheel joints"  # only when the wheels come on a topic of their own
     BASE = "base pose"
     EE_POSE = "end-effector pose"
 
@@ -36,14 +45,34 @@ class Role(StrEnum):
 ROLE_TYPES: dict[Role, tuple[str, ...]] = {
     Role.COMMANDS: (TWIST, TWIST_STAMPED, JOY),
     Role.JOINTS: (JOINT_STATE,),
+    Role.WHEELS: (JOINT_STATE,),
     Role.BASE: (ODOMETRY, TF2, TF1),
     Role.EE_POSE: (POSE_STAMPED,),
+}
+
+
+class BaseFrom(StrEnum):
+    """Where the base pose comes from (``--base-from``)."""
+
+    AUTO = "auto"  # odometry, else /tf, else the wheel joints
+    ODOM = "odom"
+    TF = "tf"
+    WHEELS = "wheels"  # integrated from the wheel joints through the base model
+
+
+# The base topic types each choice reads (none for the wheels: they are joint states).
+BASE_TYPES: dict[BaseFrom, tuple[str, ...]] = {
+    BaseFrom.AUTO: ROLE_TYPES[Role.BASE],
+    BaseFrom.ODOM: (ODOMETRY,),
+    BaseFrom.TF: (TF2, TF1),
+    BaseFrom.WHEELS: (),
 }
 
 # The command-line flag that chooses the topic of a role.
 ROLE_FLAGS: dict[Role, str] = {
     Role.COMMANDS: "--twist-topic",
     Role.JOINTS: "--joints-topic",
+    Role.WHEELS: "--wheels-topic",
     Role.BASE: "--odom-topic",
     Role.EE_POSE: "--ee-pose-topic",
 }
@@ -56,16 +85,19 @@ _USUAL_NAMES: dict[Role, tuple[str, ...]] = {
         "/spacenav/joy",
         "/spacemouse/twist",
         "/spacemouse/joy",
+        "/servo_node/delta_twist_cmds",  # the operator's twist sent on to MoveIt Servo
     ),
     Role.JOINTS: ("/joint_states", "/perceptive/joint_states", "/traditional/joint_states"),
+    Role.WHEELS: (),
     Role.BASE: ("/odom", "/perceptive/odom", "/traditional/odom", "/tf"),
     Role.EE_POSE: ("/ee_pose", "/perceptive/ee_pose", "/traditional/ee_pose"),
 }
 
 # Last path element of usual names, for namespaced topics such as /robot/joint_states.
 _USUAL_LEAVES: dict[Role, tuple[str, ...]] = {
-    Role.COMMANDS: ("twist", "joy"),
+    Role.COMMANDS: ("twist", "joy", "delta_twist_cmds"),
     Role.JOINTS: ("joint_states",),
+    Role.WHEELS: ("joint_states",),
     Role.BASE: ("odom", "odometry", "tf"),
     Role.EE_POSE: ("ee_pose", "tool_pose", "tcp_pose"),
 }
@@ -125,9 +157,8 @@ def _rank(role: Role, topic: TopicInfo) -> tuple[int, int]:
     return name_rank, ROLE_TYPES[role].index(topic.msgtype)
 
 
-def _fitting(role: Role, topics: Sequence[TopicInfo]) -> list[TopicInfo]:
+def _fitting(role: Role, topics: Sequence[TopicInfo], types: tuple[str, ...]) -> list[TopicInfo]:
     """Topics whose type fits the role; for the base, odometry hides /tf when present."""
-    types = ROLE_TYPES[role]
     # Desired poses and static transforms never hold a measured state.
     fitting = [
         t
@@ -140,7 +171,10 @@ def _fitting(role: Role, topics: Sequence[TopicInfo]) -> list[TopicInfo]:
 
 
 def select_topic(
-    role: Role, topics: Sequence[TopicInfo], override: str | None = None
+    role: Role,
+    topics: Sequence[TopicInfo],
+    override: str | None = None,
+    types: tuple[str, ...] | None = None,
 ) -> TopicChoice:
     """Choose the topic for a role by message type and usual names.
 
@@ -148,11 +182,12 @@ def select_topic(
         role: what the topic is for.
         topics: every topic of the log.
         override: a topic the user chose; it must exist and have a fitting type.
+        types: the fitting types, a subset of ROLE_TYPES[role] (all of them when None).
 
     Raises:
         MissingTopicError: the override does not exist or has the wrong type.
     """
-    types = ROLE_TYPES[role]
+    types = ROLE_TYPES[role] if types is None else types
     flag = ROLE_FLAGS[role]
     wanted = ", ".join(types)
     if override is not None:
@@ -167,7 +202,9 @@ def select_topic(
                 f"{flag} {override}: has type {found.msgtype}; expected one of {wanted}"
             )
         return TopicChoice(role, found.name, found.msgtype, (found.name,), f"chosen with {flag}")
-    fitting = _fitting(role, topics)
+    if not types:
+        return TopicChoice(role, None, None, (), "not read (--base-from wheels)")
+    fitting = _fitting(role, topics, types)
     names = tuple(sorted(t.name for t in fitting))
     # Topics without messages are candidates only when nothing else is.
     live = [t for t in fitting if t.count > 0] or fitting

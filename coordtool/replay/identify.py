@@ -11,9 +11,20 @@ import numpy as np
 from coordtool.core.commands import BlockEvent, BlockTarget
 from coordtool.core.plant import saturate
 from coordtool.core.settings import PlantSettings
+from coordtool.replay.lagfit import (
+    MIN_BLOCK_S,
+    Channel,
+    coarse_blocks,
+    predicted_travel,
+    profile,
+    refine_blocks,
+    refine_tau,
+    tau_interval,
+)
 
 __all__ = [
     "ALLOWED",
+    "MIN_BLOCK_S",
     "ArmSamples",
     "BaseSamples",
     "FittedValue",
@@ -25,12 +36,14 @@ __all__ = [
 ALLOWED: Mapping[str, tuple[float, float]] = MappingProxyType(
     {"tau_base_s": (0.3, 1.0), "turning_efficiency": (0.7, 0.95), "tau_arm_s": (0.01, 0.05)}
 )
-_TAU_GRID_S = np.geomspace(0.004, 4.0, 61)
-MIN_BLOCK_S = 0.3  # commanded but still for longer than this is a blockage
-_REFINE_S = 0.6  # how far a blockage edge is searched around its coarse estimate
-_CMD_MIN = {BlockTarget.BASE: 0.01, BlockTarget.ARM: 0.02}  # |v| + |omega|, sum |qd|
-_STILL = {BlockTarget.BASE: (0.006, 0.015), BlockTarget.ARM: (0.004,)}  # m/s, rad/s; last repeats
-_WINDOW_S = {BlockTarget.BASE: 0.2, BlockTarget.ARM: 0.1}  # speed is averaged over this
+# sqrt(sum of squared predicted rates) / residual RMS: how many noise levels the commanded
+# motion stands out by; below this the log cannot tell the lag.
+MIN_SIGNAL = 8.0
+MAX_GAIN_HALF_WIDTH = 0.25  # a turning efficiency known worse than this is not identified
+# A blockage: the unblocked model moves more than this many noise levels over it and the
+# measurement less than this fraction of that.
+BLOCK_SIGMAS, BLOCK_FRACTION = 5.0, 0.3
+CONFIDENCE_PERIOD_S = 0.2  # measurements this far apart for the confidence computations
 
 
 @dataclass(frozen=True, slots=True)
@@ -43,6 +56,8 @@ class BaseSamples:
         t_s: (M,) pose times [s].
         pose: (M, 3) measured x [m], y [m], theta [rad] (unwrapped), world.
         wheel_radius_m, track_width_m: the base geometry; wheel_limit_rad_s: saturation.
+        turning_known: the pose's turning comes from the wheels through an assumed
+            turning efficiency (wheel odometry), so the efficiency cannot be fitted.
     """
 
     t_cmd_s: np.ndarray
@@ -52,6 +67,7 @@ class BaseSamples:
     wheel_radius_m: float
     track_width_m: float
     wheel_limit_rad_s: float
+    turning_known: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -73,13 +89,27 @@ class ArmSamples:
 
 @dataclass(frozen=True, slots=True)
 class FittedValue:
-    """One identified parameter: the best fit and the value used (clamped to its range)."""
+    """One identified parameter: the best fit, the value used (clamped), its confidence.
+
+    Attributes:
+        name: the PlantSettings field.
+        fit: the best fit; value: it clamped to [lo, hi].
+        interval: approximate 95 % interval of the fit; None when not identifiable.
+        why: why the log cannot tell the value (empty when it can).
+    """
 
     name: str
     fit: float
     value: float
     lo: float
     hi: float
+    interval: tuple[float, float] | None = None
+    why: str = ""
+
+    @property
+    def identifiable(self) -> bool:
+        """Whether the log determines the value (else the plant's default is kept)."""
+        return not self.why
 
     @property
     def clamped(self) -> bool:
@@ -87,13 +117,20 @@ class FittedValue:
         return self.value != self.fit
 
     def describe(self) -> str:
-        """One line, e.g. ``tau_base_s = 0.502 (fit)``."""
+        """One line, e.g. ``tau_base_s = 0.502 (fit, 95 % interval 0.49-0.51)``."""
+        if not self.identifiable:
+            return f"{self.name}: not identifiable from this log ({self.why}); default kept"
+        conf = (
+            ""
+            if self.interval is None
+            else (f", 95 % interval {self.interval[0]:.3g}-{self.interval[1]:.3g}")
+        )
         if self.clamped:
             return (
-                f"{self.name} = {self.value:.4g} (fit {self.fit:.4g} clamped to "
+                f"{self.name} = {self.value:.4g} (fit {self.fit:.4g}{conf}, clamped to "
                 f"[{self.lo:g}, {self.hi:g}])"
             )
-        return f"{self.name} = {self.value:.4g} (fit)"
+        return f"{self.name} = {self.value:.4g} (fit{conf})"
 
 
 @dataclass(frozen=True, slots=True)
@@ -101,8 +138,9 @@ class IdentifiedPlant:
     """What a log says about its plant; None where the log could not tell.
 
     Attributes:
-        tau_base_s, turning_efficiency, tau_arm_s: the fits.
-        blocks: blockages found (commanded but not moving for > MIN_BLOCK_S), in the log's time.
+        tau_base_s, turning_efficiency, tau_arm_s: the fits (identifiable or not).
+        blocks: blockages found (commanded to move, and not moving for > MIN_BLOCK_S),
+            in the log's time.
         notes: what could not be fitted and why.
     """
 
@@ -113,174 +151,26 @@ class IdentifiedPlant:
     notes: tuple[str, ...]
 
     def fitted(self) -> tuple[FittedValue, ...]:
-        """The parameters that were fitted."""
+        """The parameters the log determines."""
         vals = (self.tau_base_s, self.turning_efficiency, self.tau_arm_s)
-        return tuple(v for v in vals if v is not None)
+        return tuple(v for v in vals if v is not None and v.identifiable)
 
     def apply(self, plant: PlantSettings) -> PlantSettings:
-        """The plant with the fitted parameters in place of its own."""
+        """The plant with the identifiable parameters in place of its own."""
         values: dict[str, float] = {v.name: v.value for v in self.fitted()}
         return replace(plant, **values)  # type: ignore[arg-type]  # names are float fields
 
     def lines(self) -> tuple[str, ...]:
-        """What was fitted, one line each, for the CLI to print."""
-        out = [f"identified {v.describe()}" for v in self.fitted()]
+        """What was fitted (or not), one line each, for the CLI to print."""
+        vals = (self.tau_base_s, self.turning_efficiency, self.tau_arm_s)
+        out = [f"identified {v.describe()}" for v in vals if v is not None]
         out += [
             f"identified block {b.target.value}:{b.start_s:.2f}-{b.end_s:.2f}" for b in self.blocks
         ]
         return (*out, *(f"identify: {n}" for n in self.notes))
 
 
-def _fitted(name: str, fit: float) -> FittedValue:
-    lo, hi = ALLOWED[name]
-    return FittedValue(name, fit, float(np.clip(fit, lo, hi)), lo, hi)
-
-
-@dataclass(frozen=True, slots=True)
-class _Channel:
-    """Held velocity commands (K, m) at t_cmd (K,) and measured positions (M, m) at t (M,)."""
-
-    t_cmd: np.ndarray
-    cmd: np.ndarray
-    t: np.ndarray
-    pos: np.ndarray
-
-    def measured_rate(self) -> np.ndarray:
-        """(M-1, m) mean velocity over each measurement interval."""
-        return np.diff(self.pos, axis=0) / np.diff(self.t)[:, None]
-
-    def predicted_rate(self, taus: np.ndarray, blocked: np.ndarray) -> np.ndarray:
-        """(T, M-1, m) mean velocity over each measurement interval for each lag in taus (T,).
-
-        First-order lag, integrated exactly over each held command; a blocked command
-        interval does not move and stalls the actuator (state zero), as in the plant.
-        """
-        dt = np.diff(self.t_cmd)
-        w = np.zeros((taus.size, self.cmd.shape[1]))
-        cum = np.zeros((self.t_cmd.size, taus.size, self.cmd.shape[1]))
-        tau = taus[:, None]
-        for k in range(dt.size):
-            if blocked[k]:
-                w[:] = 0.0
-                cum[k + 1] = cum[k]
-                continue
-            a = np.exp(-dt[k] / tau)
-            u = self.cmd[k]
-            cum[k + 1] = cum[k] + u * dt[k] + (w - u) * tau * (1.0 - a)
-            w = u + (w - u) * a
-        at = np.stack(
-            [
-                np.stack(
-                    [np.interp(self.t, self.t_cmd, cum[:, i, j]) for j in range(cum.shape[2])],
-                    axis=1,
-                )
-                for i in range(taus.size)
-            ]
-        )
-        return np.diff(at, axis=1) / np.diff(self.t)[None, :, None]
-
-
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """[(first, last)] index runs of True in mask."""
-    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
-    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1, strict=True))
-
-
-def _coarse_blocks(ch: _Channel, target: BlockTarget) -> list[tuple[float, float]]:
-    """Intervals where the command is clearly non-zero and the windowed speed is ~0."""
-    h = _WINDOW_S[target] / 2
-    ahead = np.array([np.interp(ch.t + h, ch.t, ch.pos[:, j]) for j in range(ch.pos.shape[1])]).T
-    behind = np.array([np.interp(ch.t - h, ch.t, ch.pos[:, j]) for j in range(ch.pos.shape[1])]).T
-    speed = np.abs(ahead - behind) / (2 * h)
-    limits = _STILL[target]
-    still = np.all(
-        speed < np.array([limits[min(j, len(limits) - 1)] for j in range(speed.shape[1])]), axis=1
-    )
-    commanded = np.abs(ch.cmd).sum(axis=1) > _CMD_MIN[target]
-    cmd_at = commanded[np.clip(np.searchsorted(ch.t_cmd, ch.t, side="right") - 1, 0, None)]
-    out = []
-    for i, j in _runs(still & cmd_at):
-        if ch.t[j] - ch.t[i] >= MIN_BLOCK_S:
-            out.append((float(ch.t[i]), float(ch.t[j])))
-    return out
-
-
-def _mask(t_cmd: np.ndarray, blocks: list[tuple[float, float]]) -> np.ndarray:
-    m = np.zeros(t_cmd.size, dtype=bool)
-    for s, e in blocks:
-        m |= (t_cmd >= s - 1e-9) & (t_cmd < e - 1e-9)
-    return m
-
-
-def _fit_tau(
-    ch: _Channel, blocks: list[tuple[float, float]], free_gain: np.ndarray, taus: np.ndarray
-) -> tuple[float, np.ndarray]:
-    """Best lag on the grid and the per-channel gains (1 unless free_gain)."""
-    meas = ch.measured_rate()
-    pred = ch.predicted_rate(taus, _mask(ch.t_cmd, blocks))
-    keep = np.ones(meas.shape[0], dtype=bool)
-    for s, e in blocks:  # blockage edges are uncertain; the fit looks elsewhere
-        keep &= ~((ch.t[1:] > s - 0.2) & (ch.t[:-1] < e + 0.5))
-    meas, pred = meas[keep], pred[:, keep]
-    num = np.einsum("tkm,km->tm", pred, meas)
-    den = np.einsum("tkm,tkm->tm", pred, pred)
-    gains = np.where(free_gain, num / np.maximum(den, 1e-300), 1.0)
-    cost = np.square(meas[None] - gains[:, None, :] * pred).sum(axis=(1, 2))
-    best = int(np.argmin(cost))
-    return float(taus[best]), gains[best]
-
-
-def _refine_tau(
-    ch: _Channel, blocks: list[tuple[float, float]], free_gain: np.ndarray
-) -> tuple[float, np.ndarray]:
-    tau, _ = _fit_tau(ch, blocks, free_gain, _TAU_GRID_S)
-    fine = tau * np.geomspace(0.89, 1.12, 25)
-    return _fit_tau(ch, blocks, free_gain, fine)
-
-
-def _refine_blocks(
-    ch: _Channel, blocks: list[tuple[float, float]], tau: float, gains: np.ndarray
-) -> list[tuple[float, float]]:
-    """Each blockage's start and end, chosen among command times to fit the lag model.
-
-    The model is run on a window from 5 lags before the blockage (so the actuator state
-    there has settled) to 1.5 s after it; candidates every third command, then each
-    command around the best.
-    """
-    out = list(blocks)
-    for i in range(len(blocks)):
-        lo, hi = out[i][0] - _REFINE_S - 5 * tau, out[i][1] + _REFINE_S + 1.5
-        kc = (ch.t_cmd >= lo) & (ch.t_cmd <= hi)
-        km = (ch.t >= lo) & (ch.t <= hi)
-        local = _Channel(ch.t_cmd[kc], ch.cmd[kc], ch.t[km], ch.pos[km])
-        meas = local.measured_rate()
-        for edge in (0, 1):
-
-            def cost(
-                c: float,
-                edge: int = edge,
-                i: int = i,
-                local: _Channel = local,
-                meas: np.ndarray = meas,
-            ) -> float:
-                trial = (c, out[i][1]) if edge == 0 else (out[i][0], c)
-                if trial[1] - trial[0] <= 0:
-                    return np.inf
-                pred = local.predicted_rate(np.array([tau]), _mask(local.t_cmd, [trial]))[0]
-                return float(np.square(meas - pred * gains).sum())
-
-            cands = local.t_cmd[np.abs(local.t_cmd - out[i][edge]) <= _REFINE_S]
-            if not cands.size:
-                continue
-            coarse = cands[::3]
-            best = int(np.argmin([cost(c) for c in coarse])) * 3
-            fine = cands[max(0, best - 3) : best + 4]
-            pick = float(fine[int(np.argmin([cost(c) for c in fine]))])
-            out[i] = (pick, out[i][1]) if edge == 0 else (out[i][0], pick)
-    return out
-
-
-def _base_channel(b: BaseSamples) -> _Channel:
+def _base_channel(b: BaseSamples) -> Channel:
     u = np.array([saturate(row, b.wheel_limit_rad_s) for row in b.wheel_cmd])
     r, W = b.wheel_radius_m, b.track_width_m
     cmd = np.column_stack([r * (u[:, 0] + u[:, 1]) / 2, r * (u[:, 1] - u[:, 0]) / W])
@@ -288,12 +178,12 @@ def _base_channel(b: BaseSamples) -> _Channel:
     mid = (th[1:] + th[:-1]) / 2
     dd = np.diff(x) * np.cos(mid) + np.diff(y) * np.sin(mid)
     d = np.concatenate([[0.0], np.cumsum(dd)])
-    return _Channel(b.t_cmd_s, cmd, b.t_s, np.column_stack([d, th]))
+    return Channel(b.t_cmd_s, cmd, b.t_s, np.column_stack([d, th]))
 
 
-def _arm_channel(a: ArmSamples) -> _Channel:
+def _arm_channel(a: ArmSamples) -> Channel:
     u = np.array([saturate(row, a.qd_max) for row in a.qd_cmd])
-    return _Channel(a.t_s, u, a.t_s, a.q)
+    return Channel(a.t_s, u, a.t_s, a.q)
 
 
 _TARGETS: Mapping[BlockTarget, tuple[str, ...]] = MappingProxyType(
@@ -301,11 +191,87 @@ _TARGETS: Mapping[BlockTarget, tuple[str, ...]] = MappingProxyType(
 )
 
 
+def _fitted(
+    name: str, fit: float, interval: tuple[float, float] | None = None, why: str = ""
+) -> FittedValue:
+    lo, hi = ALLOWED[name]
+    return FittedValue(name, fit, float(np.clip(fit, lo, hi)), lo, hi, interval, why)
+
+
+def _real(
+    ch: Channel, block: tuple[float, float], tau: float, gains: np.ndarray, noise: np.ndarray
+) -> bool:
+    """Whether a candidate is a blockage: the model moves clearly, the robot hardly."""
+    a, b = block
+    pred = predicted_travel(ch, tau, gains, a, b)
+    meas = np.array([np.interp(b, ch.t, p) - np.interp(a, ch.t, p) for p in ch.pos.T])
+    moving = np.abs(pred) > BLOCK_SIGMAS * noise
+    return bool(
+        moving.any() and np.all(np.abs(meas[moving]) < BLOCK_FRACTION * np.abs(pred[moving]))
+    )
+
+
+def _identify(
+    ch: Channel, target: BlockTarget, free_gain: np.ndarray, gain_known: bool
+) -> tuple[list[FittedValue], list[tuple[float, float]], list[str]]:
+    """(fits, blockages, notes) of one channel."""
+    names = _TARGETS[target]
+    coarse = coarse_blocks(ch, target)
+    tau, gains = refine_tau(ch, coarse, free_gain)
+    found = refine_blocks(ch, coarse, tau, gains) if coarse else []
+    found = [(a, b) for a, b in found if b - a >= MIN_BLOCK_S]
+    sparse = ch.every(CONFIDENCE_PERIOD_S)
+    prof = profile(sparse, found, free_gain, np.array([tau]))
+    snr = np.sqrt(prof.signal[0] / np.maximum(prof.resid_var[0], 1e-300))
+    full = profile(ch, found, free_gain, np.array([tau]))
+    # a rate residual over one interval is a travel residual of that much
+    travel_noise = np.sqrt(full.resid_var[0]) * float(np.median(np.diff(ch.t)))
+    notes: list[str] = []
+    if snr.max() < MIN_SIGNAL:
+        why = (
+            f"the {target.value} hardly moved: its commanded motion stands out by "
+            f"{snr.max():.2g} noise levels, {MIN_SIGNAL:g} needed"
+        )
+        fits = [
+            _fitted(n, tau if i == 0 else float(gains[1]), None, why) for i, n in enumerate(names)
+        ]
+        if found:
+            notes.append(f"{target.value}: no blockage reported, as the log cannot tell")
+        return fits, [], notes
+    real = [blk for blk in found if _real(ch, blk, tau, gains, travel_noise)]
+    if len(real) < len(found):
+        notes.append(
+            f"{target.value}: {len(found) - len(real)} still interval(s) not reported as "
+            "blockages: the robot was not commanded to move clearly there"
+        )
+    if found:  # refit without the blockages kept
+        tau, gains = refine_tau(ch, real, free_gain)
+    interval = tau_interval(sparse, real, free_gain, tau)
+    why = "" if interval is not None else "the fit hardly changes over a factor 3 of the lag"
+    fits = [_fitted(names[0], tau, interval, why)]
+    if len(names) > 1:
+        prof = profile(sparse, real, free_gain, np.array([tau]))
+        half = 1.96 * np.sqrt(prof.resid_var[0, 1] / max(prof.signal[0, 1], 1e-300))
+        g = float(gains[1])
+        if gain_known:
+            g_why = "the base pose comes from the wheels through an assumed efficiency"
+        elif snr[1] < MIN_SIGNAL or half > MAX_GAIN_HALF_WIDTH:
+            g_why = f"the base hardly turned: 95 % interval +-{half:.2g}"
+        else:
+            g_why = ""
+        fits.append(_fitted(names[1], g, None if g_why else (g - half, g + half), g_why))
+    return fits, real, notes
+
+
 def identify_plant(base: BaseSamples | None, arm: ArmSamples | None) -> IdentifiedPlant:
     """Fit tau_b and the turning efficiency from the base, tau_a from the arm; find blockages.
 
-    Blockages are found first (commanded but not moving for > MIN_BLOCK_S), left out of
-    the fits, then their edges are refined against the fitted lag model.
+    Candidate blockages (commanded but still for > MIN_BLOCK_S) are left out of the
+    fits, their edges refined against the fitted lag model, and kept only where the
+    model, unblocked, moves the robot clearly (BLOCK_SIGMAS noise levels) and the
+    measurement shows less than BLOCK_FRACTION of that. A channel whose predicted motion
+    stands out by less than MIN_SIGNAL noise levels tells nothing: its values are "not identifiable"
+    and no blockage is reported on it.
 
     Args:
         base: commanded wheel speeds and measured base poses; None when the log lacks them.
@@ -327,16 +293,10 @@ def identify_plant(base: BaseSamples | None, arm: ArmSamples | None) -> Identifi
             continue
         ch, free = entry
         free_gain = np.array(free if free is not None else [False] * ch.cmd.shape[1])
-        coarse = _coarse_blocks(ch, target)
-        tau, gains = _refine_tau(ch, coarse, free_gain)
-        found = _refine_blocks(ch, coarse, tau, gains) if coarse else []
-        found = [(a, b) for a, b in found if b - a >= MIN_BLOCK_S]
-        if found:
-            tau, gains = _refine_tau(ch, found, free_gain)
-        names = _TARGETS[target]
-        fits[names[0]] = _fitted(names[0], tau)
-        if target is BlockTarget.BASE:
-            fits[names[1]] = _fitted(names[1], float(gains[1]))
+        known = base is not None and base.turning_known and target is BlockTarget.BASE
+        found_fits, found, found_notes = _identify(ch, target, free_gain, known)
+        fits.update({f.name: f for f in found_fits})
+        notes += found_notes
         blocks += [BlockEvent(target, max(0.0, s), e) for s, e in found if e > max(0.0, s)]
     return IdentifiedPlant(
         fits.get("tau_base_s"),

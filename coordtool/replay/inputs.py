@@ -17,6 +17,7 @@ from coordtool.core.settings import ControllerSettings
 from coordtool.core.trace import ControllerTrace
 from coordtool.errors import BadConfigError, BadLogError, MissingTopicError
 from coordtool.logs import Recording
+from coordtool.replay.base_pose import WHEEL_FRAME
 from coordtool.replay.identify import ArmSamples, BaseSamples, IdentifiedPlant, identify_plant
 from coordtool.replay.recorded import MeasuredMotion, recorded_trace
 
@@ -34,6 +35,8 @@ __all__ = [
     "world_twists",
 ]
 
+BASE_FRAME = "base_link"  # the base frame named in logs (REP 105)
+
 # Log times are stored in whole nanoseconds; a sample this close after a control instant
 # counts as already there, so a log written on the control grid is read back on it.
 TIME_TOLERANCE_S = 1e-6
@@ -42,6 +45,8 @@ TIME_TOLERANCE_S = 1e-6
 class CommandFrame(StrEnum):
     """The frame the spaceball's twists are expressed in (``--command-frame``).
 
+    AUTO: from the twists' header frame: the robot's base frame (base_link) is BASE, its
+    end-effector frame TOOL, anything else (or no header) WORLD.
     WORLD: already world-aligned (coordtool's own logs, the paper's convention).
     BASE: the mobile base frame; rotated into the world by the recorded base heading.
     TOOL: the end-effector frame; rotated by the recorded end-effector orientation.
@@ -49,6 +54,7 @@ class CommandFrame(StrEnum):
     teleoperation node would have had), the first one before the first measurement.
     """
 
+    AUTO = "auto"
     WORLD = "world"
     BASE = "base"
     TOOL = "tool"
@@ -66,7 +72,7 @@ class ReplaySettings:
         tail_max_s: longest run after the last command [s].
     """
 
-    command_frame: CommandFrame = CommandFrame.WORLD
+    command_frame: CommandFrame = CommandFrame.AUTO
     scale: float = 1.0
     rate_hz: float = 100.0
     seed: int = 0
@@ -151,10 +157,20 @@ _ROTATIONS: Mapping[
 ] = MappingProxyType({CommandFrame.BASE: _base_rotations, CommandFrame.TOOL: _tool_rotations})
 
 
+def command_frame(rec: Recording, robot: MobileManipulator, frame: CommandFrame) -> CommandFrame:
+    """The frame of the logged twists: the given one, or (AUTO) their header frame's."""
+    if frame is not CommandFrame.AUTO:
+        return frame
+    frame_id = rec.commands.frame_id.lstrip("/")
+    named = {BASE_FRAME: CommandFrame.BASE, robot.config.ee_frame: CommandFrame.TOOL}
+    return named.get(frame_id, CommandFrame.WORLD)
+
+
 def world_twists(
     rec: Recording, robot: MobileManipulator, frame: CommandFrame, scale: float
 ) -> np.ndarray:
     """(N, 6) the logged twists, scaled and world-aligned (at the end-effector point)."""
+    frame = command_frame(rec, robot, frame)
     twist = rec.commands.twist * scale
     if frame is CommandFrame.WORLD:
         return twist
@@ -245,9 +261,24 @@ def replay_inputs(
     twist = world_twists(rec, robot, settings.command_frame, settings.scale)
     commands = command_stream(rec, rec.commands.t_s, twist, settings.rate_hz)
     initial, notes = initial_state(rec, robot, commands.t_start_s)
+    frame = command_frame(rec, robot, settings.command_frame)
+    if settings.command_frame is CommandFrame.AUTO:
+        said = f"frame_id {rec.commands.frame_id!r}" if rec.commands.frame_id else "no frame_id"
+        notes += (
+            f"commands: in the {frame.value} frame ({said} on {rec.commands.topic}; "
+            "choose with --command-frame)",
+        )
     motion = measured_motion(rec)
     if motion is None:
-        notes += ("recorded: the log lacks joint states or a base pose; no recorded entry",)
+        lacks = [
+            what
+            for what, s in (("arm joint states", rec.arm), ("a base pose", rec.base))
+            if s is None
+        ]
+        notes += (
+            f"recorded: no recorded entry, as the log lacks {' and '.join(lacks)} "
+            "(the notes above say what it holds instead)",
+        )
     inputs = SimInputs(
         scenario=f"replay:{rec.path.name}",
         source=str(rec.path),
@@ -279,6 +310,7 @@ def identify_recording(rec: Recording, robot: MobileManipulator) -> IdentifiedPl
             robot.wheel_radius,
             robot.track_width,
             robot.wheel_speed_limit,
+            turning_known=b.frame_id == WHEEL_FRAME,
         )
     if rec.arm is not None and np.all(np.isfinite(rec.arm.qd)):
         arm = ArmSamples(rec.arm.t_s, rec.arm.q, rec.arm.qd, np.asarray(robot.qd_max, float))

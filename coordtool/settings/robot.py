@@ -8,7 +8,7 @@ from pathlib import Path
 import pinocchio as pin
 
 from coordtool.core.kinematics import MobileManipulator
-from coordtool.core.settings import BaseSettings, MountSettings, RobotConfig
+from coordtool.core.settings import BASE_MODELS, BaseSettings, MountSettings, RobotConfig
 from coordtool.errors import BadConfigError
 from coordtool.settings.tables import number_list, read_toml, settings_from_table
 
@@ -43,7 +43,7 @@ def load_robot_config(path: Path | None = None) -> RobotConfig:
     """
     path = DEFAULT_ROBOT_TOML if path is None else Path(path)
     data = read_toml(path)
-    allowed = {"name", "urdf", "ee_frame", "home", "wheel_joints", "base", "mount"}
+    allowed = {"name", "urdf", "ee_frame", "home", "wheel_joints", "base", "mount", "joint_map"}
     for key in data:
         if key not in allowed:
             raise BadConfigError(
@@ -70,6 +70,10 @@ def load_robot_config(path: Path | None = None) -> RobotConfig:
         value = getattr(base, name)
         if not value > 0:
             raise BadConfigError(f"{path} [base] {name} = {value}: expected a positive number")
+    if base.model not in BASE_MODELS:
+        raise BadConfigError(
+            f"{path} [base] model = {base.model!r}: expected one of {', '.join(BASE_MODELS)}"
+        )
     mount = settings_from_table(MountSettings, data.get("mount", {}), f"{path} [mount]")
     wheel_joints = data.get("wheel_joints", ["left_wheel_joint", "right_wheel_joint"])
     if (
@@ -78,6 +82,7 @@ def load_robot_config(path: Path | None = None) -> RobotConfig:
         or not all(isinstance(w, str) for w in wheel_joints)
     ):
         raise BadConfigError(f"{path}: wheel_joints = {wheel_joints!r}: expected two names")
+    joint_map = _joint_map(data.get("joint_map", {}), path)
     return RobotConfig(
         name=str(data.get("name", path.stem)),
         urdf_path=urdf_path,
@@ -87,4 +92,19 @@ def load_robot_config(path: Path | None = None) -> RobotConfig:
         mount=mount,
         wheel_joints=(wheel_joints[0], wheel_joints[1]),
         source=path,
+        joint_map=joint_map,
     )
+
+
+def _joint_map(table: object, path: Path) -> tuple[tuple[str, str], ...]:
+    """The [joint_map] table: log joint name = URDF joint name, both strings."""
+    if not isinstance(table, Mapping):
+        raise BadConfigError(f"{path} [joint_map]: expected a table of log name = URDF name")
+    out = []
+    for log_name, urdf_name in table.items():
+        if not isinstance(urdf_name, str) or not urdf_name:
+            raise BadConfigError(
+                f"{path} [joint_map] {log_name!r} = {urdf_name!r}: expected a URDF joint name"
+            )
+        out.append((str(log_name), urdf_name))
+    return tuple(out)

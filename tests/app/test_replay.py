@@ -122,9 +122,24 @@ def test_a_log_replay_cannot_use_is_one_line_and_nothing_written(
     [
         (["--command-frame", "camera"], ["--command-frame 'camera'", "world, base, tool"]),
         (["--scale", "0"], ["--scale 0.0", "positive"]),
+        (["--joint-map", "arm_1_joint"], ["--joint-map 'arm_1_joint'", "LOG_NAME=URDF_NAME"]),
+        (["--joint-map", "j1=arm_joint_9"], ["j1=arm_joint_9", "arm_joint_9 is no joint"]),
+        (["--base-from", "gps"], ["--base-from 'gps'", "auto, odom, tf, wheels"]),
+        (["--base-from", "tf"], ["--base-from tf: base pose: no transform to base_link", "/tf"]),
     ],
 )
 def test_bad_options_are_one_line_and_nothing_written(simulated, tmp_path, args, fragments):
     proc = run_cli("replay", str(simulated / "log.mcap"), *args, "--out", str(tmp_path / "o"))
     assert_one_line_error(proc, *fragments)
     assert not (tmp_path / "o").exists()
+
+
+def test_info_takes_a_joint_map_and_refuses_a_bad_one(simulated):
+    log = str(simulated / "log.mcap")
+    proc = run_cli("info", log, "--joint-map", "x=arm_joint_1", "--joint-map", "y=arm_joint_1")
+    assert_one_line_error(proc, "y=arm_joint_1: x is mapped to arm_joint_1 already")
+    proc = run_cli("info", log, "--joint-map", "gripper=arm_joint_1")
+    assert proc.returncode == 0, proc.stderr
+    assert "joint map: /perceptive/joint_states never names gripper" in " ".join(
+        proc.stdout.split()
+    )

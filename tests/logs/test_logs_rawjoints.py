@@ -15,6 +15,7 @@ from coordtool.errors import BadLogError
 from coordtool.logs import TimeSource, read_joint_states
 from coordtool.logs.decoders import JointSink
 from coordtool.logs.rawjoints import decode_names, parse_cdr, parse_ros1
+from coordtool.logs.timing import decide_time
 
 THIRD_PARTY = Path("/work/shared/thirdparty-logs")
 STORE = get_typestore(Stores.ROS2_HUMBLE)
@@ -85,14 +86,15 @@ def test_big_endian_cdr_falls_back_to_rosbags(tmp_path: Path) -> None:
     sink = JointSink(
         tmp_path,
         "/joint_states",
-        time_source=TimeSource.HEADER,
         arm_names=("a", "b"),
         wheel_names=(),
         capacity=4,
         deserialize=lambda r: STORE.deserialize_cdr(r, JointState.__msgtype__),
     )
     sink.push_raw(raw, 0)
-    arrays = sink.arrays("arm")
+    arrays = sink.arrays(
+        "arm", decide_time("/joint_states", sink.stamps(), True, TimeSource.HEADER)
+    )
     assert arrays is not None
     np.testing.assert_array_equal(arrays[2], [[1.0, 2.0]])
     np.testing.assert_array_equal(arrays[3], [[0.1, 0.2]])

@@ -7,7 +7,7 @@ import pytest
 
 from coordtool.core.settings import PlantSettings
 from coordtool.logs import ReadOptions, read_recording
-from coordtool.replay.identify import ALLOWED, ArmSamples, identify_plant
+from coordtool.replay.identify import ALLOWED, ArmSamples, BaseSamples, identify_plant
 from coordtool.replay.inputs import identify_recording
 from tests.support.simlog import BLOCK, PLANT, simulate_known_plant
 
@@ -73,3 +73,50 @@ def test_allowed_ranges_are_the_plant_settings_ranges():
         PlantSettings(**{name: hi})
         with pytest.raises(Exception, match=name):
             PlantSettings(**{name: hi * 1.01})
+
+
+def _sticky_base(seed: int = 1) -> BaseSamples:
+    """Small commands a base with stiction barely follows: ~1 cm of motion in 40 s, 0.5 mm noise.
+
+    What a robot whose base is not meant to move logs: the old rule (commanded above
+    0.01 m/s and still for 0.3 s) found eight blockages in it.
+    """
+    rng = np.random.default_rng(seed)
+    dt = 0.02
+    t = np.arange(0, 40, dt)
+    v_cmd = 0.015 * np.sin(2 * np.pi * t / 7.0) + 0.004 * np.sin(2 * np.pi * t / 1.3)
+    w_cmd = 0.03 * np.sin(2 * np.pi * t / 5.0)
+    r, W = 0.2667, 0.6735
+    wheels = np.column_stack([(v_cmd - w_cmd * W / 2) / r, (v_cmd + w_cmd * W / 2) / r])
+    pose = np.zeros((t.size, 3))
+    x = y = th = 0.0
+    for k in range(t.size):
+        pose[k] = x, y, th
+        v = v_cmd[k] if abs(v_cmd[k]) > 0.012 else 0.0
+        w = w_cmd[k] if abs(w_cmd[k]) > 0.025 else 0.0
+        x, y, th = x + 0.3 * v * np.cos(th) * dt, y + 0.3 * v * np.sin(th) * dt, th + 0.3 * w * dt
+    pose[:, :2] += rng.normal(0, 0.0005, (t.size, 2))
+    pose[:, 2] += rng.normal(0, 0.001, t.size)
+    return BaseSamples(t, wheels, t, pose, r, W, 8.0)
+
+
+def test_a_base_that_hardly_moves_has_no_blockage_and_no_fit():
+    found = identify_plant(_sticky_base(), None)
+    assert found.blocks == ()
+    assert found.tau_base_s is not None and not found.tau_base_s.identifiable
+    assert found.fitted() == ()
+    assert found.apply(PlantSettings()) == PlantSettings()
+    lines = found.lines()
+    assert any(
+        "tau_base_s: not identifiable from this log (the base hardly moved" in x for x in lines
+    )
+    assert any("no blockage reported" in x for x in lines)
+
+
+def test_fits_carry_an_interval_holding_the_truth(identified):
+    for name, true in PLANT.items():
+        fit = getattr(identified, name)
+        assert fit.interval is not None
+        lo, hi = fit.interval
+        assert lo <= fit.value <= hi and hi - lo < 0.5 * true
+        assert "95 % interval" in fit.describe()

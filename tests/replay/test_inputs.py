@@ -116,7 +116,7 @@ def test_missing_states_default_to_home_and_origin_with_notes(robot):
     out = replay_inputs(rec, robot, ReplaySettings())
     np.testing.assert_array_equal(out.inputs.initial.q, robot.home)
     np.testing.assert_array_equal(out.inputs.initial.base, np.zeros(3))
-    assert out.motion is None and len(out.notes) == 3
+    assert out.motion is None and len(out.notes) == 4
     assert out.inputs.commands.t_end_s == 1.0 and out.inputs.commands.t_s.size == 100
 
 

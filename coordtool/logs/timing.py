@@ -1,0 +1,137 @@
+"""Which time a topic's samples take, header stamps or log times, decided once per topic."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+from enum import StrEnum
+
+import numpy as np
+
+from coordtool.logs.series import TimeSource
+
+__all__ = [
+    "SIM_START_S",
+    "TimeRule",
+    "TopicTime",
+    "align_clocks",
+    "clock_offset_ns",
+    "decide_time",
+    "sample_times",
+]
+
+_NS = 1_000_000_000
+# A zero stamp is a time only where a simulated clock starts at 0: before the first
+# non-zero stamp of its topic, when that one is within this much of zero.
+SIM_START_S = 1.0
+
+
+class TimeRule(StrEnum):
+    """The time a topic's samples take."""
+
+    HEADER = "header stamps"
+    LOG = "log times"
+
+
+@dataclass(frozen=True, slots=True)
+class TopicTime:
+    """How one topic is timed.
+
+    Attributes:
+        topic: the topic.
+        rule: header stamps or log times.
+        reason: why, one phrase.
+        dropped: samples dropped for a zero stamp among non-zero ones.
+        offset_ns: added to every header stamp to put it on the log's clock (0: none).
+    """
+
+    topic: str
+    rule: TimeRule
+    reason: str
+    dropped: int = 0
+    offset_ns: int = 0
+
+    @property
+    def note(self) -> str:
+        """One line for the user: the time, why, what was dropped or shifted."""
+        line = f"time of {self.topic}: {self.rule.value} ({self.reason})"
+        if self.dropped:
+            line += f"; {self.dropped} message(s) stamped 0 among non-zero stamps dropped"
+        if self.offset_ns:
+            line += (
+                f"; shifted by {self.offset_ns / _NS:+.6f} s onto the log's clock, "
+                "as other topics have log times only"
+            )
+        return line
+
+
+def _zero_dropped(stamp_ns: np.ndarray) -> np.ndarray:
+    """(N,) bool: zero stamps among non-zero ones (not those where a clock starts at 0)."""
+    zero = stamp_ns == 0
+    if zero.all() or not zero.any():
+        return np.zeros(stamp_ns.size, dtype=bool)
+    first = int(np.argmax(~zero))
+    if stamp_ns[first] < SIM_START_S * _NS:
+        zero[:first] = False
+    return zero
+
+
+def decide_time(
+    topic: str, stamps_ns: Sequence[np.ndarray], stamped: bool, source: TimeSource
+) -> TopicTime:
+    """The rule of one topic from all its samples' header stamps.
+
+    Args:
+        topic: the topic.
+        stamps_ns: (N_i,) header stamps [ns] in log order, 0 where unset, of each series
+            the topic feeds (the arm and the wheels of one JointState topic).
+        stamped: whether the message type has a header.
+        source: TimeSource.LOG forces log times; HEADER decides per topic.
+    """
+    if source is TimeSource.LOG:
+        return TopicTime(topic, TimeRule.LOG, "chosen with --time log")
+    if not stamped:
+        return TopicTime(topic, TimeRule.LOG, "its messages have no header")
+    if not any(s.any() for s in stamps_ns):
+        return TopicTime(topic, TimeRule.LOG, "its header stamps are all zero")
+    dropped = sum(int(_zero_dropped(s).sum()) for s in stamps_ns)
+    starts = any(s.size and s.min() == 0 for s in stamps_ns) and not dropped
+    reason = "of a clock starting at 0" if starts else "non-zero"
+    return TopicTime(topic, TimeRule.HEADER, f"its header stamps are {reason}", dropped)
+
+
+def sample_times(
+    stamp_ns: np.ndarray, log_ns: np.ndarray, time: TopicTime
+) -> tuple[np.ndarray, np.ndarray]:
+    """(kept (N,) bool, (K,) times [ns] of the kept samples) under a topic's rule."""
+    if time.rule is TimeRule.LOG:
+        return np.ones(log_ns.size, dtype=bool), log_ns.copy()
+    keep = ~_zero_dropped(stamp_ns)
+    return keep, stamp_ns[keep] + time.offset_ns
+
+
+def clock_offset_ns(stamp_ns: np.ndarray, log_ns: np.ndarray) -> int:
+    """Median (log time - stamp) [ns] over the non-zero stamps: the stamps' clock offset."""
+    ok = stamp_ns != 0
+    return int(np.median(log_ns[ok] - stamp_ns[ok])) if ok.any() else 0
+
+
+def align_clocks(
+    times: Mapping[str, TopicTime], offsets_ns: Mapping[str, int]
+) -> dict[str, TopicTime]:
+    """Put header-stamped topics on the log's clock when some topic has log times only.
+
+    Header stamps and log times may come from different clocks (a simulation's, the
+    robot's, the recorder's); mixed, they would shift topics against each other. Each
+    header topic is then shifted by its median (log time - stamp).
+
+    Args:
+        times: every topic's rule.
+        offsets_ns: median (log time - stamp) [ns] of each header-stamped topic.
+    """
+    if {t.rule for t in times.values()} != {TimeRule.HEADER, TimeRule.LOG}:
+        return dict(times)
+    return {
+        topic: replace(t, offset_ns=offsets_ns[topic]) if t.rule is TimeRule.HEADER else t
+        for topic, t in times.items()
+    }
