@@ -132,8 +132,7 @@ class ClosedLoop:
         """Control, record and advance the plant over one period under the command (6,).
 
         Returns:
-            (22,) the float row just recorded: t, pose (6), reference pose (6), e_pos,
-            e_yaw, e_rot, e_contour, lag, s_d, s_star, s_a, s_b (see TraceRecorder).
+            (ROW_WIDTH,) the float row just recorded, laid out as core.trace.ROW_FIELDS.
         """
         dt, t = self.dt_s, self.t_s
         s_d = self.path.length

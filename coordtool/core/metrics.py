@@ -8,9 +8,7 @@ import numpy as np
 
 from coordtool.core.trace import ControllerTrace
 
-__all__ = ["METRICS_SCHEMA", "METRIC_NAMES", "ControllerMetrics", "controller_metrics"]
-
-METRICS_SCHEMA = "coordtool.metrics/1"
+__all__ = ["METRIC_NAMES", "ControllerMetrics", "controller_metrics"]
 
 
 @dataclass(frozen=True, slots=True)

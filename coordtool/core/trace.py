@@ -1,49 +1,32 @@
-"""One controller's closed-loop run as typed arrays, and its timeseries table."""
+"""One controller's closed-loop run as typed arrays, recorded row by row."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from types import MappingProxyType
 
 import numpy as np
 
-if TYPE_CHECKING:
-    pass
+__all__ = ["ROW", "ROW_FIELDS", "ROW_WIDTH", "ControllerTrace", "TraceRecorder"]
 
-__all__ = ["TIMESERIES_COLUMNS", "ControllerTrace", "TraceRecorder"]
-
-POSE = ("x", "y", "z", "roll", "pitch", "yaw")
-
-
-def timeseries_columns(n_joints: int) -> list[str]:
-    """Column order of timeseries.parquet for an arm of n_joints."""
-    return [
-        "controller",
-        "t",
-        *POSE,
-        *(f"{c}_d" for c in POSE),
-        "e_pos",
-        "e_yaw",
-        "e_rot",
-        "e_contour",
-        "lag",
-        "s_d",
-        "s_star",
-        "s_a",
-        "s_b",
-        "u_l",
-        "u_r",
-        *(f"u_{i + 1}" for i in range(n_joints)),
-        "base_x",
-        "base_y",
-        "base_theta",
-        *(f"q_{i + 1}" for i in range(n_joints)),
-        "blocked_base",
-        "blocked_arm",
-    ]
-
-
-TIMESERIES_COLUMNS = timeseries_columns(7)
+ROW_FIELDS: tuple[tuple[str, int | slice], ...] = (
+    ("t_s", 0),
+    ("pose", slice(1, 7)),
+    ("pose_ref", slice(7, 13)),
+    ("e_pos", 13),
+    ("e_yaw", 14),
+    ("e_rot", 15),
+    ("e_contour", 16),
+    ("lag", 17),
+    ("s_d", 18),
+    ("s_star", 19),
+    ("s_a", 20),
+    ("s_b", 21),
+)
+"""Where each float field of a step sits in TraceRecorder's row (kernels.control.record_row
+fills it in this order)."""
+ROW = MappingProxyType(dict(ROW_FIELDS))
+ROW_WIDTH = 22
 
 
 @dataclass(frozen=True, slots=True)
@@ -91,35 +74,13 @@ class ControllerTrace:
         """Number of control steps."""
         return int(self.t_s.size)
 
-    def columns(self, rows: slice = slice(None)) -> list[tuple[str, np.ndarray]]:
-        """(name, (K,) view) of every column of timeseries.parquet but "controller", in order.
-
-        Args:
-            rows: the steps wanted (K of them); the arrays are views, not copies.
-        """
-        n = self.q.shape[1]
-        named: dict[str, np.ndarray] = {"t": self.t_s[rows]}
-        for i, c in enumerate(POSE):
-            named[c] = self.pose[rows, i]
-            named[f"{c}_d"] = self.pose_ref[rows, i]
-        for name in ("e_pos", "e_yaw", "e_rot", "e_contour", "lag", "s_d", "s_star", "s_a", "s_b"):
-            named[name] = getattr(self, name)[rows]
-        named["u_l"], named["u_r"] = self.u[rows, 0], self.u[rows, 1]
-        for i in range(n):
-            named[f"u_{i + 1}"] = self.u[rows, 2 + i]
-            named[f"q_{i + 1}"] = self.q[rows, i]
-        named["base_x"], named["base_y"], named["base_theta"] = self.base[rows].T
-        named["blocked_base"] = self.blocked_base[rows]
-        named["blocked_arm"] = self.blocked_arm[rows]
-        return [(c, named[c]) for c in timeseries_columns(n)[1:]]
-
 
 class TraceRecorder:
     """Preallocated per-step buffers that become a ControllerTrace."""
 
     def __init__(self, capacity: int, n_joints: int) -> None:
         self.n = 0
-        self.f = np.full((capacity, 22), np.nan)  # t, pose 6, ref 6, errors 5, s 4
+        self.f = np.full((capacity, ROW_WIDTH), np.nan)  # laid out as ROW_FIELDS
         self.u = np.empty((capacity, 2 + n_joints))
         self.base = np.empty((capacity, 3))
         self.q = np.empty((capacity, n_joints))
@@ -127,7 +88,7 @@ class TraceRecorder:
         self.progress = np.empty(capacity)
 
     def next_row(self) -> np.ndarray:
-        """The float row (22,) of the next step, growing the buffers when full."""
+        """The float row (ROW_WIDTH,) of the next step (see ROW), growing the buffers when full."""
         if self.n == self.f.shape[0]:
             self._grow()
         return self.f[self.n]
@@ -162,18 +123,7 @@ class TraceRecorder:
         n, f = self.n, self.f[: self.n]
         return ControllerTrace(
             controller=controller,
-            t_s=f[:, 0],
-            pose=f[:, 1:7],
-            pose_ref=f[:, 7:13],
-            e_pos=f[:, 13],
-            e_yaw=f[:, 14],
-            e_rot=f[:, 15],
-            e_contour=f[:, 16],
-            lag=f[:, 17],
-            s_d=f[:, 18],
-            s_star=f[:, 19],
-            s_a=f[:, 20],
-            s_b=f[:, 21],
+            **{name: f[:, at] for name, at in ROW_FIELDS},
             u=self.u[:n],
             base=self.base[:n],
             q=self.q[:n],

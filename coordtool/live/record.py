@@ -19,7 +19,7 @@ from coordtool.live.protocol import DEFAULT_SOCKET, SpacenavClient
 from coordtool.live.recording import LiveRecording, LiveStatus
 from coordtool.live.session import RecordSession
 from coordtool.live.settings import RecordSettings, load_record_settings, resolve_controllers
-from coordtool.logs.live_writer import JoyMessage, write_live_log
+from coordtool.logs.mcap_writer import JoyMessage, write_trace_log
 from coordtool.settings.robot import load_robot
 
 __all__ = [
@@ -178,13 +178,13 @@ def record_to_mcap(
             JoyMessage(t0 + round(j.t_s * _NS), j.axes.tolist(), j.buttons) for j in recording.joy
         ]
         try:
-            write_live_log(
+            write_trace_log(
                 out,
                 robot,
-                recording.timeseries(),
+                recording.traces,
                 recording.commands(),
-                joy,
                 t0_ns=t0,
+                joy=joy,
                 metadata={RECORD_METADATA: _metadata(recording, settings)},
             )
         except OSError as err:

@@ -5,13 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pandas as pd
 
 from coordtool.core.commands import BlockEvent, BlockTarget, CommandStream
 from coordtool.core.trace import ControllerTrace
 from coordtool.errors import CoordtoolError
 from coordtool.live.timing import TimingStats
-from coordtool.results.timeseries_writer import timeseries_frame
 
 __all__ = ["ControllerStatus", "JoySample", "LiveRecording", "LiveStatus"]
 
@@ -135,7 +133,3 @@ class LiveRecording:
                 for a, b in zip(starts.tolist(), ends.tolist(), strict=True)
             ]
         return tuple(sorted(out, key=lambda e: e.start_s))
-
-    def timeseries(self) -> pd.DataFrame:
-        """Every controller's rows of the timeseries table (DESIGN.md)."""
-        return timeseries_frame(self.traces)

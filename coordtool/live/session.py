@@ -14,6 +14,7 @@ import numpy as np
 from coordtool.core.commands import InitialState
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import ClosedLoop
+from coordtool.core.trace import ROW
 from coordtool.errors import BadConfigError
 from coordtool.live.buttons import BlockButtons
 from coordtool.live.clock import Clock, MonotonicClock
@@ -26,7 +27,7 @@ from coordtool.logs.buffers import RowBuffer
 
 __all__ = ["RecordSession", "StopReason"]
 
-_E_POS, _S_STAR = 13, 19  # columns of ClosedLoop.step's row
+_E_POS, _S_STAR = ROW["e_pos"], ROW["s_star"]  # columns of ClosedLoop.step's row
 
 
 class StopReason(StrEnum):

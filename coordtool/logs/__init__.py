@@ -2,7 +2,7 @@
 
 from coordtool.logs.decoders import JoyScale
 from coordtool.logs.info import LogSummary, TopicSummary, describe_log
-from coordtool.logs.mcap_writer import write_run_log
+from coordtool.logs.mcap_writer import write_trace_log
 from coordtool.logs.reader import (
     DEFAULT_ARM_JOINTS,
     DEFAULT_WHEEL_JOINTS,
@@ -46,5 +46,5 @@ __all__ = [
     "read_joint_states",
     "read_recording",
     "select_topic",
-    "write_run_log",
+    "write_trace_log",
 ]

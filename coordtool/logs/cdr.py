@@ -90,9 +90,13 @@ class LayoutBuilder:
 
     def f64_seq(self, name: str, count: int) -> None:
         """sequence<float64> of a fixed length."""
+        self.seq(name, "<f8", count)
+
+    def seq(self, name: str, dtype: str, count: int) -> None:
+        """sequence<dtype> of a fixed length (e.g. "<f4" float32, "<i4" int32)."""
         self.u32(count)
         if count:
-            self.f64(name, count)
+            self._slot(name, dtype, count)
 
     def _slot(self, name: str, dtype: str, count: int) -> None:
         size = np.dtype(dtype).itemsize

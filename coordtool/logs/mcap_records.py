@@ -19,6 +19,8 @@ from mcap.records import (
     DataEnd,
     Footer,
     Header,
+    Metadata,
+    MetadataIndex,
     Schema,
     Statistics,
     SummaryOffset,
@@ -98,6 +100,7 @@ class BulkMcapWriter:
         self._channels: list[Channel] = []
         self._pending = b""  # schema and channel records not yet in a chunk
         self._chunk_indexes: list[ChunkIndex] = []
+        self._metadata: list[Metadata] = []
         self._counts: dict[int, int] = {}
         self._times = (0, 0)
         self._messages = 0
@@ -134,6 +137,10 @@ class BulkMcapWriter:
         channel.write(self._builder)
         self._pending += self._builder.end()
         return channel.id
+
+    def add_metadata(self, name: str, metadata: dict[str, str]) -> None:
+        """Add a Metadata record (written after the last chunk, indexed in the summary)."""
+        self._metadata.append(Metadata(name=name, metadata=dict(metadata)))
 
     def write_chunk(
         self,
@@ -242,6 +249,12 @@ class BulkMcapWriter:
         self._drain()
         if self._pending:
             raise ValueError("MCAP: schemas or channels registered but no chunk written")
+        indexes: list[MetadataIndex] = []
+        for meta in self._metadata:
+            meta.write(self._builder)
+            record = self._builder.end()
+            indexes.append(MetadataIndex(offset=self._pos, length=len(record), name=meta.name))
+            self._write(record)
         DataEnd(self._crc).write(self._builder)
         self._write(self._builder.end())
         summary_start = self._pos
@@ -251,7 +264,10 @@ class BulkMcapWriter:
             (Opcode.CHANNEL, self._channels),
             (Opcode.STATISTICS, [self._statistics()]),
             (Opcode.CHUNK_INDEX, self._chunk_indexes),
+            (Opcode.METADATA_INDEX, indexes),
         ):
+            if not records:
+                continue
             for r in records:
                 r.write(self._builder)
             groups.append((opcode, self._builder.end()))
@@ -275,6 +291,6 @@ class BulkMcapWriter:
             message_count=self._messages,
             message_end_time=self._times[1],
             message_start_time=self._times[0],
-            metadata_count=0,
+            metadata_count=len(self._metadata),
             schema_count=len(self._schemas),
         )

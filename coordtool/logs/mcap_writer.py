@@ -3,17 +3,18 @@
 from __future__ import annotations
 
 import bisect
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
+from types import MappingProxyType
 from typing import IO, TYPE_CHECKING, Protocol
 
 import numpy as np
 from mcap_ros2 import __version__ as mcap_ros2_version
 
 from coordtool.atomic import atomic_open
-from coordtool.errors import BadResultError
+from coordtool.logs.joy import JoyMessage, JoyPacker
 from coordtool.logs.mcap_records import BulkMcapWriter, message_records
 from coordtool.logs.rosmsg import WRITTEN_TYPES, message_definition
 from coordtool.logs.run_layouts import string_message, twist_layout
@@ -25,74 +26,26 @@ from coordtool.logs.run_packer import (
     StepRecords,
     step_records,
 )
+from coordtool.logs.run_topics import (
+    JOY_TOPIC,
+    ROBOT_DESCRIPTION_TOPIC,
+    TWIST_TOPIC,
+    run_topics,
+)
 
 if TYPE_CHECKING:
-    import pandas as pd
-
     from coordtool.core.commands import CommandStream
     from coordtool.core.kinematics import MobileManipulator
 
-__all__ = ["WINDOW_STEPS", "WORLD_FRAME", "LoggedRun", "write_run_log", "write_trace_log"]
+__all__ = ["WINDOW_STEPS", "WORLD_FRAME", "JoyMessage", "write_trace_log"]
 
 WINDOW_STEPS = 256  # steps of each source per chunk: ~0.7 MB of messages per controller
-_POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")
 _NEVER = 2**63
 _LIBRARY = f"coordtool (hand-packed CDR; mcap-ros2-support/{mcap_ros2_version} schemas)"
 
 
-@dataclass(frozen=True, slots=True)
-class LoggedRun:
-    """One controller's rows of a timeseries table, as arrays (a RunSteps).
-
-    Attributes:
-        controller: its name, the topic namespace and frame prefix.
-        t_s: (K,) step times [s], non-decreasing.
-        pose, pose_ref: (K, 6) measured and reference end-effector pose.
-        u: (K, 2 + n) commands u_l, u_r [rad/s], u_1..u_n [rad/s].
-        base: (K, 3) measured base x [m], y [m], theta [rad].
-        q: (K, n) measured arm joints [rad].
-    """
-
-    controller: str
-    t_s: np.ndarray
-    pose: np.ndarray
-    pose_ref: np.ndarray
-    u: np.ndarray
-    base: np.ndarray
-    q: np.ndarray
-
-
-def runs_from_frame(timeseries: pd.DataFrame, n_joints: int) -> list[LoggedRun]:
-    """Each controller's rows of a timeseries table (DESIGN.md), sorted by time.
-
-    Raises:
-        BadResultError: the table lacks columns.
-    """
-    q_cols = [f"q_{i}" for i in range(1, n_joints + 1)]
-    u_cols = ["u_l", "u_r"] + [f"u_{i}" for i in range(1, n_joints + 1)]
-    need = ["controller", "t", *_POSE_COLUMNS, *(f"{c}_d" for c in _POSE_COLUMNS)]
-    need += [*u_cols, "base_x", "base_y", "base_theta", *q_cols]
-    if missing := [c for c in need if c not in timeseries.columns]:
-        raise BadResultError(f"timeseries lacks columns {', '.join(missing)}; see DESIGN.md")
-    runs = []
-    for name in dict.fromkeys(timeseries["controller"]):
-        df = timeseries[timeseries["controller"] == name].sort_values("t", kind="stable")
-        runs.append(
-            LoggedRun(
-                controller=str(name),
-                t_s=df["t"].to_numpy(float),
-                pose=df[list(_POSE_COLUMNS)].to_numpy(float),
-                pose_ref=df[[f"{c}_d" for c in _POSE_COLUMNS]].to_numpy(float),
-                u=df[u_cols].to_numpy(float),
-                base=df[["base_x", "base_y", "base_theta"]].to_numpy(float),
-                q=df[q_cols].to_numpy(float),
-            )
-        )
-    return runs
-
-
 class _CommandPacker:
-    """The operator's twists, and the zero twist at t_end_s, as /spacenav/twist records."""
+    """The operator's twists, and the zero twist at t_end_s, as TWIST_TOPIC records."""
 
     def __init__(self, commands: CommandStream, channel: int, t0_ns: int) -> None:
         self.commands, self.channel, self.t0_ns = commands, channel, t0_ns
@@ -114,23 +67,6 @@ class _CommandPacker:
         t = self.t_ns(a, b)
         data = self._layout.pack({"v": twist})
         return step_records(t, [self.channel], [message_records(self.channel, t, data)], [None])
-
-
-def _topics(runs: Sequence[RunSteps]) -> list[tuple[str, str]]:
-    """(topic, type) of every channel, in the order they are registered."""
-    out = [
-        ("/robot_description", "std_msgs/msg/String"),
-        ("/spacenav/twist", "geometry_msgs/msg/Twist"),
-    ]
-    for r in runs:
-        ns = f"/{r.controller}"
-        out += [
-            (f"{ns}/joint_states", "sensor_msgs/msg/JointState"),
-            (f"{ns}/odom", "nav_msgs/msg/Odometry"),
-            (f"{ns}/ee_pose", "geometry_msgs/msg/PoseStamped"),
-            (f"{ns}/ee_pose_desired", "geometry_msgs/msg/PoseStamped"),
-        ]
-    return [*out, ("/tf", "tf2_msgs/msg/TFMessage")]
 
 
 def _merge(
@@ -195,6 +131,14 @@ def _window_ends(sources: Sequence[_Source], cursors: list[int], window_steps: i
     ]
 
 
+@dataclass(frozen=True, slots=True)
+class _Extras:
+    """What a live recording adds to a run log: the device's Joy messages and metadata."""
+
+    joy: Sequence[JoyMessage] | None
+    metadata: Mapping[str, Mapping[str, str]]
+
+
 def _write(
     f: IO[bytes],
     robot: MobileManipulator,
@@ -202,21 +146,26 @@ def _write(
     commands: CommandStream,
     t0_ns: int,
     window_steps: int,
+    extras: _Extras,
 ) -> None:
+    topics = run_topics(tuple(r.controller for r in runs), joy=extras.joy is not None)
+    used = {msgtype for _, msgtype in topics}
     with BulkMcapWriter(f, profile="ros2", library=_LIBRARY) as writer:
         schemas = {
             t: writer.add_schema(t, "ros2msg", message_definition(t).encode())
             for t in WRITTEN_TYPES
+            if t in used
         }
         channels = {
-            topic: writer.add_channel(topic, "cdr", schemas[msgtype])
-            for topic, msgtype in _topics(runs)
+            topic: writer.add_channel(topic, "cdr", schemas[msgtype]) for topic, msgtype in topics
         }
-        sources: list[_Source] = [_CommandPacker(commands, channels["/spacenav/twist"], t0_ns)]
+        sources: list[_Source] = [_CommandPacker(commands, channels[TWIST_TOPIC], t0_ns)]
         sources += [RunPacker(robot, r, channels, t0_ns) for r in runs]
         first = np.array([min([_time_at(s, 0) for s in sources[1:] if s.steps] + [t0_ns])])
+        if extras.joy is not None:
+            sources.append(JoyPacker(extras.joy, channels[JOY_TOPIC]))
         urdf = np.frombuffer(string_message(robot.urdf_text), dtype=np.uint8)[None]
-        ch = channels["/robot_description"]
+        ch = channels[ROBOT_DESCRIPTION_TOPIC]
         parts = [(0, step_records(first, [ch], [message_records(ch, first, urdf)], [None]))]
         cursors = [0] * len(sources)
         while any(c < s.steps for s, c in zip(sources, cursors, strict=True)):
@@ -226,6 +175,8 @@ def _write(
                     parts.append((i + 1, s.pack(a, b)))
             writer.write_chunk(*_merge(parts))
             parts, cursors = [], ends
+        for name, values in extras.metadata.items():
+            writer.add_metadata(name, {str(k): str(v) for k, v in values.items()})
         writer.finish()
 
 
@@ -237,11 +188,14 @@ def write_trace_log(
     *,
     t0_ns: int = 0,
     window_steps: int = WINDOW_STEPS,
+    joy: Sequence[JoyMessage] | None = None,
+    metadata: Mapping[str, Mapping[str, str]] = MappingProxyType({}),
 ) -> Path:
     """Write a run as a ROS 2 MCAP, atomically (a temp file renamed at the end).
 
-    Topics (DESIGN.md "Output contract"): ``/robot_description`` (the URDF, once, first),
-    ``/spacenav/twist``, and per controller those of RunPacker: ``/<controller>/joint_states``,
+    Topics (logs.run_topics; docs/formats.md): ``/robot_description`` (the URDF, once,
+    first), ``/spacenav/twist``, ``/spacenav/joy`` when joy is given (a live recording),
+    and per controller those of RunPacker: ``/<controller>/joint_states``,
     ``/<controller>/odom``, ``/<controller>/ee_pose``, ``/<controller>/ee_pose_desired``
     and ``/tf`` (frames prefixed ``<controller>/``); messages in log-time order (at one
     time: the twist, then the controllers in order, each step's messages together).
@@ -258,6 +212,8 @@ def write_trace_log(
             at commands.t_end_s, when the operator lets go.
         t0_ns: time [ns] of t = 0; every log time and stamp is t0_ns + t.
         window_steps: steps of each source per chunk.
+        joy: the device's states, in time order (a live recording), None for none.
+        metadata: MCAP metadata records to add, name -> string map.
 
     Returns:
         The path written.
@@ -268,22 +224,5 @@ def write_trace_log(
     """
     path = Path(path)
     with atomic_open(path) as f:
-        _write(f, robot, runs, commands, t0_ns, window_steps)
+        _write(f, robot, runs, commands, t0_ns, window_steps, _Extras(joy, metadata))
     return path
-
-
-def write_run_log(
-    path: str | Path,
-    robot: MobileManipulator,
-    timeseries: pd.DataFrame,
-    commands: CommandStream,
-    *,
-    t0_ns: int = 0,
-) -> Path:
-    """write_trace_log of a timeseries table (DESIGN.md), one row per controller per step.
-
-    Raises:
-        BadResultError: the timeseries lacks columns.
-    """
-    runs = runs_from_frame(timeseries, robot.n_joints)
-    return write_trace_log(path, robot, runs, commands, t0_ns=t0_ns)

@@ -26,6 +26,7 @@ WRITTEN_TYPES = (
     "geometry_msgs/msg/PoseStamped",
     "nav_msgs/msg/Odometry",
     "sensor_msgs/msg/JointState",
+    "sensor_msgs/msg/Joy",
     "std_msgs/msg/String",
     "tf2_msgs/msg/TFMessage",
 )

@@ -18,6 +18,7 @@ from coordtool.logs.run_layouts import (
     quaternions_from_rpy,
     tf_layout,
 )
+from coordtool.logs.run_topics import CONTROLLER_TOPICS, TF_TOPIC, controller_topic
 
 if TYPE_CHECKING:
     from coordtool.core.kinematics import MobileManipulator
@@ -134,7 +135,7 @@ class RunPacker:
         self, robot: MobileManipulator, run: RunSteps, channels: dict[str, int], t0_ns: int
     ) -> None:
         self.robot, self.run, self.t0_ns = robot, run, t0_ns
-        ns, p = f"/{run.controller}", f"{run.controller}/"
+        p = f"{run.controller}/"
         names = [*robot.joint_names, *robot.wheel_joint_names]
         links = robot.arm_link_poses(robot.home)
         root = links[0][1] if links and links[0][0] == "arm_root" else "arm_base_link"
@@ -149,11 +150,8 @@ class RunPacker:
             "tf": tf_layout(frames),
         }
         self.channels = [
-            channels[f"{ns}/joint_states"],
-            channels[f"{ns}/odom"],
-            channels[f"{ns}/ee_pose"],
-            channels[f"{ns}/ee_pose_desired"],
-            channels["/tf"],
+            *(channels[controller_topic(run.controller, leaf)] for leaf, _ in CONTROLLER_TOPICS),
+            channels[TF_TOPIC],
         ]
         self.steps = int(run.t_s.size)
         self._next = 0  # first step of the next window

@@ -2,28 +2,28 @@
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
-from coordtool import __version__
 from coordtool.atomic import atomic_dir
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import SimInputs, simulate
-from coordtool.core.metrics import METRICS_SCHEMA, ControllerMetrics, controller_metrics
+from coordtool.core.metrics import ControllerMetrics, controller_metrics
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.core.trace import ControllerTrace
 from coordtool.errors import CoordtoolError
 from coordtool.logs.mcap_writer import write_trace_log
+from coordtool.results.metrics_file import write_metrics
+from coordtool.results.schema import LOG_FILE, METRICS_FILE, TIMESERIES_FILE
 from coordtool.results.timeseries_writer import timeseries_frame, write_timeseries
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["METRICS_SCHEMA", "WRITERS", "RunResult", "run", "write_result_dir"]
+__all__ = ["WRITERS", "RunResult", "run", "write_result_dir"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -51,36 +51,6 @@ class RunResult:
         """
 
         return timeseries_frame(self.traces)
-
-    def metrics_document(self) -> dict[str, object]:
-        """The content of metrics.json (schema coordtool.metrics/1)."""
-        robot = self.robot
-        return {
-            "schema": METRICS_SCHEMA,
-            "coordtool_version": __version__,
-            "scenario": self.inputs.scenario,
-            "source": self.inputs.source,
-            "source_sha256": self.source_sha256,
-            "duration_s": self.duration_s,
-            "window_s": list(self.inputs.window_s),
-            "events": [
-                {"target": e.target.value, "start": e.start_s, "end": e.end_s}
-                for e in (() if self.plant.ideal else self.inputs.events)
-            ],
-            "seed": self.inputs.seed,
-            "rate_hz": self.inputs.rate_hz,
-            "robot": {
-                "name": robot.name,
-                "wheel_radius_m": robot.wheel_radius,
-                "track_width_m": robot.track_width,
-                "wheel_speed_limit_rad_s": robot.wheel_speed_limit,
-                "joint_velocity_limit_rad_s": robot.qd_max.tolist(),
-                "joint_names": list(robot.joint_names),
-            },
-            "plant": asdict(self.plant),
-            "controller_settings": asdict(self.control),
-            "controllers": {name: m.to_json() for name, m in self.metrics.items()},
-        }
 
 
 def run(
@@ -111,7 +81,7 @@ Writer = Callable[[RunResult, Path], None]
 
 
 def _write_metrics(result: RunResult, path: Path) -> None:
-    path.write_text(json.dumps(result.metrics_document(), indent=2) + "\n")
+    write_metrics(path, result)
 
 
 def _write_timeseries(result: RunResult, path: Path) -> None:
@@ -124,9 +94,9 @@ def _write_log(result: RunResult, path: Path) -> None:
 
 WRITERS: Mapping[str, Writer] = MappingProxyType(
     {
-        "metrics.json": _write_metrics,
-        "timeseries.parquet": _write_timeseries,
-        "log.mcap": _write_log,
+        METRICS_FILE: _write_metrics,
+        TIMESERIES_FILE: _write_timeseries,
+        LOG_FILE: _write_log,
     }
 )
 
@@ -134,7 +104,7 @@ WRITERS: Mapping[str, Writer] = MappingProxyType(
 def write_result_dir(
     result: RunResult, out_dir: Path, writers: Mapping[str, Writer] = WRITERS
 ) -> None:
-    """Write metrics.json, timeseries.parquet and log.mcap into out_dir.
+    """Write every file of WRITERS (metrics.json, timeseries.parquet, log.mcap) into out_dir.
 
     Everything is written into a temporary sibling directory first and moved into place
     at the end, so a failure leaves no half-written output behind. Each writer streams

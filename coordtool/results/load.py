@@ -6,9 +6,10 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from coordtool.errors import BadResultError
-from coordtool.results.metrics_file import METRICS_FILE, METRICS_SCHEMA, read_metrics
+from coordtool.results.metrics_file import read_metrics
 from coordtool.results.model import Run
-from coordtool.results.timeseries_file import TIMESERIES_FILE, read_timeseries
+from coordtool.results.schema import METRICS_FILE, METRICS_SCHEMA, TIMESERIES_FILE
+from coordtool.results.timeseries_file import read_timeseries
 
 __all__ = ["METRICS_SCHEMA", "load_run", "load_runs"]
 

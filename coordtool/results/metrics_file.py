@@ -1,13 +1,16 @@
-"""Read and validate metrics.json into a typed RunInfo."""
+"""metrics.json both ways: the document of a finished run, and its validated, typed reading."""
 
 from __future__ import annotations
 
 import json
 import math
 from collections.abc import Mapping
+from dataclasses import asdict
 from pathlib import Path
+from typing import TYPE_CHECKING, Protocol
 
-from coordtool.core.metrics import METRIC_NAMES, METRICS_SCHEMA
+from coordtool import __version__
+from coordtool.core.metrics import METRIC_NAMES
 from coordtool.core.metrics import ControllerMetrics as Metrics
 from coordtool.errors import BadResultError
 from coordtool.results.model import (
@@ -19,13 +22,82 @@ from coordtool.results.model import (
     SettingsGroup,
     controller_sort_key,
 )
+from coordtool.results.schema import METRICS_FILE, METRICS_SCHEMA, EventKey, MetricsKey, RobotKey
 
-__all__ = ["METRICS_FILE", "METRICS_SCHEMA", "read_metrics"]
+if TYPE_CHECKING:
+    from coordtool.core.kinematics import MobileManipulator
+    from coordtool.core.loop import SimInputs
+    from coordtool.core.settings import ControllerSettings, PlantSettings
 
-METRICS_FILE = "metrics.json"
+__all__ = ["metrics_document", "read_metrics", "write_metrics"]
+
+K, R, E = MetricsKey, RobotKey, EventKey
 
 _METRIC_FLOATS = tuple(name for name in METRIC_NAMES if name != "steps")
-_SETTINGS_GROUPS = (("robot", "Robot"), ("plant", "Plant"), ("controller_settings", "Controllers"))
+_SETTINGS_GROUPS = (
+    (K.ROBOT, "Robot"),
+    (K.PLANT, "Plant"),
+    (K.CONTROLLER_SETTINGS, "Controllers"),
+)
+
+
+class FinishedRun(Protocol):
+    """What metrics.json records of a run (a results.directory.RunResult has it)."""
+
+    @property
+    def inputs(self) -> SimInputs: ...
+    @property
+    def robot(self) -> MobileManipulator: ...
+    @property
+    def plant(self) -> PlantSettings: ...
+    @property
+    def control(self) -> ControllerSettings: ...
+    @property
+    def metrics(self) -> Mapping[str, Metrics]: ...
+    @property
+    def source_sha256(self) -> str | None: ...
+    @property
+    def duration_s(self) -> float: ...
+
+
+def metrics_document(result: FinishedRun) -> dict[str, object]:
+    """The content of metrics.json (schema METRICS_SCHEMA) for a finished run."""
+    robot, inputs = result.robot, result.inputs
+    return {
+        K.SCHEMA: METRICS_SCHEMA,
+        K.VERSION: __version__,
+        K.SCENARIO: inputs.scenario,
+        K.SOURCE: inputs.source,
+        K.SOURCE_SHA256: result.source_sha256,
+        K.DURATION_S: result.duration_s,
+        K.WINDOW_S: list(inputs.window_s),
+        K.EVENTS: [
+            {E.TARGET: e.target.value, E.START: e.start_s, E.END: e.end_s}
+            for e in (() if result.plant.ideal else inputs.events)
+        ],
+        K.SEED: inputs.seed,
+        K.RATE_HZ: inputs.rate_hz,
+        K.ROBOT: {
+            R.NAME: robot.name,
+            R.WHEEL_RADIUS_M: robot.wheel_radius,
+            R.TRACK_WIDTH_M: robot.track_width,
+            R.WHEEL_SPEED_LIMIT: robot.wheel_speed_limit,
+            R.JOINT_VELOCITY_LIMIT: robot.qd_max.tolist(),
+            R.JOINT_NAMES: list(robot.joint_names),
+        },
+        K.PLANT: asdict(result.plant),
+        K.CONTROLLER_SETTINGS: asdict(result.control),
+        K.CONTROLLERS: {name: m.to_json() for name, m in result.metrics.items()},
+    }
+
+
+def write_metrics(path: Path, result: FinishedRun) -> None:
+    """Write metrics.json of a finished run (to a path in a folder being written atomically).
+
+    Raises:
+        OSError: the file cannot be written.
+    """
+    path.write_text(json.dumps(metrics_document(result), indent=2) + "\n")
 
 
 class _Fields:
@@ -114,32 +186,32 @@ def read_metrics(path: Path) -> RunInfo:
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
         raise BadResultError(f"{path}: not readable JSON ({err})") from err
     top = _Fields(path, doc)
-    schema = top.raw("schema")
+    schema = top.raw(K.SCHEMA)
     if schema != METRICS_SCHEMA:
         raise BadResultError(
             f"{path}: unknown schema {json.dumps(schema)}; expected {json.dumps(METRICS_SCHEMA)}"
         )
-    window = top.numbers("window_s")
+    window = top.numbers(K.WINDOW_S)
     if len(window) != 2:
-        raise top.error("window_s", "[t_first_command, t_last_command]", list(window))
+        raise top.error(K.WINDOW_S, "[t_first_command, t_last_command]", list(window))
     events = []
-    for i, item in enumerate(top.items("events")):
-        ev = _Fields(path, item, f"events[{i}]")
+    for i, item in enumerate(top.items(K.EVENTS)):
+        ev = _Fields(path, item, f"{K.EVENTS}[{i}]")
         events.append(
             BlockInterval(
-                target=str(ev.text("target")), start_s=ev.number("start"), end_s=ev.number("end")
+                target=str(ev.text(E.TARGET)), start_s=ev.number(E.START), end_s=ev.number(E.END)
             )
         )
-    robot = top.sub("robot")
-    joint_limits = robot.numbers("joint_velocity_limit_rad_s")
+    robot = top.sub(K.ROBOT)
+    joint_limits = robot.numbers(R.JOINT_VELOCITY_LIMIT)
     limits = RobotLimits(
-        name=str(robot.text("name")),
-        wheel_speed_limit_rad_s=robot.number("wheel_speed_limit_rad_s"),
+        name=str(robot.text(R.NAME)),
+        wheel_speed_limit_rad_s=robot.number(R.WHEEL_SPEED_LIMIT),
         joint_velocity_limit_rad_s=joint_limits,
     )
-    controllers = top.sub("controllers")
+    controllers = top.sub(K.CONTROLLERS)
     if not controllers.obj:
-        raise top.error("controllers", "at least one controller")
+        raise top.error(K.CONTROLLERS, "at least one controller")
     metrics = tuple(
         _controller_metrics(controllers.sub(name), name)
         for name in sorted(controllers.obj, key=controller_sort_key)
@@ -150,15 +222,15 @@ def read_metrics(path: Path) -> RunInfo:
         if isinstance(top.obj.get(key), Mapping)
     )
     return RunInfo(
-        scenario=str(top.text("scenario")),
-        source=str(top.text("source", optional=True) or ""),
-        source_sha256=top.text("source_sha256", optional=True),
-        coordtool_version=str(top.text("coordtool_version")),
-        duration_s=top.number("duration_s"),
+        scenario=str(top.text(K.SCENARIO)),
+        source=str(top.text(K.SOURCE, optional=True) or ""),
+        source_sha256=top.text(K.SOURCE_SHA256, optional=True),
+        coordtool_version=str(top.text(K.VERSION)),
+        duration_s=top.number(K.DURATION_S),
         window_s=(window[0], window[1]),
         events=tuple(events),
-        seed=top.integer("seed", optional=True),
-        rate_hz=top.number("rate_hz", allow_null=True),
+        seed=top.integer(K.SEED, optional=True),
+        rate_hz=top.number(K.RATE_HZ, allow_null=True),
         robot=limits,
         settings=settings,
         metrics=metrics,
@@ -169,7 +241,7 @@ def _controller_metrics(fields: _Fields, name: str) -> ControllerMetrics:
     values = {key: fields.number(key, allow_null=True) for key in _METRIC_FLOATS}
     steps = fields.integer("steps")
     if steps is None or steps < 1:
-        raise fields.error(f"controllers.{name}.steps", "a positive integer", steps)
+        raise fields.error(f"{K.CONTROLLERS}.{name}.steps", "a positive integer", steps)
     return ControllerMetrics(name, Metrics(steps=steps, **values))
 
 

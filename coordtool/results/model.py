@@ -91,30 +91,30 @@ class RunInfo:
 
 @dataclass(frozen=True, slots=True, eq=False)
 class ControllerSeries:
-    """The time series of one controller (rows of timeseries.parquet), as float arrays.
+    """The time series of one controller (its rows of timeseries.parquet), as arrays.
+
+    The fields are those of schema.timeseries_columns (the ControllerTrace arrays the file
+    holds), read back; the properties are the views the report draws.
 
     Attributes:
         name: controller name.
-        t: (N,) time [s].
-        x, y, yaw: actual end-effector position [m] and yaw [rad].
-        x_d, y_d: reference end-effector position [m].
+        t_s: (N,) time [s].
+        pose, pose_ref: (N, 6) actual and reference end-effector pose x y z [m],
+            roll pitch yaw [rad].
         e_pos, e_yaw, e_rot, e_contour: position [m], yaw [rad], rotation [rad] and
             contour [m] errors.
         lag: how far behind the operator's timing the end-effector is [s].
         s_d, s_star, s_a, s_b: operator progress and perceptive references (NaN if unused).
-        u_wheel: (N, 2) commanded wheel speeds u_l, u_r [rad/s].
-        u_joint: (N, 7) commanded joint speeds u_1..u_7 [rad/s].
-        base_x, base_y: measured base position [m].
+        u: (N, 2 + n) commanded wheel speeds u_l, u_r and joint speeds u_1..u_n [rad/s].
+        base: (N, 3) measured base x [m], y [m], theta [rad].
+        q: (N, n) measured arm joints [rad].
         blocked_base, blocked_arm: (N,) bool, whether an obstacle stops that part.
     """
 
     name: str
-    t: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
-    yaw: np.ndarray
-    x_d: np.ndarray
-    y_d: np.ndarray
+    t_s: np.ndarray
+    pose: np.ndarray
+    pose_ref: np.ndarray
     e_pos: np.ndarray
     e_yaw: np.ndarray
     e_rot: np.ndarray
@@ -124,17 +124,66 @@ class ControllerSeries:
     s_star: np.ndarray
     s_a: np.ndarray
     s_b: np.ndarray
-    u_wheel: np.ndarray
-    u_joint: np.ndarray
-    base_x: np.ndarray
-    base_y: np.ndarray
+    u: np.ndarray
+    base: np.ndarray
+    q: np.ndarray
     blocked_base: np.ndarray
     blocked_arm: np.ndarray
 
     @property
     def steps(self) -> int:
         """Number of control steps."""
-        return int(self.t.size)
+        return int(self.t_s.size)
+
+    @property
+    def t(self) -> np.ndarray:
+        """(N,) time [s]."""
+        return self.t_s
+
+    @property
+    def x(self) -> np.ndarray:
+        """(N,) actual end-effector x [m]."""
+        return self.pose[:, 0]
+
+    @property
+    def y(self) -> np.ndarray:
+        """(N,) actual end-effector y [m]."""
+        return self.pose[:, 1]
+
+    @property
+    def yaw(self) -> np.ndarray:
+        """(N,) actual end-effector yaw [rad]."""
+        return self.pose[:, 5]
+
+    @property
+    def x_d(self) -> np.ndarray:
+        """(N,) reference end-effector x [m]."""
+        return self.pose_ref[:, 0]
+
+    @property
+    def y_d(self) -> np.ndarray:
+        """(N,) reference end-effector y [m]."""
+        return self.pose_ref[:, 1]
+
+    @property
+    def u_wheel(self) -> np.ndarray:
+        """(N, 2) commanded wheel speeds u_l, u_r [rad/s]."""
+        return self.u[:, :2]
+
+    @property
+    def u_joint(self) -> np.ndarray:
+        """(N, n) commanded joint speeds u_1..u_n [rad/s]."""
+        return self.u[:, 2:]
+
+    @property
+    def base_x(self) -> np.ndarray:
+        """(N,) measured base x [m]."""
+        return self.base[:, 0]
+
+    @property
+    def base_y(self) -> np.ndarray:
+        """(N,) measured base y [m]."""
+        return self.base[:, 1]
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -10,29 +9,23 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from coordtool.errors import BadResultError
-from coordtool.results.metrics_file import METRICS_FILE, METRICS_SCHEMA
 from coordtool.results.model import ControllerSeries, RunInfo
+from coordtool.results.schema import (
+    CONTROLLER_COLUMN,
+    METRICS_FILE,
+    METRICS_SCHEMA,
+    TIMESERIES_FILE,
+    Column,
+    ColumnKind,
+    field_arrays,
+    timeseries_columns,
+)
 
-__all__ = ["TIMESERIES_FILE", "read_timeseries"]
-
-TIMESERIES_FILE = "timeseries.parquet"
-
-
-def _float_columns(n_joints: int) -> tuple[str, ...]:
-    """The numeric columns the report draws, for an arm of n_joints."""
-    return (
-        "t", "x", "y", "yaw", "x_d", "y_d", "e_pos", "e_yaw", "e_rot", "e_contour", "lag",
-        "s_d", "s_star", "s_a", "s_b", "u_l", "u_r",
-        *(f"u_{i}" for i in range(1, n_joints + 1)),
-        "base_x", "base_y",
-    )  # fmt: skip
-
-
-_BOOL_COLUMNS = ("blocked_base", "blocked_arm")
+__all__ = ["read_timeseries"]
 
 
 def read_timeseries(path: Path, info: RunInfo) -> tuple[ControllerSeries, ...]:
-    """Read the columns the report draws and check them against metrics.json.
+    """Read every column of the schema and check the file against metrics.json.
 
     Args:
         path: the timeseries.parquet file.
@@ -53,8 +46,8 @@ def read_timeseries(path: Path, info: RunInfo) -> tuple[ControllerSeries, ...]:
     except (OSError, pa.ArrowException) as err:
         raise BadResultError(f"{path}: not a readable Parquet file ({err})") from err
     n_joints = len(info.robot.joint_velocity_limit_rad_s)
-    float_columns = _float_columns(n_joints)
-    needed = ("controller", *float_columns, *_BOOL_COLUMNS)
+    columns = timeseries_columns(n_joints)
+    needed = (CONTROLLER_COLUMN, *(c.name for c in columns))
     missing = [c for c in needed if c not in schema.names]
     if missing:
         raise BadResultError(
@@ -63,11 +56,10 @@ def read_timeseries(path: Path, info: RunInfo) -> tuple[ControllerSeries, ...]:
         )
     try:
         table = pq.read_table(path, columns=list(needed))
-        encoded = table.column("controller").combine_chunks().dictionary_encode()
+        encoded = table.column(CONTROLLER_COLUMN).combine_chunks().dictionary_encode()
         codes = np.asarray(encoded.indices.to_numpy(zero_copy_only=False))
         labels = [str(v) for v in encoded.dictionary.to_pylist()]
-        columns = {c: _float_column(table, c) for c in float_columns}
-        flags = {c: _float_column(table, c) != 0 for c in _BOOL_COLUMNS}
+        values = [_column(table, c) for c in columns]
     except (OSError, pa.ArrowException, TypeError, ValueError) as err:
         raise BadResultError(f"{path}: unreadable or non-numeric columns ({err})") from err
     expected = {m.name: m.values.steps for m in info.metrics}
@@ -85,53 +77,19 @@ def read_timeseries(path: Path, info: RunInfo) -> tuple[ControllerSeries, ...]:
                 f"{path}: controller {name!r} has {rows.size} rows; expected {steps} "
                 f"(steps in {METRICS_FILE})"
             )
-        t = columns["t"][rows]
+        arrays = field_arrays(columns, [v[rows] for v in values])
+        t = arrays["t_s"]
         if not np.all(np.isfinite(t)) or np.any(np.diff(t) < 0):
             raise BadResultError(f"{path}: controller {name!r}: expected finite, increasing t")
-        series.append(_series(name, rows, columns, flags, n_joints))
+        series.append(ControllerSeries(name=name, **arrays))
     return tuple(series)
 
 
-def _float_column(table: pa.Table, name: str) -> np.ndarray:
-    column = table.column(name)
-    if not (pa.types.is_floating(column.type) or pa.types.is_integer(column.type)) and not (
-        pa.types.is_boolean(column.type)
-    ):
-        raise TypeError(f"column {name} has type {column.type}, expected numbers")
-    return np.asarray(column.to_numpy(zero_copy_only=False), dtype=np.float64)
-
-
-def _series(
-    name: str,
-    rows: np.ndarray,
-    columns: Mapping[str, np.ndarray],
-    flags: Mapping[str, np.ndarray],
-    n_joints: int,
-) -> ControllerSeries:
-    def col(key: str) -> np.ndarray:
-        return columns[key][rows]
-
-    return ControllerSeries(
-        name=name,
-        t=col("t"),
-        x=col("x"),
-        y=col("y"),
-        yaw=col("yaw"),
-        x_d=col("x_d"),
-        y_d=col("y_d"),
-        e_pos=col("e_pos"),
-        e_yaw=col("e_yaw"),
-        e_rot=col("e_rot"),
-        e_contour=col("e_contour"),
-        lag=col("lag"),
-        s_d=col("s_d"),
-        s_star=col("s_star"),
-        s_a=col("s_a"),
-        s_b=col("s_b"),
-        u_wheel=np.column_stack([col("u_l"), col("u_r")]),
-        u_joint=np.column_stack([col(f"u_{i}") for i in range(1, n_joints + 1)]),
-        base_x=col("base_x"),
-        base_y=col("base_y"),
-        blocked_base=flags["blocked_base"][rows],
-        blocked_arm=flags["blocked_arm"][rows],
-    )
+def _column(table: pa.Table, column: Column) -> np.ndarray:
+    """A column as float64 (bool for flags: any non-zero number is set)."""
+    data = table.column(column.name)
+    kind = data.type
+    if not (pa.types.is_floating(kind) or pa.types.is_integer(kind) or pa.types.is_boolean(kind)):
+        raise TypeError(f"column {column.name} has type {kind}, expected numbers")
+    values = np.asarray(data.to_numpy(zero_copy_only=False), dtype=np.float64)
+    return values != 0 if column.kind is ColumnKind.BOOL else values

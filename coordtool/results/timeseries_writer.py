@@ -11,6 +11,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from coordtool.core.trace import ControllerTrace
+from coordtool.results.schema import CONTROLLER_COLUMN, trace_columns
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -26,8 +27,8 @@ def timeseries_frame(traces: Sequence[ControllerTrace]) -> pd.DataFrame:
 
     frames = []
     for trace in traces:
-        data: dict[str, object] = {"controller": np.full(trace.steps, trace.controller)}
-        data.update(trace.columns())
+        data: dict[str, object] = {CONTROLLER_COLUMN: np.full(trace.steps, trace.controller)}
+        data.update(trace_columns(trace))
         frames.append(pd.DataFrame(data))
     return pd.concat(frames, ignore_index=True)
 
@@ -40,8 +41,8 @@ def timeseries_schema(trace: ControllerTrace) -> pa.Schema:
     """
     import pandas as pd  # for the pandas metadata of the schema, at writing time only
 
-    empty = pd.DataFrame({"controller": np.full(0, trace.controller)})
-    empty = empty.assign(**dict(trace.columns(slice(0, 0))))
+    empty = pd.DataFrame({CONTROLLER_COLUMN: np.full(0, trace.controller)})
+    empty = empty.assign(**dict(trace_columns(trace, slice(0, 0))))
     return pa.Schema.from_pandas(empty, preserve_index=False)
 
 
@@ -49,7 +50,7 @@ def _batch(trace: ControllerTrace, rows: slice, schema: pa.Schema) -> pa.RecordB
     """Rows of one trace as a record batch; float columns are wrapped, not copied, when dense."""
     k = len(range(*rows.indices(trace.steps)))
     arrays = [pa.repeat(pa.scalar(trace.controller, schema.field(0).type), k)]
-    arrays += [pa.array(values) for _, values in trace.columns(rows)]
+    arrays += [pa.array(values) for _, values in trace_columns(trace, rows)]
     return pa.RecordBatch.from_arrays(arrays, schema=schema)
 
 
@@ -74,7 +75,7 @@ def write_timeseries(
     """
     schema = timeseries_schema(traces[0])
     # Dictionaries only where values repeat: on float columns they cost time and space.
-    dictionary = ["controller"]
+    dictionary = [CONTROLLER_COLUMN]
     with pq.ParquetWriter(path, schema, compression="snappy", use_dictionary=dictionary) as writer:
         for trace in traces:
             for a in range(0, trace.steps, row_group_rows):

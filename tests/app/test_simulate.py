@@ -8,10 +8,18 @@ import pandas as pd
 import pytest
 
 from coordtool.core.metrics import METRIC_NAMES
-from coordtool.core.trace import TIMESERIES_COLUMNS
 from tests.support.cli import assert_one_line_error, run_cli
 
 METRIC_KEYS = set(METRIC_NAMES)
+
+POSE = ["x", "y", "z", "roll", "pitch", "yaw"]
+TIMESERIES_COLUMNS = [
+    "controller", "t", *POSE, *(f"{c}_d" for c in POSE),
+    "e_pos", "e_yaw", "e_rot", "e_contour", "lag", "s_d", "s_star", "s_a", "s_b",
+    "u_l", "u_r", *(f"u_{i}" for i in range(1, 8)),
+    "base_x", "base_y", "base_theta", *(f"q_{i}" for i in range(1, 8)),
+    "blocked_base", "blocked_arm",
+]  # fmt: skip
 
 
 def test_simulate_writes_the_result_directory(tmp_path):
@@ -37,7 +45,7 @@ def test_simulate_writes_the_result_directory(tmp_path):
     for metrics in doc["controllers"].values():
         assert set(metrics) == METRIC_KEYS
     frame = pd.read_parquet(out / "timeseries.parquet")
-    assert list(frame.columns) == TIMESERIES_COLUMNS
+    assert list(frame.columns) == TIMESERIES_COLUMNS  # the output contract, written out
     for name, rows in frame.groupby("controller"):
         assert len(rows) == doc["controllers"][name]["steps"]
     assert frame.loc[frame.t.between(1.0, 1.99), "blocked_base"].all()

@@ -13,8 +13,8 @@ import pytest
 from coordtool.app.cli import main
 from coordtool.core.commands import CommandStream
 from coordtool.core.kinematics import MobileManipulator
-from coordtool.logs.mcap_writer import write_run_log
-from tests.logs.logdata import make_commands, make_timeseries
+from coordtool.logs.mcap_writer import write_trace_log
+from tests.logs.logdata import make_commands, make_timeseries, traces_from_frame
 
 
 @pytest.fixture(scope="session")
@@ -24,10 +24,10 @@ def run_data(robot: MobileManipulator) -> tuple[pd.DataFrame, CommandStream]:
 
 @pytest.fixture(scope="session")
 def run_log(tmp_path_factory: pytest.TempPathFactory, robot, run_data) -> Path:
-    """A coordtool run log written by write_run_log."""
+    """A coordtool run log written by write_trace_log."""
     path = tmp_path_factory.mktemp("run") / "log.mcap"
     timeseries, commands = run_data
-    return write_run_log(path, robot, timeseries, commands)
+    return write_trace_log(path, robot, traces_from_frame(timeseries, robot.n_joints), commands)
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,8 @@ import pandas as pd
 
 from coordtool.core.commands import CommandStream
 from coordtool.core.kinematics import MobileManipulator, rpy_from_rotation
-from coordtool.core.trace import POSE, ControllerTrace
+from coordtool.core.trace import ControllerTrace
+from coordtool.results.schema import POSE
 
 CONTROLLERS = ("traditional", "perceptive")
 SCALARS = ("e_pos", "e_yaw", "e_rot", "e_contour", "lag", "s_d", "s_star", "s_a", "s_b")

@@ -1,4 +1,4 @@
-"""write_run_log, write_trace_log: valid ROS 2 MCAPs that mcap, mcap_ros2, rosbags and we read."""
+"""write_trace_log: valid ROS 2 MCAPs that mcap, mcap_ros2, rosbags and we read."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from rosbags.highlevel import AnyReader
 from coordtool.core.trace import ControllerTrace
 from coordtool.errors import BadResultError
 from coordtool.logs import ReadOptions, read_recording
-from coordtool.logs.mcap_writer import write_run_log, write_trace_log
+from coordtool.logs.mcap_writer import JoyMessage, write_trace_log
 from tests.logs.logdata import CONTROLLERS, traces_from_frame
 
 EXPECTED_TOPICS = {
@@ -115,20 +115,12 @@ def test_other_controller_by_override(run_log: Path) -> None:
     assert rec.base is not None and rec.base.child_frame_id == "traditional/base_link"
 
 
-def test_missing_columns_leave_nothing_behind(tmp_path: Path, robot, run_data) -> None:
-    timeseries, commands = run_data
-    out = tmp_path / "log.mcap"
-    with pytest.raises(BadResultError, match="q_3"):
-        write_run_log(out, robot, timeseries.drop(columns=["q_3"]), commands)
-    assert list(tmp_path.iterdir()) == []
-
-
 def test_failure_at_the_rename_leaves_nothing_behind(tmp_path: Path, robot, run_data) -> None:
     timeseries, commands = run_data
     target = tmp_path / "log.mcap"
     target.mkdir()  # the whole file is written, then cannot replace a folder
     with pytest.raises(OSError):
-        write_run_log(target, robot, timeseries, commands)
+        write_trace_log(target, robot, traces_from_frame(timeseries, robot.n_joints), commands)
     assert [p.name for p in tmp_path.iterdir()] == ["log.mcap"]
     assert target.is_dir() and not any(target.iterdir())
 
@@ -154,12 +146,37 @@ def uneven_traces(robot, run_data) -> tuple[ControllerTrace, ...]:
     return trad, dataclasses.replace(perc, pose_ref=pose_ref[rows], **fields)
 
 
-def test_traces_and_their_table_give_the_same_file(
+def test_joy_and_metadata_are_added_and_nothing_else_changes(
     tmp_path: Path, robot, run_log, run_data
 ) -> None:
     traces = traces_from_frame(run_data[0], robot.n_joints)
-    path = write_trace_log(tmp_path / "log.mcap", robot, traces, run_data[1])
-    assert _messages(path) == _messages(run_log)
+    joy = [
+        JoyMessage(50_000_000, [0.5, -0.25, 0.0, 0.0, 0.0, 1.0], [0]),
+        JoyMessage(120_000_000, [0.0] * 6, [1, 0]),  # a second button seen: a longer record
+        JoyMessage(120_000_000, [0.125] * 6, [1, 1]),
+        JoyMessage(3_000_000_000, [-1.0] * 6, []),
+    ]
+    meta = {"coordtool.record": {"rate_hz": "100.0", "seed": "3"}}
+    path = write_trace_log(
+        tmp_path / "log.mcap", robot, traces, run_data[1], joy=joy, metadata=meta, window_steps=7
+    )
+    messages = _messages(path)
+    assert [m for m in messages if m[0] != "/spacenav/joy"] == _messages(run_log)
+    with path.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()], validate_crcs=True)
+        decoded = [
+            (message.log_time, msg)
+            for _, channel, message, msg in reader.iter_decoded_messages(log_time_order=False)
+            if channel.topic == "/spacenav/joy"
+        ]
+        assert {m.name: dict(m.metadata) for m in reader.iter_metadata()} == meta
+        summary = reader.get_summary()
+    assert summary is not None and summary.statistics is not None
+    assert summary.statistics.metadata_count == 1 and len(summary.metadata_indexes) == 1
+    assert [t for t, _ in decoded] == [j.t_ns for j in joy]
+    for (_, msg), j in zip(decoded, joy, strict=True):
+        assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == divmod(j.t_ns, 10**9)
+        assert list(msg.axes) == pytest.approx(j.axes) and list(msg.buttons) == j.buttons
 
 
 def test_chunks_do_not_change_the_messages(tmp_path: Path, robot, run_data, uneven_traces) -> None:

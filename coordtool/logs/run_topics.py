@@ -1,0 +1,49 @@
+"""The topics of a coordtool run log (log.mcap, a recording), with their message types."""
+
+from __future__ import annotations
+
+__all__ = [
+    "CONTROLLER_TOPICS",
+    "JOY_TOPIC",
+    "ROBOT_DESCRIPTION_TOPIC",
+    "TF_TOPIC",
+    "TWIST_TOPIC",
+    "controller_topic",
+    "run_topics",
+]
+
+ROBOT_DESCRIPTION_TOPIC = "/robot_description"
+TWIST_TOPIC = "/spacenav/twist"
+JOY_TOPIC = "/spacenav/joy"
+TF_TOPIC = "/tf"
+
+CONTROLLER_TOPICS: tuple[tuple[str, str], ...] = (
+    ("joint_states", "sensor_msgs/msg/JointState"),
+    ("odom", "nav_msgs/msg/Odometry"),
+    ("ee_pose", "geometry_msgs/msg/PoseStamped"),
+    ("ee_pose_desired", "geometry_msgs/msg/PoseStamped"),
+)
+"""Each controller's topics below its namespace, in the order of a step's messages."""
+
+
+def controller_topic(controller: str, leaf: str) -> str:
+    """A controller's topic, e.g. ``/perceptive/odom``."""
+    return f"/{controller}/{leaf}"
+
+
+def run_topics(controllers: tuple[str, ...], joy: bool = False) -> list[tuple[str, str]]:
+    """(topic, type) of every channel of a run log, in the order they are registered.
+
+    Args:
+        controllers: the controllers' names (namespaces), in file order.
+        joy: whether the log holds the device's sensor_msgs/Joy (a live recording).
+    """
+    out = [
+        (ROBOT_DESCRIPTION_TOPIC, "std_msgs/msg/String"),
+        (TWIST_TOPIC, "geometry_msgs/msg/Twist"),
+    ]
+    if joy:
+        out.append((JOY_TOPIC, "sensor_msgs/msg/Joy"))
+    for name in controllers:
+        out += [(controller_topic(name, leaf), msgtype) for leaf, msgtype in CONTROLLER_TOPICS]
+    return [*out, (TF_TOPIC, "tf2_msgs/msg/TFMessage")]
