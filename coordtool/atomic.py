@@ -25,12 +25,14 @@ def temp_sibling(path: Path, *, directory: bool = False) -> Path:
     It is on the same file system as ``path``, so os.replace onto ``path`` is atomic; the
     leading dot keeps it out of globs such as ``part-*.parquet``. Its mode is what a plain
     open (or mkdir) would give under the current umask, not mkstemp's private 0600.
+    Missing folders above ``path`` are made.
 
     Raises:
         OSError: the folder of ``path`` cannot be written.
     """
     path = Path(path)
     prefix, where = f".{path.name}.", path.parent
+    where.mkdir(parents=True, exist_ok=True)
     if directory:
         tmp = Path(tempfile.mkdtemp(prefix=prefix, suffix=".tmp", dir=where))
         tmp.chmod(0o777 & ~_umask())

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import re
 import sys
 from collections import defaultdict
 from pathlib import Path
@@ -111,3 +112,27 @@ def test_core_imports_only_core_kernels_errors_and_math():
             if not ok:
                 bad.append(f"{src} -> {dst}")
     assert not bad
+
+
+def test_core_names_no_command_line_flag():
+    """Flags are the app's: core's errors name settings, the app names the flag."""
+    flag = re.compile(r"(^|[\s'\"(])--[a-z]")
+    found = []
+    for path in (PACKAGE / "core").rglob("*.py"):
+        tree = ast.parse(path.read_text())
+        docstrings = {
+            id(owner.body[0].value)
+            for owner in ast.walk(tree)
+            if isinstance(owner, ast.Module | ast.ClassDef | ast.FunctionDef)
+            and owner.body
+            and isinstance(owner.body[0], ast.Expr)
+        }
+        found += [
+            f"{path.name}:{node.lineno}: {node.value[:40]!r}"
+            for node in ast.walk(tree)
+            if isinstance(node, ast.Constant)
+            and isinstance(node.value, str)
+            and id(node) not in docstrings
+            and flag.search(node.value)
+        ]
+    assert not found

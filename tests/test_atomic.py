@@ -53,9 +53,12 @@ def test_atomic_path_hands_a_hidden_sibling_and_renames_it(tmp_path):
     assert not tmp.exists()
 
 
-def test_a_missing_folder_is_an_oserror(tmp_path):
-    with pytest.raises(FileNotFoundError):
-        write_atomic(tmp_path / "no" / "a.bin", b"x")
+def test_missing_folders_are_made_and_a_file_in_the_way_is_an_oserror(tmp_path):
+    write_atomic(tmp_path / "new" / "deeper" / "a.bin", b"x")
+    assert (tmp_path / "new" / "deeper" / "a.bin").read_bytes() == b"x"
+    (tmp_path / "file").write_text("")
+    with pytest.raises(FileExistsError):
+        write_atomic(tmp_path / "file" / "a.bin", b"x")
 
 
 def test_temp_sibling_folder_is_not_private(tmp_path):

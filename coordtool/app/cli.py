@@ -20,6 +20,7 @@ from coordtool.app.console import (
     progress_hooks,
     sweep_progress,
 )
+from coordtool.app.outputs import OutKind, check_out
 from coordtool.errors import CoordtoolError
 from coordtool.settings.robot import load_robot
 from coordtool.sweep.plans import BUILTIN_PLANS
@@ -121,6 +122,8 @@ def simulate(
 ) -> None:
     """Simulate both controllers on a scenario; write metrics.json, timeseries.parquet, log.mcap."""
     from coordtool.app.jobs import EventOptions, SimulateOptions, simulate_to_dir
+
+    check_out(out, "--out", OutKind.FOLDER, "runs/straight-line")
 
     options = SimulateOptions(
         scenario=scenario,
@@ -232,6 +235,7 @@ def replay(
     from coordtool.logs.jointnames import parse_joint_map
     from coordtool.replay.inputs import CommandFrame
 
+    check_out(out, "--out", OutKind.FOLDER, "runs/replay")
     frames, sources = {f.value: f for f in CommandFrame}, {t.value: t for t in TimeSource}
     for flag, value, known in (
         ("--command-frame", command_frame, frames),
@@ -285,6 +289,10 @@ def report(
     """Write one self-contained HTML report of one or more result directories."""
     from coordtool.app.jobs import report_to_file
 
+    check_out(html, "--html", OutKind.FILE, "report.html")
+    if png is not None:
+        check_out(png, "--png", OutKind.FOLDER, "figures")
+
     summary = report_to_file(dirs, html, png_dir=png)
     if summary.png_paths:
         console.print(f"wrote {len(summary.png_paths)} PNG figures to {png}", highlight=False)
@@ -323,6 +331,8 @@ def record(
     from rich.text import Text
 
     from coordtool.live import RecordOptions, record_to_mcap, status_line, summary_lines
+
+    check_out(out, "--out", OutKind.FILE, "session.mcap")
 
     if not spacenav:
         raise typer.BadParameter("give --spacenav (the only input record supports)")
@@ -368,6 +378,8 @@ def sweep(
 ) -> None:
     """Run a parameter sweep on Dask; write DIR/sweep.parquet (docs/sweep.md)."""
     from coordtool.sweep import ClusterOptions, SweepOptions, sweep_to_dir
+
+    check_out(out, "--out", OutKind.FOLDER, "sweeps/first")
 
     options = SweepOptions(
         Path(plan), out, ClusterOptions(workers=workers, scheduler=scheduler), resume

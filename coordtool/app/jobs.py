@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from coordtool.core.commands import BlockEvent
+from coordtool.core.commands import BlockEvent, BlockTarget
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError, MissingTopicError
 from coordtool.logs import BaseFrom, ReadOptions, TimeSource, describe_log, read_recording
@@ -29,11 +30,22 @@ __all__ = [
     "ReplayOutcome",
     "SimulateOptions",
     "load_robot",
+    "parse_block",
     "replay_to_dir",
     "report_to_file",
     "resolve_events",
     "simulate_to_dir",
 ]
+
+
+def _check(flag: str, value: float | None, ok: bool, expected: str) -> None:
+    """One flag's value against its rule (None: not given)."""
+    if value is not None and not ok:
+        raise BadConfigError(f"{flag} {value}: expected {expected}")
+
+
+def _positive(value: float | None) -> bool:
+    return value is None or (math.isfinite(value) and value > 0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -54,6 +66,9 @@ class EventOptions:
     rate_hz: float | None = None
     robot: Path | None = None
 
+    def __post_init__(self) -> None:
+        _check("--rate", self.rate_hz, _positive(self.rate_hz), "a positive number of Hz")
+
 
 @dataclass(frozen=True, slots=True)
 class SimulateOptions:
@@ -63,6 +78,35 @@ class SimulateOptions:
     duration_s: float | None = None
     seed: int | None = None
     events: EventOptions = EventOptions()
+
+    def __post_init__(self) -> None:
+        d = self.duration_s
+        _check("--duration", d, _positive(d), "a positive number of seconds")
+        _check("--seed", self.seed, (self.seed or 0) >= 0, "a non-negative integer")
+
+
+def parse_block(text: str) -> BlockEvent:
+    """Parse a ``--block`` text: ``base:6.5-8.0`` or ``arm:T0-T1``.
+
+    Raises:
+        BadConfigError: naming the flag and the text.
+    """
+    target, sep, span = text.partition(":")
+    start, dash, end = span.partition("-")
+    targets = ", ".join(t.value for t in BlockTarget)
+    if not sep or not dash:
+        raise BadConfigError(f"--block {text!r}: expected TARGET:START-END, e.g. base:6.5-8.0")
+    try:
+        kind = BlockTarget(target)
+    except ValueError as err:
+        raise BadConfigError(
+            f"--block {text!r}: unknown target {target!r}; expected one of {targets}"
+        ) from err
+    try:
+        t0, t1 = float(start), float(end)
+    except ValueError as err:
+        raise BadConfigError(f"--block {text!r}: START and END must be numbers") from err
+    return BlockEvent(kind, t0, t1)
 
 
 def resolve_events(
@@ -74,7 +118,7 @@ def resolve_events(
     if options.no_events or options.ideal:
         return ()
     if options.blocks:
-        return tuple(BlockEvent.parse(text) for text in options.blocks)
+        return tuple(parse_block(text) for text in options.blocks)
     return default
 
 
@@ -137,6 +181,10 @@ class ReplayOptions:
     seed: int = 0
     joint_map: tuple[tuple[str, str], ...] = ()
     base_from: BaseFrom = BaseFrom.AUTO
+
+    def __post_init__(self) -> None:
+        _check("--scale", self.scale, _positive(self.scale), "a positive number")
+        _check("--seed", self.seed, self.seed >= 0, "a non-negative integer")
 
 
 @dataclass(frozen=True, slots=True)

@@ -75,26 +75,6 @@ class BlockEvent:
                 f"block {self.target.value}:{self.start_s}-{self.end_s}: expected 0 <= start < end"
             )
 
-    @classmethod
-    def parse(cls, text: str) -> BlockEvent:
-        """Parse ``base:6.5-8.0`` or ``arm:T0-T1``."""
-        target, sep, span = text.partition(":")
-        start, dash, end = span.partition("-")
-        targets = ", ".join(t.value for t in BlockTarget)
-        if not sep or not dash:
-            raise BadConfigError(f"--block {text!r}: expected TARGET:START-END, e.g. base:6.5-8.0")
-        try:
-            kind = BlockTarget(target)
-        except ValueError as err:
-            raise BadConfigError(
-                f"--block {text!r}: unknown target {target!r}; expected one of {targets}"
-            ) from err
-        try:
-            t0, t1 = float(start), float(end)
-        except ValueError as err:
-            raise BadConfigError(f"--block {text!r}: START and END must be numbers") from err
-        return cls(kind, t0, t1)
-
     def active(self, t_s: float) -> bool:
         """Whether the obstacle stops its target at time t_s."""
         return self.start_s <= t_s < self.end_s

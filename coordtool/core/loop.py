@@ -57,7 +57,7 @@ class SimInputs:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.rate_hz) and self.rate_hz > 0):
-            raise BadConfigError(f"--rate {self.rate_hz}: expected a positive number of Hz")
+            raise BadConfigError(f"rate_hz = {self.rate_hz}: expected a positive number of Hz")
         if not (math.isfinite(self.tail_max_s) and self.tail_max_s >= 0):
             raise BadConfigError(f"tail_max_s = {self.tail_max_s}: expected >= 0")
 

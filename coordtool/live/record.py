@@ -92,17 +92,6 @@ def stop_on_signals(stop: threading.Event) -> Iterator[None]:
             signal.signal(sig, old)
 
 
-def _check_out(out: Path) -> None:
-    if out.is_dir():
-        raise CoordtoolError(f"--out {out}: is a directory; expected an .mcap file to write")
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise CoordtoolError(f"--out {out}: cannot create its folder ({err.strerror})") from err
-    if not os.access(out.parent, os.W_OK):
-        raise CoordtoolError(f"--out {out}: its folder is not writable")
-
-
 def _metadata(recording: LiveRecording, settings: RecordSettings) -> dict[str, str]:
     """How the session ran, for whoever replays it (all strings, as MCAP wants)."""
     return {
@@ -137,7 +126,8 @@ def record_to_mcap(
 
     Args:
         options: the command's options.
-        out: the .mcap file; written atomically after the session.
+        out: the .mcap file (checked by the app: app.outputs.check_out); written
+            atomically after the session.
         clock: the pace (real time by default).
         stop: set it to end the session; one is made if None.
         on_status: told the live status a few times a second.
@@ -152,7 +142,6 @@ def record_to_mcap(
         CoordtoolError: bad options or settings, or the output cannot be written.
     """
     out = Path(out)
-    _check_out(out)
     settings = load_record_settings(options.config)
     if options.controller is not None:
         settings = replace(settings, controllers=resolve_controllers(options.controller))
@@ -188,5 +177,5 @@ def record_to_mcap(
                 metadata={RECORD_METADATA: _metadata(recording, settings)},
             )
         except OSError as err:
-            raise CoordtoolError(f"--out {out}: cannot write the recording ({err})") from err
+            raise CoordtoolError(f"{out}: cannot write the recording ({err})") from err
     return recording

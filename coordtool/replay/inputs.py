@@ -80,11 +80,11 @@ class ReplaySettings:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.scale) and self.scale > 0):
-            raise BadConfigError(f"--scale {self.scale}: expected a positive number")
+            raise BadConfigError(f"scale {self.scale}: expected a positive number")
         if not (math.isfinite(self.rate_hz) and self.rate_hz > 0):
-            raise BadConfigError(f"--rate {self.rate_hz}: expected a positive number of Hz")
+            raise BadConfigError(f"rate_hz {self.rate_hz}: expected a positive number of Hz")
         if self.seed < 0:
-            raise BadConfigError(f"--seed {self.seed}: expected a non-negative integer")
+            raise BadConfigError(f"seed {self.seed}: expected a non-negative integer")
 
 
 @dataclass(frozen=True, slots=True)

@@ -26,7 +26,7 @@ from coordtool.report.figures import (
     progress_figure,
     topdown_figure,
 )
-from coordtool.report.output import check_output_dir, check_output_file, write_atomic
+from coordtool.report.output import write_atomic
 from coordtool.report.render import render_png, render_svg
 from coordtool.report.tables import comparison_table, headline, metrics_table, run_facts
 from coordtool.results.load import load_runs
@@ -119,9 +119,9 @@ def write_report(
 
     Args:
         directories: result directories of ``coordtool simulate`` / ``coordtool replay``.
-        html_path: the HTML file to write; its folder must exist.
+        html_path: the HTML file to write (checked by the app: app.outputs.check_out).
         png_dir: if given, also write every figure there as a 300 dpi PNG (created if
-            missing; its parent must exist).
+            missing).
 
     Returns:
         What was written.
@@ -129,21 +129,21 @@ def write_report(
     Raises:
         BadResultError: bad or inconsistent input, or an output path that cannot be used.
     """
-    html_path = check_output_file(Path(html_path))
-    if png_dir is not None:
-        png_dir = check_output_dir(Path(png_dir))
     runs = load_runs([Path(d) for d in directories])
-    return write_page(build_page(runs, with_png=png_dir is not None), html_path, png_dir)
+    page = build_page(runs, with_png=png_dir is not None)
+    return write_page(page, Path(html_path), None if png_dir is None else Path(png_dir))
 
 
 def write_page(page: RenderedPage, html_path: Path, png_dir: Path | None) -> ReportSummary:
     """Write a rendered page: its PNGs first (if png_dir is given), the HTML last, each atomically.
 
-    The paths must have been checked (check_output_file, check_output_dir).
+    Missing folders are made; the paths are checked up front by the app (check_out).
+
+    Raises:
+        BadResultError: a file cannot be written.
     """
     png_paths: list[Path] = []
     if png_dir is not None:
-        png_dir.mkdir(exist_ok=True)
         for name, data in page.pngs:
             write_atomic(png_dir / name, data)
             png_paths.append(png_dir / name)

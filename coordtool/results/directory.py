@@ -111,15 +111,9 @@ def write_result_dir(
     from the traces in bounded pieces: no whole-run table is built.
     """
     out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise CoordtoolError(f"--out {out_dir}: exists and is not a directory")
-    try:
-        out_dir.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise CoordtoolError(f"--out {out_dir}: cannot create its folder ({err.strerror})") from err
     try:
         with atomic_dir(out_dir) as tmp:
             for name, writer in writers.items():
                 writer(result, tmp / name)
     except OSError as err:
-        raise CoordtoolError(f"--out {out_dir}: cannot write results ({err})") from err
+        raise CoordtoolError(f"{out_dir}: cannot write results ({err})") from err

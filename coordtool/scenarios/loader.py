@@ -156,13 +156,13 @@ def build_inputs(
     """The closed-loop inputs of a scenario, with command-line overrides applied."""
     duration = scenario.duration_s if duration_s is None else duration_s
     if not (math.isfinite(duration) and duration > 0):
-        raise BadConfigError(f"--duration {duration}: expected a positive number of seconds")
+        raise BadConfigError(f"duration_s {duration}: expected a positive number of seconds")
     rate = scenario.rate_hz if rate_hz is None else rate_hz
     if not (math.isfinite(rate) and rate > 0):
-        raise BadConfigError(f"--rate {rate}: expected a positive number of Hz")
+        raise BadConfigError(f"rate_hz {rate}: expected a positive number of Hz")
     seed = scenario.seed if seed is None else seed
     if seed < 0:
-        raise BadConfigError(f"--seed {seed}: expected a non-negative integer")
+        raise BadConfigError(f"seed {seed}: expected a non-negative integer")
     q = robot.home if scenario.initial_q is None else np.asarray(scenario.initial_q)
     if q.size != robot.n_joints:
         raise BadConfigError(

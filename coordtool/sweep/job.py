@@ -61,7 +61,7 @@ def _copy_plan(plan: Path, out_dir: Path) -> None:
     try:
         write_atomic(target, plan.read_bytes())
     except OSError as err:
-        raise CoordtoolError(f"--out {out_dir}: cannot write {PLAN_COPY} ({err})") from err
+        raise CoordtoolError(f"{out_dir}: cannot write {PLAN_COPY} ({err})") from err
 
 
 def sweep_to_dir(
@@ -85,8 +85,6 @@ def sweep_to_dir(
     specs = expand(plan)
     check_plan(plan, specs)
     out_dir = Path(options.out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise BadConfigError(f"--out {out_dir}: exists and is not a directory")
     if not options.resume and (out_dir / SWEEP_FILE).exists():
         raise BadConfigError(
             f"--out {out_dir}: already holds {SWEEP_FILE}; pass --resume to continue that "

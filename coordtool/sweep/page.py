@@ -9,7 +9,6 @@ from jinja2 import Environment, StrictUndefined
 from markupsafe import Markup
 
 from coordtool import __version__
-from coordtool.report.output import check_output_dir, check_output_file
 from coordtool.report.page import RenderedPage, ReportSummary, write_page
 from coordtool.report.render import render_png, render_svg
 from coordtool.sweep.figures import sweep_figures
@@ -131,14 +130,11 @@ def write_sweep_report(
 
     Args:
         directory: a ``coordtool sweep`` output directory.
-        html_path: the HTML file to write; its folder must exist.
+        html_path: the HTML file to write (checked by the app: app.outputs.check_out).
         png_dir: if given, also write every figure there as a 300 dpi PNG.
 
     Raises:
         BadResultError: no sweep rows in the directory, or an unusable output path.
     """
-    html_path = check_output_file(Path(html_path))
-    if png_dir is not None:
-        png_dir = check_output_dir(Path(png_dir))
     page = build_sweep_page(load_sweep(Path(directory)), __version__, with_png=png_dir is not None)
-    return write_page(page, html_path, png_dir)
+    return write_page(page, Path(html_path), None if png_dir is None else Path(png_dir))

@@ -100,7 +100,7 @@ class SweepStore:
         try:
             self.out_dir.mkdir(parents=True, exist_ok=True)
         except OSError as err:
-            raise CoordtoolError(f"--out {out_dir}: cannot create it ({err.strerror})") from err
+            raise CoordtoolError(f"{out_dir}: cannot create it ({err.strerror})") from err
         existing = sorted(self.parts_dir.glob("part-*.parquet"))
         self._next = 1 + max((int(p.stem.split("-")[1]) for p in existing), default=0)
 

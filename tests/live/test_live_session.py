@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from coordtool.core.commands import BlockEvent, BlockTarget
-from coordtool.errors import BadConfigError, CoordtoolError
+from coordtool.errors import BadConfigError
 from coordtool.live import RecordOptions, RecordSettings, StopReason, record_to_mcap
 from coordtool.live.protocol import (
     EVENT_SIZE,
@@ -200,8 +200,6 @@ def test_bad_options_fail_before_connecting(sock_dir) -> None:
         RecordOptions(socket=absent, duration_s=-1.0)
     with pytest.raises(BadConfigError, match="--controller 'fancy'"):
         record_to_mcap(RecordOptions(socket=absent, controller="fancy"), sock_dir / "x.mcap")
-    with pytest.raises(CoordtoolError, match="is a directory"):
-        record_to_mcap(RecordOptions(socket=absent), sock_dir)
     with pytest.raises(SpacenavUnavailableError, match=str(absent)):
         record_to_mcap(RecordOptions(socket=absent), sock_dir / "x.mcap")
     assert not (sock_dir / "x.mcap").exists()

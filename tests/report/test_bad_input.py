@@ -99,13 +99,15 @@ def test_timeseries_not_matching_metrics(monkeypatch, capsys, tmp_path, syntheti
     assert not page.exists()
 
 
-def test_output_in_missing_folder(monkeypatch, capsys, tmp_path, synthetic_dir):
+def test_output_in_missing_folder_is_made_as_for_every_command(
+    monkeypatch, capsys, tmp_path, synthetic_dir
+):
     run = synthetic_dir("run")
     page = tmp_path / "no-such-folder" / "report.html"
-    code, _, err = run_main(monkeypatch, capsys, "report", str(run), "--html", str(page))
-    assert code == 1
-    assert_one_line_error(err, str(page), "does not exist")
-    assert not page.parent.exists()
+    monkeypatch.setattr("sys.argv", ["coordtool", "report", str(run), "--html", str(page)])
+    cli.main()
+    assert capsys.readouterr().err == ""
+    assert page.read_text().lstrip().lower().startswith("<!doctype html>")
 
 
 def test_png_folder_is_a_file(monkeypatch, capsys, tmp_path, synthetic_dir):

@@ -45,7 +45,7 @@ def test_files_hold_every_trace(tmp_path: Path, robot, result: RunResult) -> Non
 def test_a_failing_writer_leaves_nothing(tmp_path: Path, result: RunResult) -> None:
     out = tmp_path / "run"
     writers = {**WRITERS, "no-such-folder/extra.json": WRITERS["metrics.json"]}
-    with pytest.raises(CoordtoolError, match=r"--out .*run: cannot write results \(") as err:
+    with pytest.raises(CoordtoolError, match=r"run: cannot write results \(") as err:
         write_result_dir(result, out, writers)
     assert "\n" not in str(err.value)
     assert list(tmp_path.iterdir()) == []
