@@ -3,17 +3,21 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from coordtool.core.control import CONTROLLERS
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError
 from coordtool.live.buttons import ButtonSettings
 from coordtool.live.mapping import SpacenavMapping
-from coordtool.settings.tables import number_list, read_toml, settings_from_table
+from coordtool.settings.tables import (
+    initial_table,
+    integer,
+    read_toml,
+    settings_from_table,
+    table_number,
+)
 
 __all__ = ["BOTH", "RecordSettings", "load_record_settings", "resolve_controllers"]
 
@@ -97,13 +101,6 @@ def resolve_controllers(name: str) -> tuple[str, ...]:
     return (name,)
 
 
-def _number(data: Mapping[str, Any], key: str, default: float, where: str) -> float:
-    value = data.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise BadConfigError(f"{where} {key} = {value!r}: expected a number")
-    return float(value)
-
-
 def load_record_settings(path: Path | None) -> RecordSettings:
     """Read a record TOML (docs/record.md); None gives the defaults.
 
@@ -126,31 +123,25 @@ def load_record_settings(path: Path | None) -> RecordSettings:
         raise BadConfigError(
             f"{where}: controllers = {names!r}: expected a name, a list of names, or 'both'"
         )
-    seed = data.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int):
-        raise BadConfigError(f"{where}: seed = {seed!r}: expected a non-negative integer")
-    initial = data.get("initial", {})
-    if not isinstance(initial, Mapping) or set(initial) - {"base", "q"}:
-        raise BadConfigError(f"{where} [initial]: expected keys 'base' and/or 'q'")
-    base = number_list(initial.get("base", [0.0, 0.0, 0.0]), 3, f"{where} [initial] base")
-    q = initial.get("q")
+    seed = integer(data.get("seed", 0), f"{where} seed")
+    initial = initial_table(data, where)
     try:
         listed = (names,) if isinstance(names, str) else names
         controllers = tuple(dict.fromkeys(c for n in listed for c in resolve_controllers(n)))
     except BadConfigError as err:
         raise BadConfigError(f"{where}: {str(err).replace('--controller', 'controllers')}") from err
     return RecordSettings(
-        rate_hz=_number(data, "rate_hz", 100.0, where),
+        rate_hz=table_number(data, "rate_hz", 100.0, where),
         controllers=controllers,
         seed=seed,
-        max_catch_up_s=_number(data, "max_catch_up_s", 0.25, where),
-        status_every_s=_number(data, "status_every_s", 0.1, where),
+        max_catch_up_s=table_number(data, "max_catch_up_s", 0.25, where),
+        status_every_s=table_number(data, "status_every_s", 0.1, where),
         spacenav=settings_from_table(
             SpacenavMapping, data.get("spacenav", {}), f"{where} [spacenav]"
         ),
         buttons=settings_from_table(ButtonSettings, data.get("buttons", {}), f"{where} [buttons]"),
-        initial_base=base,  # type: ignore[arg-type]
-        initial_q=None if q is None else number_list(q, None, f"{where} [initial] q"),
+        initial_base=initial.base,
+        initial_q=initial.q,
         plant=settings_from_table(PlantSettings, data.get("plant", {}), f"{where} [plant]"),
         control=settings_from_table(
             ControllerSettings, data.get("controller", {}), f"{where} [controller]"

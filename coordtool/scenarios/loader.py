@@ -15,7 +15,13 @@ from coordtool.core.loop import SimInputs
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError
 from coordtool.scenarios.generators import GENERATORS, ConstantCommands, SpaceballCommands, generate
-from coordtool.settings.tables import number_list, read_toml, settings_from_table
+from coordtool.settings.tables import (
+    initial_table,
+    integer,
+    read_toml,
+    settings_from_table,
+    table_number,
+)
 
 __all__ = ["BUILTIN_SCENARIOS", "Scenario", "build_inputs", "load_scenario"]
 
@@ -57,13 +63,6 @@ class Scenario:
     controller: ControllerSettings
 
 
-def _number(data: dict[str, Any], key: str, default: float, where: str) -> float:
-    value = data.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise BadConfigError(f"{where}: {key} = {value!r}: expected a number")
-    return float(value)
-
-
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """A built-in scenario by name (straight-line, spaceball) or a user's TOML file."""
     text = str(name_or_path)
@@ -80,16 +79,14 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
             raise BadConfigError(
                 f"{where}: unknown key {key!r}; expected one of {', '.join(sorted(_KEYS))}"
             )
-    duration = _number(data, "duration_s", 15.0, where)
-    rate = _number(data, "rate_hz", 100.0, where)
-    tail = _number(data, "tail_max_s", 20.0, where)
+    duration = table_number(data, "duration_s", 15.0, where)
+    rate = table_number(data, "rate_hz", 100.0, where)
+    tail = table_number(data, "tail_max_s", 20.0, where)
     if duration <= 0:
         raise BadConfigError(f"{where}: duration_s = {duration}: expected a positive number")
     if rate <= 0:
         raise BadConfigError(f"{where}: rate_hz = {rate}: expected a positive number")
-    seed = data.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise BadConfigError(f"{where}: seed = {seed!r}: expected a non-negative integer")
+    seed = integer(data.get("seed", 0), f"{where} seed")
 
     commands_table = dict(data.get("commands", {}))
     kind = commands_table.pop("kind", None)
@@ -107,12 +104,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         raise BadConfigError(f"{where}: events must be an array of tables [[events]]")
     events = tuple(_event(e, f"{where} [[events]] #{i + 1}") for i, e in enumerate(events_list))
 
-    initial = data.get("initial", {})
-    if not isinstance(initial, dict) or set(initial) - {"base", "q"}:
-        raise BadConfigError(f"{where} [initial]: expected keys 'base' and/or 'q'")
-    base = number_list(initial.get("base", [0.0, 0.0, 0.0]), 3, f"{where} [initial] base")
-    q = initial.get("q")
-    q_tuple = None if q is None else number_list(q, None, f"{where} [initial] q")
+    initial = initial_table(data, where)
 
     return Scenario(
         name=str(data.get("name", path.stem)),
@@ -123,8 +115,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         tail_max_s=tail,
         commands=commands,
         events=events,
-        initial_base=base,  # type: ignore[arg-type]
-        initial_q=q_tuple,
+        initial_base=initial.base,
+        initial_q=initial.q,
         plant=settings_from_table(PlantSettings, data.get("plant", {}), f"{where} [plant]"),
         controller=settings_from_table(
             ControllerSettings, data.get("controller", {}), f"{where} [controller]"
@@ -141,7 +133,9 @@ def _event(table: Any, where: str) -> BlockEvent:
         raise BadConfigError(
             f"{where}: target = {table['target']!r}: expected 'base' or 'arm'"
         ) from err
-    return BlockEvent(target, _number(table, "start", 0, where), _number(table, "end", 0, where))
+    return BlockEvent(
+        target, table_number(table, "start", 0, where), table_number(table, "end", 0, where)
+    )
 
 
 def build_inputs(

@@ -5,13 +5,22 @@ from __future__ import annotations
 import math
 import tomllib
 from collections.abc import Mapping
-from dataclasses import MISSING, fields
+from dataclasses import MISSING, dataclass, fields
 from pathlib import Path
 from typing import Any, TypeVar
 
 from coordtool.errors import BadConfigError
 
-__all__ = ["number_list", "read_toml", "settings_from_table"]
+__all__ = [
+    "InitialTable",
+    "initial_table",
+    "integer",
+    "number",
+    "number_list",
+    "read_toml",
+    "settings_from_table",
+    "table_number",
+]
 
 
 def read_toml(path: Path) -> dict[str, Any]:
@@ -57,6 +66,70 @@ def settings_from_table(cls: type[T], table: Mapping[str, Any], where: str) -> T
         raise BadConfigError(f"{where}: {err}") from err
 
 
+def number(value: Any, where: str) -> float:
+    """The one number rule of every TOML file: a finite integer or float (not a boolean).
+
+    Args:
+        value: the TOML value.
+        where: how to name it in errors, e.g. ``"scenario.toml rate_hz"``.
+
+    Raises:
+        BadConfigError: ``<where> = <value>: expected a number``.
+    """
+    if not _is_number(value):
+        raise BadConfigError(f"{where} = {value!r}: expected a number")
+    return float(value)
+
+
+def _is_number(value: Any) -> bool:
+    return not isinstance(value, bool) and isinstance(value, int | float) and math.isfinite(value)
+
+
+def table_number(table: Mapping[str, Any], key: str, default: float, where: str) -> float:
+    """``table[key]`` (``default`` when absent) by the number rule, named ``<where> <key>``."""
+    return number(table.get(key, default), f"{where} {key}")
+
+
+def integer(value: Any, where: str) -> int:
+    """A non-negative TOML integer (a seed, a count); a float of integral value is refused.
+
+    Raises:
+        BadConfigError: ``<where> = <value>: expected a non-negative integer``.
+    """
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise BadConfigError(f"{where} = {value!r}: expected a non-negative integer")
+    return value
+
+
+@dataclass(frozen=True, slots=True)
+class InitialTable:
+    """The ``[initial]`` table of a scenario or record TOML.
+
+    Attributes:
+        base: (x_b [m], y_b [m], theta_b [rad]) start pose.
+        q: start joints [rad]; None = the robot's home posture.
+    """
+
+    base: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    q: tuple[float, ...] | None = None
+
+
+def initial_table(data: Mapping[str, Any], where: str) -> InitialTable:
+    """Read the ``[initial]`` table (keys ``base``, ``q``, both optional) of a TOML file.
+
+    Raises:
+        BadConfigError: naming ``where [initial]`` and the key at fault.
+    """
+    initial = data.get("initial", {})
+    if not isinstance(initial, Mapping) or set(initial) - {"base", "q"}:
+        raise BadConfigError(f"{where} [initial]: expected keys 'base' and/or 'q'")
+    x, y, theta = number_list(initial.get("base", [0.0, 0.0, 0.0]), 3, f"{where} [initial] base")
+    q = initial.get("q")
+    return InitialTable(
+        (x, y, theta), None if q is None else number_list(q, None, f"{where} [initial] q")
+    )
+
+
 def _coerce(value: Any, default: Any, where: str) -> Any:
     if isinstance(default, bool):
         if not isinstance(value, bool):
@@ -67,11 +140,9 @@ def _coerce(value: Any, default: Any, where: str) -> Any:
             raise BadConfigError(f"{where} = {value!r}: expected an integer")
         return value
     if isinstance(default, float) or default is None:
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            if default is None and isinstance(value, list | str):
-                return tuple(value) if isinstance(value, list) else value
-            raise BadConfigError(f"{where} = {value!r}: expected a number")
-        return float(value)
+        if default is None and isinstance(value, list | str):
+            return tuple(value) if isinstance(value, list) else value
+        return number(value, where)
     if isinstance(default, tuple):
         if not isinstance(value, list) or len(value) != len(default):
             raise BadConfigError(f"{where} = {value!r}: expected a list of {len(default)} values")
@@ -92,10 +163,7 @@ def number_list(value: Any, n: int | None, where: str) -> tuple[float, ...]:
     if (
         not isinstance(value, list)
         or (n is not None and len(value) != n)
-        or not all(
-            isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-            for v in value
-        )
+        or not all(_is_number(v) for v in value)
     ):
         size = f"{n} " if n is not None else ""
         raise BadConfigError(f"{where} = {value!r}: expected a list of {size}numbers")

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import difflib
-import math
 from collections.abc import Mapping
 from pathlib import Path
 
 from coordtool.core.commands import BlockTarget
 from coordtool.errors import BadConfigError
 from coordtool.scenarios import BUILTIN_SCENARIOS
-from coordtool.settings.tables import read_toml
+from coordtool.settings.tables import number, read_toml
 from coordtool.sweep.params import PARAMS
 from coordtool.sweep.spec import (
     Choice,
@@ -75,7 +74,7 @@ def parse_plan(data: Mapping[str, object], path: Path) -> SweepPlan:
             _check_name(where, "random", name, seen)
 
     fixed = tuple(
-        Setting(name, _number(value, name, f"{where} [fixed] {name}"))
+        Setting(name, _param_value(value, name, f"{where} [fixed] {name}"))
         for name, value in fixed_table.items()
     )
     grid = tuple(_grid_axis(name, value, f"{where} [grid] {name}")
@@ -156,14 +155,9 @@ def _sources(data: Mapping[str, object], path: Path) -> tuple[SourceRef, ...]:
     return tuple(dict.fromkeys(refs))
 
 
-def _real(value: object, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise BadConfigError(f"{where} = {value!r}: expected a number")
-    return float(value)
-
-
-def _number(value: object, name: str, where: str) -> float | int:
-    real = _real(value, where)
+def _param_value(value: object, name: str, where: str) -> float | int:
+    """A value of parameter ``name`` by the number rule; an int parameter's is a whole >= 0."""
+    real = number(value, where)
     if PARAMS[name].dtype == "int":
         if real != int(real) or real < 0:
             raise BadConfigError(f"{where} = {value!r}: expected a non-negative integer")
@@ -177,8 +171,8 @@ def _grid_axis(name: str, value: object, where: str) -> GridAxis:
             raise BadConfigError(
                 f"{where}: expected a list of values or a table {{start, stop, num}}"
             )
-        start = _real(value["start"], f"{where}.start")
-        stop = _real(value["stop"], f"{where}.stop")
+        start = number(value["start"], f"{where}.start")
+        stop = number(value["stop"], f"{where}.stop")
         num = value["num"]
         if isinstance(num, bool) or not isinstance(num, int) or num < 1:
             raise BadConfigError(f"{where}.num = {num!r}: expected an integer >= 1")
@@ -190,7 +184,7 @@ def _grid_axis(name: str, value: object, where: str) -> GridAxis:
         raise BadConfigError(
             f"{where} = {value!r}: expected a non-empty list of values or {{start, stop, num}}"
         )
-    values = tuple(_number(v, name, where) for v in raw)
+    values = tuple(_param_value(v, name, where) for v in raw)
     if len(set(values)) != len(values):
         raise BadConfigError(f"{where} = {list(values)!r}: repeated value")
     return GridAxis(name, values)
@@ -207,14 +201,14 @@ def _law(name: str, value: object, where: str) -> Uniform | LogUniform | Choice:
         choices = value["choices"]
         if not isinstance(choices, list) or not choices:
             raise BadConfigError(f"{where}.choices = {choices!r}: expected a non-empty list")
-        return Choice(tuple(_number(v, name, f"{where}.choices") for v in choices))
+        return Choice(tuple(_param_value(v, name, f"{where}.choices") for v in choices))
     if keys not in ({"low", "high"}, {"low", "high", "log"}):
         raise BadConfigError(
             f"{where}: keys {sorted(keys)}: expected {{low, high}}, {{low, high, log = true}} "
             "or {choices = [...]}"
         )
-    low = _number(value["low"], name, f"{where}.low")
-    high = _number(value["high"], name, f"{where}.high")
+    low = _param_value(value["low"], name, f"{where}.low")
+    high = _param_value(value["high"], name, f"{where}.high")
     if not low < high:
         raise BadConfigError(f"{where}: low = {low}, high = {high}: expected low < high")
     log = value.get("log", False)
