@@ -30,7 +30,7 @@ _EVENT_COLORS = {"base": "#ff7f0e", "arm": "#9467bd"}
 _PRETTY = {
     "traditional": "Traditional (time-based)",
     "perceptive": "Perceptive reference",
-    "recorded": "Recorded (real robot)",
+    "recorded": "Recorded (from the log)",
 }
 
 

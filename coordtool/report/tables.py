@@ -40,28 +40,40 @@ class MetricRow:
 
 
 METRIC_ROWS = (
-    MetricRow("pos_rms_m", "position error, RMS", "m"),
-    MetricRow("pos_max_m", "position error, max", "m"),
-    MetricRow("yaw_rms_rad", "yaw error, RMS", "rad"),
-    MetricRow("yaw_max_rad", "yaw error, max", "rad"),
-    MetricRow("rot_rms_rad", "rotation error, RMS", "rad"),
-    MetricRow("rot_max_rad", "rotation error, max", "rad"),
-    MetricRow("contour_rms_m", "contour error, RMS", "m"),
-    MetricRow("contour_max_m", "contour error, max", "m"),
-    MetricRow("lag_max_s", "lag, max", "s"),
+    MetricRow("contour_rms_m", "contour error (to the desired path), RMS", "m"),
+    MetricRow("contour_max_m", "contour error (to the desired path), max", "m"),
+    MetricRow("lag_max_s", "lag behind r^d(t) along the path, max", "s"),
+    MetricRow("time_pos_rms_m", "position error vs r^d(t), RMS", "m"),
+    MetricRow("time_pos_max_m", "position error vs r^d(t), max", "m"),
+    MetricRow("time_yaw_rms_rad", "yaw error vs r^d(t), RMS", "rad"),
+    MetricRow("time_yaw_max_rad", "yaw error vs r^d(t), max", "rad"),
+    MetricRow("time_rot_rms_rad", "rotation error vs r^d(t), RMS", "rad"),
+    MetricRow("time_rot_max_rad", "rotation error vs r^d(t), max", "rad"),
+    MetricRow("pos_rms_m", "position error vs own reference, RMS", "m"),
+    MetricRow("pos_max_m", "position error vs own reference, max", "m"),
+    MetricRow("yaw_rms_rad", "yaw error vs own reference, RMS", "rad"),
+    MetricRow("yaw_max_rad", "yaw error vs own reference, max", "rad"),
+    MetricRow("rot_rms_rad", "rotation error vs own reference, RMS", "rad"),
+    MetricRow("rot_max_rad", "rotation error vs own reference, max", "rad"),
     MetricRow("cmd_wheel_peak_rad_s", "commanded wheel speed, peak", "rad/s"),
     MetricRow("cmd_joint_peak_rad_s", "commanded joint speed, peak", "rad/s"),
     MetricRow("path_completed", "desired path completed", "%", "higher", 100.0),
     MetricRow("tail_s", "tail after the operator stops", "s", ""),
     MetricRow("steps", "control steps", "", ""),
 )
+# reference-independent first (contour, lag), then the same reference for every entry
 _COMPARED = (
-    "pos_rms_m",
-    "pos_max_m",
-    "yaw_max_rad",
     "contour_rms_m",
     "lag_max_s",
+    "time_pos_rms_m",
+    "time_yaw_max_rad",
+    "pos_rms_m",
     "path_completed",
+)
+_REFERENCE_NOTE = (
+    " Own reference: what each controller tracks (column header); r^d(t): the operator's "
+    "commands integrated in time, the same for every entry; contour and lag are measured "
+    "on the desired path itself and need no reference."
 )
 _BEST_NOTE_RUNS = "Bold, green: within each run, the better controller's value of the column."
 _BEST_NOTE = "Bold, green: the better value of the row (lower error, lag and peaks; more path)."
@@ -71,8 +83,13 @@ def metrics_table(run: Run) -> Table:
     """One row per metric, one column per controller, the better value marked."""
     metrics = run.info.metrics
     rows = tuple(TableRow(row.label, row.unit, _cells(row, metrics)) for row in METRIC_ROWS)
-    header = tuple(pretty_name(m.name) for m in metrics)
-    return Table(("metric", "unit"), header, rows, _BEST_NOTE)
+    header = tuple(
+        f"{pretty_name(m.name)}, own reference {m.reference}"
+        if m.reference
+        else pretty_name(m.name)
+        for m in metrics
+    )
+    return Table(("metric", "unit"), header, rows, _BEST_NOTE + _REFERENCE_NOTE)
 
 
 def comparison_table(runs: Sequence[Run]) -> Table:
@@ -89,7 +106,7 @@ def comparison_table(runs: Sequence[Run]) -> Table:
         for i, m in enumerate(metrics):
             cells = tuple(column[i] for column in columns)
             rows.append(TableRow(run.label if i == 0 else "", pretty_name(m.name), cells))
-    return Table(("run", "controller"), header, tuple(rows), _BEST_NOTE_RUNS)
+    return Table(("run", "controller"), header, tuple(rows), _BEST_NOTE_RUNS + _REFERENCE_NOTE)
 
 
 def run_facts(run: Run) -> tuple[tuple[str, str], ...]:
@@ -112,14 +129,19 @@ def run_facts(run: Run) -> tuple[tuple[str, str], ...]:
 
 
 def headline(run: Run) -> str:
-    """One sentence: how the perceptive controller's peak errors compare to traditional's."""
+    """One sentence: the perceptive controller against the traditional one.
+
+    The reference-independent errors (contour, lag) first, then the position error
+    against r^d(t), which is the same reference for both.
+    """
     trad, perc = run.metrics_of("traditional"), run.metrics_of("perceptive")
     if trad is None or perc is None:
         return ""
     parts = []
     for key, what, unit in (
-        ("pos_max_m", "peak position error", "m"),
-        ("yaw_max_rad", "peak yaw error", "rad"),
+        ("contour_rms_m", "contour error RMS", "m"),
+        ("lag_max_s", "peak lag", "s"),
+        ("time_pos_max_m", "peak position error vs r^d(t)", "m"),
     ):
         a, b = float(getattr(trad.values, key)), float(getattr(perc.values, key))
         if math.isfinite(a) and math.isfinite(b) and a > 0:

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 from coordtool.atomic import atomic_dir
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import SimInputs, simulate
-from coordtool.core.metrics import ControllerMetrics, controller_metrics
+from coordtool.core.metrics import ControllerMetrics, controller_metrics, time_reference
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.core.trace import ControllerTrace
 from coordtool.errors import CoordtoolError
@@ -71,7 +71,8 @@ def run(
     traces = simulate(robot, plant, control, inputs, on_step=on_step)
     if recorded is not None:
         traces = (*traces, recorded)
-    metrics = {tr.controller: controller_metrics(tr, inputs.window_s) for tr in traces}
+    ref = time_reference(robot, control, inputs, max(tr.steps for tr in traces))
+    metrics = {tr.controller: controller_metrics(tr, inputs.window_s, ref) for tr in traces}
     return RunResult(
         inputs, robot, plant, control, traces, MappingProxyType(metrics), source_sha256
     )

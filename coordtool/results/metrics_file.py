@@ -10,7 +10,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 from coordtool import __version__
-from coordtool.core.metrics import METRIC_NAMES
+from coordtool.core.control import CONTROLLERS
+from coordtool.core.metrics import METRIC_NAMES, METRIC_REFERENCES
 from coordtool.core.metrics import ControllerMetrics as Metrics
 from coordtool.errors import BadResultError
 from coordtool.results.model import (
@@ -22,14 +23,21 @@ from coordtool.results.model import (
     SettingsGroup,
     controller_sort_key,
 )
-from coordtool.results.schema import METRICS_FILE, METRICS_SCHEMA, EventKey, MetricsKey, RobotKey
+from coordtool.results.schema import (
+    METRICS_FILE,
+    METRICS_SCHEMA,
+    REFERENCE_KEY,
+    EventKey,
+    MetricsKey,
+    RobotKey,
+)
 
 if TYPE_CHECKING:
     from coordtool.core.kinematics import MobileManipulator
     from coordtool.core.loop import SimInputs
     from coordtool.core.settings import ControllerSettings, PlantSettings
 
-__all__ = ["metrics_document", "read_metrics", "write_metrics"]
+__all__ = ["metrics_document", "own_reference", "read_metrics", "write_metrics"]
 
 K, R, E = MetricsKey, RobotKey, EventKey
 
@@ -60,6 +68,13 @@ class FinishedRun(Protocol):
     def duration_s(self) -> float: ...
 
 
+def own_reference(name: str) -> str:
+    """What an entry's own errors are measured against: its controller's reference, and
+    r^d(t) for a recorded robot (measured as the traditional controller is)."""
+    cls = CONTROLLERS.get(name)
+    return "r^d(t)" if cls is None else cls.reference
+
+
 def metrics_document(result: FinishedRun) -> dict[str, object]:
     """The content of metrics.json (schema METRICS_SCHEMA) for a finished run."""
     robot, inputs = result.robot, result.inputs
@@ -87,7 +102,11 @@ def metrics_document(result: FinishedRun) -> dict[str, object]:
         },
         K.PLANT: asdict(result.plant),
         K.CONTROLLER_SETTINGS: asdict(result.control),
-        K.CONTROLLERS: {name: m.to_json() for name, m in result.metrics.items()},
+        K.ERROR_REFERENCES: dict(METRIC_REFERENCES),
+        K.CONTROLLERS: {
+            name: {**m.to_json(), REFERENCE_KEY: own_reference(name)}
+            for name, m in result.metrics.items()
+        },
     }
 
 
@@ -238,11 +257,17 @@ def read_metrics(path: Path) -> RunInfo:
 
 
 def _controller_metrics(fields: _Fields, name: str) -> ControllerMetrics:
-    values = {key: fields.number(key, allow_null=True) for key in _METRIC_FLOATS}
+    # the time_* errors are newer than the schema: absent in older files, read as NaN
+    values = {
+        key: fields.number(key, allow_null=True)
+        for key in _METRIC_FLOATS
+        if key in fields.obj or not key.startswith("time_")
+    }
     steps = fields.integer("steps")
     if steps is None or steps < 1:
         raise fields.error(f"{K.CONTROLLERS}.{name}.steps", "a positive integer", steps)
-    return ControllerMetrics(name, Metrics(steps=steps, **values))
+    reference = fields.text(REFERENCE_KEY, optional=True) or ""
+    return ControllerMetrics(name, Metrics(steps=steps, **values), reference)
 
 
 def _flatten(value: object, prefix: str = "") -> tuple[Setting, ...]:

@@ -35,6 +35,7 @@ class ControllerMetrics:
 
     name: str
     values: Metrics
+    reference: str = ""  # what its own errors are measured against ("" in older files)
 
 
 @dataclass(frozen=True, slots=True)

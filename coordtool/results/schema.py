@@ -174,7 +174,11 @@ class MetricsKey(StrEnum):
     ROBOT = "robot"
     PLANT = "plant"
     CONTROLLER_SETTINGS = "controller_settings"
+    ERROR_REFERENCES = "error_references"  # metric -> what it is measured against
     CONTROLLERS = "controllers"
+
+
+REFERENCE_KEY = "reference"  # in each CONTROLLERS entry: what its own errors are measured against
 
 
 class RobotKey(StrEnum):

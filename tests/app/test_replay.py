@@ -38,7 +38,7 @@ def test_replaying_a_simulated_log_reproduces_its_metrics(simulated, tmp_path):
     assert set(b["controllers"]) == {"traditional", "perceptive", "recorded"}
     for name in ("traditional", "perceptive"):
         for key, value in a["controllers"][name].items():
-            if value is None or value == 0:
+            if value is None or value == 0 or isinstance(value, str):
                 assert b["controllers"][name][key] == value, (name, key)
             else:
                 assert b["controllers"][name][key] == pytest.approx(value, rel=0.01), (name, key)
@@ -143,3 +143,16 @@ def test_info_takes_a_joint_map_and_refuses_a_bad_one(simulated):
     assert "joint map: /perceptive/joint_states never names gripper" in " ".join(
         proc.stdout.split()
     )
+
+
+def test_the_recorded_entry_is_measured_like_the_controller_it_recorded(simulated, tmp_path):
+    """A replay of a perceptive session: the recorded robot reads that run's errors."""
+    ran = json.loads((simulated / "metrics.json").read_text())["controllers"]["perceptive"]
+    out = tmp_path / "replayed"
+    proc = run_cli("replay", str(simulated / "log.mcap"), "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads((out / "metrics.json").read_text())
+    recorded = doc["controllers"]["recorded"]
+    assert recorded["reference"] == "r^d(t)"
+    for key in ("contour_rms_m", "time_pos_rms_m", "time_pos_max_m"):
+        assert recorded[key] == pytest.approx(ran[key], rel=0.05), key

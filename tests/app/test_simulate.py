@@ -10,7 +10,7 @@ import pytest
 from coordtool.core.metrics import METRIC_NAMES
 from tests.support.cli import assert_one_line_error, run_cli
 
-METRIC_KEYS = set(METRIC_NAMES)
+METRIC_KEYS = {*METRIC_NAMES, "reference"}  # the metrics and what the errors are measured against
 
 POSE = ["x", "y", "z", "roll", "pitch", "yaw"]
 TIMESERIES_COLUMNS = [

@@ -51,14 +51,15 @@ def test_page_has_every_part(html, sim_dirs):
     assert re.search(r"Written by coordtool \d+\.\d+", html)
     assert "tau_base_s" in html and "wheel_speed_limit_rad_s" in html and "k_r" in html
     assert html.count('class="best"') >= 10
-    assert html.count("Perceptive against traditional: peak position error") == 2
+    assert html.count("Perceptive against traditional: contour error RMS") == 2
+    assert "position error vs r^d(t), RMS" in html and "own reference r^d(s*)" in html
 
 
 def test_better_value_of_each_row_is_marked(synthetic_dir):
     table = metrics_table(load_run(synthetic_dir()))
     rows = {r.label: r for r in table.rows}
     assert table.header == ("Traditional (time-based)", "Perceptive reference")
-    pos = rows["position error, RMS"].cells
+    pos = rows["position error vs own reference, RMS"].cells
     assert (pos[0].best, pos[1].best) == (False, True)  # perceptive has the smaller error
     done = rows["desired path completed"].cells
     assert (done[0].best, done[1].best) == (False, True)  # 100 % beats 97 %
@@ -73,9 +74,9 @@ def test_recorded_run_is_drawn_beside_the_controllers(replay_dir, sim_dirs):
     assert run.info.source_sha256 == hashlib.sha256(log.read_bytes()).hexdigest()
     fig = error_figure(run)
     titles = [ax.get_title(loc="left") for ax in fig.axes]
-    assert titles.count("Recorded (real robot)") == 1
+    assert titles.count("Recorded (from the log)") == 1
     page = build_page([run])
-    assert page.html.count("Recorded (real robot)") >= 3  # table header, figures
+    assert page.html.count("Recorded (from the log)") >= 3  # table header, figures
     assert "log.mcap" in page.html and run.info.source_sha256 in page.html
     assert "replay&lt;&amp;&gt;" in page.html and "replay<&>" not in page.html, "escaped"
 

@@ -36,6 +36,7 @@ class PerceptiveController:
     """
 
     name = "perceptive"
+    reference = "r^d(s*)"  # what its own errors are measured against
 
     def __init__(
         self,

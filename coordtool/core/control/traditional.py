@@ -63,6 +63,7 @@ class TraditionalController:
     """Tracks r_d(t), the operator's commands integrated in time, with eq. 11-12."""
 
     name = "traditional"
+    reference = "r^d(t)"  # what its own errors are measured against
 
     def __init__(
         self,
