@@ -21,6 +21,7 @@ from coordtool.app.console import (
     sweep_progress,
 )
 from coordtool.app.outputs import OutKind, check_out
+from coordtool.app.robot_cli import robot_app
 from coordtool.errors import CoordtoolError
 from coordtool.settings.robot import load_robot
 from coordtool.sweep.plans import BUILTIN_PLANS
@@ -38,6 +39,8 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+
+app.add_typer(robot_app, name="robot")
 
 _DEBUG = {"on": False}
 

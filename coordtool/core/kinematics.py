@@ -8,6 +8,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from coordtool.core.joints import ArmJoints
 from coordtool.core.settings import RobotConfig
 from coordtool.errors import BadConfigError
 from coordtool.kernels.control import MAX_JOINTS, manipulability_gradient_of
@@ -20,8 +21,6 @@ __all__ = [
     "integrate_base",
     "rpy_from_rotation",
 ]
-
-_REVOLUTE_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
 
 
 def base_transform(base: np.ndarray) -> np.ndarray:
@@ -53,10 +52,11 @@ class ArmKinematics(NamedTuple):
 
 
 class MobileManipulator:
-    """A skid-steer base carrying a serial arm (Pinocchio for the arm, closed form for the base).
+    """A wheeled base carrying a serial arm (Pinocchio for the arm, closed form for the base).
 
     Generalised velocity u = [u_l, u_r, q1dot..qn_dot]: wheel speeds [rad/s] of the left and
-    right sides (eq. 9) then arm joint velocities [rad/s] (eq. 8).
+    right sides (eq. 9) then arm joint velocities (eq. 8), [rad/s] or [m/s] for a prismatic
+    joint. q has one coordinate per joint (a continuous joint's angle, unbounded).
     """
 
     def __init__(self, config: RobotConfig, model: pin.Model, urdf_text: str) -> None:
@@ -79,13 +79,8 @@ class MobileManipulator:
                 f"{config.urdf_path.name}; frames are {', '.join(frames)}"
             )
         self._ee_id = self.model.getFrameId(config.ee_frame)
-        for joint in list(self.model.joints)[1:]:
-            if joint.shortname() not in _REVOLUTE_JOINTS:
-                raise BadConfigError(
-                    f"{config.urdf_path}: joint of type {joint.shortname()} is not supported; "
-                    "expected revolute arm joints only"
-                )
-        self.n_joints = int(self.model.nq)
+        self.joints = ArmJoints.of_model(model, config.joint_limits, str(config.source))
+        self.n_joints = self.joints.n
         if self.n_joints > MAX_JOINTS:
             raise BadConfigError(
                 f"{config.urdf_path}: {self.n_joints} arm joints; "
@@ -97,12 +92,18 @@ class MobileManipulator:
                 f"{config.source}: home has {len(config.home)} values, the arm has "
                 f"{self.n_joints} joints"
             )
-        self.q_min = np.asarray(self.model.lowerPositionLimit, dtype=float).copy()
-        self.q_max = np.asarray(self.model.upperPositionLimit, dtype=float).copy()
-        self.qd_max = np.asarray(self.model.velocityLimit, dtype=float).copy()
+        self.q_min = self.joints.q_min.copy()
+        self.q_max = self.joints.q_max.copy()
+        self.qd_max = self.joints.qd_max.copy()
         self.home = np.asarray(config.home, dtype=float)
-        if np.any(self.home < self.q_min) or np.any(self.home > self.q_max):
-            raise BadConfigError(f"{config.source}: home posture is outside the joint limits")
+        for name, value, lo, hi in zip(
+            self.joint_names, self.home, self.q_min, self.q_max, strict=True
+        ):
+            if not lo <= value <= hi:
+                raise BadConfigError(
+                    f"{config.source}: home {name} = {value:g} is outside the joint's limits "
+                    f"[{lo:g}, {hi:g}]"
+                )
         base = config.base
         self.wheel_radius = base.wheel_radius_m
         self.track_width = base.track_width_m
@@ -131,6 +132,8 @@ class MobileManipulator:
             q: (n,) joint positions [rad].
         """
         data, ee = self._data, self._ee_id
+        if self.joints.has_continuous:
+            q = self.joints.configuration(q)
         # one pass along the end-effector's support: its placement and its Jacobian
         J = pin.computeFrameJacobian(self.model, data, q, ee, pin.LOCAL_WORLD_ALIGNED)
         return ArmKinematics(T_arm_ee=data.oMf[ee].homogeneous, J_a=J)
@@ -142,7 +145,7 @@ class MobileManipulator:
             q: (n,) joint positions [rad].
         """
         model, data = self.model, self._data
-        pin.forwardKinematics(model, data, q)
+        pin.forwardKinematics(model, data, self.joints.configuration(q))
         pin.updateFramePlacements(model, data)
         out: list[tuple[str, str, np.ndarray]] = []
         for frame in list(model.frames)[1:]:

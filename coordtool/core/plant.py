@@ -93,7 +93,9 @@ class Plant:
         self._slip = not ideal and any(self._slip_std)
         self._noisy = settings.measurement_noisy
         r, W = robot.wheel_radius, robot.track_width
-        eta = 1.0 if ideal else settings.turning_efficiency
+        # a differential base turns as commanded by construction; a skid-steer one slips
+        exact_turns = ideal or robot.config.base.model == "differential"
+        eta = 1.0 if exact_turns else settings.turning_efficiency
         self._base_lag = BaseLag(
             self.base,
             self.wheel,

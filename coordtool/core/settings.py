@@ -14,6 +14,7 @@ __all__ = [
     "BaseModel",
     "BaseSettings",
     "ControllerSettings",
+    "JointLimit",
     "MountSettings",
     "PlantSettings",
     "RobotConfig",
@@ -29,16 +30,31 @@ class BaseSettings:
     """Base geometry; both wheels of a side share one speed (eq. 9).
 
     Attributes:
-        model: how the wheels move the base, for odometry from wheel joints: a
-            "differential" drive turns as its wheels say, a "skid-steer" base less (by the
-            plant's turning efficiency).
+        model: how the wheels move the base: a "differential" drive turns as its wheels
+            say (in the plant and in odometry from wheel joints), a "skid-steer" base less,
+            by the plant's turning efficiency.
+        wheelbase_m: front-to-rear wheel distance; not used by the kinematics (eq. 7, 9).
     """
 
     wheel_radius_m: float
     track_width_m: float
-    wheelbase_m: float
+    wheelbase_m: float | None = None
     wheel_speed_limit_rad_s: float = 8.0
     model: BaseModel = "differential"
+
+
+@dataclass(frozen=True, slots=True)
+class JointLimit:
+    """The robot TOML's [joints.NAME]: limits replacing the URDF's (None keeps the URDF's).
+
+    Attributes:
+        lower, upper: position limits [rad or m]; velocity: speed limit [rad/s or m/s].
+    """
+
+    name: str
+    lower: float | None = None
+    upper: float | None = None
+    velocity: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -51,7 +67,14 @@ class MountSettings:
 
 @dataclass(frozen=True, slots=True)
 class RobotConfig:
-    """A mobile manipulator: arm URDF, end-effector frame, base and mount numbers."""
+    """A mobile manipulator: URDF, end-effector frame, arm chain, base and mount numbers.
+
+    Attributes:
+        arm_root: the link the arm starts at (None: the URDF's root link).
+        locked: (joint, value) of the URDF's joints that are not arm joints.
+        joint_limits: limits replacing the URDF's, per arm joint.
+        mount: the arm root in the base frame.
+    """
 
     name: str
     urdf_path: Path
@@ -62,6 +85,9 @@ class RobotConfig:
     wheel_joints: tuple[str, str] = ("left_wheel_joint", "right_wheel_joint")
     source: Path | None = None
     joint_map: tuple[tuple[str, str], ...] = ()  # (log name, URDF name) of [joint_map]
+    arm_root: str | None = None
+    locked: tuple[tuple[str, float], ...] = ()
+    joint_limits: tuple[JointLimit, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -70,8 +96,9 @@ class PlantSettings:
 
     Attributes:
         tau_base_s: first-order lag of the wheel speeds (allowed 0.3-1.0 s).
-        turning_efficiency: realised / commanded turning rate of the skid-steer base,
-            i.e. nominal track / effective track (allowed 0.7-0.95).
+        turning_efficiency: realised / commanded turning rate of a skid-steer base,
+            i.e. nominal track / effective track (allowed 0.7-1.0; 1.0 turns exactly);
+            a differential base always turns exactly.
         slip_v_std: relative standard deviation of the realised forward speed per step.
         slip_omega_std: relative standard deviation of the realised turning rate per step.
         tau_arm_s: first-order lag of the joint velocities (allowed 0.01-0.05 s).
@@ -94,7 +121,7 @@ class PlantSettings:
     def __post_init__(self) -> None:
         if not self.ideal:
             _check_range("plant.tau_base_s", self.tau_base_s, 0.3, 1.0)
-            _check_range("plant.turning_efficiency", self.turning_efficiency, 0.7, 0.95)
+            _check_range("plant.turning_efficiency", self.turning_efficiency, 0.7, 1.0)
             _check_range("plant.tau_arm_s", self.tau_arm_s, 0.01, 0.05)
         for name in (
             "slip_v_std",

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -40,8 +40,15 @@ class LinkPoses:
     Pinocchio's forward kinematics one joint vector at a time.
     """
 
-    def __init__(self, model: pin.Model, links: Sequence[tuple[str, str]]) -> None:
+    def __init__(
+        self,
+        model: pin.Model,
+        links: Sequence[tuple[str, str]],
+        configuration: Callable[[np.ndarray], np.ndarray] | None = None,
+    ) -> None:
+        """Args: configuration maps joint coordinates (n,) to Pinocchio's q (nq,)."""
         self._model, self._data = model, model.createData()
+        self._configuration = configuration
         self._ids = [(model.getFrameId(a), model.getFrameId(b)) for a, b in links]
         joints = list(model.joints)[1:]
         self._axes = [_AXIS.get(j.shortname(), -1) for j in joints]
@@ -76,7 +83,8 @@ class LinkPoses:
         model, data = self._model, self._data
         out = np.empty((q.shape[0], len(frames), 4, 4))
         for k in range(q.shape[0]):
-            pin.framesForwardKinematics(model, data, q[k])
+            qk = q[k] if self._configuration is None else self._configuration(q[k])
+            pin.framesForwardKinematics(model, data, qk)
             for i, f in enumerate(frames):
                 out[k, i] = data.oMf[f].homogeneous
         return out

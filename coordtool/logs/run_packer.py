@@ -140,7 +140,7 @@ class RunPacker:
         links = robot.arm_link_poses(robot.home)
         root = links[0][1] if links and links[0][0] == "arm_root" else "arm_base_link"
         self.links = [(a, b) for a, b, _ in links if a != "arm_root"]
-        self._link_poses = LinkPoses(robot.model, self.links)
+        self._link_poses = LinkPoses(robot.model, self.links, robot.joints.configuration)
         frames = [(WORLD_FRAME, p + "base_link"), (p + "base_link", p + root)]
         frames += [(p + a, p + b) for a, b in self.links]
         self.layouts = {

@@ -34,7 +34,7 @@ __all__ = [
 
 # The ranges PlantSettings accepts (coordtool.core.settings): a fit outside is clamped to them.
 ALLOWED: Mapping[str, tuple[float, float]] = MappingProxyType(
-    {"tau_base_s": (0.3, 1.0), "turning_efficiency": (0.7, 0.95), "tau_arm_s": (0.01, 0.05)}
+    {"tau_base_s": (0.3, 1.0), "turning_efficiency": (0.7, 1.0), "tau_arm_s": (0.01, 0.05)}
 )
 # sqrt(sum of squared predicted rates) / residual RMS: how many noise levels the commanded
 # motion stands out by; below this the log cannot tell the lag.

@@ -154,7 +154,7 @@ PARAMS: Mapping[str, Param] = MappingProxyType(
         for p in (
             Param("tau_b_s", _P, "tau_base_s", "float", "base wheel-speed lag [s] (0.3-1.0)"),
             Param("turning_efficiency", _P, "turning_efficiency", "float",
-                  "realised / commanded turning rate (0.7-0.95)"),
+                  "realised / commanded turning rate (0.7-1.0)"),
             Param("tau_a_s", _P, "tau_arm_s", "float", "arm joint-velocity lag [s] (0.01-0.05)"),
             Param("slip_v_std", _P, "slip_v_std", "float", "relative forward-speed slip (std)"),
             Param("slip_omega_std", _P, "slip_omega_std", "float", "relative turn slip (std)"),

@@ -137,8 +137,8 @@ def test_cli_end_to_end(write_plan: Callable[..., Path], tmp_path: Path, cluster
                           text=True, check=False)  # fmt: skip
     assert proc.returncode == 1
     assert proc.stderr.strip().splitlines() == [
-        f"error: {bad} [grid] turning_efficiency = 0.5: expected a value in [0.7, 0.95] "
-        "(realised / commanded turning rate (0.7-0.95))"
+        f"error: {bad} [grid] turning_efficiency = 0.5: expected a value in [0.7, 1.0] "
+        "(realised / commanded turning rate (0.7-1.0))"
     ]
     plan = write_plan('scenario = "straight-line"\n[fixed]\nduration_s = 2.0\nrate_hz = 50.0\n'
                       "[grid]\nseed = [0, 1]\n")  # fmt: skip
