@@ -162,6 +162,9 @@ def info(
     robot: Annotated[Path | None, typer.Option(help="Robot TOML naming the joints.")] = None,
     twist_topic: Annotated[str | None, typer.Option(help="Spaceball topic.")] = None,
     joints_topic: Annotated[str | None, typer.Option(help="JointState topic.")] = None,
+    wheels_topic: Annotated[
+        str | None, typer.Option(help="JointState topic of the wheels, if not the joints one.")
+    ] = None,
     odom_topic: Annotated[str | None, typer.Option(help="Odometry (or /tf) topic.")] = None,
     joint_map: Annotated[
         list[str] | None,
@@ -182,6 +185,7 @@ def info(
         load_robot(robot),
         twist_topic=twist_topic,
         joints_topic=joints_topic,
+        wheels_topic=wheels_topic,
         odom_topic=odom_topic,
         joint_map=parse_joint_map(joint_map or ()),
         base_from=_choice("--base-from", base_from, BaseFrom),
@@ -211,6 +215,9 @@ def replay(
     ] = False,
     twist_topic: Annotated[str | None, typer.Option(help="Spaceball topic.")] = None,
     joints_topic: Annotated[str | None, typer.Option(help="JointState topic.")] = None,
+    wheels_topic: Annotated[
+        str | None, typer.Option(help="JointState topic of the wheels, if not the joints one.")
+    ] = None,
     odom_topic: Annotated[str | None, typer.Option(help="Odometry (or /tf) topic.")] = None,
     command_frame: Annotated[
         str,
@@ -253,6 +260,7 @@ def replay(
         identify=identify,
         twist_topic=twist_topic,
         joints_topic=joints_topic,
+        wheels_topic=wheels_topic,
         odom_topic=odom_topic,
         command_frame=frames[command_frame],
         scale=scale,

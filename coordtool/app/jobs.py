@@ -162,7 +162,7 @@ class ReplayOptions:
     Attributes:
         events: plant and event options, as simulate's.
         identify: fit the plant (lags, turning efficiency, blockages) from the log itself.
-        twist_topic, joints_topic, odom_topic: topic overrides.
+        twist_topic, joints_topic, wheels_topic, odom_topic: topic overrides.
         command_frame: frame of the logged twists; scale: factor on them.
         time_source: header stamps or log times.
         seed: seed of the plant's noise.
@@ -174,6 +174,7 @@ class ReplayOptions:
     identify: bool = False
     twist_topic: str | None = None
     joints_topic: str | None = None
+    wheels_topic: str | None = None
     odom_topic: str | None = None
     command_frame: CommandFrame = CommandFrame.AUTO
     scale: float = 1.0
@@ -222,6 +223,7 @@ def replay_to_dir(
         robot,
         twist_topic=options.twist_topic,
         joints_topic=options.joints_topic,
+        wheels_topic=options.wheels_topic,
         odom_topic=options.odom_topic,
         time_source=options.time_source,
         joint_map=options.joint_map,

@@ -26,10 +26,11 @@ def split_joint_topics(
 ) -> dict[Role, TopicChoice]:
     """Choose the arm's and the wheels' JointState topics by the names they carry.
 
-    With several JointState topics and none chosen by flag, the topic whose first
-    message names every arm joint holds the arm; when it lacks the wheels, a topic
-    naming both wheels holds them (Role.WHEELS). Two topics naming all the arm joints
-    (or both wheels) are ambiguous unless one is the usual choice.
+    With several JointState topics, the topic whose first message names every arm joint
+    holds the arm (unless --joints-topic chose it); when it lacks the wheels, a topic
+    naming both wheels holds them (Role.WHEELS, unless --wheels-topic chose it). Two
+    topics naming all the arm joints (or both wheels) are ambiguous unless one is the
+    usual choice.
 
     Args:
         log: the open log (first messages are read).
@@ -40,16 +41,15 @@ def split_joint_topics(
     out = dict(choices)
     joints = choices[Role.JOINTS]
     none = TopicChoice(Role.WHEELS, None, None, (), "the wheels are on the joints topic")
-    out[Role.WHEELS] = none
-    if choices[Role.WHEELS].reason.startswith("chosen with"):
-        out[Role.WHEELS] = choices[Role.WHEELS]
-        return out
+    wheels_chosen = choices[Role.WHEELS].reason.startswith("chosen with")
+    out[Role.WHEELS] = choices[Role.WHEELS] if wheels_chosen else none
     cands = [t.name for t in log.topics if t.msgtype == JOINT_STATE and t.count > 0]
-    if joints.reason.startswith("chosen with") or len(cands) < 2:
+    if len(cands) < 2:
         return out
+    chosen = {Role.JOINTS: joints.reason.startswith("chosen with"), Role.WHEELS: wheels_chosen}
     named = {t: _names(log, t, renames) for t in cands}
     for role, wanted in ((Role.JOINTS, arm), (Role.WHEELS, wheels)):
-        if not wanted:
+        if not wanted or chosen[role]:
             continue
         fit = sorted(t for t in cands if set(wanted) <= named[t])
         usual = joints.topic if joints.topic in fit else None

@@ -156,3 +156,22 @@ def test_the_recorded_entry_is_measured_like_the_controller_it_recorded(simulate
     assert recorded["reference"] == "r^d(t)"
     for key in ("contour_rms_m", "time_pos_rms_m", "time_pos_max_m"):
         assert recorded[key] == pytest.approx(ran[key], rel=0.05), key
+
+
+def test_identify_on_a_log_whose_base_hardly_moves(tmp_path):
+    """The operator lifts the tool: the base moves ~1 cm in 12 s, measured with 0.5 mm noise."""
+    scenario = tmp_path / "lift.toml"
+    scenario.write_text(
+        'name = "lift"\nduration_s = 12.0\nseed = 3\n'
+        '[commands]\nkind = "constant"\ntwist = [0.0, 0.0, 0.01, 0.0, 0.0, 0.0]\n'
+        "[plant]\nbase_noise_m = 0.0005\nbase_noise_rad = 0.001\n"
+    )
+    run = tmp_path / "run"
+    proc = run_cli("simulate", "--scenario", str(scenario), "--no-events", "--out", str(run))
+    assert proc.returncode == 0, proc.stderr
+    proc = run_cli("replay", str(run / "log.mcap"), "--identify", "--out", str(tmp_path / "r"))
+    assert proc.returncode == 0, proc.stderr
+    text = " ".join(proc.stdout.split())
+    assert "identified block" not in text
+    assert "identified tau_base_s: not identifiable from this log (the base hardly moved" in text
+    assert "identified tau_arm_s = 0.02" in text and "95 % interval" in text

@@ -189,3 +189,18 @@ def test_two_topics_with_the_arm_are_one_line_naming_both(tmp_path, logs):
         "/teleop/joint_states; choose one with --joints-topic"
     )
     assert "\n" not in str(err.value)
+
+
+def test_split_topics_by_flag(logs, robot):
+    path = logs["split-joints"]
+    arm_only = ReadOptions.for_robot(robot, joints_topic="/arm_controller/joint_states")
+    rec = read_recording(path, arm_only)
+    assert rec.wheels is not None and rec.wheels.topic == "/base_controller/joint_states"
+    both = ReadOptions.for_robot(
+        robot,
+        joints_topic="/arm_controller/joint_states",
+        wheels_topic="/arm_controller/joint_states",
+    )
+    assert read_recording(path, both).wheels is None  # the wheels are not where it says
+    with pytest.raises(MissingTopicError, match="--wheels-topic /nowhere: no such topic"):
+        read_recording(path, ReadOptions.for_robot(robot, wheels_topic="/nowhere"))

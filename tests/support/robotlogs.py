@@ -28,6 +28,8 @@ from coordtool.results.directory import run
 from coordtool.scenarios import build_inputs, load_scenario
 
 EPOCH_NS = 1_700_000_000 * 10**9
+JOY = "sensor_msgs/msg/Joy"
+JOY_SCALE = np.repeat([0.1, 0.3], 3)  # coordtool's default JoyScale: m/s, rad/s per unit
 JOINTS, ODOM, TWIST, TWIST_STAMPED, TF = (
     "sensor_msgs/msg/JointState",
     "nav_msgs/msg/Odometry",
@@ -150,6 +152,8 @@ SHAPES: dict[str, Shape] = {
     "tf-odom": replace(PLAIN, odom=False, tf_parent="odom", storage="ros1"),
     "tf-map": replace(PLAIN, odom=False, tf_parent="map"),
     "twist-unstamped": replace(PLAIN, command_type=TWIST, storage="ros1"),
+    "joy-ros1": replace(PLAIN, command_topic="/spacenav/joy", command_type=JOY, storage="ros1"),
+    "joy-ros2": replace(PLAIN, command_topic="/spacenav/joy", command_type=JOY, storage="ros2"),
 }
 
 STORES = {"mcap": Stores.ROS2_HUMBLE, "ros2": Stores.ROS2_HUMBLE, "ros1": Stores.ROS1_NOETIC}
@@ -336,7 +340,11 @@ def messages(
     for t, tw in zip(session.t_cmd_s, local, strict=True):
         stamp, log = at(float(t))
         twist = T[TWIST](linear=V(x=tw[0], y=tw[1], z=tw[2]), angular=V(x=tw[3], y=tw[4], z=tw[5]))
-        if shape.command_type == TWIST:
+        if shape.command_type == JOY:
+            axes = np.append(tw / JOY_SCALE, 0.0).astype(np.float32)  # a 7th, unused axis
+            head = header(shape.command_topic, stamp, shape.command_frame_id)
+            msg = T[JOY](header=head, axes=axes, buttons=np.zeros(2, np.int32))
+        elif shape.command_type == TWIST:
             msg = twist
         else:
             frame = shape.command_frame_id
