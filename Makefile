@@ -7,9 +7,9 @@ OUT := out
 
 .PHONY: demo test lint bench results browser clean
 
-KERNELS := $(wildcard coordtool/kernels/*.pyx coordtool/kernels/*.pxd)
+KERNELS := $(wildcard coordtool/kernels/*.pyx coordtool/kernels/*.pxd coordtool/kernels/*.hpp) setup.py
 
-# the compiled kernels are built by the install: a changed .pyx or .pxd reinstalls
+# the compiled kernels are built by the install: a changed .pyx, .pxd, .hpp or setup.py reinstalls
 $(STAMP): pyproject.toml $(KERNELS)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip

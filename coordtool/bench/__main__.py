@@ -102,14 +102,20 @@ def main(argv: list[str] | None = None) -> None:
 
     say("floor and controller steps ...")
     floor = _best(lambda: floor_step_s(robot), 3)
+    # the same robot with Pinocchio's Python API in the loop: the compiled kinematics' gain
+    python_kin = MobileManipulator(robot.config, robot.model, robot.urdf_text, compiled=False)
     steps: dict[str, dict[str, float]] = {}
     for name in ("traditional", "perceptive"):
         n, per = min((loop_step_s(robot, name, 60.0) for _ in range(2)), key=lambda r: r[1])
+        _, per_py = min((loop_step_s(python_kin, name, 60.0) for _ in range(2)),
+                        key=lambda r: r[1])  # fmt: skip
         steps[name] = {
             "steps": n,
             "us_per_step": per * 1e6,
             "steps_per_s": 1.0 / per,
             "ratio_to_floor": per / floor,
+            "python_kinematics_us_per_step": per_py * 1e6,
+            "python_kinematics_over_compiled": per_py / per,
         }
     results["floor_us_per_step"] = floor * 1e6
     results["closed_loop"] = steps
@@ -176,6 +182,10 @@ def _print_table(r: dict) -> None:
             f"{name} closed-loop step",
             f"{s['us_per_step']:.1f} us "
             f"({s['steps_per_s']:.0f}/s, {s['ratio_to_floor']:.2f}x floor)",
+        )
+        table.add_row(
+            f"{name} step, Python kinematics / compiled",
+            f"{s['python_kinematics_over_compiled']:.2f}x",
         )
     c = r["controllers_session_s"]
     table.add_row(f"both controllers, {c['session_s']:.0f} s session", f"{c['wall_s']:.2f} s")

@@ -8,6 +8,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from coordtool.core.compiled_arm import compiled_arm
 from coordtool.core.joints import ArmJoints
 from coordtool.core.settings import RobotConfig
 from coordtool.errors import BadConfigError
@@ -59,13 +60,17 @@ class MobileManipulator:
     joint. q has one coordinate per joint (a continuous joint's angle, unbounded).
     """
 
-    def __init__(self, config: RobotConfig, model: pin.Model, urdf_text: str) -> None:
+    def __init__(
+        self, config: RobotConfig, model: pin.Model, urdf_text: str, compiled: bool = True
+    ) -> None:
         """Build from validated settings and the arm's Pinocchio model.
 
         Args:
             config: the robot's settings (settings.robot.load_robot_config reads them).
             model: the arm's model, built from ``urdf_text``.
             urdf_text: the URDF, kept for the run log's /robot_description.
+            compiled: compute ``arm`` in the compiled kernel (Pinocchio's C++ API, the same
+                figures); False keeps Pinocchio's Python API (for comparisons).
         """
         self.config = config
         self.name = config.name
@@ -118,6 +123,7 @@ class MobileManipulator:
         self.J_bu = np.array([[r / 2, r / 2], [-r / W, r / W]])
         self.J_bu_inv = np.linalg.inv(self.J_bu)
         self.half_r, self.r_over_w = r / 2, r / W  # the closed-form base columns of J_m
+        self._compiled = compiled_arm(self.model, self._ee_id) if compiled else None
 
     @property
     def n_u(self) -> int:
@@ -131,6 +137,10 @@ class MobileManipulator:
         Args:
             q: (n,) joint positions [rad].
         """
+        if self._compiled is not None:  # no Python call into Pinocchio
+            T, J = np.empty((4, 4)), np.empty((6, self.n_joints))
+            self._compiled.kinematics(np.asarray(q, dtype=float), T, J)
+            return ArmKinematics(T_arm_ee=T, J_a=J)
         data, ee = self._data, self._ee_id
         if self.joints.has_continuous:
             q = self.joints.configuration(q)
