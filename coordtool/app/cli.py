@@ -225,7 +225,11 @@ def replay(
     ] = "auto",
     scale: Annotated[float, typer.Option(help="Factor on every logged twist.")] = 1.0,
     time: Annotated[
-        str, typer.Option("--time", help="Message times: header (stamps) or log.")
+        str,
+        typer.Option(
+            "--time",
+            help="Message times: header (per topic: its stamps, log times if all zero) or log.",
+        ),
     ] = "header",
     seed: Annotated[int, typer.Option(help="Seed of the plant noise.")] = 0,
     joint_map: Annotated[
