@@ -16,14 +16,22 @@ from coordtool.core.state import Measurement
 from coordtool.core.trace import ControllerTrace
 
 __all__ = [
+    "AT_LIMIT_FRACTION",
+    "LIMIT_METRICS",
     "METRIC_NAMES",
     "METRIC_REFERENCES",
     "ControllerMetrics",
     "TimeReference",
     "controller_metrics",
+    "limit_time_s",
+    "manipulability_min",
     "time_errors",
     "time_reference",
 ]
+
+
+AT_LIMIT_FRACTION = 0.01  # a joint this fraction of its range from a limit is at the limit
+LIMIT_METRICS = ("limit_time_s", "manipulability_min")
 
 
 @dataclass(frozen=True, slots=True)
@@ -35,6 +43,8 @@ class ControllerMetrics:
     against the entry's own reference (r^d(t) for the traditional controller and the
     recorded robot, r^d(s*) for the perceptive one), time_* against the time-based
     reference r^d(t) for every entry alike, contour_* and lag against the desired path.
+    limit_time_s: time in the window with any joint within AT_LIMIT_FRACTION of its range
+    from a limit; manipulability_min: the arm's smallest sqrt(det(J_a J_a^T)) in the window.
     """
 
     pos_rms_m: float
@@ -57,6 +67,8 @@ class ControllerMetrics:
     time_yaw_max_rad: float = math.nan
     time_rot_rms_rad: float = math.nan
     time_rot_max_rad: float = math.nan
+    limit_time_s: float = math.nan
+    manipulability_min: float = math.nan
 
     def to_json(self) -> dict[str, float | int | None]:
         """A JSON-ready mapping with the metric names of metrics.json."""
@@ -163,8 +175,41 @@ def _max_abs(x: np.ndarray) -> float:
     return float(np.max(np.abs(x))) if x.size else 0.0
 
 
+def _step_durations(t_s: np.ndarray) -> np.ndarray:
+    """(N,) how long each row holds: to the next row, the last one as long as the one before."""
+    if t_s.size < 2:
+        return np.zeros(t_s.size)
+    dt = np.diff(t_s)
+    return np.append(dt, dt[-1])
+
+
+def limit_time_s(robot: MobileManipulator, t_s: np.ndarray, q: np.ndarray) -> float:
+    """Time [s] any joint of q (N, n) spends within AT_LIMIT_FRACTION of its range of a limit.
+
+    Continuous joints have no limit.
+    """
+    bounded = np.isfinite(robot.q_max - robot.q_min)
+    if not bounded.any() or not t_s.size:
+        return 0.0
+    lo, hi = robot.q_min[bounded], robot.q_max[bounded]
+    near = AT_LIMIT_FRACTION * (hi - lo)
+    qb = q[:, bounded]
+    at_limit = ((qb - lo <= near) | (hi - qb <= near)).any(axis=1)
+    return float(_step_durations(t_s)[at_limit].sum())
+
+
+def manipulability_min(robot: MobileManipulator, q: np.ndarray) -> float:
+    """The arm's smallest manipulability sqrt(det(J_a J_a^T)) over the postures q (N, n)."""
+    if not q.shape[0]:
+        return math.nan
+    return min(robot.manipulability(robot.arm(qk).J_a) for qk in q)
+
+
 def controller_metrics(
-    trace: ControllerTrace, window_s: tuple[float, float], reference: TimeReference | None = None
+    trace: ControllerTrace,
+    window_s: tuple[float, float],
+    reference: TimeReference | None = None,
+    robot: MobileManipulator | None = None,
 ) -> ControllerMetrics:
     """Metrics of one trace over the operator's session window [t0, t1].
 
@@ -173,6 +218,7 @@ def controller_metrics(
         window_s: (first command, end of the last command) [s]; the same for every
             controller, so the length of the settle tail cannot change the errors.
         reference: r^d(t) on the control grid, for the time_* errors (NaN without it).
+        robot: the robot that ran, for limit_time_s and manipulability_min (NaN without).
     """
     t0, t1 = window_s
     w = (trace.t_s >= t0 - 1e-9) & (trace.t_s <= t1 + 1e-9)
@@ -184,6 +230,9 @@ def controller_metrics(
             unit = "m" if key == "pos" else "rad"
             timed[f"time_{key}_rms_{unit}"] = _rms(e[wt])
             timed[f"time_{key}_max_{unit}"] = _max_abs(e[wt])
+    if robot is not None:
+        timed["limit_time_s"] = limit_time_s(robot, trace.t_s[w], trace.q[w])
+        timed["manipulability_min"] = manipulability_min(robot, trace.q[w])
     return ControllerMetrics(
         pos_rms_m=_rms(trace.e_pos[w]),
         pos_max_m=_max_abs(trace.e_pos[w]),

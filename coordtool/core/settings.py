@@ -172,6 +172,12 @@ class ControllerSettings:
             traditional controller (docs/results-notes.md).
         lead_tol_m: how far ahead of s* a subsystem must be to count as the faster one,
             whose feed-forward is slowed to the pace of s* (eq. 16, see PerceptiveController).
+        k_limit: null-space gain [1/s] pushing a joint out of the zone near its limits,
+            with a velocity damper that keeps it off them, in both controllers and the
+            plan (core.limits.LimitGuard); 0 turns both off (the paper's eq. 11).
+        limit_zone: fraction of a joint's range at either end where k_limit acts.
+        w_wheels, w_joints: weights of the wheels' and the joints' motion in the weighted
+            pseudo-inverse (a larger weight moves that part less); 1 and 1: J^+ of eq. 11.
     """
 
     k_r: float = 5.0
@@ -188,6 +194,10 @@ class ControllerSettings:
     window_ahead: int = 200
     arm_reference: ArmReference = "plan"
     lead_tol_m: float = 1e-4
+    k_limit: float = 1.0
+    limit_zone: float = 0.1
+    w_wheels: float = 1.0
+    w_joints: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ("k_r", "k_b", "k_a"):
@@ -197,6 +207,10 @@ class ControllerSettings:
         _check_range("controller.damping", self.damping, 0.0, 1.0)
         _check_range("controller.rho_m", self.rho_m, 0.0, 10.0)
         _check_range("controller.lead_tol_m", self.lead_tol_m, 0.0, 1.0)
+        _check_range("controller.k_limit", self.k_limit, 0.0, 1e3)
+        _check_range("controller.limit_zone", self.limit_zone, 0.0, 0.45)
+        _check_range("controller.w_wheels", self.w_wheels, 1e-3, 1e3)
+        _check_range("controller.w_joints", self.w_joints, 1e-3, 1e3)
         if self.arm_reference not in ("world", "plan"):
             raise BadConfigError(
                 f"controller.arm_reference = {self.arm_reference!r}: expected 'world' or 'plan'"

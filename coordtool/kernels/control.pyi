@@ -28,6 +28,8 @@ def task_space_command(
     damping: float,
     half_r: float,
     r_over_w: float,
+    u0_arm: np.ndarray,
+    scale: np.ndarray,
 ) -> None: ...
 def manipulability_gradient_of(J_a: np.ndarray, grad: np.ndarray) -> float: ...
 def perceptive_command(
@@ -54,6 +56,8 @@ def perceptive_command(
     damping: float,
     lead_tol_m: float,
     world_reference: bool,
+    u0_arm: np.ndarray,
+    scale_arm: np.ndarray,
 ) -> float: ...
 def record_row(
     row: np.ndarray,

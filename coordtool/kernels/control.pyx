@@ -162,6 +162,24 @@ cdef void resolve(const double* J, int m, const double* xdot, double* u,
         u[k] += acc
 
 
+cdef void weighted_resolve(double* J, int m, const double* xdot, double* u, double damping,
+                           const double* scale) noexcept:
+    """resolve in the metric of W = diag(scale)^-2: u = u0 + J_W^+ (xdot - J u0).
+
+    J_W^+ = W^-1 J^T (J W^-1 J^T + damping^2 I)^+, by resolving J S (S = diag(scale)) for
+    S^-1 u and multiplying back; with every scale 1 this is resolve, bit for bit.
+    J (6, m) is scaled in place; u holds u0 on entry.
+    """
+    cdef int i, k
+    for k in range(m):
+        for i in range(6):
+            J[i * m + k] *= scale[k]
+        u[k] /= scale[k]
+    resolve(J, m, xdot, u, damping)
+    for k in range(m):
+        u[k] *= scale[k]
+
+
 def resolve_task(double[::1] u, const double[:, :] J, const double[::1] xdot,
                  const double[::1] u0, double damping):
     """u (m) = u0 + J^+ (xdot - J u0) for a (6, m) J: eq. 11's redundancy resolution."""
@@ -198,14 +216,20 @@ def task_space_command(double[::1] u, double[:, ::1] T_out, const double[:, :] J
                        const double[:, :] T_arm_ee, const double[::1] base,
                        const double[:, ::1] T_base_arm, const double[::1] p_d,
                        const double[:, ::1] R_d, const double[::1] twist, double k_r,
-                       double k_null, double damping, double half_r, double r_over_w):
+                       double k_null, double damping, double half_r, double r_over_w,
+                       const double[::1] u0_arm, const double[::1] scale):
     """Eq. 11-12 on the whole robot: u (2+n) and T_out (4, 4) = T_world_ee are written.
+
+    u0 = k_null grad w + u0_arm on the arm, 0 on the wheels; the pseudo-inverse is
+    weighted by W = diag(scale)^-2 (see weighted_resolve).
 
     Args:
         J_a: (6, n) arm Jacobian in the arm base frame; T_arm_ee: (4, 4) its pose.
         base: (3,) base pose; T_base_arm: (4, 4) the arm's mounting.
         p_d, R_d: desired pose (world); twist: (6,) desired twist, world-aligned.
         half_r, r_over_w: wheel radius / 2 and wheel radius / track width.
+        u0_arm: (n,) further null-space motion of the joints (the limit avoidance).
+        scale: (2+n,) W^-1/2 of the weighted pseudo-inverse.
     """
     cdef int n = J_a.shape[1], m = n + 2, i, k
     cdef double Rw[9]
@@ -245,11 +269,11 @@ def task_space_command(double[::1] u, double[:, ::1] T_out, const double[:, :] J
     if k_null > 0.0:
         manipulability_gradient(Ja, n, &u0[2])
         for k in range(n):
-            u0[2 + k] *= k_null
+            u0[2 + k] = u0[2 + k] * k_null + u0_arm[k]
     else:
         for k in range(n):
-            u0[2 + k] = 0.0
-    resolve(J, m, x, u0, damping)
+            u0[2 + k] = u0_arm[k]
+    weighted_resolve(J, m, x, u0, damping, &scale[0])
     for k in range(m):
         u[k] = u0[k]
 
@@ -271,12 +295,15 @@ def perceptive_command(double[::1] u, double[:, ::1] T_world_ee, double[::1] p_r
                        double d_b, const double[:, ::1] T_base_arm,
                        const double[:, ::1] J_bu_inv, double k_b, double k_a,
                        double k_posture, double damping, double lead_tol_m,
-                       bint world_reference):
+                       bint world_reference, const double[::1] u0_arm,
+                       const double[::1] scale_arm):
     """Eq. 16 at s* = min(s_b, s_a): u (2+n), T_world_ee (4, 4), p_ref (3), R_ref (3, 3).
 
     u_b = (J_b^u)^-1 (ff_b rdot_b^d(s*) + k_b (r_b^d(s*) - r_b))
     u_a = J_a^+ (ff_a rdot_a^d(s*) + k_a (r_a^d(s*) - r_a))
-          + (I - J_a^+ J_a) (ff_a u_a^d(s*) + k_posture (q^d(s*) - q))
+          + (I - J_a^+ J_a) (ff_a u_a^d(s*) + k_posture (q^d(s*) - q) + u0_arm)
+
+    with J_a^+ weighted by W = diag(scale_arm)^-2 (see weighted_resolve).
 
     The subsystem ahead of s* (by more than lead_tol_m) has its feed-forward ff scaled by
     sigma = (ds*/dt) / (ds/dt of the plan) in [0, 1]; the one that sets s* keeps 1.
@@ -343,8 +370,8 @@ def perceptive_command(double[::1] u, double[:, ::1] T_world_ee, double[::1] p_r
         pm[i] = T_a[i, 3]
     pose_error(p_a, R_a, pm, Rm, k_a, &row[_TWIST], ff_a, x)
     for j in range(n):
-        ua[j] = ff_a * row[_U_A + j] + k_posture * (row[_U_A + n + 1 + j] - q[j])
-    resolve(Ja, n, x, ua, damping)
+        ua[j] = ff_a * row[_U_A + j] + k_posture * (row[_U_A + n + 1 + j] - q[j]) + u0_arm[j]
+    weighted_resolve(Ja, n, x, ua, damping, &scale_arm[0])
     for j in range(n):
         u[2 + j] = ua[j]
     compose(Rw, pw, T_a, Re, pe)

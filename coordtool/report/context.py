@@ -83,6 +83,7 @@ class RunSection:
     coordtool_version: str
     facts: tuple[tuple[str, str], ...]
     headline: str
+    warnings: tuple[str, ...]
     metrics: Table
     figures: tuple[FigureBlock, ...]
     settings: tuple[SettingsGroup, ...]

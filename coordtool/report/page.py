@@ -28,7 +28,13 @@ from coordtool.report.figures import (
 )
 from coordtool.report.output import write_atomic
 from coordtool.report.render import render_png, render_svg
-from coordtool.report.tables import comparison_table, headline, metrics_table, run_facts
+from coordtool.report.tables import (
+    comparison_table,
+    headline,
+    limit_warnings,
+    metrics_table,
+    run_facts,
+)
 from coordtool.results.load import load_runs
 from coordtool.results.model import Run
 
@@ -213,6 +219,7 @@ def _section(run: Run, anchor: str, figures: tuple[FigureBlock, ...]) -> RunSect
         coordtool_version=info.coordtool_version,
         facts=run_facts(run),
         headline=headline(run),
+        warnings=limit_warnings(run),
         metrics=metrics_table(run),
         figures=figures,
         settings=info.settings,

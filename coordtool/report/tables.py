@@ -15,6 +15,7 @@ __all__ = [
     "MetricRow",
     "comparison_table",
     "headline",
+    "limit_warnings",
     "metrics_table",
     "run_facts",
 ]
@@ -57,6 +58,8 @@ METRIC_ROWS = (
     MetricRow("rot_max_rad", "rotation error vs own reference, max", "rad"),
     MetricRow("cmd_wheel_peak_rad_s", "commanded wheel speed, peak", "rad/s"),
     MetricRow("cmd_joint_peak_rad_s", "commanded joint speed, peak", "rad/s"),
+    MetricRow("limit_time_s", "time at a joint limit (1 % of its range)", "s"),
+    MetricRow("manipulability_min", "arm manipulability, min", "", "higher"),
     MetricRow("path_completed", "desired path completed", "%", "higher", 100.0),
     MetricRow("tail_s", "tail after the operator stops", "s", ""),
     MetricRow("steps", "control steps", "", ""),
@@ -126,6 +129,26 @@ def run_facts(run: Run) -> tuple[tuple[str, str], ...]:
         ("events", events or "none"),
         ("controllers", ", ".join(run.controllers)),
     )
+
+
+LIMIT_WARN_FRACTION = 0.05  # warn when a controller is at a joint limit longer than this
+
+
+def limit_warnings(run: Run) -> tuple[str, ...]:
+    """One line per controller that spent more than 5 % of the session at a joint limit."""
+    t0, t1 = run.info.window_s
+    session = t1 - t0
+    out = []
+    for m in run.info.metrics:
+        at_limit = float(m.values.limit_time_s)
+        if session > 0 and at_limit > LIMIT_WARN_FRACTION * session:
+            out.append(
+                f"{pretty_name(m.name)}: a joint was at its limit for {at_limit:.2f} s, "
+                f"{at_limit / session:.0%} of the session (more than "
+                f"{LIMIT_WARN_FRACTION:.0%}): choose a home further from the limits "
+                "(coordtool robot check)"
+            )
+    return tuple(out)
 
 
 def headline(run: Run) -> str:

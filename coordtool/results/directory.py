@@ -72,7 +72,7 @@ def run(
     if recorded is not None:
         traces = (*traces, recorded)
     ref = time_reference(robot, control, inputs, max(tr.steps for tr in traces))
-    metrics = {tr.controller: controller_metrics(tr, inputs.window_s, ref) for tr in traces}
+    metrics = {tr.controller: controller_metrics(tr, inputs.window_s, ref, robot) for tr in traces}
     return RunResult(
         inputs, robot, plant, control, traces, MappingProxyType(metrics), source_sha256
     )

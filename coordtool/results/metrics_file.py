@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Protocol
 
 from coordtool import __version__
 from coordtool.core.control import CONTROLLERS
-from coordtool.core.metrics import METRIC_NAMES, METRIC_REFERENCES
+from coordtool.core.metrics import LIMIT_METRICS, METRIC_NAMES, METRIC_REFERENCES
 from coordtool.core.metrics import ControllerMetrics as Metrics
 from coordtool.errors import BadResultError
 from coordtool.results.model import (
@@ -257,11 +257,12 @@ def read_metrics(path: Path) -> RunInfo:
 
 
 def _controller_metrics(fields: _Fields, name: str) -> ControllerMetrics:
-    # the time_* errors are newer than the schema: absent in older files, read as NaN
+    # the time_* errors and the limit metrics are newer than the schema: absent in older
+    # files, read as NaN
     values = {
         key: fields.number(key, allow_null=True)
         for key in _METRIC_FLOATS
-        if key in fields.obj or not key.startswith("time_")
+        if key in fields.obj or not (key.startswith("time_") or key in LIMIT_METRICS)
     }
     steps = fields.integer("steps")
     if steps is None or steps < 1:

@@ -72,6 +72,8 @@ def test_init_check_simulate_report(made, tmp_path):
         metrics = json.loads((out / "metrics.json").read_text())["controllers"]
         for controller, m in metrics.items():
             assert m["path_completed"] >= 0.99, (name, scenario, controller, m)
+            assert m["limit_time_s"] == 0.0, (name, scenario, controller, m)
+            assert m["manipulability_min"] > 0.0
         frame = pd.read_parquet(out / "timeseries.parquet")
         q = frame[[f"q_{i + 1}" for i in range(robot.n_joints)]].to_numpy()
         assert (q >= robot.q_min - 1e-12).all() and (q <= robot.q_max + 1e-12).all()

@@ -114,6 +114,7 @@ def test_task_space_command_is_eq_11_12_in_numpy(robot):
         task_space_command(
             u, T, arm.J_a, arm.T_arm_ee, base, robot.T_base_arm, p_d, R_d, twist,
             settings.k_r, settings.k_null, settings.damping, robot.half_r, robot.r_over_w,
+            np.zeros(robot.n_joints), np.ones(robot.n_u),
         )  # fmt: skip
         T_np, J = robot.whole_body(base, q)
         assert np.allclose(T, T_np, atol=1e-12)
@@ -180,7 +181,8 @@ def test_perceptive_command_is_eq_16_in_numpy(robot, world):
         s_star = perceptive_command(
             u, T, p_ref, R_ref, plan.table, plan.desired, s_b, s_a, s_prev, 0.01, arm.J_a,
             arm.T_arm_ee, q, base, d_b, robot.T_base_arm, robot.J_bu_inv, st.k_b, st.k_a,
-            st.k_posture, st.damping, st.lead_tol_m, world,
+            st.k_posture, st.damping, st.lead_tol_m, world, np.zeros(robot.n_joints),
+            np.ones(robot.n_joints),
         )  # fmt: skip
         expected = _eq_16(
             plan, plan.desired, s_b, s_a, s_prev, 0.01, arm, q, base, d_b, robot, st, world

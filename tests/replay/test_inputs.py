@@ -51,7 +51,7 @@ def test_recorded_trace_has_the_contour_errors_of_the_logged_controller(simulate
     _, result = simulated
     trace = replayed.recorded(robot, ControllerSettings())
     assert trace is not None and trace.controller == "recorded"
-    mine = controller_metrics(trace, replayed.inputs.window_s)
+    mine = controller_metrics(trace, replayed.inputs.window_s, robot=robot)
     theirs = result.metrics["perceptive"]
     assert mine.contour_rms_m == pytest.approx(theirs.contour_rms_m, rel=0.02)
     assert mine.lag_max_s == pytest.approx(theirs.lag_max_s, abs=0.02)

@@ -85,6 +85,8 @@ def metrics_doc(frames: dict[str, pd.DataFrame], duration_s: float, rate_hz: flo
             "lag_max_s": float(df.lag.max()),
             "cmd_wheel_peak_rad_s": float(df[["u_l", "u_r"]].abs().to_numpy().max()),
             "cmd_joint_peak_rad_s": float(u_joint.max()),
+            "limit_time_s": 0.0 if name == "perceptive" else 0.25 * duration_s,
+            "manipulability_min": 0.05,
             "path_completed": 1.0 if name == "perceptive" else 0.97,
             "tail_s": 0.0,
             "steps": len(df),

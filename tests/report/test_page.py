@@ -14,7 +14,8 @@ from PIL import Image
 
 from coordtool.report import build_page, load_run, load_runs, write_report
 from coordtool.report.figures import error_figure
-from coordtool.report.tables import metrics_table
+from coordtool.report.tables import limit_warnings, metrics_table
+from tests.support.cli import run_cli
 
 FIGURE_TITLES = (
     "End-effector tracking errors",
@@ -145,3 +146,19 @@ def test_measure_report_time(two_run_page):
     assert timing.runs == 2 and timing.figure_count == 11
     assert timing.html_bytes == page.stat().st_size > 100_000
     assert 0 < timing.seconds < 60
+
+
+def test_time_at_a_joint_limit_is_shown_and_warned(synthetic_dir, tmp_path):
+    run = load_run(synthetic_dir())  # traditional: 1 s of 4 at a limit; perceptive: none
+    rows = {r.label: r for r in metrics_table(run).rows}
+    cells = rows["time at a joint limit (1 % of its range)"].cells
+    assert (cells[0].text, cells[1].best) == ("1", True)
+    assert "arm manipulability, min" in rows
+    warnings = limit_warnings(run)
+    assert len(warnings) == 1
+    assert warnings[0].startswith("Traditional (time-based): a joint was at its limit for 1.00 s")
+    assert "25% of the session" in warnings[0]
+    page = tmp_path / "page.html"
+    proc = run_cli("report", str(run.directory), "--html", str(page))
+    assert proc.returncode == 0, proc.stderr
+    assert page.read_text().count('<p class="warning">') == 1

@@ -7,6 +7,7 @@ import numpy as np
 from coordtool.core.control.base import RELEASE_BEHIND, ControlOutput
 from coordtool.core.control.plan import MotionPlan
 from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.limits import LimitGuard, pinv_scale
 from coordtool.core.settings import ControllerSettings
 from coordtool.core.state import Measurement
 from coordtool.kernels.control import perceptive_command
@@ -53,6 +54,12 @@ class PerceptiveController:
         self._k_a = 0
         self._s_star = 0.0
         self._world_reference = settings.arm_reference == "world"
+        self._guard = LimitGuard(robot.q_min, robot.q_max, settings.limit_zone, settings.k_limit)
+        self._scale_arm = pinv_scale(settings.w_wheels, settings.w_joints, robot.n_joints)[2:]
+        # the arm follows the plan's posture (k_posture), whose nominal robot already
+        # avoids the limits: a second push would make it differ from the plan on an ideal
+        # robot (claim 1); the damper below still keeps the measured joints off the limits
+        self._no_push = np.zeros(robot.n_joints)
 
     def step(self, twist: np.ndarray, meas: Measurement, dt_s: float) -> ControlOutput:
         """Extend the plan by the new command, locate s* from the measurement, apply eq. 16."""
@@ -91,7 +98,10 @@ class PerceptiveController:
             settings.damping,
             settings.lead_tol_m,
             self._world_reference,
+            self._no_push,
+            self._scale_arm,
         )
+        u[2:] = self._guard.damp(u[2:], meas.q)
         return ControlOutput(
             u=u,
             p_ref=p_ref,

@@ -8,6 +8,7 @@ from coordtool.core.control.polyline import Polyline, Projection
 from coordtool.core.control.reference import desired_path_from
 from coordtool.core.control.traditional import task_space_command
 from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.limits import LimitGuard, pinv_scale
 from coordtool.core.settings import ControllerSettings
 from coordtool.core.state import Measurement
 from coordtool.kernels.plan import PlanPoint, PlanTable
@@ -44,6 +45,8 @@ class MotionPlan:
         self._d = float(initial.d_b)
         self._q = initial.q.astype(float).copy()
         self._arm = robot.arm(self._q)
+        self.guard = LimitGuard(robot.q_min, robot.q_max, settings.limit_zone, settings.k_limit)
+        self.scale = pinv_scale(settings.w_wheels, settings.w_joints, robot.n_joints)
         w_d, w_theta = settings.w_base
         # the node table with the polylines that s_b and s_a project on (eq. 15)
         self.table = PlanTable(
@@ -82,7 +85,16 @@ class MotionPlan:
             return  # a hold: no length in s, nothing to plan
         robot = self.robot
         u, _ = task_space_command(
-            robot, self.settings, self._base, self._q, self._arm, p_d, R_d, twist
+            robot,
+            self.settings,
+            self._base,
+            self._q,
+            self._arm,
+            p_d,
+            R_d,
+            twist,
+            self.guard,
+            self.scale,
         )
         sdot = (self.desired.s - s_before) / dt_s
         q = self._q.copy()  # the node's arm pose (self._arm) was computed at the old q
