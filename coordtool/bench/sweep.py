@@ -53,8 +53,11 @@ class SweepBench:
         short_runs, short_duration_s, short_rate_hz: straight-line runs for the overhead.
         direct_run_s: mean time of ``run_one`` called in this process (no engine).
         short: the engine on 1 worker on the short runs.
-        overhead_per_run_s: 1-worker wall time per short run minus ``direct_run_s``: what
-            Dask (scheduling, pickling, transfer), the client loop and the row store add.
+        overhead_per_run_s: 1-worker wall time per short run minus the time ``run_one``
+            took inside the worker: what Dask (scheduling, pickling, transfer), the client
+            loop and the row store add, under the same machine load as the runs.
+        overhead_vs_direct_s: 1-worker wall time per short run minus ``direct_run_s``
+            (includes any difference in load between the two measurements).
         cluster_start_s: the longest start (cluster until every worker is warm).
         cpu_count, load_avg_1min: the machine, for reading the figures.
     """
@@ -69,6 +72,7 @@ class SweepBench:
     direct_run_s: float
     short: WorkerThroughput
     overhead_per_run_s: float
+    overhead_vs_direct_s: float
     cluster_start_s: float
     cpu_count: int
     load_avg_1min: float
@@ -148,7 +152,8 @@ def measure_sweep(
         short_rate_hz=short_rate_hz,
         direct_run_s=direct,
         short=short,
-        overhead_per_run_s=short.wall_s / short.runs - direct,
+        overhead_per_run_s=short.wall_s / short.runs - short.task_run_s,
+        overhead_vs_direct_s=short.wall_s / short.runs - direct,
         cluster_start_s=max(t.cluster_start_s for t in (short, *long)),
         cpu_count=os.cpu_count() or 1,
         load_avg_1min=os.getloadavg()[0],
