@@ -13,7 +13,7 @@ KERNELS := $(wildcard coordtool/kernels/*.pyx coordtool/kernels/*.pxd coordtool/
 $(STAMP): pyproject.toml $(KERNELS)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[dev,sweep]'
+	$(PY) -m pip install -q -e '.[dev]'
 	touch $(STAMP)
 
 # Debian's Chromium and ChromeDriver drive the HTML report test in a real browser.

@@ -10,10 +10,7 @@ from pathlib import Path
 
 from coordtool.report.page import write_report
 
-__all__ = ["REPORT_TARGET_S", "ReportTiming", "measure_report_time"]
-
-REPORT_TARGET_S = 5.0
-"""Target: a report of two 30 s runs in under this many seconds."""
+__all__ = ["ReportTiming", "measure_report_time"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -31,11 +28,6 @@ class ReportTiming:
     html_bytes: int
     figure_count: int
     runs: int
-
-    @property
-    def within_target(self) -> bool:
-        """Whether the report took less than REPORT_TARGET_S."""
-        return self.seconds < REPORT_TARGET_S
 
 
 def measure_report_time(directories: Sequence[Path], html_path: Path | None = None) -> ReportTiming:

@@ -15,9 +15,7 @@ __all__ = [
     "header",
     "message_definition",
     "pose",
-    "quaternion_from_matrix",
     "quaternion_from_rpy",
-    "transform_stamped",
 ]
 
 # Every type coordtool writes; their definitions are embedded so any viewer decodes them.
@@ -61,24 +59,6 @@ def quaternion_from_rpy(roll: float, pitch: float, yaw: float) -> tuple[float, .
     )
 
 
-def quaternion_from_matrix(R: np.ndarray) -> tuple[float, ...]:
-    """(x, y, z, w) of a (3, 3) rotation (Shepperd's method, stable near 180 degrees)."""
-    t = np.trace(R)
-    if t > 0:
-        s = 2.0 * np.sqrt(t + 1.0)
-        q = ((R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, s / 4)
-    else:
-        i = int(np.argmax(np.diag(R)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
-        v = [0.0, 0.0, 0.0]
-        v[i] = s / 4
-        v[j] = (R[j, i] + R[i, j]) / s
-        v[k] = (R[k, i] + R[i, k]) / s
-        q = (v[0], v[1], v[2], (R[k, j] - R[j, k]) / s)
-    return tuple(float(c) for c in q)
-
-
 def _xyz(v: Sequence[float] | np.ndarray) -> Message:
     return {"x": float(v[0]), "y": float(v[1]), "z": float(v[2])}
 
@@ -90,15 +70,3 @@ def _xyzw(q: Sequence[float]) -> Message:
 def pose(position: Sequence[float], rpy: Sequence[float]) -> Message:
     """geometry_msgs/Pose from a position [m] and roll, pitch, yaw [rad]."""
     return {"position": _xyz(position), "orientation": _xyzw(quaternion_from_rpy(*rpy))}
-
-
-def transform_stamped(t_ns: int, parent: str, child: str, T: np.ndarray) -> Message:
-    """geometry_msgs/TransformStamped of T_parent_child (4, 4) at t_ns [ns]."""
-    return {
-        "header": header(t_ns, parent),
-        "child_frame_id": child,
-        "transform": {
-            "translation": _xyz(T[:3, 3]),
-            "rotation": _xyzw(quaternion_from_matrix(T[:3, :3])),
-        },
-    }

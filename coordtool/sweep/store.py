@@ -104,14 +104,6 @@ class SweepStore:
         existing = sorted(self.parts_dir.glob("part-*.parquet"))
         self._next = 1 + max((int(p.stem.split("-")[1]) for p in existing), default=0)
 
-    def has_rows(self) -> bool:
-        """Whether the directory already holds sweep rows."""
-        return has_sweep_rows(self.out_dir)
-
-    def done_ids(self) -> frozenset[str]:
-        """Ids of the runs that finished ok (failed runs are run again on resume)."""
-        return finished_run_ids(self.out_dir)
-
     def append(self, rows: Sequence[SweepRow]) -> None:
         """Write finished rows as one new part file (atomically: temp file, then rename).
 

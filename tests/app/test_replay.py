@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from tests.support.cli import assert_one_line_error, run_cli
+from tests.support.data import THIRD_PARTY
 
-THIRD_PARTY = Path("/work/shared/thirdparty-logs")
 SETTINGS = ("--block", "base:0.8-1.3", "--seed", "4")
 
 

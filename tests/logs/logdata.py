@@ -28,7 +28,7 @@ def make_commands(duration_s: float = 2.0, rate_hz: float = 50.0) -> CommandStre
 def make_timeseries(
     robot: MobileManipulator, duration_s: float = 2.0, rate_hz: float = 100.0
 ) -> pd.DataFrame:
-    """A DataFrame shaped like simulate's (DESIGN.md), from robot.fk of a made-up motion."""
+    """A DataFrame shaped like simulate's (docs/formats.md), from robot.fk of a made-up motion."""
     t = np.arange(0.0, duration_s, 1.0 / rate_hz)
     n = robot.n_joints
     frames = []

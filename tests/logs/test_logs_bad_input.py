@@ -12,8 +12,8 @@ from rosbags.typesys import Stores, get_typestore
 from coordtool.errors import BadLogError, MissingTopicError
 from coordtool.logs import ReadOptions, TimeSource, read_recording
 from tests.logs.conftest import CliResult, run_subprocess
+from tests.support.data import THIRD_PARTY
 
-THIRD_PARTY = Path("/work/shared/thirdparty-logs")
 STORE = get_typestore(Stores.ROS2_HUMBLE)
 
 

@@ -9,8 +9,8 @@ import pytest
 from coordtool.logs import LogFormat, ReadOptions, Role
 from coordtool.logs.info import describe_log
 from tests.logs.conftest import run_subprocess
+from tests.support.data import THIRD_PARTY
 
-THIRD_PARTY = Path("/work/shared/thirdparty-logs")
 THIRD_PARTY_LOGS = (
     "example.bag",
     "fake_joint_state.bag",

@@ -16,8 +16,8 @@ from coordtool.logs import TimeSource, read_joint_states
 from coordtool.logs.decoders import JointSink
 from coordtool.logs.rawjoints import decode_names, parse_cdr, parse_ros1
 from coordtool.logs.timing import decide_time
+from tests.support.data import THIRD_PARTY
 
-THIRD_PARTY = Path("/work/shared/thirdparty-logs")
 STORE = get_typestore(Stores.ROS2_HUMBLE)
 JointState = STORE.types["sensor_msgs/msg/JointState"]
 Header = STORE.types["std_msgs/msg/Header"]
