@@ -136,3 +136,28 @@ def test_core_names_no_command_line_flag():
             and flag.search(node.value)
         ]
     assert not found
+
+
+def test_the_kernels_are_private_to_core():
+    """The compiled kernels are reached only through core's wrappers, nor by the tests."""
+    outside = sorted(
+        f"{src} -> {dst}"
+        for src, dsts in _imports().items()
+        for dst in dsts
+        if dst.startswith("coordtool.kernels") and _package(src) not in {"core", "kernels"}
+    )
+    assert not outside
+    tests = Path(__file__).parent
+    importing = sorted(
+        str(path.relative_to(tests))
+        for path in tests.rglob("*.py")
+        for node in ast.walk(ast.parse(path.read_text()))
+        if (
+            isinstance(node, ast.ImportFrom) and (node.module or "").startswith("coordtool.kernels")
+        )
+        or (
+            isinstance(node, ast.Import)
+            and any(a.name.startswith("coordtool.kernels") for a in node.names)
+        )
+    )
+    assert not importing

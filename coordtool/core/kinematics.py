@@ -1,8 +1,7 @@
-"""Kinematics of the nonholonomic mobile manipulator (eq. 1-10): FK, J_m, manipulability."""
+"""The mobile manipulator's kinematics: the arm (Pinocchio), FK (eq. 1-2), manipulability."""
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -12,29 +11,9 @@ from coordtool.core.compiled_arm import compiled_arm
 from coordtool.core.joints import ArmJoints
 from coordtool.core.settings import RobotConfig
 from coordtool.errors import BadConfigError
-from coordtool.kernels.control import MAX_JOINTS, manipulability_gradient_of
+from coordtool.kernels.control import MAX_JOINTS, manipulability_gradient_of, world_ee
 
-__all__ = [
-    "ArmKinematics",
-    "MobileManipulator",
-    "base_transform",
-    "integrate_arc",
-    "integrate_base",
-    "rpy_from_rotation",
-]
-
-
-def base_transform(base: np.ndarray) -> np.ndarray:
-    """T_world_base (4x4) of a planar base pose (x_b [m], y_b [m], theta_b [rad])."""
-    c, s = math.cos(base[2]), math.sin(base[2])
-    return np.array(
-        [[c, -s, 0.0, base[0]], [s, c, 0.0, base[1]], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
-    )
-
-
-def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
-    """Roll, pitch, yaw [rad] (R = Rz(yaw) Ry(pitch) Rx(roll)) of a 3x3 rotation."""
-    return np.asarray(pin.rpy.matrixToRpy(R))
+__all__ = ["MAX_JOINTS", "ArmKinematics", "MobileManipulator"]
 
 
 class ArmKinematics(NamedTuple):
@@ -175,10 +154,6 @@ class MobileManipulator:
             out.append((parent_name, frame.name, T.homogeneous))
         return out
 
-    def manipulability(self, J_a: np.ndarray) -> float:
-        """Yoshikawa manipulability sqrt(det(J_a J_a^T)) of the arm."""
-        return float(np.sqrt(max(np.linalg.det(J_a @ J_a.T), 0.0)))
-
     def manipulability_gradient(self, J_a: np.ndarray) -> tuple[float, np.ndarray]:
         """Manipulability w of the arm and its gradient dw/dq, in closed form.
 
@@ -195,98 +170,20 @@ class MobileManipulator:
         Returns:
             (w, (n,) gradient).
         """
-        grad = np.empty(J_a.shape[1])
+        grad = np.empty(np.shape(J_a)[-1])
         return manipulability_gradient_of(J_a, grad), grad
 
-    # --- base (eq. 4-9) ---------------------------------------------------------------
-    @staticmethod
-    def admissible_map(theta: float) -> np.ndarray:
-        """J_b^adm (3x2): [v, omega] -> (x_b dot, y_b dot, theta_b dot) (eq. 7, cos/sin order)."""
-        return np.array([[np.cos(theta), 0.0], [np.sin(theta), 0.0], [0.0, 1.0]])
-
-    # --- whole robot (eq. 2, 3, 10) ---------------------------------------------------
+    # --- whole robot (eq. 2) ---------------------------------------------------------
     def fk(self, base: np.ndarray, q: np.ndarray) -> np.ndarray:
         """T_world_ee (4x4): world pose of the end-effector (eq. 2).
+
+        T_world_base(base) T_base_arm T_arm_ee(q), composed by the kernel the closed loop
+        uses (`world_ee`), so the loop and this agree to the last bit.
 
         Args:
             base: (3,) base pose (x_b [m], y_b [m], theta_b [rad]) in the world.
             q: (n,) joint positions [rad].
         """
-        return base_transform(np.asarray(base, float)) @ self.T_base_arm @ self.arm(q).T_arm_ee
-
-    def base_jacobian(self, base: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """J_b = dh/d(x_b, y_b, theta_b) (6x3) of eq. 3, world-aligned twist at the end-effector."""
-        T = self.fk(base, q)
-        dx, dy = T[0, 3] - base[0], T[1, 3] - base[1]
-        J_b = np.zeros((6, 3))
-        J_b[0, 0] = J_b[1, 1] = 1.0
-        J_b[0, 2], J_b[1, 2], J_b[5, 2] = -dy, dx, 1.0
-        return J_b
-
-    def jacobian(self, base: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """J_m (6 x (2+n)) of eq. 10: u -> world-aligned end-effector twist [v; omega]."""
-        return self.whole_body(np.asarray(base, float), np.asarray(q, float))[1]
-
-    def whole_body(
-        self, base: np.ndarray, q: np.ndarray, arm: ArmKinematics | None = None
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """T_world_ee (4x4) and J_m (6 x (2+n)) from one kinematics pass.
-
-        J_m = [J_b J_b^adm J_b^u, R J_a]: the base columns in closed form, the arm columns
-        rotated from the arm base frame to the world.
-        """
-        if arm is None:
-            arm = self.arm(q)
-        T_world_arm = self.world_arm(base)
-        T = T_world_arm @ arm.T_arm_ee
-        R = T_world_arm[:3, :3]
-        c, s = math.cos(base[2]), math.sin(base[2])
-        dx, dy = T[0, 3] - base[0], T[1, 3] - base[1]
-        J = np.empty((6, self.n_u))
-        # columns [v, omega] of J_b J_b^adm (eq. 3, 7) times J_b^u (eq. 9)
-        a, b = self.half_r, self.r_over_w
-        J[:, :2] = 0.0
-        J[0, 0], J[0, 1] = a * c + b * dy, a * c - b * dy
-        J[1, 0], J[1, 1] = a * s - b * dx, a * s + b * dx
-        J[5, 0], J[5, 1] = -b, b
-        J[:3, 2:] = R @ arm.J_a[:3]
-        J[3:, 2:] = R @ arm.J_a[3:]
-        return T, J
-
-    def world_arm(self, base: np.ndarray) -> np.ndarray:
-        """T_world_arm (4x4): the arm's mounting flange in the world, for a base pose (3,)."""
-        return base_transform(base) @ self.T_base_arm
-
-
-def integrate_base(
-    base: np.ndarray, d_m: float, v_mps: float, omega_rad_s: float, dt_s: float
-) -> tuple[np.ndarray, float]:
-    """Exact motion of the unicycle (eq. 7) over dt with v and omega held.
-
-    Args:
-        base: (3,) pose (x_b, y_b, theta_b) at the start.
-        d_m: signed travelled distance at the start.
-
-    Returns:
-        ((3,) pose at the end, travelled distance at the end).
-    """
-    x, y, th = float(base[0]), float(base[1]), float(base[2])
-    x, y, th = integrate_arc(x, y, th, v_mps, omega_rad_s, dt_s)
-    return np.array([x, y, th]), d_m + v_mps * dt_s
-
-
-def integrate_arc(
-    x: float, y: float, th: float, v_mps: float, omega_rad_s: float, dt_s: float
-) -> tuple[float, float, float]:
-    """integrate_base on plain floats, for the plant's sub-steps: (x, y, theta) at the end."""
-    dth = omega_rad_s * dt_s
-    if abs(dth) > 1e-9:
-        radius = v_mps / omega_rad_s
-        return (
-            x + radius * (math.sin(th + dth) - math.sin(th)),
-            y - radius * (math.cos(th + dth) - math.cos(th)),
-            th + dth,
-        )
-    # second-order expansion of the arc: exact to rounding for tiny turns
-    mid = th + 0.5 * dth
-    return x + v_mps * dt_s * math.cos(mid), y + v_mps * dt_s * math.sin(mid), th + dth
+        T = np.empty((4, 4))
+        world_ee(T, np.ascontiguousarray(base, float), self.T_base_arm, self.arm(q).T_arm_ee)
+        return T

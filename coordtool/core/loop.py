@@ -17,7 +17,6 @@ from coordtool.core.plant import Plant
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.core.trace import ControllerTrace, TraceRecorder
 from coordtool.errors import BadConfigError
-from coordtool.kernels.control import record_row, world_ee
 
 __all__ = [
     "COMPLETE_FRACTION",
@@ -147,8 +146,9 @@ class ClosedLoop:
         length = self.path.length
         self.progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
         rec = self._rec
-        row = rec.next_row()
-        record_row(row, t, T, out.p_ref, out.R_ref, contour, lag, s_d, out.s_star, out.s_a, out.s_b)
+        row = rec.record_pose(
+            t, T, out.p_ref, out.R_ref, contour, lag, s_d, out.s_star, out.s_a, out.s_b
+        )
         rec.record(out.u, self.meas.base, self.meas.q, blocked_base, blocked_arm, self.progress)
         self.plant.step(out.u, blocked_base, blocked_arm)
         self.meas = self.plant.measure()
@@ -156,10 +156,7 @@ class ClosedLoop:
         return row
 
     def _true_pose(self) -> np.ndarray:
-        plant, robot = self.plant, self.robot
-        T = np.empty((4, 4))
-        world_ee(T, plant.base, robot.T_base_arm, robot.arm(plant.q).T_arm_ee)
-        return T
+        return self.robot.fk(self.plant.base, self.plant.q)
 
     @property
     def t_s(self) -> float:

@@ -74,9 +74,14 @@ class Plant:
         self.robot = robot
         self.settings = settings
         self.dt_s = dt_s
-        self.base = np.asarray(base, dtype=float).copy()
+        self.base = np.array(base, dtype=float)
         self.d_b = 0.0
-        self.q = np.asarray(q, dtype=float).copy()
+        self.q = np.array(q, dtype=float)
+        if self.base.shape != (3,) or self.q.shape != (robot.n_joints,):
+            raise ValueError(
+                f"Plant: base has {self.base.size} values and q has {self.q.size} values; "
+                f"expected 3 and {robot.n_joints}"
+            )
         self.wheel = np.zeros(2)  # actual wheel speeds [rad/s]
         self.qd = np.zeros(robot.n_joints)  # actual joint velocities [rad/s]
         self._normal = NormalStream(np.random.default_rng(seed))

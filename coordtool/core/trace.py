@@ -7,6 +7,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+from coordtool.kernels.control import record_row
+
 __all__ = ["ROW", "ROW_FIELDS", "ROW_WIDTH", "ControllerTrace", "TraceRecorder"]
 
 ROW_FIELDS: tuple[tuple[str, int | slice], ...] = (
@@ -93,6 +95,32 @@ class TraceRecorder:
             self._grow()
         return self.f[self.n]
 
+    def record_pose(
+        self,
+        t_s: float,
+        T: np.ndarray,
+        p_ref: np.ndarray,
+        R_ref: np.ndarray,
+        e_contour: float,
+        lag: float,
+        s_d: float,
+        s_star: float = float("nan"),
+        s_a: float = float("nan"),
+        s_b: float = float("nan"),
+    ) -> np.ndarray:
+        """Start the next step's row: time, the pose T (4, 4) against the reference.
+
+        The errors against the reference (p_ref (3,), R_ref (3, 3)) are computed here:
+        e_pos, e_yaw (wrapped to [-pi, pi)) and e_rot = |log(R_ref R^T)|; poses are kept
+        as x y z roll pitch yaw (Pinocchio's matrixToRpy). record() closes the row.
+
+        Returns:
+            (ROW_WIDTH,) the float row (see ROW).
+        """
+        row = self.next_row()
+        record_row(row, t_s, T, p_ref, R_ref, e_contour, lag, s_d, s_star, s_a, s_b)
+        return row
+
     def record(
         self,
         u: np.ndarray,
@@ -102,7 +130,7 @@ class TraceRecorder:
         blocked_arm: bool,
         progress: float,
     ) -> None:
-        """Fill the rest of the row started by next_row and close it."""
+        """Fill the rest of the row started by record_pose (or next_row) and close it."""
         n = self.n
         self.u[n] = u
         self.base[n] = base

@@ -6,6 +6,7 @@ from coordtool.kernels.path import DesiredPath
 from coordtool.kernels.plan import PlanTable
 
 MAX_JOINTS: int
+TRACE_ROW: int
 
 def world_ee(
     T_out: np.ndarray, base: np.ndarray, T_base_arm: np.ndarray, T_arm_ee: np.ndarray

@@ -7,11 +7,10 @@ from coordtool.kernels.path cimport DesiredPath
 from coordtool.kernels.plan cimport _P_A, _R_A, _TWIST, _U_A, _VEL, PlanTable
 from coordtool.kernels.dense cimport cholesky, cholesky_solve, psd_solve
 from coordtool.kernels.so3 cimport log3, mat3_mul, mat3_mul_t, mat3_t_mul, rpy
-
-cdef enum:
-    MAX_U = 34  # two wheels and up to 32 arm joints
+from coordtool.kernels.checks cimport MAX_U, need_columns, need_index, need_shape, need_size
 
 MAX_JOINTS = MAX_U - 2
+TRACE_ROW = 22  # the floats of record_row
 
 
 cdef inline void copy_rotation(const double[:, :] T, double* R) noexcept:
@@ -59,11 +58,18 @@ cdef inline void store_pose(const double* R, const double* p, double[:, ::1] T) 
 
 def world_ee(double[:, ::1] T_out, const double[::1] base, const double[:, ::1] T_base_arm,
              const double[:, :] T_arm_ee):
-    """T_world_ee = T_world_base(base) T_base_arm T_arm_ee, written into T_out (4, 4)."""
+    """T_world_ee = T_world_base(base) T_base_arm T_arm_ee, written into T_out (4, 4).
+
+    base: (3,); T_base_arm, T_arm_ee: (4, 4).
+    """
     cdef double R[9]
     cdef double p[3]
     cdef double Re[9]
     cdef double pe[3]
+    need_shape(T_out.shape[0], T_out.shape[1], 4, 4, "world_ee", "T_out")
+    need_size(base.shape[0], 3, "world_ee", "base")
+    need_shape(T_base_arm.shape[0], T_base_arm.shape[1], 4, 4, "world_ee", "T_base_arm")
+    need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "world_ee", "T_arm_ee")
     world_arm(base, T_base_arm, R, p)
     compose(R, p, T_arm_ee, Re, pe)
     store_pose(Re, pe, T_out)
@@ -183,10 +189,14 @@ cdef void weighted_resolve(double* J, int m, const double* xdot, double* u, doub
 def resolve_task(double[::1] u, const double[:, :] J, const double[::1] xdot,
                  const double[::1] u0, double damping):
     """u (m) = u0 + J^+ (xdot - J u0) for a (6, m) J: eq. 11's redundancy resolution."""
+    need_columns(J.shape[0], J.shape[1], 6, MAX_U, "resolve_task", "J")
     cdef int m = J.shape[1], i, k
     cdef double Jc[6 * MAX_U]
     cdef double x[6]
     cdef double v[MAX_U]
+    need_size(u.shape[0], m, "resolve_task", "u")
+    need_size(xdot.shape[0], 6, "resolve_task", "xdot")
+    need_size(u0.shape[0], m, "resolve_task", "u0")
     for i in range(6):
         x[i] = xdot[i]
         for k in range(m):
@@ -231,6 +241,7 @@ def task_space_command(double[::1] u, double[:, ::1] T_out, const double[:, :] J
         u0_arm: (n,) further null-space motion of the joints (the limit avoidance).
         scale: (2+n,) W^-1/2 of the weighted pseudo-inverse.
     """
+    need_columns(J_a.shape[0], J_a.shape[1], 6, MAX_U - 2, "task_space_command", "J_a")
     cdef int n = J_a.shape[1], m = n + 2, i, k
     cdef double Rw[9]
     cdef double pw[3]
@@ -241,7 +252,17 @@ def task_space_command(double[::1] u, double[:, ::1] T_out, const double[:, :] J
     cdef double Ja[6 * MAX_U]
     cdef double x[6]
     cdef double u0[MAX_U]
-    cdef double c = cos(base[2]), s = sin(base[2]), dx, dy
+    cdef double c, s, dx, dy
+    need_size(u.shape[0], m, "task_space_command", "u")
+    need_shape(T_out.shape[0], T_out.shape[1], 4, 4, "task_space_command", "T_out")
+    need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "task_space_command", "T_arm_ee")
+    need_size(base.shape[0], 3, "task_space_command", "base")
+    need_shape(T_base_arm.shape[0], T_base_arm.shape[1], 4, 4, "task_space_command",
+               "T_base_arm")
+    need_size(p_d.shape[0], 3, "task_space_command", "p_d")
+    need_shape(R_d.shape[0], R_d.shape[1], 3, 3, "task_space_command", "R_d")
+    need_size(twist.shape[0], 6, "task_space_command", "twist")
+    c, s = cos(base[2]), sin(base[2])
     world_arm(base, T_base_arm, Rw, pw)
     compose(Rw, pw, T_arm_ee, R, p)
     store_pose(R, p, T_out)
@@ -280,8 +301,10 @@ def task_space_command(double[::1] u, double[:, ::1] T_out, const double[:, :] J
 
 def manipulability_gradient_of(const double[:, :] J_a, double[::1] grad):
     """grad (n) = dw/dq of w = sqrt(det(J_a J_a^T)); returns w (both 0 at a singularity)."""
+    need_columns(J_a.shape[0], J_a.shape[1], 6, MAX_U, "manipulability_gradient_of", "J_a")
     cdef int n = J_a.shape[1], i, k
     cdef double Ja[6 * MAX_U]
+    need_size(grad.shape[0], n, "manipulability_gradient_of", "grad")
     for i in range(6):
         for k in range(n):
             Ja[i * n + k] = J_a[i, k]
@@ -338,7 +361,20 @@ def perceptive_command(double[::1] u, double[:, ::1] T_world_ee, double[::1] p_r
     cdef double alpha, sigma = 0.0, sdot, ff_b, ff_a, v, w, d
     cdef double s_star = s_b if s_b < s_a else s_a
     cdef double lead = s_star + lead_tol_m
+    cdef str where = "perceptive_command"
+    need_size(u.shape[0], n + 2, where, "u")
+    need_shape(T_world_ee.shape[0], T_world_ee.shape[1], 4, 4, where, "T_world_ee")
+    need_size(p_ref.shape[0], 3, where, "p_ref")
+    need_shape(R_ref.shape[0], R_ref.shape[1], 3, 3, where, "R_ref")
+    need_shape(J_a.shape[0], J_a.shape[1], 6, n, where, "J_a")
+    need_shape(T_a.shape[0], T_a.shape[1], 4, 4, where, "T_a")
+    need_size(q.shape[0], n, where, "q")
+    need_size(base.shape[0], 3, where, "base")
+    need_shape(T_base_arm.shape[0], T_base_arm.shape[1], 4, 4, where, "T_base_arm")
+    need_shape(J_bu_inv.shape[0], J_bu_inv.shape[1], 2, 2, where, "J_bu_inv")
     k = plan.interpolate(s_star, row, &alpha)
+    # the desired path is the plan's (node k of one is node k of the other)
+    need_index(k, desired._nodes.start, desired._nodes.n, where, "the plan's node")
     sdot = row[_U_A + n]
     if sdot > 0.0:
         sigma = min(1.0, max(0.0, (s_star - s_star_prev) / (dt * sdot)))
@@ -395,6 +431,10 @@ def record_row(double[::1] row, double t_s, const double[:, ::1] T, const double
     cdef double w[3]
     cdef double d, e2 = 0.0
     cdef int i, j
+    need_size(row.shape[0], TRACE_ROW, "record_row", "row")
+    need_shape(T.shape[0], T.shape[1], 4, 4, "record_row", "T")
+    need_size(p_ref.shape[0], 3, "record_row", "p_ref")
+    need_shape(R_ref.shape[0], R_ref.shape[1], 3, 3, "record_row", "R_ref")
     row[0] = t_s
     for i in range(3):
         row[1 + i] = T[i, 3]

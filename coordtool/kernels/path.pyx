@@ -8,6 +8,7 @@ from libc.math cimport sqrt
 from coordtool.kernels.polyline cimport Polyline, embed_pose
 from coordtool.kernels.rows cimport RowTable
 from coordtool.kernels.so3 cimport exp3, mat3_mul, slerp
+from coordtool.kernels.checks cimport need_index, need_shape, need_size
 
 cdef enum:
     _T_ARRIVE = 12  # node row: p (3) | R (9) | t_arrive | t_depart
@@ -30,6 +31,7 @@ cdef class DesiredPath:
     def __init__(self, const double[:, :] T_world_ee, double t0_s, double rho_m,
                  Py_ssize_t window_back=50, Py_ssize_t window_ahead=400):
         cdef int i, j
+        need_shape(T_world_ee.shape[0], T_world_ee.shape[1], 4, 4, "DesiredPath", "T_world_ee")
         self.rho_m, self._w_rot = rho_m, rho_m * rho_m
         for i in range(3):
             self._p[i] = T_world_ee[i, 3]
@@ -55,6 +57,7 @@ cdef class DesiredPath:
 
     cpdef bint advance(self, const double[::1] twist, double dt) except -1:
         """Integrate one step of the held twist (6,); True when a new node was added."""
+        need_size(twist.shape[0], 6, "DesiredPath.advance", "twist")
         cdef double v2 = twist[0] * twist[0] + twist[1] * twist[1] + twist[2] * twist[2]
         cdef double w2 = twist[3] * twist[3] + twist[4] * twist[4] + twist[5] * twist[5]
         cdef double ds = sqrt(v2 + self.rho_m * self.rho_m * w2) * dt
@@ -120,6 +123,7 @@ cdef class DesiredPath:
 
     def pose_at(self, Py_ssize_t k, double alpha):
         """Desired (p (3,), R (3, 3)) at fraction alpha of segment k."""
+        self._need_node(k, "DesiredPath.pose_at")
         p = np.empty(3)
         R = np.empty((3, 3))
         cdef double[::1] pv = p
@@ -132,6 +136,8 @@ cdef class DesiredPath:
         cdef double P[3]
         cdef double d, acc = 0.0
         cdef int i
+        self._need_node(k, "DesiredPath.distance_to")
+        need_size(p.shape[0], 3, "DesiredPath.distance_to", "p")
         self.position_ptr(k, alpha, P)
         for i in range(3):
             d = P[i] - p[i]
@@ -152,7 +158,12 @@ cdef class DesiredPath:
 
     cpdef double depart_time(self, Py_ssize_t k, double alpha):
         """Last time [s] the desired pose was at fraction alpha of segment k."""
+        self._need_node(k, "DesiredPath.depart_time")
         cdef double t_depart = self._nodes.at(k)[_T_DEPART]
         if alpha <= 0.0 or k + 1 >= self._nodes.n:
             return t_depart
         return t_depart + alpha * (self._nodes.at(k + 1)[_T_ARRIVE] - t_depart)
+
+    cdef int _need_node(self, Py_ssize_t k, str where) except -1:
+        """k is a node still kept."""
+        return need_index(k, self._nodes.start, self._nodes.n, where, "k")

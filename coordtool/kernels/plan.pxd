@@ -25,5 +25,6 @@ cdef class PlanTable:
     cdef double[:, ::1] _J_bu
     cdef double[::1] _qd_max, _q_min, _q_max
 
+    cdef int _need_nodes(self, str where) except -1
     cdef Py_ssize_t interpolate(self, double s, double* out, double* alpha) except -1
     cpdef void release_before(self, Py_ssize_t k)

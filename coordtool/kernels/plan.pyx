@@ -8,6 +8,7 @@ from libc.math cimport fabs, sqrt
 from coordtool.kernels.polyline cimport Polyline, Projection, embed_pose
 from coordtool.kernels.rows cimport RowTable
 from coordtool.kernels.so3 cimport slerp
+from coordtool.kernels.checks cimport MAX_U, need_shape, need_size
 
 cdef double _S_ROUNDING_M = 1e-12  # far below any physical resolution of s
 
@@ -38,6 +39,12 @@ cdef class PlanTable:
                  double w_rot, Py_ssize_t window_back, Py_ssize_t window_ahead,
                  const double[:, :] J_bu, double wheel_limit, const double[::1] qd_max,
                  const double[::1] q_min, const double[::1] q_max):
+        if not 1 <= n_joints <= MAX_U - 2:
+            raise ValueError(f"PlanTable: n_joints = {n_joints}; expected 1 to {MAX_U - 2}")
+        need_shape(J_bu.shape[0], J_bu.shape[1], 2, 2, "PlanTable", "J_bu")
+        need_size(qd_max.shape[0], n_joints, "PlanTable", "qd_max")
+        need_size(q_min.shape[0], n_joints, "PlanTable", "q_min")
+        need_size(q_max.shape[0], n_joints, "PlanTable", "q_max")
         self.n_joints = n_joints
         self._sqrt_wb0, self._sqrt_wb1 = sqrt(w_d), sqrt(w_theta)
         self._w_pos, self._w_rot = w_pos, w_rot
@@ -56,9 +63,11 @@ cdef class PlanTable:
     def append_node(self, double s, double d_b, double theta_b, const double[:, :] T_arm_ee,
                     const double[::1] q):
         """A node at progress s: base r_b = [d_b, theta_b], arm pose (4, 4) at joints q, at rest."""
-        cdef double* row = self._nodes.append_row()
         cdef Py_ssize_t i, j, n = self.n_joints
         cdef double y[12]
+        need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "PlanTable.append_node", "T_arm_ee")
+        need_size(q.shape[0], n, "PlanTable.append_node", "q")
+        cdef double* row = self._nodes.append_row()
         row[0], row[1] = d_b, theta_b
         for i in range(3):
             row[_P_A + i] = T_arm_ee[i, 3]
@@ -86,8 +95,13 @@ cdef class PlanTable:
         Returns:
             (v [m/s], omega [rad/s]) of the base.
         """
-        cdef double* row = self._nodes.at(self._nodes.n - 1)
         cdef Py_ssize_t n = self.n_joints, i, k
+        cdef str where = "PlanTable.set_last_motion"
+        self._need_nodes(where)
+        need_size(u.shape[0], n + 2, where, "u")
+        need_shape(J_a.shape[0], J_a.shape[1], 6, n, where, "J_a")
+        need_size(q.shape[0], n, where, "q")
+        cdef double* row = self._nodes.at(self._nodes.n - 1)
         cdef double acc, ratio, ul = u[0], ur = u[1], qk
         cdef double[:, ::1] J_bu = self._J_bu
         cdef double[::1] qd_max = self._qd_max, q_min = self._q_min, q_max = self._q_max
@@ -120,6 +134,7 @@ cdef class PlanTable:
     def project_base(self, double d_b, double theta_b, Py_ssize_t k_prev):
         """s_b = argmin_s (r_b^d(s) - r_b)^T W_b (r_b^d(s) - r_b), windowed."""
         cdef double y[2]
+        self._need_nodes("PlanTable.project_base")
         y[0], y[1] = self._sqrt_wb0 * d_b, self._sqrt_wb1 * theta_b
         return self.base_line.project_ptr(y, k_prev, 1e-12)
 
@@ -129,6 +144,8 @@ cdef class PlanTable:
         cdef double R[9]
         cdef double y[12]
         cdef int i, j
+        self._need_nodes("PlanTable.project_arm")
+        need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "PlanTable.project_arm", "T_arm_ee")
         for i in range(3):
             p[i] = T_arm_ee[i, 3]
             for j in range(3):
@@ -142,6 +159,11 @@ cdef class PlanTable:
         self.base_line.release_before(k)
         self.arm_line.release_before(k)
 
+    cdef int _need_nodes(self, str where) except -1:
+        if self._nodes.n == 0:
+            raise ValueError(f"{where}: the plan has no node yet")
+        return 0
+
     cdef Py_ssize_t interpolate(self, double s, double* out, double* alpha) except -1:
         """The plan at progress s into out (a node row); returns k, sets alpha.
 
@@ -150,6 +172,7 @@ cdef class PlanTable:
         """
         cdef Py_ssize_t k, n = self.n_joints, i
         cdef double a
+        self._need_nodes("PlanTable.interpolate")
         k, a = self.base_line.locate(s)
         # a point within rounding of the segment's end is at the next node, whose
         # feed-forward (zero at the plan's end) applies, not the segment's

@@ -3,6 +3,8 @@
 
 from libc.math cimport cos, fabs, sin
 
+from coordtool.kernels.checks cimport need_size
+
 
 cdef inline void arc(double* x, double* y, double* th, double v, double omega,
                      double dt) noexcept nogil:
@@ -43,6 +45,10 @@ cdef class BaseLag:
     def __init__(self, double[::1] base, double[::1] wheel, double wheel_limit, double half_r,
                  double turn, double mean_b, double decay_b, double h, int n_sub, double dt,
                  bint ideal):
+        need_size(base.shape[0], 3, "BaseLag", "base")
+        need_size(wheel.shape[0], 2, "BaseLag", "wheel")
+        if n_sub < 1:
+            raise ValueError(f"BaseLag: n_sub = {n_sub}; expected >= 1")
         self.base, self.wheel = base, wheel
         self.wheel_limit, self.half_r, self.turn = wheel_limit, half_r, turn
         self.mean_b, self.decay_b, self.h, self.n_sub = mean_b, decay_b, h, n_sub
@@ -50,6 +56,8 @@ cdef class BaseLag:
 
     def step(self, const double[::1] u_cmd, double v_scale, double w_scale, double d_b):
         """One period under the wheel command u_cmd[0:2] and slip factors; returns d_b."""
+        if u_cmd.shape[0] < 2:
+            raise ValueError(f"BaseLag.step: u_cmd has {u_cmd.shape[0]} values; expected >= 2")
         cdef double ul = u_cmd[0], ur = u_cmd[1]
         cdef double ratio = max(fabs(ul), fabs(ur)) / self.wheel_limit
         cdef double x = self.base[0], y = self.base[1], th = self.base[2]
@@ -78,6 +86,7 @@ cdef class BaseLag:
 
 def arc_step(double[::1] base, double v, double omega, double dt):
     """One exact unicycle arc of the base pose (3,) in place."""
+    need_size(base.shape[0], 3, "arc_step", "base")
     cdef double x = base[0], y = base[1], th = base[2]
     arc(&x, &y, &th, v, omega, dt)
     base[0], base[1], base[2] = x, y, th
@@ -101,6 +110,11 @@ cdef class ArmLag:
     def __init__(self, double[::1] q, double[::1] qd, const double[::1] qd_max,
                  const double[::1] q_min, const double[::1] q_max, double dt, double gain,
                  double decay, bint ideal):
+        cdef Py_ssize_t n = q.shape[0]
+        need_size(qd.shape[0], n, "ArmLag", "qd")
+        need_size(qd_max.shape[0], n, "ArmLag", "qd_max")
+        need_size(q_min.shape[0], n, "ArmLag", "q_min")
+        need_size(q_max.shape[0], n, "ArmLag", "q_max")
         self.q, self.qd, self.qd_max, self.q_min, self.q_max = q, qd, qd_max, q_min, q_max
         self.dt, self.gain, self.decay, self.ideal = dt, gain, decay, ideal
 
@@ -112,6 +126,11 @@ cdef class ArmLag:
         """
         cdef Py_ssize_t n = self.q.shape[0], i
         cdef double ratio = 0.0, r, u, qi
+        if offset < 0 or u_cmd.shape[0] != offset + n:
+            raise ValueError(
+                f"ArmLag.step: u_cmd has {u_cmd.shape[0]} values and offset {offset}; "
+                f"expected offset >= 0 and {n} joint commands after it"
+            )
         for i in range(n):
             r = fabs(u_cmd[offset + i]) / self.qd_max[i]
             if r > ratio:

@@ -6,6 +6,7 @@ import numpy as np
 from libc.math cimport sqrt
 
 from coordtool.kernels.rows cimport RowTable
+from coordtool.kernels.checks cimport need_index, need_shape, need_size
 
 
 cdef class Projection:
@@ -28,6 +29,11 @@ cdef class Polyline:
     """
 
     def __init__(self, Py_ssize_t width, Py_ssize_t window_back, Py_ssize_t window_ahead):
+        if width < 1 or window_back < 0 or window_ahead < 0:
+            raise ValueError(
+                f"Polyline: width {width}, window_back {window_back}, window_ahead "
+                f"{window_ahead}; expected width >= 1 and windows >= 0"
+            )
         self.width, self.window_back, self.window_ahead = width, window_back, window_ahead
         # row i of _d and _dd is segment i -> i + 1, filled when node i + 1 arrives
         self._s = RowTable(1)
@@ -61,17 +67,8 @@ cdef class Polyline:
 
     def append(self, double s, const double[::1] y):
         """Append a node at progress s (non-decreasing) with weighted coordinates y."""
+        need_size(y.shape[0], self.width, "Polyline.append", "y")
         self.append_ptr(s, &y[0])
-
-    def append_pose(self, double s, const double[:] p, const double[:, :] R,
-                    double w_pos, double w_rot):
-        """append() of the pose (p (3,), R (3, 3)) embedded as by pose_embedding."""
-        cdef double buf[12]
-        cdef double P[3]
-        cdef double M[9]
-        _pose_arrays(p, R, P, M)
-        embed_pose(P, M, w_pos, w_rot, buf)
-        self.append_ptr(s, buf)
 
     cpdef void release_before(self, Py_ssize_t k):
         """Nodes before global index k will not be asked for again and may be dropped."""
@@ -109,6 +106,8 @@ cdef class Polyline:
         cdef double* yi
         cdef double* di
         cdef double* ddi
+        if n_seg < 0:
+            raise ValueError("Polyline.project: the polyline has no node")
         if n_seg == 0:
             d2 = 0.0
             yi = self._y.at(0)
@@ -116,6 +115,8 @@ cdef class Polyline:
                 e = yi[j] - y[j]
                 d2 += e * e
             return Projection(0, 0.0, self._s.at(0)[0], d2)
+        # a previous projection is a segment: a window beyond the last would read past it
+        need_index(k_prev, 0, n_seg, "Polyline.project", "k_prev")
         # released nodes are not searched: a window that would start before them starts
         # at the first kept segment
         lo = max(self._s.start, k_prev - self.window_back)
@@ -160,6 +161,7 @@ cdef class Polyline:
             y: (width,) weighted coordinates of the measured output.
             k_prev: segment of the previous projection.
         """
+        need_size(y.shape[0], self.width, "Polyline.project", "y")
         return self.project_ptr(&y[0], k_prev, tie_tol)
 
     def project_pose(self, const double[:] p, const double[:, :] R, double w_pos,
@@ -168,7 +170,7 @@ cdef class Polyline:
         cdef double buf[12]
         cdef double P[3]
         cdef double M[9]
-        _pose_arrays(p, R, P, M)
+        _pose_arrays(p, R, P, M, self.width, "Polyline.project_pose")
         embed_pose(P, M, w_pos, w_rot, buf)
         return self.project_ptr(buf, k_prev, 1e-12)
 
@@ -179,9 +181,10 @@ cdef class Polyline:
         cdef double P[3]
         cdef double M[9]
         cdef double e, d2 = 0.0
-        cdef double* yk = self._y.at(k)
         cdef Py_ssize_t j
-        _pose_arrays(p, R, P, M)
+        _pose_arrays(p, R, P, M, self.width, "Polyline.node_dist2")
+        need_index(k, self._y.start, self._y.n, "Polyline.node_dist2", "k")
+        cdef double* yk = self._y.at(k)
         embed_pose(P, M, w_pos, w_rot, buf)
         for j in range(self.width):
             e = buf[j] - yk[j]
@@ -193,6 +196,8 @@ cdef class Polyline:
         cdef RowTable S = self._s
         cdef Py_ssize_t first = S.start, last = S.n - 1, lo, hi, mid, k
         cdef double span, s_k
+        if last < 0:
+            raise ValueError("Polyline.locate: the polyline has no node")
         if last == first or s <= S.at(first)[0]:
             return first, 0.0
         if s >= S.at(last)[0]:
@@ -211,6 +216,7 @@ cdef class Polyline:
 
     cpdef double s_at(self, Py_ssize_t k):
         """Progress of node k (global index)."""
+        need_index(k, self._s.start, self._s.n, "Polyline.s_at", "k")
         return self._s.at(k)[0]
 
 
@@ -238,9 +244,14 @@ cdef inline void _terms12(const double* y, const double* yi, const double* di, d
     num[0], rr[0] = (a0 + a1) + (a2 + a3), (b0 + b1) + (b2 + b3)
 
 
-cdef inline void _pose_arrays(const double[:] p, const double[:, :] R, double* P,
-                              double* M) noexcept:
+cdef inline int _pose_arrays(const double[:] p, const double[:, :] R, double* P, double* M,
+                             Py_ssize_t width, str where) except -1:
+    """p (3,) and R (3, 3) into P, M, for a polyline of poses (width 12)."""
     cdef int i, j
+    if width != 12:
+        raise ValueError(f"{where}: a polyline of width {width} holds no poses (width 12)")
+    need_size(p.shape[0], 3, where, "p")
+    need_shape(R.shape[0], R.shape[1], 3, 3, where, "R")
     for i in range(3):
         P[i] = p[i]
         for j in range(3):

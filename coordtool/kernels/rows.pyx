@@ -19,6 +19,8 @@ cdef class RowTable:
         self._ptrs_cap = 0
 
     def __init__(self, Py_ssize_t width):
+        if width < 1:
+            raise ValueError(f"RowTable: width {width}; expected >= 1")
         self.width = width
         self.start = self.n = self.keep = 0
         self._blocks = []
@@ -57,6 +59,8 @@ cdef class RowTable:
 
     def append(self, const double[::1] row):
         """Append one row of `width` values."""
+        if row.shape[0] != self.width:
+            raise ValueError(f"RowTable.append: row has {row.shape[0]} values; expected {self.width}")
         cdef double* out = self.append_row()
         cdef Py_ssize_t j
         for j in range(self.width):

@@ -6,15 +6,14 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from coordtool.core.commands import BlockTarget
 from coordtool.core.contour import PathTracker
 from coordtool.core.control.reference import DesiredPath
-from coordtool.core.kinematics import MobileManipulator, rpy_from_rotation
+from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import COMPLETE_FRACTION, REST_SPEED_MPS, SimInputs
 from coordtool.core.settings import ControllerSettings
-from coordtool.core.trace import ROW, ControllerTrace, TraceRecorder
+from coordtool.core.trace import ControllerTrace, TraceRecorder
 
 __all__ = ["RECORDED", "MeasuredMotion", "recorded_trace"]
 
@@ -92,15 +91,7 @@ def recorded_trace(
         contour, s_ee, lag = tracker.update(p, R, t)
         length = path.length
         progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
-        row = rec.next_row()
-        pose, pose_ref = row[ROW["pose"]], row[ROW["pose_ref"]]  # views into the row
-        row[ROW["t_s"]] = t
-        pose[:3], pose[3:] = p, rpy_from_rotation(R)
-        pose_ref[:3], pose_ref[3:] = p_d, rpy_from_rotation(R_d)
-        row[ROW["e_pos"]] = np.linalg.norm(p_d - p)
-        row[ROW["e_yaw"]] = (pose_ref[5] - pose[5] + np.pi) % (2 * np.pi) - np.pi
-        row[ROW["e_rot"]] = np.linalg.norm(pin.log3(R_d @ R.T))
-        row[ROW["e_contour"]], row[ROW["lag"]], row[ROW["s_d"]] = contour, lag, s_d
+        rec.record_pose(t, T, p_d, R_d, contour, lag, s_d)
         blocked = [any(e.active(t) for e in blocks[b]) for b in BlockTarget]
         rec.record(u[k], base[k], q[k], blocked[0], blocked[1], progress)
         speed = math.nan if p_prev is None else float(np.linalg.norm(p - p_prev)) / dt

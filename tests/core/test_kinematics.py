@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from coordtool.core.kinematics import MobileManipulator, base_transform, integrate_base
+from coordtool.core.control.traditional import task_space_command
+from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.plant import Plant
+from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError
 from coordtool.settings.robot import load_robot
 
@@ -21,59 +25,86 @@ def _random_states(robot: MobileManipulator, n: int, seed: int = 1):
         yield base, q
 
 
-def _fd_twist(
-    robot: MobileManipulator, base: np.ndarray, q: np.ndarray, u: np.ndarray, h: float = 1e-6
-) -> np.ndarray:
-    """End-effector twist of motor velocities u by central differences of fk along the motion.
+def _arc(base: np.ndarray, v: float, w: float, t: float) -> np.ndarray:
+    """The unicycle's exact motion over t with v, w held (eq. 7 integrated in closed form)."""
+    x, y, th = base
+    if abs(w * t) < 1e-9:  # the chord along the mean heading: exact to O((w t)^3)
+        mid = th + 0.5 * w * t
+        return np.array([x + v * t * np.cos(mid), y + v * t * np.sin(mid), th + w * t])
+    r = v / w
+    return np.array(
+        [
+            x + r * (np.sin(th + w * t) - np.sin(th)),
+            y - r * (np.cos(th + w * t) - np.cos(th)),
+            th + w * t,
+        ]
+    )
 
-    The base moves along its admissible arc (forward and backward in time), the arm by q +- u h;
-    the angular part is the world-frame rotation vector of R(+h) R(-h)^T / 2h.
+
+def _base_transform(base: np.ndarray) -> np.ndarray:
+    c, s = np.cos(base[2]), np.sin(base[2])
+    return np.array([[c, -s, 0, base[0]], [s, c, 0, base[1]], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+
+
+def _fk(robot: MobileManipulator, base: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Eq. 2 in numpy: T_world_base T_base_arm T_arm_ee (Pinocchio's forward kinematics)."""
+    model = robot.model
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    T_arm_ee = data.oMf[model.getFrameId(robot.config.ee_frame)].homogeneous
+    return _base_transform(base) @ robot.T_base_arm @ T_arm_ee
+
+
+def _fd_jacobian(robot: MobileManipulator, base: np.ndarray, q: np.ndarray, h: float = 1e-6):
+    """J_m (eq. 10) by central differences of numpy's FK along each motor's motion.
+
+    The base moves along its admissible arc (forward and backward in time), the arm by
+    q +- e_i h; the angular part is the world-frame rotation vector of R(+h) R(-h)^T / 2h.
     """
-    v, w = robot.J_bu @ u[:2]
-    base_p, _ = integrate_base(base, 0.0, v, w, h)
-    base_m, _ = integrate_base(base, 0.0, -v, -w, h)
-    T_p = robot.fk(base_p, q + u[2:] * h)
-    T_m = robot.fk(base_m, q - u[2:] * h)
-    lin = (T_p[:3, 3] - T_m[:3, 3]) / (2 * h)
-    ang = pin.log3(T_p[:3, :3] @ T_m[:3, :3].T) / (2 * h)
-    return np.concatenate([lin, ang])
+    J = np.empty((6, robot.n_u))
+    for i in range(robot.n_u):
+        u = np.zeros(robot.n_u)
+        u[i] = 1.0
+        v, w = robot.J_bu @ u[:2]
+        T_p = _fk(robot, _arc(base, v, w, h), q + u[2:] * h)
+        T_m = _fk(robot, _arc(base, -v, -w, h), q - u[2:] * h)
+        J[:3, i] = (T_p[:3, 3] - T_m[:3, 3]) / (2 * h)
+        J[3:, i] = pin.log3(T_p[:3, :3] @ T_m[:3, :3].T) / (2 * h)
+    return J
 
 
-def test_jacobian_matches_central_differences_at_50_configurations(robot):
+def test_the_controllers_jacobian_is_eq_10_by_finite_differences(robot):
+    """The traditional command at its own reference (no pose error), without damping or
+    secondary task, is J_m^+ twist (eq. 11-12): the pseudo-inverse of the J_m that the
+    kernel forms, against the finite-difference J_m, at 50 configurations."""
+    settings = dataclasses.replace(ControllerSettings(), k_null=0.0, damping=0.0)
+    rng = np.random.default_rng(5)
     worst = 0.0
     for base, q in _random_states(robot, 50):
-        J = robot.jacobian(base, q)
-        assert J.shape == (6, 9)
-        for i in range(9):
-            e = np.zeros(9)
-            e[i] = 1.0
-            worst = max(worst, np.abs(J[:, i] - _fd_twist(robot, base, q, e)).max())
-    assert worst < 1e-6
+        twist = rng.normal(size=6)
+        T = _fk(robot, base, q)
+        u, T_kernel = task_space_command(
+            robot, settings, base, q, robot.arm(q), T[:3, 3].copy(), T[:3, :3].copy(), twist
+        )
+        assert np.allclose(T_kernel, T, atol=1e-12)
+        expected = np.linalg.pinv(_fd_jacobian(robot, base, q)) @ twist
+        worst = max(worst, np.abs(u - expected).max() / max(1.0, np.abs(expected).max()))
+    assert worst < 1e-5
 
 
-def test_base_columns_never_move_the_base_sideways(robot):
-    """Eq. 4: xdot_b sin(theta) - ydot_b cos(theta) = 0 for any wheel speeds."""
+def test_the_base_moves_along_its_heading(robot):
+    """Eq. 4: xdot_b sin(theta) - ydot_b cos(theta) = 0 for any wheel speeds. Over a step
+    along an exact arc the chord lies along the mean heading."""
     rng = np.random.default_rng(2)
     for base, _ in _random_states(robot, 20):
-        u_b = rng.normal(size=2)
-        xdot, ydot, _ = robot.admissible_map(base[2]) @ robot.J_bu @ u_b
-        assert abs(xdot * np.sin(base[2]) - ydot * np.cos(base[2])) < 1e-12
-
-
-def test_jacobian_is_the_product_of_eq_10(robot):
-    """J_m = [J_b J_b^adm J_b^u, J_a] with J_b from finite differences of fk in (x, y, theta)."""
-    for base, q in _random_states(robot, 10, seed=3):
-        h = 1e-6
-        J_b = np.zeros((6, 3))
-        for i in range(3):
-            d = np.zeros(3)
-            d[i] = h
-            T_p, T_m = robot.fk(base + d, q), robot.fk(base - d, q)
-            J_b[:3, i] = (T_p[:3, 3] - T_m[:3, 3]) / (2 * h)
-            J_b[3:, i] = pin.log3(T_p[:3, :3] @ T_m[:3, :3].T) / (2 * h)
-        assert np.abs(J_b - robot.base_jacobian(base, q)).max() < 1e-7
-        J_m = robot.jacobian(base, q)
-        assert np.abs(J_m[:, :2] - J_b @ robot.admissible_map(base[2]) @ robot.J_bu).max() < 1e-7
+        plant = Plant(robot, PlantSettings(ideal=True), base, robot.home, 0.01, seed=0)
+        u = np.zeros(robot.n_u)
+        u[:2] = rng.normal(size=2)
+        plant.step(u, False, False)
+        dx, dy = plant.base[:2] - base[:2]
+        mid = 0.5 * (base[2] + plant.base[2])
+        assert abs(dx * np.sin(mid) - dy * np.cos(mid)) < 1e-15
+        assert np.allclose(plant.base, _arc(base, *(robot.J_bu @ u[:2]), 0.01), atol=1e-14)
 
 
 def test_wheel_map_closed_form(robot):
@@ -84,19 +115,20 @@ def test_wheel_map_closed_form(robot):
     assert v == pytest.approx(0.0) and w == pytest.approx(2 * r / W)
 
 
+def _manipulability(robot: MobileManipulator, q: np.ndarray) -> float:
+    J = robot.arm(q).J_a
+    return float(np.sqrt(np.linalg.det(J @ J.T)))
+
+
 def test_manipulability_gradient_matches_finite_differences(robot):
     worst = 0.0
     for _, q in _random_states(robot, 30, seed=4):
         w, grad = robot.manipulability_gradient(robot.arm(q).J_a)
-        assert w == pytest.approx(robot.manipulability(robot.arm(q).J_a))
+        assert w == pytest.approx(_manipulability(robot, q))
         h = 1e-6
         fd = np.array(
             [
-                (
-                    robot.manipulability(robot.arm(q + h * e).J_a)
-                    - robot.manipulability(robot.arm(q - h * e).J_a)
-                )
-                / (2 * h)
+                (_manipulability(robot, q + h * e) - _manipulability(robot, q - h * e)) / (2 * h)
                 for e in np.eye(robot.n_joints)
             ]
         )
@@ -104,26 +136,16 @@ def test_manipulability_gradient_matches_finite_differences(robot):
     assert worst < 1e-6
 
 
-def test_integrate_base_is_the_exact_arc():
-    """A constant (v, omega) for time t traces a circle of radius v / omega."""
-    base, d = integrate_base(np.array([1.0, 2.0, 0.3]), 0.5, 0.4, 0.8, 2.0)
-    r = 0.4 / 0.8
-    centre = np.array([1.0, 2.0]) + r * np.array([-np.sin(0.3), np.cos(0.3)])
-    assert np.linalg.norm(base[:2] - centre) == pytest.approx(r)
-    assert base[2] == pytest.approx(0.3 + 1.6)
-    assert d == pytest.approx(0.5 + 0.8)
-    # many small steps agree with one big one
-    b, dd = np.array([1.0, 2.0, 0.3]), 0.5
-    for _ in range(1000):
-        b, dd = integrate_base(b, dd, 0.4, 0.8, 0.002)
-    assert np.abs(b - base).max() < 1e-9
+def test_manipulability_gradient_is_zero_at_a_singularity(robot):
+    J = np.zeros((6, 7))
+    J[:5, :5] = np.eye(5)
+    w, grad = robot.manipulability_gradient(J)
+    assert w == 0.0 and not grad.any()
 
 
 def test_fk_composes_base_mount_and_arm(robot):
-    base = np.array([0.5, -1.0, 0.7])
-    T = robot.fk(base, robot.home)
-    expected = base_transform(base) @ robot.T_base_arm @ robot.arm(robot.home).T_arm_ee
-    assert np.allclose(T, expected)
+    for base, q in _random_states(robot, 10, seed=6):
+        assert np.allclose(robot.fk(base, q), _fk(robot, base, q), atol=1e-12)
     # the home posture has the end-effector in front of the robot, above the base
     T0 = robot.fk(np.zeros(3), robot.home)
     assert T0[0, 3] > 0.4 and T0[2, 3] > 0.6
@@ -143,9 +165,8 @@ def _write_robot(tmp_path: Path, **changes: str) -> Path:
 
 def test_user_robot_file_loads_like_the_default(tmp_path, robot):
     other = load_robot(_write_robot(tmp_path))
-    assert np.allclose(
-        other.jacobian(np.zeros(3), other.home), robot.jacobian(np.zeros(3), robot.home)
-    )
+    assert np.array_equal(other.fk(np.zeros(3), other.home), robot.fk(np.zeros(3), robot.home))
+    assert np.array_equal(other.arm(other.home).J_a, robot.arm(robot.home).J_a)
 
 
 @pytest.mark.parametrize(
@@ -172,7 +193,7 @@ def test_robot_file_that_is_not_toml(tmp_path):
 
 def test_an_arm_beyond_the_kernels_joint_count_is_a_clear_error(tmp_path):
     """The compiled kernels hold the arm in fixed-size buffers (MAX_JOINTS joints)."""
-    from coordtool.kernels.control import MAX_JOINTS
+    from coordtool.core.kinematics import MAX_JOINTS
 
     n = MAX_JOINTS + 1
     links = "".join(f'  <link name="l{i}"/>\n' for i in range(n + 1))

@@ -123,3 +123,67 @@ def test_normal_draws_in_blocks_are_the_one_at_a_time_sequence():
     stream = NormalStream(np.random.default_rng(7), block=100)
     for want in expected:
         assert np.array_equal(stream.take(want.size), want)
+
+
+def _arc(x: float, y: float, th: float, v: float, w: float, t: float):
+    """The unicycle's exact motion over t with v, w held, in closed form."""
+    if abs(w * t) < 1e-9:  # the chord along the mean heading: exact to O((w t)^3)
+        mid = th + 0.5 * w * t
+        return x + v * t * np.cos(mid), y + v * t * np.sin(mid), th + w * t
+    return (
+        x + v / w * (np.sin(th + w * t) - np.sin(th)),
+        y - v / w * (np.cos(th + w * t) - np.cos(th)),
+        th + w * t,
+    )
+
+
+@pytest.mark.parametrize("omega", [0.0, 1e-12, 0.3, -2.0])
+def test_base_sub_steps_are_exact_arcs_of_the_mean_wheel_speeds(robot, omega):
+    """Lagged wheels from a moving start, with slip: the same recursion written out."""
+    s = PlantSettings(tau_base_s=0.5, turning_efficiency=0.8, slip_v_std=0.02, slip_omega_std=0.05)
+    plant = Plant(robot, s, np.array([0.3, -0.2, 0.7]), robot.home, 0.01, seed=7)
+    plant.wheel[:] = (0.2, -0.1)  # in place: the plant integrates this array
+    plant.d_b = 0.5
+    half_r, turn = robot.wheel_radius / 2, 0.8 * robot.wheel_radius / robot.track_width
+    ul, ur = 1.0, 1.0 + omega / turn
+    plant.step(np.concatenate(([ul, ur], np.zeros(robot.n_joints))), False, False)
+    e_v, e_w = np.random.default_rng(7).standard_normal(2)  # the plant's first two draws
+    h, tau = 0.01 / s.substeps, 0.5
+    decay = np.exp(-h / tau)
+    mean = tau / h * (1 - decay)  # mean of the decay over a sub-step
+    x, y, th, d, wl, wr = 0.3, -0.2, 0.7, 0.5, 0.2, -0.1
+    for _ in range(s.substeps):
+        ml, mr = ul + (wl - ul) * mean, ur + (wr - ur) * mean
+        wl, wr = ul + (wl - ul) * decay, ur + (wr - ur) * decay
+        v = half_r * (ml + mr) * (1 + 0.02 * e_v)
+        w = turn * (mr - ml) * (1 + 0.05 * e_w)
+        x, y, th = _arc(x, y, th, v, w, h)
+        d += v * h
+    assert np.allclose(plant.base, [x, y, th], atol=1e-14)
+    assert plant.d_b == pytest.approx(d, abs=1e-14)
+    assert np.allclose(plant.wheel, [wl, wr], atol=1e-14)
+
+
+def test_the_ideal_base_saturates_uniformly_and_moves_along_one_arc(robot):
+    plant = Plant(robot, PlantSettings(ideal=True), np.zeros(3), robot.home, 0.01, seed=0)
+    limit = robot.wheel_speed_limit
+    u = np.zeros(robot.n_u)
+    u[:2] = (2 * limit, 1.5 * limit)  # ratio 2: wheels (limit, 0.75 limit)
+    plant.step(u, False, False)
+    assert np.allclose(plant.wheel, [limit, 0.75 * limit])
+    v, w = robot.J_bu @ plant.wheel
+    assert np.allclose(plant.base, _arc(0.0, 0.0, 0.0, v, w, 0.01), atol=1e-15)
+    assert plant.d_b == pytest.approx(v * 0.01)
+
+
+def test_the_arm_saturates_uniformly_and_stops_at_its_limits(robot):
+    q0 = robot.home.copy()
+    q0[1] = robot.q_max[1] - 0.005
+    plant = Plant(robot, PlantSettings(ideal=True), np.zeros(3), q0, 0.01, seed=0)
+    u = np.zeros(robot.n_u)
+    u[2:4] = 3 * robot.qd_max[:2]  # ratio 3: scaled to the limits
+    plant.step(u, False, False)
+    assert plant.qd[0] == pytest.approx(robot.qd_max[0])
+    assert plant.q[0] == pytest.approx(q0[0] + 0.01 * robot.qd_max[0])
+    assert plant.q[1] == robot.q_max[1] and plant.qd[1] == 0.0  # hit the upper limit
+    assert np.array_equal(plant.q[2:], q0[2:])

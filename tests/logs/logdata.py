@@ -6,9 +6,10 @@ from collections.abc import Iterable
 
 import numpy as np
 import pandas as pd
+import pinocchio as pin
 
 from coordtool.core.commands import CommandStream
-from coordtool.core.kinematics import MobileManipulator, rpy_from_rotation
+from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.trace import ControllerTrace
 from coordtool.results.schema import POSE
 
@@ -45,7 +46,7 @@ def make_timeseries(
         ee = np.empty((t.size, 6))
         for k in range(t.size):
             T = robot.fk(np.array([x[k], y[k], theta[k]]), q[k])
-            ee[k, :3], ee[k, 3:] = T[:3, 3], rpy_from_rotation(T[:3, :3])
+            ee[k, :3], ee[k, 3:] = T[:3, 3], pin.rpy.matrixToRpy(T[:3, :3])
         ee_d = ee + 0.01
         cols: dict[str, object] = {"controller": name, "t": t}
         for i, key in enumerate(("x", "y", "z", "roll", "pitch", "yaw")):

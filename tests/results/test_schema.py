@@ -11,7 +11,6 @@ import pyarrow.parquet as pq
 import pytest
 
 from coordtool.core.trace import ROW, ROW_FIELDS, ROW_WIDTH, ControllerTrace, TraceRecorder
-from coordtool.kernels.control import record_row
 from coordtool.results.directory import run, write_result_dir
 from coordtool.results.load import load_run
 from coordtool.results.model import ControllerSeries
@@ -52,10 +51,10 @@ def test_the_row_layout_covers_the_row_once():
 
 
 def test_the_kernel_fills_the_row_as_row_fields_say():
-    row = np.full(ROW_WIDTH, np.nan)
     T = np.eye(4)
     T[:3, 3] = (1.0, 2.0, 3.0)
-    record_row(row, 7.5, T, np.array([1.0, 2.0, 5.0]), np.eye(3), 0.1, 0.2, 0.3, 0.4, 0.5, 0.6)
+    rec = TraceRecorder(1, N_JOINTS)
+    row = rec.record_pose(7.5, T, np.array([1.0, 2.0, 5.0]), np.eye(3), 0.1, 0.2, 0.3, 0.4, 0.5, 0.6)
     assert row[ROW["t_s"]] == 7.5
     np.testing.assert_array_equal(row[ROW["pose"]][:3], [1.0, 2.0, 3.0])
     assert row[ROW["e_pos"]] == pytest.approx(2.0)  # |p_ref - p| = |(0, 0, 2)|

@@ -6,7 +6,7 @@ import numpy as np
 
 from coordtool.core.control.base import RELEASE_BEHIND, ControlOutput
 from coordtool.core.control.plan import MotionPlan
-from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.kinematics import ArmKinematics, MobileManipulator
 from coordtool.core.limits import LimitGuard, pinv_scale
 from coordtool.core.settings import ControllerSettings
 from coordtool.core.state import Measurement
@@ -63,13 +63,26 @@ class PerceptiveController:
 
     def step(self, twist: np.ndarray, meas: Measurement, dt_s: float) -> ControlOutput:
         """Extend the plan by the new command, locate s* from the measurement, apply eq. 16."""
-        plan, robot, settings = self.plan, self.robot, self.settings
+        plan = self.plan
         # s* for this instant uses the plan up to the newest command, never beyond it.
         plan.extend(twist, dt_s)
-        arm = robot.arm(meas.q)
+        arm = self.robot.arm(meas.q)
         proj_b = plan.project_base(meas, self._k_b)
         proj_a = plan.project_arm(arm.T_arm_ee, self._k_a)
         self._k_b, self._k_a = proj_b.k, proj_a.k
+        return self.command(meas, arm, proj_b.s, proj_a.s, dt_s)
+
+    def command(
+        self, meas: Measurement, arm: ArmKinematics, s_b: float, s_a: float, dt_s: float
+    ) -> ControlOutput:
+        """Eq. 16 at s* = min(s_b, s_a) for the measurement and its arm kinematics.
+
+        Args:
+            meas: the measurement; arm: robot.arm(meas.q).
+            s_b, s_a: the projections of the measured base and arm on the plan (eq. 15).
+            dt_s: control period [s] (sigma is the pace of s* over it).
+        """
+        plan, robot, settings = self.plan, self.robot, self.settings
         u = np.empty(robot.n_u)
         T_world_ee = np.empty((4, 4))
         p_ref = np.empty(3)
@@ -81,8 +94,8 @@ class PerceptiveController:
             R_ref,
             plan.table,
             plan.desired,
-            proj_b.s,
-            proj_a.s,
+            s_b,
+            s_a,
             self._s_star,
             dt_s,
             arm.J_a,
@@ -108,8 +121,8 @@ class PerceptiveController:
             R_ref=R_ref,
             T_world_ee=T_world_ee,
             s_star=self._s_star,
-            s_b=proj_b.s,
-            s_a=proj_a.s,
+            s_b=s_b,
+            s_a=s_a,
         )
 
     def release_before(self, k: int) -> None:

@@ -1,4 +1,4 @@
-"""Redundancy resolution (eq. 11): the compiled damped solve, shapes checked."""
+"""Redundancy resolution (eq. 11): the compiled damped solve the controllers run."""
 
 from __future__ import annotations
 
@@ -20,13 +20,11 @@ def resolve(J: np.ndarray, xdot: np.ndarray, u0: np.ndarray, damping: float) -> 
         xdot: (6,) desired task velocity.
         u0: (n,) secondary-task velocity, projected into the null space of J.
         damping: damping of the pseudo-inverse (0 for Moore-Penrose).
+
+    Raises:
+        ValueError: the shapes do not fit (checked by the kernel).
     """
     J = np.ascontiguousarray(J, float)
-    if J.ndim != 2 or J.shape[0] != 6 or np.shape(xdot) != (6,) or np.shape(u0) != (J.shape[1],):
-        raise ValueError(
-            f"resolve: expected J (6, n), xdot (6,), u0 (n,); got {J.shape}, "
-            f"{np.shape(xdot)}, {np.shape(u0)}"
-        )
-    u = np.empty(J.shape[1])
+    u = np.empty(np.shape(J)[-1])
     resolve_task(u, J, np.ascontiguousarray(xdot, float), np.ascontiguousarray(u0, float), damping)
     return u

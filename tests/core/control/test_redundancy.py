@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from coordtool.core.control.redundancy import resolve
+from tests.core.control.laws import eq_11
 
 finite = st.floats(-3, 3, allow_nan=False)
 
@@ -53,11 +54,11 @@ def test_damping_bounds_the_velocity_near_a_singularity():
     assert np.allclose(damped_pinv(J, 0.05), J.T @ np.linalg.inv(J @ J.T + 0.0025 * np.eye(6)))
 
 
-@pytest.mark.parametrize(
-    ("J", "xdot", "u0"),
-    [(np.ones((6, 9)), np.zeros(3), np.zeros(9)), (np.ones((3, 9)), np.zeros(6), np.zeros(9)),
-     (np.ones((6, 9)), np.zeros(6), np.zeros(7)), (np.ones(9), np.zeros(6), np.zeros(9))],
-)  # fmt: skip
-def test_a_wrong_shape_is_a_value_error(J, xdot, u0):
-    with pytest.raises(ValueError, match="expected J"):
-        resolve(J, xdot, u0, 0.0)
+@pytest.mark.parametrize("damping", [0.0, 1e-3, 0.05])
+@pytest.mark.parametrize("rank", [6, 5, 3])
+def test_resolve_matches_the_pseudo_inverse_also_at_a_singularity(damping, rank):
+    rng = np.random.default_rng(rank)
+    for _ in range(20):
+        J = rng.normal(size=(6, rank)) @ rng.normal(size=(rank, 9))
+        xdot, u0 = rng.normal(size=6), rng.normal(size=9)
+        assert np.allclose(resolve(J, xdot, u0, damping), eq_11(J, xdot, u0, damping), atol=1e-8)

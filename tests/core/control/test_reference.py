@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from coordtool.core.control.reference import DesiredPath, arc_length_rate, pose_embedding
+from coordtool.core.control.reference import DesiredPath
 
 
 def test_constant_twist_integrates_to_the_closed_form():
@@ -21,9 +21,16 @@ def test_constant_twist_integrates_to_the_closed_form():
     assert path.length == pytest.approx(5.0 * np.sqrt(0.1**2 + 0.2**2 + 0.05**2 + (0.3 * 0.4) ** 2))
 
 
-def test_arc_length_with_rho_zero_is_the_distance_travelled():
-    assert arc_length_rate(np.array([3.0, 4.0, 0, 1.0, 0, 0]), 0.0) == 5.0
-    assert arc_length_rate(np.array([0, 0, 0, 0, 0, 2.0]), 0.5) == 1.0
+@pytest.mark.parametrize(
+    ("twist", "rho", "rate"),
+    [([3.0, 4.0, 0, 1.0, 0, 0], 0.0, 5.0), ([0, 0, 0, 0, 0, 2.0], 0.5, 1.0),
+     ([0.1, -0.2, 0.05, 0.3, 0.0, 0.4], 0.3, np.sqrt(0.0525 + 0.09 * 0.25))],
+)  # fmt: skip
+def test_progress_grows_by_the_generalised_arc_length(twist, rho, rate):
+    """ds/dt = sqrt(|v|^2 + (rho |omega|)^2); rho = 0 is the distance travelled (eq. 15, D4)."""
+    path = DesiredPath(np.eye(4), 0.0, rho_m=rho)
+    path.advance(np.array(twist, dtype=float), 0.01)
+    assert path.length == pytest.approx(rate * 0.01, rel=1e-12)
 
 
 def test_a_hold_collapses_to_one_point_and_records_when_it_ends():
@@ -42,10 +49,13 @@ def test_a_hold_collapses_to_one_point_and_records_when_it_ends():
     assert path.depart_time(n - 1, 0.5) == pytest.approx(3.05)
 
 
-def test_pose_embedding_weighs_position_and_rotation():
+def test_poses_are_compared_by_position_and_rho_weighted_rotation():
+    """The projections' pose metric: w_pos |dp|^2 + w_rot 2 (1 - cos theta) ~ w_rot theta^2."""
     R1 = pin.exp3(np.array([0.1, -0.2, 0.3]))
     R2 = R1 @ pin.exp3(np.array([0.0, 0.01, 0.0]))
     p = np.array([0.5, 0.5, 0.5])
-    shifted = p + np.array([0.003, 0, 0])
-    d2 = np.sum((pose_embedding(p, R1, 1.0, 0.09) - pose_embedding(shifted, R2, 1.0, 0.09)) ** 2)
+    path = DesiredPath(np.vstack([np.hstack([R1, p[:, None]]), [0, 0, 0, 1]]), 0.0, 0.3)
+    line = path.polyline  # the desired path's nodes, embedded with w_pos = 1, w_rot = rho^2
+    d2 = line.node_dist2(p + np.array([0.003, 0, 0]), R2, 1.0, 0.09, 0)
+    assert d2 == pytest.approx(0.003**2 + 0.09 * 2 * (1 - np.cos(0.01)), rel=1e-9)
     assert d2 == pytest.approx(0.003**2 + 0.09 * 0.01**2, rel=1e-4)
