@@ -2,21 +2,17 @@
 
 from __future__ import annotations
 
-import os
 import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
-import pytest
 
-from coordtool.app.cli import main
 from coordtool.live.mapping import SpacenavMapping, normalised_axes
 from coordtool.live.protocol import ButtonEvent, MotionEvent
 from tests.live.fake_spacenavd import FakeSpacenavd, Scripted
 from tests.live.mcap_check import ROBOT_TOPICS, read_all, twist_rows
+from tests.support.cli import CliResult, assert_one_line_error, run_cli, start_cli
 
 A = MotionEvent(x=0, y=0, z=512, rx=0, ry=0, rz=0, period_ms=20)  # full forward
 B = MotionEvent(x=-256, y=0, z=0, rx=0, ry=0, rz=-256, period_ms=20)  # left, turning right
@@ -32,17 +28,13 @@ def stream(event: MotionEvent, t0_s: float, t1_s: float) -> list[Scripted]:
     return [Scripted(t, event) for t in np.arange(t0_s, t1_s, 0.02)]
 
 
-def run_cli(
+def record_cli(
     args: list[str],
     env: dict[str, str] | None = None,
     interrupt: tuple[FakeSpacenavd, float] | None = None,
-) -> subprocess.CompletedProcess[str]:
-    cmd = [sys.executable, "-c", "from coordtool.app.cli import main; main()", *args]
-    full_env = {k: v for k, v in os.environ.items() if k != "SPNAV_SOCKET"}
-    full_env.update(env or {})
-    proc = subprocess.Popen(
-        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=full_env
-    )
+) -> CliResult:
+    """`coordtool ARGS` to its end, with a SIGINT once it has connected to the daemon."""
+    proc = start_cli(*args, env=env)
     if interrupt is not None:
         daemon, after_s = interrupt
         if not daemon.wait_connected(90.0):
@@ -51,7 +43,7 @@ def run_cli(
         time.sleep(after_s)  # connected: the SIGINT handler is in place
         proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
-    return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
+    return CliResult(proc.returncode, out, err)
 
 
 def distinct(rows: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
@@ -76,7 +68,7 @@ def test_record_real_time_both_controllers(sock_dir: Path) -> None:
     d.start_realtime()
     out = sock_dir / "live.mcap"
     try:
-        res = run_cli(
+        res = record_cli(
             [
                 "record",
                 "--spacenav",
@@ -105,20 +97,15 @@ def test_record_real_time_both_controllers(sock_dir: Path) -> None:
     assert any(1 in m.buttons for _, m in msgs["/spacenav/joy"])
 
 
-def test_no_daemon_is_one_line_and_exit_1(sock_dir: Path, monkeypatch, capsys) -> None:
+def test_no_daemon_is_one_line_and_exit_1(sock_dir: Path) -> None:
     """In process (the entry point itself, as the console script calls it): fast."""
     path = sock_dir / "nobody.sock"
     out = sock_dir / "x.mcap"
-    monkeypatch.setattr(sys, "argv", ["coordtool", "record", "--spacenav", "--out", str(out)])
-    monkeypatch.setenv("SPNAV_SOCKET", str(path))
-    with pytest.raises(SystemExit) as info:
-        main()
-    assert info.value.code == 1
-    err = capsys.readouterr().err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith(f"error: no spacenavd at {path} (no such socket)")
-    assert "sudo spacenavd" in lines[0] and "Traceback" not in err
+    result = run_cli(
+        "record", "--spacenav", "--out", out, env={"SPNAV_SOCKET": str(path)}, in_process=True
+    )
+    line = assert_one_line_error(result, "sudo spacenavd")
+    assert line.startswith(f"error: no spacenavd at {path} (no such socket)")
     assert not out.exists()
 
 
@@ -128,7 +115,7 @@ def test_daemon_dies_mid_stream_socket_from_environment(sock_dir: Path) -> None:
     d.start_realtime()
     out = sock_dir / "died.mcap"
     try:
-        res = run_cli(
+        res = record_cli(
             ["record", "--spacenav", "--out", str(out)], env={"SPNAV_SOCKET": str(d.path)}
         )
     finally:
@@ -149,7 +136,7 @@ def test_ctrl_c_finishes_the_file(sock_dir: Path) -> None:
     d.start_realtime()
     out = sock_dir / "int.mcap"
     try:
-        res = run_cli(
+        res = record_cli(
             ["record", "--spacenav", "--socket", str(d.path), "--out", str(out)], interrupt=(d, 0.6)
         )
     finally:
@@ -161,12 +148,9 @@ def test_ctrl_c_finishes_the_file(sock_dir: Path) -> None:
     assert twist_of(A) in [tuple(r) for r in twist_rows(msgs)]
 
 
-def test_without_spacenav_is_a_usage_error(sock_dir: Path, monkeypatch, capsys) -> None:
+def test_without_spacenav_is_a_usage_error(sock_dir: Path) -> None:
     out = sock_dir / "x.mcap"
-    monkeypatch.setattr(sys, "argv", ["coordtool", "record", "--out", str(out)])
-    with pytest.raises(SystemExit) as info:
-        main()
-    assert info.value.code == 2
-    err = capsys.readouterr().err
-    assert "--spacenav" in err and "Traceback" not in err
+    result = run_cli("record", "--out", out, in_process=True)
+    assert result.returncode == 2
+    assert "--spacenav" in result.stderr and "Traceback" not in result.stderr
     assert not out.exists()

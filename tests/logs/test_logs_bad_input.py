@@ -11,21 +11,10 @@ from rosbags.typesys import Stores, get_typestore
 
 from coordtool.errors import BadLogError, MissingTopicError
 from coordtool.logs import ReadOptions, TimeSource, read_recording
-from tests.logs.conftest import CliResult, run_subprocess
+from tests.support.cli import assert_one_line_error, run_cli
 from tests.support.data import THIRD_PARTY
 
 STORE = get_typestore(Stores.ROS2_HUMBLE)
-
-
-def assert_one_error_line(result: CliResult, *words: str) -> str:
-    assert result.returncode == 1, (result.stdout, result.stderr)
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, result.stderr
-    assert lines[0].startswith("error: ")
-    assert "Traceback" not in result.stderr
-    for word in words:
-        assert word in lines[0], lines[0]
-    return lines[0]
 
 
 def _stamp(t_s: float) -> object:
@@ -73,28 +62,28 @@ TWISTS = [(1.0 + 0.1 * k, [0.1, 0, 0, 0, 0, 0]) for k in range(5)]
 JOINTS = [(1.0 + 0.1 * k, ARM, [0.1 * k] * 7) for k in range(5)]
 
 
-def test_good_bag_reads(cli, tmp_path: Path) -> None:
+def test_good_bag_reads(tmp_path: Path) -> None:
     # The baseline the bad cases below differ from: it must read cleanly.
     rec = read_recording(write_bag(tmp_path / "good", JOINTS, TWISTS))
     assert rec.arm is not None and rec.arm.q.shape == (5, 7)
     assert rec.commands.twist.shape == (5, 6)
-    assert cli("info", tmp_path / "good").returncode == 0
+    assert run_cli("info", tmp_path / "good", in_process=True).returncode == 0
 
 
 def test_truncated_file(tmp_path: Path, run_log: Path) -> None:
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(run_log.read_bytes()[: run_log.stat().st_size // 2])
-    assert_one_error_line(run_subprocess("info", cut), str(cut), "MCAP")
+    assert_one_line_error(run_cli("info", cut), str(cut), "MCAP")
 
 
-def test_truncated_ros1_bag(cli, tmp_path: Path) -> None:
+def test_truncated_ros1_bag(tmp_path: Path) -> None:
     cut = tmp_path / "cut.bag"
     cut.write_bytes((THIRD_PARTY / "fake_joint_state.bag").read_bytes()[:400_000])
-    assert_one_error_line(cli("info", cut), str(cut), "ROS 1 bag")
+    assert_one_line_error(run_cli("info", cut, in_process=True), str(cut), "ROS 1 bag")
 
 
 @pytest.mark.parametrize("where", [0.25, 0.5, 0.75])
-def test_corrupt_chunk(cli, tmp_path: Path, run_log: Path, where: float) -> None:
+def test_corrupt_chunk(tmp_path: Path, run_log: Path, where: float) -> None:
     data = bytearray(run_log.read_bytes())
     at = int(len(data) * where)
     data[at : at + 64] = bytes(64)  # zero a stretch inside a compressed chunk
@@ -102,68 +91,80 @@ def test_corrupt_chunk(cli, tmp_path: Path, run_log: Path, where: float) -> None
     bad.write_bytes(bytes(data))
     with pytest.raises(BadLogError, match=r"corrupt\.mcap"):
         read_recording(bad)
-    assert_one_error_line(cli("info", bad), str(bad))
+    assert_one_line_error(run_cli("info", bad, in_process=True), str(bad))
 
 
 @pytest.mark.parametrize("suffix", [".mcap", ".bag"])
-def test_random_bytes(cli, tmp_path: Path, suffix: str) -> None:
+def test_random_bytes(tmp_path: Path, suffix: str) -> None:
     junk = tmp_path / f"junk{suffix}"
     junk.write_bytes(np.random.default_rng(1).bytes(4096))
-    assert_one_error_line(cli("info", junk), str(junk), "expected an .mcap file")
+    assert_one_line_error(
+        run_cli("info", junk, in_process=True), str(junk), "expected an .mcap file"
+    )
 
 
-def test_empty_bag(cli, tmp_path: Path) -> None:
+def test_empty_bag(tmp_path: Path) -> None:
     empty = write_bag(tmp_path / "empty")
-    assert_one_error_line(cli("info", empty), str(empty), "no messages")
+    assert_one_line_error(run_cli("info", empty, in_process=True), str(empty), "no messages")
 
 
-def test_directory_that_is_no_bag(cli, tmp_path: Path) -> None:
+def test_directory_that_is_no_bag(tmp_path: Path) -> None:
     folder = tmp_path / "photos"
     folder.mkdir()
     (folder / "a.txt").write_text("hello")
-    assert_one_error_line(cli("info", folder), str(folder), "metadata.yaml")
+    assert_one_line_error(run_cli("info", folder, in_process=True), str(folder), "metadata.yaml")
 
 
-def test_no_such_path(cli, tmp_path: Path) -> None:
-    assert_one_error_line(cli("info", tmp_path / "nope.mcap"), "nope.mcap", "no such file")
+def test_no_such_path(tmp_path: Path) -> None:
+    assert_one_line_error(
+        run_cli("info", tmp_path / "nope.mcap", in_process=True), "nope.mcap", "no such file"
+    )
 
 
-def test_names_and_positions_of_different_lengths(cli, tmp_path: Path) -> None:
+def test_names_and_positions_of_different_lengths(tmp_path: Path) -> None:
     joints = [*JOINTS[:2], (1.2, ARM, [0.0] * 6), *JOINTS[3:]]
     bag = write_bag(tmp_path / "short", joints, TWISTS)
     with pytest.raises(BadLogError, match=r"/joint_states: message 2 has 7 names, 6 positions"):
         read_recording(bag)
-    assert_one_error_line(cli("info", bag), str(bag), "/joint_states", "7 names, 6 positions")
+    assert_one_line_error(
+        run_cli("info", bag, in_process=True), str(bag), "/joint_states", "7 names, 6 positions"
+    )
 
 
 @pytest.mark.parametrize("value", [np.nan, np.inf])
-def test_non_finite_joint_position(cli, tmp_path: Path, value: float) -> None:
+def test_non_finite_joint_position(tmp_path: Path, value: float) -> None:
     joints = [*JOINTS[:3], (1.3, ARM, [0.0, 0.0, value, 0, 0, 0, 0]), *JOINTS[4:]]
     bag = write_bag(tmp_path / "nan", joints, TWISTS)
     with pytest.raises(BadLogError, match=rf"sample 3 has position of arm_joint_3 = {value}"):
         read_recording(bag)
-    assert_one_error_line(cli("info", bag), str(bag), f"arm_joint_3 = {value}", "finite")
+    assert_one_line_error(
+        run_cli("info", bag, in_process=True), str(bag), f"arm_joint_3 = {value}", "finite"
+    )
 
 
-def test_non_finite_twist(cli, tmp_path: Path) -> None:
+def test_non_finite_twist(tmp_path: Path) -> None:
     twists = [*TWISTS[:1], (1.1, [0, 0, 0, 0, 0, np.nan]), *TWISTS[2:]]
     bag = write_bag(tmp_path / "nan", JOINTS, twists)
     with pytest.raises(BadLogError, match=r"/spacenav/twist: sample 1 has angular\.z = nan"):
         read_recording(bag)
-    assert_one_error_line(cli("info", bag), "/spacenav/twist", "angular.z = nan")
+    assert_one_line_error(
+        run_cli("info", bag, in_process=True), "/spacenav/twist", "angular.z = nan"
+    )
 
 
-def test_timestamps_going_backwards(cli, tmp_path: Path) -> None:
+def test_timestamps_going_backwards(tmp_path: Path) -> None:
     joints = [JOINTS[0], JOINTS[2], JOINTS[1], *JOINTS[3:]]
     bag = write_bag(tmp_path / "back", joints, TWISTS)
     with pytest.raises(BadLogError, match=r"/joint_states: time goes backwards at sample 2"):
         read_recording(bag)
-    assert_one_error_line(cli("info", bag), str(bag), "/joint_states", "backwards")
+    assert_one_line_error(
+        run_cli("info", bag, in_process=True), str(bag), "/joint_states", "backwards"
+    )
     # Log times do increase: --time log (TimeSource.LOG) reads the same bag.
     assert read_recording(bag, ReadOptions(time_source=TimeSource.LOG)).arm is not None
 
 
-def test_no_spaceball_topic(cli, tmp_path: Path) -> None:
+def test_no_spaceball_topic(tmp_path: Path) -> None:
     bag = write_bag(tmp_path / "arm_only", JOINTS, [])
     # A log without commands cannot be replayed (read_recording refuses it) ...
     with pytest.raises(
@@ -173,10 +174,10 @@ def test_no_spaceball_topic(cli, tmp_path: Path) -> None:
     with pytest.raises(MissingTopicError, match=r"fake_joint_state\.bag: no spaceball topic"):
         read_recording(THIRD_PARTY / "fake_joint_state.bag")
     # ... while info describes it and says what is missing, and a wrong flag is an error.
-    result = cli("info", THIRD_PARTY / "fake_joint_state.bag")
+    result = run_cli("info", THIRD_PARTY / "fake_joint_state.bag", in_process=True)
     assert result.returncode == 0 and "missing for replay: commands" in result.stdout
-    bad_flag = cli("info", bag, "--twist-topic", "/spacenav/joy")
-    assert_one_error_line(bad_flag, "--twist-topic /spacenav/joy", "no such topic")
+    bad_flag = run_cli("info", bag, "--twist-topic", "/spacenav/joy", in_process=True)
+    assert_one_line_error(bad_flag, "--twist-topic /spacenav/joy", "no such topic")
 
 
 def test_ambiguous_topics_list_candidates_and_flag() -> None:

@@ -8,7 +8,7 @@ import pytest
 
 from coordtool.logs import LogFormat, ReadOptions, Role
 from coordtool.logs.info import describe_log
-from tests.logs.conftest import run_subprocess
+from tests.support.cli import run_cli
 from tests.support.data import THIRD_PARTY
 
 THIRD_PARTY_LOGS = (
@@ -66,8 +66,8 @@ def test_bag_without_definitions_uses_the_default_typestore() -> None:
 
 
 @pytest.mark.parametrize("name", THIRD_PARTY_LOGS)
-def test_cli_info_on_third_party_logs(cli, name: str) -> None:
-    result = cli("info", THIRD_PARTY / name)
+def test_cli_info_on_third_party_logs(name: str) -> None:
+    result = run_cli("info", THIRD_PARTY / name, in_process=True)
     assert result.returncode == 0, result.stderr
     assert result.stderr == ""
     summary = describe_log(THIRD_PARTY / name)
@@ -78,7 +78,7 @@ def test_cli_info_on_third_party_logs(cli, name: str) -> None:
 
 
 def test_cli_info_on_own_log(run_log: Path) -> None:
-    result = run_subprocess("info", run_log)
+    result = run_cli("info", run_log)
     assert result.returncode == 0, result.stderr
     assert "/perceptive/joint_states" in result.stdout
     assert "replay: everything it needs is here" in result.stdout

@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-COORDTOOL = Path(sys.executable).parent / "coordtool"
+from tests.support.cli import start_cli
 
 
 def coordtool(command: str, out: Path, *args: str) -> Path:
@@ -21,13 +19,10 @@ def coordtool(command: str, out: Path, *args: str) -> Path:
 
 def coordtool_all(jobs: list[tuple[str, Path, *tuple[str, ...]]]) -> list[Path]:
     """Run several ``coordtool COMMAND --out OUT ARGS`` at once; return their OUTs."""
-    procs = []
-    for command, out, *args in jobs:
-        cmd = [str(COORDTOOL), command, *args, "--out", str(out)]
-        procs.append((cmd, subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)))
-    for cmd, proc in procs:
+    procs = [(job, start_cli(job[0], *job[2:], "--out", job[1])) for job in jobs]
+    for job, proc in procs:
         _, err = proc.communicate(timeout=300)
-        assert proc.returncode == 0, f"{' '.join(cmd)} failed:\n{err.decode()}"
+        assert proc.returncode == 0, f"coordtool {job} failed:\n{err}"
     return [out for _, out, *_ in jobs]
 
 

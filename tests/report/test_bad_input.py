@@ -3,38 +3,17 @@
 from __future__ import annotations
 
 import json
-import subprocess
 from collections.abc import Callable
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
-from coordtool.app import cli
 from coordtool.errors import BadResultError
 from coordtool.report import load_run
-
-from .helpers import COORDTOOL
+from tests.support.cli import assert_one_line_error, run_cli
 
 OLD_PAGE = "<html>an older report</html>"
-
-
-def run_main(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], *args: str):
-    """Run coordtool's real entry point in-process; return (exit code, stdout, stderr)."""
-    monkeypatch.setattr("sys.argv", ["coordtool", *args])
-    with pytest.raises(SystemExit) as exc:
-        cli.main()
-    out, err = capsys.readouterr()
-    return exc.value.code, out, err
-
-
-def assert_one_line_error(err: str, *needles: str) -> None:
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, f"expected one line, got:\n{err}"
-    assert lines[0].startswith("error: ")
-    assert "Traceback" not in err
-    for needle in needles:
-        assert needle in lines[0], f"{needle!r} not in {lines[0]!r}"
 
 
 def edit_metrics(directory: Path, change: Callable[[dict], None]) -> Path:
@@ -58,24 +37,22 @@ def drop_column(frames: dict[str, pd.DataFrame]) -> None:
         frames[name] = frame.drop(columns=["e_yaw"])
 
 
-def test_missing_metrics(monkeypatch, capsys, tmp_path, synthetic_dir):
+def test_missing_metrics(tmp_path, synthetic_dir):
     run = synthetic_dir("run")
     (run / "metrics.json").unlink()
     page = tmp_path / "report.html"
     page.write_text(OLD_PAGE)
-    code, _, err = run_main(monkeypatch, capsys, "report", str(run), "--html", str(page))
-    assert code == 1
-    assert_one_line_error(err, str(run), "metrics.json")
+    result = run_cli("report", str(run), "--html", str(page), in_process=True)
+    assert_one_line_error(result, str(run), "metrics.json")
     assert page.read_text() == OLD_PAGE
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report.html", "run"]
 
 
-def test_unknown_schema(monkeypatch, capsys, tmp_path, synthetic_dir):
+def test_unknown_schema(tmp_path, synthetic_dir):
     run = edit_metrics(synthetic_dir("run"), lambda d: d.update(schema="coordtool.metrics/9"))
     page = tmp_path / "report.html"
-    code, _, err = run_main(monkeypatch, capsys, "report", str(run), "--html", str(page))
-    assert code == 1
-    assert_one_line_error(err, "metrics.json", "coordtool.metrics/9", "coordtool.metrics/1")
+    result = run_cli("report", str(run), "--html", str(page), in_process=True)
+    assert_one_line_error(result, "metrics.json", "coordtool.metrics/9", "coordtool.metrics/1")
     assert not page.exists()
 
 
@@ -88,37 +65,32 @@ def test_unknown_schema(monkeypatch, capsys, tmp_path, synthetic_dir):
     ],
     ids=["row-count", "controllers", "column"],
 )
-def test_timeseries_not_matching_metrics(monkeypatch, capsys, tmp_path, synthetic_dir, case):
+def test_timeseries_not_matching_metrics(tmp_path, synthetic_dir, case):
     edit, needles = case
     run = synthetic_dir("run", edit=edit)
     good = synthetic_dir("good")
     page = tmp_path / "report.html"
-    code, _, err = run_main(monkeypatch, capsys, "report", str(good), str(run), "--html", str(page))
-    assert code == 1
-    assert_one_line_error(err, str(run), *needles)
+    result = run_cli("report", str(good), str(run), "--html", str(page), in_process=True)
+    assert_one_line_error(result, str(run), *needles)
     assert not page.exists()
 
 
-def test_output_in_missing_folder_is_made_as_for_every_command(
-    monkeypatch, capsys, tmp_path, synthetic_dir
-):
+def test_output_in_missing_folder_is_made_as_for_every_command(tmp_path, synthetic_dir):
     run = synthetic_dir("run")
     page = tmp_path / "no-such-folder" / "report.html"
-    monkeypatch.setattr("sys.argv", ["coordtool", "report", str(run), "--html", str(page)])
-    cli.main()
-    assert capsys.readouterr().err == ""
+    result = run_cli("report", run, "--html", page, in_process=True)
+    assert result.returncode == 0 and result.stderr == ""
     assert page.read_text().lstrip().lower().startswith("<!doctype html>")
 
 
-def test_png_folder_is_a_file(monkeypatch, capsys, tmp_path, synthetic_dir):
+def test_png_folder_is_a_file(tmp_path, synthetic_dir):
     run = synthetic_dir("run")
     blocker = tmp_path / "figs"
     blocker.write_text("")
     page = tmp_path / "report.html"
     args = ("report", str(run), "--html", str(page), "--png", str(blocker))
-    code, _, err = run_main(monkeypatch, capsys, *args)
-    assert code == 1
-    assert_one_line_error(err, str(blocker))
+    result = run_cli(*args, in_process=True)
+    assert_one_line_error(result, str(blocker))
     assert not page.exists()
 
 
@@ -160,8 +132,6 @@ def test_missing_or_corrupt_timeseries(synthetic_dir):
 def test_real_process_exits_1_with_one_line(tmp_path):
     """The installed console script, not only main(): exit 1 and a single stderr line."""
     page = tmp_path / "report.html"
-    cmd = [str(COORDTOOL), "report", str(tmp_path / "absent"), "--html", str(page)]
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=False)
-    assert done.returncode == 1
-    assert_one_line_error(done.stderr, "absent")
+    result = run_cli("report", tmp_path / "absent", "--html", page, timeout=120)
+    assert_one_line_error(result, "absent")
     assert not page.exists()

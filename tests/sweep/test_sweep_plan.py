@@ -2,17 +2,15 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 from dask.distributed import LocalCluster
 
-from coordtool.app.cli import main
 from coordtool.sweep import expand, load_plan
 from coordtool.sweep.spec import SourceKind
+from tests.support.cli import assert_one_line_error, run_cli
 
 GRID = """
 scenario = "straight-line"
@@ -66,14 +64,6 @@ seed = { low = 0, high = 1000 }
     assert [s.value("turning_efficiency") for s in other] != eff
 
 
-def _sweep_cli(argv: list[str], capsys: pytest.CaptureFixture[str],
-               monkeypatch: pytest.MonkeyPatch) -> tuple[int, str]:  # fmt: skip
-    monkeypatch.setattr(sys, "argv", ["coordtool", "sweep", *argv])
-    with pytest.raises(SystemExit) as exit_info:
-        main()
-    return int(exit_info.value.code or 0), capsys.readouterr().err
-
-
 BAD = [
     ('scenario = "straight-line"\n[grid]\ntau_b = [0.3, 0.5]\n',
      "[grid]: unknown parameter 'tau_b' (did you mean 'tau_b_s'?)"),
@@ -99,15 +89,11 @@ BAD = [
 
 @pytest.mark.parametrize(("text", "message"), BAD)
 def test_bad_plan_is_one_error_line_naming_the_key(
-    text: str, message: str, *, write_plan: Callable[..., Path], tmp_path: Path,
-    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+    text: str, message: str, *, write_plan: Callable[..., Path], tmp_path: Path
 ):  # fmt: skip
     plan = write_plan(text)
-    code, err = _sweep_cli([str(plan), "--out", str(tmp_path / "out")], capsys, monkeypatch)
-    assert code == 1
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"error: {plan}"), err
-    assert message in lines[0]
+    result = run_cli("sweep", plan, "--out", tmp_path / "out", in_process=True)
+    assert assert_one_line_error(result, message).startswith(f"error: {plan}")
     assert not (tmp_path / "out").exists()
 
 
@@ -119,22 +105,18 @@ def test_bad_plan_is_one_error_line_naming_the_key(
      (["--scheduler", "foo"], "--scheduler foo: cannot connect (missing port number")],
 )  # fmt: skip
 def test_bad_cluster_options(
-    extra: list[str], message: str, *, write_plan: Callable[..., Path], tmp_path: Path,
-    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+    extra: list[str], message: str, *, write_plan: Callable[..., Path], tmp_path: Path
 ):  # fmt: skip
     plan = write_plan(GRID)
-    code, err = _sweep_cli([str(plan), "--out", str(tmp_path / "o"), *extra], capsys, monkeypatch)
-    assert code == 1 and len(err.strip().splitlines()) == 1
-    assert err.startswith(f"error: {message}")
+    result = run_cli("sweep", plan, "--out", tmp_path / "o", *extra, in_process=True)
+    assert assert_one_line_error(result).startswith(f"error: {message}")
     assert not (tmp_path / "o").exists()  # nothing written when nothing could run
 
 
 def test_cli_end_to_end(write_plan: Callable[..., Path], tmp_path: Path, cluster: LocalCluster):
     """The installed command: a bad plan exits 1 with one line; a good one runs quietly."""
-    exe = Path(sys.executable).with_name("coordtool")
     bad = write_plan('scenario = "straight-line"\n[grid]\nturning_efficiency = [0.5]\n', "b.toml")
-    proc = subprocess.run([exe, "sweep", bad, "--out", tmp_path / "x"], capture_output=True,
-                          text=True, check=False)  # fmt: skip
+    proc = run_cli("sweep", bad, "--out", tmp_path / "x")
     assert proc.returncode == 1
     assert proc.stderr.strip().splitlines() == [
         f"error: {bad} [grid] turning_efficiency = 0.5: expected a value in [0.7, 1.0] "
@@ -143,8 +125,7 @@ def test_cli_end_to_end(write_plan: Callable[..., Path], tmp_path: Path, cluster
     plan = write_plan('scenario = "straight-line"\n[fixed]\nduration_s = 2.0\nrate_hz = 50.0\n'
                       "[grid]\nseed = [0, 1]\n")  # fmt: skip
     out = tmp_path / "out"
-    args = [exe, "sweep", plan, "--out", out, "--scheduler", cluster.scheduler_address]
-    proc = subprocess.run(args, capture_output=True, text=True, check=False)
+    proc = run_cli("sweep", plan, "--out", out, "--scheduler", cluster.scheduler_address)
     assert proc.returncode == 0, proc.stderr
     assert "2 runs: 0 already done, 2 run, 0 failed" in proc.stdout
     assert proc.stderr == ""  # not a terminal: no progress bar, no Dask log lines

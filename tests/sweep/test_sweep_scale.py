@@ -4,8 +4,6 @@ the workers' file check."""
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
@@ -31,9 +29,9 @@ from coordtool.sweep.batch import TASK_TARGET_S, estimated_run_s, plan_batches, 
 from coordtool.sweep.expand import MAX_RUNS, plan_size
 from coordtool.sweep.plans import BUILTIN_PLANS, plan_file
 from coordtool.sweep.resolve import check_plan, settings_of
+from coordtool.sweep.store import has_sweep_rows
 from coordtool.sweep.workers import worker_files
-
-EXE = Path(sys.executable).with_name("coordtool")
+from tests.support.cli import run_cli
 
 
 def test_short_runs_share_tasks_long_runs_do_not():
@@ -88,8 +86,7 @@ def test_plan_size_limit_is_one_line(write_plan: Callable[..., Path], tmp_path: 
         f"{plan_path}: 102000 runs (2 sources x 1000 seed x 51 k_b); expected at most "
         f"{MAX_RUNS}: split the sweep into several files"
     )
-    proc = subprocess.run([EXE, "sweep", plan_path, "--out", tmp_path / "o"],
-                          capture_output=True, text=True, check=False)  # fmt: skip
+    proc = run_cli("sweep", plan_path, "--out", tmp_path / "o")
     assert proc.returncode == 1
     assert proc.stderr.splitlines() == [f"error: {err.value}"]
     assert not (tmp_path / "o").exists()
@@ -128,11 +125,10 @@ def test_sensitivity_plan_holds_the_gain_table_of_the_results():
 
 
 def test_help_names_the_shipped_plans_and_unknown_names_are_one_line(tmp_path: Path):
-    proc = subprocess.run([EXE, "sweep", "--help"], capture_output=True, text=True,
-                          check=True, env={"COLUMNS": "200", "PATH": ""})  # fmt: skip
+    proc = run_cli("sweep", "--help")
+    assert proc.returncode == 0, proc.stderr
     assert "example" in proc.stdout and "sensitivity" in proc.stdout
-    proc = subprocess.run([EXE, "sweep", "exampel", "--out", tmp_path / "o"],
-                          capture_output=True, text=True, check=False)  # fmt: skip
+    proc = run_cli("sweep", "exampel", "--out", tmp_path / "o")
     assert proc.returncode == 1
     assert proc.stderr.splitlines() == [
         "error: exampel: no such file; expected a SWEEP.toml or a shipped plan "
@@ -156,4 +152,4 @@ def test_worker_that_cannot_read_a_file_is_one_error(
     message = str(err.value)
     assert "\n" not in message and message.startswith("worker tcp://")
     assert f"cannot read {scenario.resolve()}; every worker needs" in message
-    assert not store.has_rows()
+    assert not has_sweep_rows(store.out_dir)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from coordtool.core.control.polyline import Polyline, Projection
+from coordtool.core.control.polyline import Projection
 from coordtool.core.control.reference import desired_path_from
 from coordtool.core.control.traditional import task_space_command
 from coordtool.core.kinematics import MobileManipulator
@@ -65,16 +65,6 @@ class MotionPlan:
         )
         self._append_node()
 
-    @property
-    def base_line(self) -> Polyline:
-        """The weighted base references sqrt(W_b) r_b^d(s)."""
-        return self.table.base_line
-
-    @property
-    def arm_line(self) -> Polyline:
-        """The weighted arm references (pose embedding with W_a) r_a^d(s)."""
-        return self.table.arm_line
-
     def _append_node(self) -> None:
         self.table.append_node(self.desired.s, self._d, self._base[2], self._arm.T_arm_ee, self._q)
 
@@ -107,11 +97,6 @@ class MotionPlan:
 
     def __len__(self) -> int:
         return len(self.table)
-
-    @property
-    def nominal_q(self) -> np.ndarray:
-        """(n,) the nominal robot's joints at the newest node [rad], a copy."""
-        return self._q.copy()
 
     # --- perceptive references (eq. 15) ----------------------------------------------
     def project_base(self, meas: Measurement, k_prev: int) -> Projection:

@@ -33,7 +33,7 @@ def test_hold_collapses_to_one_point_whose_velocity_is_the_resumption(robot):
     hold_point = plan.at(plan.desired.length)
     assert np.all(hold_point.rdot_b == 0)  # the plan's last point is at rest
     plan.extend(MOVE * 2, 0.01)
-    resumed = plan.at(plan.base_line.s[n - 1])
+    resumed = plan.at(plan.table.base_line.s[n - 1])
     assert resumed.k == n - 1
     assert np.linalg.norm(resumed.rdot_b) > 0 and np.linalg.norm(resumed.twist_a) > 0
     # it is the velocity of the first step after the hold, not of the hold
@@ -83,10 +83,11 @@ def long_run(robot):
         "perceptive", robot, scenario.plant, scenario.controller, inputs.initial,
         float(t[0]), inputs.dt_s, 0, capacity=len(t),
     )  # fmt: skip
-    q_plan = []
+    plan = loop.controller.plan
+    q_plan = []  # the plan's newest joints, step by step
     for twist in inputs.commands.sample(t):
         loop.step(twist, False, False)
-        q_plan.append(loop.controller.plan.nominal_q)
+        q_plan.append(plan.at(plan.desired.length).q_a.copy())
     return loop, np.array(q_plan)
 
 
@@ -95,7 +96,7 @@ def test_a_long_run_keeps_only_the_nodes_a_window_can_reach(long_run):
     loop, _ = long_run
     plan = loop.controller.plan
     assert len(plan) > 20_000  # nodes made over the session
-    for line in (plan.base_line, plan.arm_line, plan.desired.polyline):
+    for line in (plan.table.base_line, plan.table.arm_line, plan.desired.polyline):
         assert line.start > 0 and line.capacity <= 0.75 * len(line)
 
 
@@ -104,7 +105,7 @@ def test_the_plan_stays_within_the_joint_limits_and_s_star_keeps_going(long_run,
     loop, q_plan = long_run
     assert (q_plan >= robot.q_min).all() and (q_plan <= robot.q_max).all()
     plan = loop.controller.plan
-    lo, hi = plan.base_line.s[0], plan.desired.length
+    lo, hi = plan.table.base_line.s[0], plan.desired.length
     for s in np.linspace(lo, hi, 500):
         point = plan.at(s)  # the velocities the plan leaves each node with are reachable
         assert (np.abs(point.u_a) <= robot.qd_max * (1 + 1e-12)).all()
