@@ -54,7 +54,9 @@ def test_the_kernel_fills_the_row_as_row_fields_say():
     T = np.eye(4)
     T[:3, 3] = (1.0, 2.0, 3.0)
     rec = TraceRecorder(1, N_JOINTS)
-    row = rec.record_pose(7.5, T, np.array([1.0, 2.0, 5.0]), np.eye(3), 0.1, 0.2, 0.3, 0.4, 0.5, 0.6)
+    row = rec.record_pose(
+        7.5, T, np.array([1.0, 2.0, 5.0]), np.eye(3), 0.1, 0.2, 0.3, 0.4, 0.5, 0.6
+    )
     assert row[ROW["t_s"]] == 7.5
     np.testing.assert_array_equal(row[ROW["pose"]][:3], [1.0, 2.0, 3.0])
     assert row[ROW["e_pos"]] == pytest.approx(2.0)  # |p_ref - p| = |(0, 0, 2)|
