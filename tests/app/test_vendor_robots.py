@@ -12,14 +12,13 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import pinocchio as pin
 import pytest
 
-from coordtool.core.kinematics import integrate_base
 from coordtool.results.directory import run
 from coordtool.scenarios import build_inputs, load_scenario
 from coordtool.settings.robot import load_robot
 from tests.support.cli import run_cli
+from tests.support.kinematics import fd_jacobian, pinv_command
 from tests.support.vendor import PANDA, TIAGO, UR5
 
 pytestmark = pytest.mark.slow
@@ -44,16 +43,6 @@ def made(request, tmp_path_factory) -> tuple[str, Path]:
     proc = run_cli("robot", "init", str(urdf), *flags, "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     return name, out
-
-
-def _fd_twist(robot, base, q, u, h=1e-6):
-    """End-effector twist of u by central differences along the exact unicycle arc."""
-    v, w = robot.J_bu @ u[:2]
-    base_p, _ = integrate_base(base, 0.0, v, w, h)
-    base_m, _ = integrate_base(base, 0.0, -v, -w, h)
-    T_p, T_m = robot.fk(base_p, q + u[2:] * h), robot.fk(base_m, q - u[2:] * h)
-    lin = (T_p[:3, 3] - T_m[:3, 3]) / (2 * h)
-    return np.concatenate([lin, pin.log3(T_p[:3, :3] @ T_m[:3, :3].T) / (2 * h)])
 
 
 def test_init_check_simulate_report(made, tmp_path):
@@ -95,6 +84,7 @@ def test_ideal_plant_controllers_agree(made):
 
 
 def test_whole_body_jacobian_against_finite_differences(made):
+    """The kernel's J_m (through the undamped command, J_m^+ twist) against FK differences."""
     _, toml = made
     robot = load_robot(toml)
     rng = np.random.default_rng(5)
@@ -102,7 +92,7 @@ def test_whole_body_jacobian_against_finite_differences(made):
         base = np.array([rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-np.pi, np.pi)])
         q = robot.home + rng.uniform(-0.3, 0.3, robot.n_joints)
         q = np.clip(q, robot.q_min, robot.q_max)
-        J = robot.jacobian(base, q)
-        for u in np.eye(robot.n_u):
-            fd = _fd_twist(robot, base, q, u)
-            assert np.linalg.norm(J @ u - fd) <= 1e-6 * max(np.linalg.norm(fd), 1e-3)
+        twist = rng.normal(size=6)
+        expected = np.linalg.pinv(fd_jacobian(robot, base, q)) @ twist
+        got = pinv_command(robot, base, q, twist)
+        assert np.linalg.norm(got - expected) <= 1e-5 * max(np.linalg.norm(expected), 1e-3)

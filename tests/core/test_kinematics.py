@@ -2,19 +2,19 @@
 
 from __future__ import annotations
 
-import dataclasses
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from coordtool.core.control.traditional import task_space_command
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.plant import Plant
-from coordtool.core.settings import ControllerSettings, PlantSettings
+from coordtool.core.settings import PlantSettings
 from coordtool.errors import BadConfigError
 from coordtool.settings.robot import load_robot
+from tests.support.kinematics import arc, fd_jacobian, pinv_command
 
 
 def _random_states(robot: MobileManipulator, n: int, seed: int = 1):
@@ -23,22 +23,6 @@ def _random_states(robot: MobileManipulator, n: int, seed: int = 1):
         base = np.array([rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-np.pi, np.pi)])
         q = rng.uniform(robot.q_min * 0.9, robot.q_max * 0.9)
         yield base, q
-
-
-def _arc(base: np.ndarray, v: float, w: float, t: float) -> np.ndarray:
-    """The unicycle's exact motion over t with v, w held (eq. 7 integrated in closed form)."""
-    x, y, th = base
-    if abs(w * t) < 1e-9:  # the chord along the mean heading: exact to O((w t)^3)
-        mid = th + 0.5 * w * t
-        return np.array([x + v * t * np.cos(mid), y + v * t * np.sin(mid), th + w * t])
-    r = v / w
-    return np.array(
-        [
-            x + r * (np.sin(th + w * t) - np.sin(th)),
-            y - r * (np.cos(th + w * t) - np.cos(th)),
-            th + w * t,
-        ]
-    )
 
 
 def _base_transform(base: np.ndarray) -> np.ndarray:
@@ -55,39 +39,17 @@ def _fk(robot: MobileManipulator, base: np.ndarray, q: np.ndarray) -> np.ndarray
     return _base_transform(base) @ robot.T_base_arm @ T_arm_ee
 
 
-def _fd_jacobian(robot: MobileManipulator, base: np.ndarray, q: np.ndarray, h: float = 1e-6):
-    """J_m (eq. 10) by central differences of numpy's FK along each motor's motion.
-
-    The base moves along its admissible arc (forward and backward in time), the arm by
-    q +- e_i h; the angular part is the world-frame rotation vector of R(+h) R(-h)^T / 2h.
-    """
-    J = np.empty((6, robot.n_u))
-    for i in range(robot.n_u):
-        u = np.zeros(robot.n_u)
-        u[i] = 1.0
-        v, w = robot.J_bu @ u[:2]
-        T_p = _fk(robot, _arc(base, v, w, h), q + u[2:] * h)
-        T_m = _fk(robot, _arc(base, -v, -w, h), q - u[2:] * h)
-        J[:3, i] = (T_p[:3, 3] - T_m[:3, 3]) / (2 * h)
-        J[3:, i] = pin.log3(T_p[:3, :3] @ T_m[:3, :3].T) / (2 * h)
-    return J
-
-
 def test_the_controllers_jacobian_is_eq_10_by_finite_differences(robot):
     """The traditional command at its own reference (no pose error), without damping or
     secondary task, is J_m^+ twist (eq. 11-12): the pseudo-inverse of the J_m that the
-    kernel forms, against the finite-difference J_m, at 50 configurations."""
-    settings = dataclasses.replace(ControllerSettings(), k_null=0.0, damping=0.0)
+    kernel forms, against the finite-difference J_m of numpy's FK, at 50 configurations."""
     rng = np.random.default_rng(5)
     worst = 0.0
     for base, q in _random_states(robot, 50):
+        assert np.allclose(robot.fk(base, q), _fk(robot, base, q), atol=1e-12)
         twist = rng.normal(size=6)
-        T = _fk(robot, base, q)
-        u, T_kernel = task_space_command(
-            robot, settings, base, q, robot.arm(q), T[:3, 3].copy(), T[:3, :3].copy(), twist
-        )
-        assert np.allclose(T_kernel, T, atol=1e-12)
-        expected = np.linalg.pinv(_fd_jacobian(robot, base, q)) @ twist
+        expected = np.linalg.pinv(fd_jacobian(robot, base, q, fk=partial(_fk, robot))) @ twist
+        u = pinv_command(robot, base, q, twist)
         worst = max(worst, np.abs(u - expected).max() / max(1.0, np.abs(expected).max()))
     assert worst < 1e-5
 
@@ -104,7 +66,7 @@ def test_the_base_moves_along_its_heading(robot):
         dx, dy = plant.base[:2] - base[:2]
         mid = 0.5 * (base[2] + plant.base[2])
         assert abs(dx * np.sin(mid) - dy * np.cos(mid)) < 1e-15
-        assert np.allclose(plant.base, _arc(base, *(robot.J_bu @ u[:2]), 0.01), atol=1e-14)
+        assert np.allclose(plant.base, arc(base, *(robot.J_bu @ u[:2]), 0.01), atol=1e-14)
 
 
 def test_wheel_map_closed_form(robot):

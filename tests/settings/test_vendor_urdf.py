@@ -12,7 +12,6 @@ import pytest
 from coordtool.core.plant import Plant
 from coordtool.core.settings import PlantSettings
 from coordtool.errors import BadConfigError
-from coordtool.kernels.control import manipulability_gradient_of
 from coordtool.settings.robot import load_robot
 from tests.support.vendor import KINOVA, PANDA, TIAGO, UR5, write_robot
 
@@ -96,8 +95,7 @@ home = [0.1, 1.27, -0.27, -1.73, 1.33, 1.31, -0.77, 0.52]
     q = np.asarray(robot.home)
     J = robot.arm(q).J_a
     np.testing.assert_allclose(J, _fd_arm_jacobian(robot, q), atol=1e-8)
-    grad = np.empty(q.size)
-    w = manipulability_gradient_of(J, grad)
+    w, grad = robot.manipulability_gradient(J)
     fd = [
         (_manipulability(robot, q + 1e-6 * e) - _manipulability(robot, q - 1e-6 * e)) / 2e-6
         for e in np.eye(q.size)
