@@ -46,6 +46,7 @@ def test_the_three_containers_hold_the_same_session(recordings, robot):
         np.testing.assert_allclose(other.initial.q, inputs[0].initial.q, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_identify_finds_the_sample_plant_and_blockage(recordings, robot):
     found = identify_recording(recordings["spaceball.mcap"], robot)
     assert found.tau_base_s.value == pytest.approx(0.5, rel=0.1)

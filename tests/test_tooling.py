@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # ruff and mypy over the tree (make lint)
+
 ROOT = Path(__file__).parents[1]
 
 

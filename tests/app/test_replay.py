@@ -18,12 +18,14 @@ SETTINGS = ("--block", "base:0.8-1.3", "--seed", "4")
 def simulated(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("roundtrip") / "A"
     proc = run_cli(
-        "simulate", "--scenario", "straight-line", "--duration", "2", *SETTINGS, "--out", str(out)
-    )
+        "simulate", "--scenario", "straight-line", "--duration", "2", *SETTINGS, "--out", out,
+        in_process=True,
+    )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     return out
 
 
+@pytest.mark.slow
 def test_replaying_a_simulated_log_reproduces_its_metrics(simulated, tmp_path):
     out = tmp_path / "B"
     log = simulated / "log.mcap"
@@ -49,6 +51,7 @@ def test_replaying_a_simulated_log_reproduces_its_metrics(simulated, tmp_path):
     ]
 
 
+@pytest.mark.slow
 def test_identify_prints_what_it_fitted(simulated, tmp_path):
     proc = run_cli(
         "replay", str(simulated / "log.mcap"), "--identify", "--out", str(tmp_path / "C")
@@ -112,7 +115,7 @@ def test_a_log_replay_cannot_use_is_one_line_and_nothing_written(
     log = make(tmp_path, simulated)
     out = tmp_path / "out"
     before = sorted(p.name for p in tmp_path.iterdir())
-    proc = run_cli("replay", str(log), "--out", str(out))
+    proc = run_cli("replay", str(log), "--out", str(out), in_process=True)
     assert_one_line_error(proc, *fragments)
     assert sorted(p.name for p in tmp_path.iterdir()) == before
 
@@ -129,16 +132,20 @@ def test_a_log_replay_cannot_use_is_one_line_and_nothing_written(
     ],
 )
 def test_bad_options_are_one_line_and_nothing_written(simulated, tmp_path, args, fragments):
-    proc = run_cli("replay", str(simulated / "log.mcap"), *args, "--out", str(tmp_path / "o"))
+    proc = run_cli(
+        "replay", simulated / "log.mcap", *args, "--out", tmp_path / "o", in_process=True
+    )
     assert_one_line_error(proc, *fragments)
     assert not (tmp_path / "o").exists()
 
 
 def test_info_takes_a_joint_map_and_refuses_a_bad_one(simulated):
     log = str(simulated / "log.mcap")
-    proc = run_cli("info", log, "--joint-map", "x=arm_joint_1", "--joint-map", "y=arm_joint_1")
+    proc = run_cli(
+        "info", log, "--joint-map", "x=arm_joint_1", "--joint-map", "y=arm_joint_1", in_process=True
+    )
     assert_one_line_error(proc, "y=arm_joint_1: x is mapped to arm_joint_1 already")
-    proc = run_cli("info", log, "--joint-map", "gripper=arm_joint_1")
+    proc = run_cli("info", log, "--joint-map", "gripper=arm_joint_1", in_process=True)
     assert proc.returncode == 0, proc.stderr
     assert "joint map: /perceptive/joint_states never names gripper" in " ".join(
         proc.stdout.split()

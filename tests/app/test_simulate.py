@@ -22,6 +22,7 @@ TIMESERIES_COLUMNS = [
 ]  # fmt: skip
 
 
+@pytest.mark.slow
 def test_simulate_writes_the_result_directory(tmp_path):
     out = tmp_path / "run"
     proc = run_cli(
@@ -53,6 +54,7 @@ def test_simulate_writes_the_result_directory(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no temporary left
 
 
+@pytest.mark.slow
 def test_simulate_is_reproducible_bit_for_bit(tmp_path):
     frames = []
     for name in ("a", "b"):
@@ -90,7 +92,7 @@ def test_simulate_is_reproducible_bit_for_bit(tmp_path):
 )
 def test_bad_option_is_one_clear_line_and_no_output(tmp_path, args, fragments):
     out = tmp_path / "out"
-    proc = run_cli("simulate", "--duration", "2", *args, "--out", str(out))
+    proc = run_cli("simulate", "--duration", "2", *args, "--out", str(out), in_process=True)
     assert_one_line_error(proc, *fragments)
     assert list(tmp_path.iterdir()) == []
 
@@ -117,7 +119,7 @@ def test_bad_scenario_file_is_one_clear_line(tmp_path, text, fragments):
     path = tmp_path / "scenario.toml"
     path.write_text(text)
     out = tmp_path / "out"
-    proc = run_cli("simulate", "--scenario", str(path), "--out", str(out))
+    proc = run_cli("simulate", "--scenario", str(path), "--out", str(out), in_process=True)
     assert_one_line_error(proc, *fragments)
     assert not out.exists()
 
@@ -127,7 +129,7 @@ def test_bad_robot_file_is_one_clear_line(tmp_path):
     robot.write_text(
         'urdf = "arm.urdf"\nee_frame = "tool"\nhome = [0]\n[base]\nwheel_radius_m = 0.2\n'
     )
-    proc = run_cli("simulate", "--robot", str(robot), "--out", str(tmp_path / "out"))
+    proc = run_cli("simulate", "--robot", robot, "--out", tmp_path / "out", in_process=True)
     assert_one_line_error(proc, "robot.toml", "does not exist")
 
 

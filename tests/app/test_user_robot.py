@@ -6,7 +6,11 @@ import json
 import re
 from pathlib import Path
 
+import pytest
+
 from tests.support.cli import run_cli
+
+pytestmark = pytest.mark.slow  # simulate, replay and report of another robot
 
 ROBOTS = Path(__file__).parents[2] / "coordtool" / "robots"
 

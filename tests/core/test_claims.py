@@ -12,6 +12,8 @@ from coordtool.core.settings import PlantSettings
 from coordtool.results.directory import RunResult, run
 from coordtool.scenarios import build_inputs, load_scenario
 
+pytestmark = pytest.mark.slow  # the paper's claims over whole scenarios
+
 ARM_REFERENCES = ("plan", "world")  # eq. 16 as printed (the default), and the option
 
 

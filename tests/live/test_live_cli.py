@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from coordtool.live.mapping import SpacenavMapping, normalised_axes
 from coordtool.live.protocol import ButtonEvent, MotionEvent
@@ -57,6 +58,7 @@ def distinct(rows: list[tuple[float, ...]]) -> list[tuple[float, ...]]:
     return out
 
 
+@pytest.mark.slow
 def test_record_real_time_both_controllers(sock_dir: Path) -> None:
     script = [
         *stream(A, 0.1, 0.7),
@@ -109,6 +111,7 @@ def test_no_daemon_is_one_line_and_exit_1(sock_dir: Path) -> None:
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_daemon_dies_mid_stream_socket_from_environment(sock_dir: Path) -> None:
     script = [*stream(A, 0.05, 0.45), *stream(B, 0.45, 0.65)]
     d = FakeSpacenavd(sock_dir / "env.sock", script, die=True, tail=b"\x07" * 20)
@@ -131,6 +134,7 @@ def test_daemon_dies_mid_stream_socket_from_environment(sock_dir: Path) -> None:
     assert "/traditional/joint_states" not in msgs  # perceptive is the default
 
 
+@pytest.mark.slow
 def test_ctrl_c_finishes_the_file(sock_dir: Path) -> None:
     d = FakeSpacenavd(sock_dir / "int.sock", stream(A, 0.05, 30.0), die=False)
     d.start_realtime()

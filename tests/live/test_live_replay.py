@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from coordtool.live import RecordOptions, record_to_mcap
 from coordtool.live.display import block_text
@@ -11,6 +12,8 @@ from coordtool.live.protocol import ButtonEvent, MotionEvent
 from coordtool.results.timeseries_writer import timeseries_frame
 from tests.live.fake_spacenavd import FakeSpacenavd, LockstepClock, Scripted
 from tests.support.cli import run_cli
+
+pytestmark = pytest.mark.slow  # a real-time recording, replayed
 
 PUSH = MotionEvent(x=-150, y=40, z=400, rx=30, ry=-60, rz=250, period_ms=8)
 TURN = MotionEvent(x=200, y=-80, z=100, rx=-50, ry=120, rz=-300, period_ms=8)

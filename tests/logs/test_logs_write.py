@@ -219,6 +219,7 @@ def test_decreasing_times_leave_nothing_behind(tmp_path: Path, robot, run_data) 
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_memory_is_bounded_by_a_chunk_not_the_run(tmp_path: Path, robot, run_data) -> None:
     """Writing 60 000 steps (15 MB of trace arrays) allocates a few chunks' worth (~5 MB)."""
     trad, _ = traces_from_frame(run_data[0], robot.n_joints)

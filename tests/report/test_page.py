@@ -82,6 +82,7 @@ def test_recorded_run_is_drawn_beside_the_controllers(replay_dir, sim_dirs):
     assert "replay&lt;&amp;&gt;" in page.html and "replay<&>" not in page.html, "escaped"
 
 
+@pytest.mark.slow
 def test_png_export_at_300_dpi(sim_dirs, tmp_path):
     page, png_dir = tmp_path / "report.html", tmp_path / "figures"
     summary = write_report([sim_dirs[0]], page, png_dir=png_dir)
@@ -121,6 +122,7 @@ def test_cli_writes_the_page_without_pyplot(sim_dirs, tmp_path):
     assert page.stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_one_hour_run_page_stays_small_and_keeps_peaks(synthetic_dir, tmp_path):
     spike_at = 2345.67
 

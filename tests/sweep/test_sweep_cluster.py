@@ -26,6 +26,8 @@ from coordtool.sweep.batch import plan_batches
 from coordtool.sweep.store import PARTS_DIR
 from tests.sweep.sweep_helpers import SMALL_PLAN, sweep_frame
 
+pytestmark = pytest.mark.slow  # a local Dask cluster
+
 
 def _check_complete(frame: pd.DataFrame, plan_path: Path) -> None:
     """Every run of the plan exactly once: two controller rows if ok, one row if failed."""

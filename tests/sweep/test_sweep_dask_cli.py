@@ -29,6 +29,8 @@ from coordtool.sweep import (
 from tests.support.cli import run_cli
 from tests.sweep.sweep_helpers import BAD_Q_SCENARIO, frame_without_timing, sweep_frame
 
+pytestmark = pytest.mark.slow  # a dask-CLI cluster that loses a worker
+
 BIN = Path(sys.executable).parent
 PLAN = """
 scenario = ["straight-line", "bad-q.toml"]

@@ -113,6 +113,7 @@ def test_bad_cluster_options(
     assert not (tmp_path / "o").exists()  # nothing written when nothing could run
 
 
+@pytest.mark.slow
 def test_cli_end_to_end(write_plan: Callable[..., Path], tmp_path: Path, cluster: LocalCluster):
     """The installed command: a bad plan exits 1 with one line; a good one runs quietly."""
     bad = write_plan('scenario = "straight-line"\n[grid]\nturning_efficiency = [0.5]\n', "b.toml")

@@ -74,6 +74,7 @@ def test_a_batch_gives_the_rows_of_its_runs_one_by_one():
     assert [untimed(r) for r in got] == [untimed(run_one(s)) for s in specs]
 
 
+@pytest.mark.slow
 def test_plan_size_limit_is_one_line(write_plan: Callable[..., Path], tmp_path: Path):
     text = ('scenario = ["straight-line", "spaceball"]\n[grid]\nseed = { start = 0, stop = 999, '
             "num = 1000 }\nk_b = { start = 1, stop = 9, num = 51 }\n")  # fmt: skip
@@ -104,6 +105,7 @@ def test_progress_rate_and_time_left():
     assert math.isnan(start.runs_per_s) and sweep_progress_text(start) == "0/5 runs, 0 failed"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("name", "runs"), [("example", 2000), ("sensitivity", 270)])
 def test_shipped_plans_expand_check_and_run(name: str, runs: int):
     path = plan_file(name)

@@ -91,6 +91,7 @@ def long_run(robot):
     return loop, np.array(q_plan)
 
 
+@pytest.mark.slow
 def test_a_long_run_keeps_only_the_nodes_a_window_can_reach(long_run):
     """Memory follows the span in use, not the session: released nodes are reused."""
     loop, _ = long_run
@@ -100,6 +101,7 @@ def test_a_long_run_keeps_only_the_nodes_a_window_can_reach(long_run):
         assert line.start > 0 and line.capacity <= 0.75 * len(line)
 
 
+@pytest.mark.slow
 def test_the_plan_stays_within_the_joint_limits_and_s_star_keeps_going(long_run, robot):
     """A plan beyond a joint limit stops s_a for good: this session did so after 90 s."""
     loop, q_plan = long_run
