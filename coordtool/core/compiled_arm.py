@@ -7,7 +7,7 @@ import pinocchio as pin
 
 from coordtool.kernels.arm import ARM_JOINT_KINDS, PinocchioArm
 
-__all__ = ["compiled_arm"]
+__all__ = ["PinocchioArm", "compiled_arm"]
 
 _KIND = {name: k for k, name in enumerate(ARM_JOINT_KINDS)}
 _UNALIGNED = ("JointModelRevoluteUnaligned", "JointModelPrismaticUnaligned")

@@ -67,6 +67,7 @@ def _perceptive(robot, meas: Measurement | None = None, arm=None):
 
 # (what is called, the message it must give); each builds its own objects
 CASES: dict[str, tuple[Callable[..., object], str]] = {
+    "arm q": (lambda r: r.arm(r.home[:5]), r"q \(7,\)"),
     "fk base": (lambda r: r.fk(np.zeros(2), r.home), "base has 2 values; expected 3"),
     "manipulability_gradient J_a": (
         lambda r: r.manipulability_gradient(np.ones((5, 7))),

@@ -8,10 +8,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from coordtool.core.compiled_arm import compiled_arm
+from coordtool.core.compiled_arm import PinocchioArm, compiled_arm
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import run_controller
-from coordtool.kernels.arm import PinocchioArm
 from coordtool.scenarios import build_inputs, load_scenario
 from coordtool.settings.robot import load_robot
 
@@ -104,6 +103,7 @@ def test_wrong_shapes_are_refused():
         PinocchioArm().add_joint(0, 5, np.zeros(12), np.zeros(3))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("controller", ["traditional", "perceptive"])
 def test_closed_loop_equals_the_python_kinematics(controller: str):
     """Both controllers on spaceball: the compiled step gives the Python step's trace."""
