@@ -154,6 +154,10 @@ class MobileManipulator:
             out.append((parent_name, frame.name, T.homogeneous))
         return out
 
+    def manipulability(self, J_a: np.ndarray) -> float:
+        """Yoshikawa manipulability sqrt(det(J_a J_a^T)) of the arm (the metrics' minimum)."""
+        return float(np.sqrt(max(np.linalg.det(J_a @ J_a.T), 0.0)))
+
     def manipulability_gradient(self, J_a: np.ndarray) -> tuple[float, np.ndarray]:
         """Manipulability w of the arm and its gradient dw/dq, in closed form.
 

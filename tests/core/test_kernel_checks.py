@@ -21,6 +21,7 @@ from coordtool.core.plant import Plant
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.core.state import Measurement
 from coordtool.core.trace import TraceRecorder
+from tests.support.kinematics import guard_and_scale
 
 SETTINGS = ControllerSettings()
 TWIST = np.array([0.05, 0.02, 0.0, 0.0, 0.0, 0.1])
@@ -55,7 +56,12 @@ def _command(robot, **changes):
     arm = robot.arm(robot.home)
     args = {"base": np.zeros(3), "q": robot.home, "arm": arm, "p_d": np.zeros(3),
             "R_d": np.eye(3), "twist_d": TWIST} | changes  # fmt: skip
-    return task_space_command(robot, SETTINGS, **args)
+    return task_space_command(
+        robot,
+        SETTINGS,
+        **args,
+        **dict(zip(("guard", "scale"), guard_and_scale(robot, SETTINGS), strict=True)),
+    )
 
 
 def _perceptive(robot, meas: Measurement | None = None, arm=None):

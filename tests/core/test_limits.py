@@ -12,6 +12,7 @@ from coordtool.core.control.traditional import task_space_command
 from coordtool.core.limits import LIMIT_BUFFER, LimitGuard, pinv_scale
 from coordtool.core.metrics import limit_time_s, manipulability_min
 from coordtool.core.settings import ControllerSettings
+from tests.support.kinematics import whole_body
 
 
 def _cost(q, lo, hi, zone):
@@ -66,7 +67,7 @@ def test_weighted_pseudo_inverse_is_the_numpy_formula(robot):
         scale = pinv_scale(w_wheels, w_joints, robot.n_joints)
         base = np.array([0.3, -0.2, 0.4])
         q = robot.home + rng.uniform(-0.2, 0.2, robot.n_joints)
-        T, J = robot.whole_body(base, q)
+        T, J = whole_body(robot, base, q)
         p_d = T[:3, 3] + rng.uniform(-0.05, 0.05, 3)
         R_d = pin.exp3(rng.uniform(-0.1, 0.1, 3)) @ T[:3, :3]
         twist = rng.normal(size=6) * 0.1

@@ -9,6 +9,7 @@ import pinocchio as pin
 
 from coordtool.core.control.traditional import task_space_command
 from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.limits import LimitGuard, pinv_scale
 from coordtool.core.settings import ControllerSettings
 
 
@@ -57,6 +58,31 @@ def pinv_command(
     settings = dataclasses.replace(ControllerSettings(), k_null=0.0, damping=0.0)
     T = robot.fk(base, q)
     u, _ = task_space_command(
-        robot, settings, base, q, robot.arm(q), T[:3, 3].copy(), T[:3, :3].copy(), twist
-    )
+        robot, settings, base, q, robot.arm(q), T[:3, 3].copy(), T[:3, :3].copy(), twist,
+        LimitGuard(robot.q_min, robot.q_max, 0.0, 0.0),  # no limit terms: J_m^+ twist alone
+        guard_and_scale(robot, settings)[1],
+    )  # fmt: skip
     return u
+
+
+def guard_and_scale(robot, settings):
+    """The traditional controller's limit guard and pseudo-inverse scale for these settings."""
+    guard = LimitGuard(robot.q_min, robot.q_max, settings.limit_zone, settings.k_limit)
+    return guard, pinv_scale(settings.w_wheels, settings.w_joints, robot.n_joints)
+
+
+def whole_body(robot: MobileManipulator, base: np.ndarray, q: np.ndarray):
+    """T_world_ee and J_m = [J_b J_b^adm J_b^u, R J_a] (eq. 3, 7, 9, 10) in numpy."""
+    c, s = np.cos(base[2]), np.sin(base[2])
+    T_world_base = np.array([[c, -s, 0, base[0]], [s, c, 0, base[1]], [0, 0, 1, 0], [0, 0, 0, 1]])
+    T_world_arm = T_world_base @ robot.T_base_arm
+    arm = robot.arm(q)
+    T = T_world_arm @ arm.T_arm_ee
+    dx, dy = T[0, 3] - base[0], T[1, 3] - base[1]
+    J_b = np.zeros((6, 3))  # eq. 3: d(ee twist)/d(x_b, y_b, theta_b)
+    J_b[0, 0] = J_b[1, 1] = J_b[5, 2] = 1.0
+    J_b[0, 2], J_b[1, 2] = -dy, dx
+    J_adm = np.array([[c, 0.0], [s, 0.0], [0.0, 1.0]])  # eq. 7 ([cos; sin], deviation D2)
+    R = T_world_arm[:3, :3]
+    J = np.hstack([J_b @ J_adm @ robot.J_bu, np.vstack([R @ arm.J_a[:3], R @ arm.J_a[3:]])])
+    return T, J
