@@ -12,7 +12,7 @@ import typer
 from coordtool.app.console import console, err_console
 from coordtool.app.outputs import OutKind, check_out
 from coordtool.atomic import write_atomic
-from coordtool.core.home import check_posture, pick_home
+from coordtool.core.home import check_posture, limit_margins, pick_home
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.errors import BadConfigError
 from coordtool.settings.robot import load_robot, robot_from_data
@@ -137,17 +137,22 @@ def init(
 def _print_robot(robot: MobileManipulator) -> None:
     config = robot.config
     console.print(f"robot {config.name}: {robot.n_joints} arm joints to {config.ee_frame}")
-    for name, kind, lo, hi, v, q in zip(
+    margins = limit_margins(robot, robot.home)
+    for name, kind, lo, hi, v, q, margin in zip(
         robot.joint_names,
         robot.joints.kinds,
         robot.q_min,
         robot.q_max,
         robot.qd_max,
         robot.home,
+        margins,
         strict=True,
     ):
         limits = "unbounded" if math.isinf(lo) else f"[{lo:.4g}, {hi:.4g}]"
-        console.print(f"  {name} {kind} {limits} |v| <= {v:.4g}, home {q:.4g}", soft_wrap=True)
+        away = "" if math.isinf(margin) else f" ({margin:.1%} of its range from a limit)"
+        console.print(
+            f"  {name} {kind} {limits} |v| <= {v:.4g}, home {q:.4g}{away}", soft_wrap=True
+        )
     if config.locked:
         locked = ", ".join(f"{n} = {v:.4g}" for n, v in config.locked)
         console.print(f"  locked: {locked}", soft_wrap=True)

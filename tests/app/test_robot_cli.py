@@ -83,6 +83,8 @@ def test_check_names_each_problem(tmp_path):
     path = _with_home(tmp_path, [0.0, 6.2, 0.0, 0.0, 0.0, 0.0])
     proc = run_cli("robot", "check", str(path))
     assert proc.returncode == 1
+    # (2 pi - 6.2) / 4 pi of the range from the limit
+    assert "home 6.2 (0.7% of its range from a limit)" in proc.stdout
     lines = proc.stderr.strip().splitlines()
     assert all(line.startswith(f"error: {path}: home ") for line in lines), lines
     assert any("shoulder_lift_joint = 6.2 is within 5% of a limit" in line for line in lines)
