@@ -1,4 +1,8 @@
-"""The closed loop's traces equal those recorded before the package was restructured."""
+"""The closed loop's traces equal those recorded at c034059 (issue 12's limit default).
+
+The restructuring of issue 11 (12ef710) kept every trace of 5655a09 to 1e-12; c034059 made
+k_limit = 1.0 the default and regenerated this file (with k_limit = 0 the traces are 5655a09's).
+"""
 
 from __future__ import annotations
 
@@ -25,7 +29,7 @@ pytestmark = pytest.mark.slow
 
 @pytest.fixture(scope="module")
 def golden():
-    """Every 25th row (and the last) of each controller's trace, by case, from commit 5655a09."""
+    """Every 25th row (and the last) of each controller's trace, by case, from commit c034059."""
     with np.load(GOLDEN) as data:
         return {key: data[key] for key in data.files}
 
