@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from coordtool.core.control import DEFAULT_CONTROLLERS
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import run_controller
 from coordtool.scenarios import build_inputs, load_scenario
@@ -105,7 +106,7 @@ def main(argv: list[str] | None = None) -> None:
     # the same robot with Pinocchio's Python API in the loop: the compiled kinematics' gain
     python_kin = MobileManipulator(robot.config, robot.model, robot.urdf_text, compiled=False)
     steps: dict[str, dict[str, float]] = {}
-    for name in ("traditional", "perceptive"):
+    for name in DEFAULT_CONTROLLERS:
         n, per = min((loop_step_s(robot, name, 60.0) for _ in range(2)), key=lambda r: r[1])
         _, per_py = min((loop_step_s(python_kin, name, 60.0) for _ in range(2)),
                         key=lambda r: r[1])  # fmt: skip
@@ -122,7 +123,7 @@ def main(argv: list[str] | None = None) -> None:
 
     say(f"both controllers in-process on a {short:.0f} s session ...")
     start = time.perf_counter()
-    for name in ("traditional", "perceptive"):
+    for name in DEFAULT_CONTROLLERS:
         loop_step_s(robot, name, short)
     results["controllers_session_s"] = {"session_s": short, "wall_s": time.perf_counter() - start}
 

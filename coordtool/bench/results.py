@@ -12,6 +12,7 @@ from dataclasses import fields, replace
 from pathlib import Path
 from typing import Any
 
+from coordtool.core.control import BASELINE, DEFAULT_CONTROLLERS, PERCEPTIVE
 from coordtool.core.metrics import ControllerMetrics
 from coordtool.results.directory import run
 from coordtool.scenarios import build_inputs, load_scenario
@@ -34,7 +35,7 @@ Case = tuple[str, int, tuple[tuple[str, Any], ...]]  # scenario, seed, controlle
 
 SCENARIOS = ("straight-line", "spaceball")
 SEEDS = (0, 1, 2, 3, 4)
-CONTROLLERS = ("traditional", "perceptive")
+CONTROLLERS = DEFAULT_CONTROLLERS
 METRICS = tuple(f.name for f in fields(ControllerMetrics))
 RATIO_METRICS = ("pos_rms_m", "yaw_rms_rad", "contour_rms_m", "lag_max_s")
 GAINS = (2.0, 5.0, 10.0)
@@ -70,8 +71,8 @@ def _run_key(case: Case) -> tuple[Case, dict[str, ControllerMetrics]]:
 
 def ratio(metrics: Metrics, name: str) -> float:
     """perceptive / traditional of one metric (NaN when undefined)."""
-    num = getattr(metrics["perceptive"], name)
-    den = getattr(metrics["traditional"], name)
+    num = getattr(metrics[PERCEPTIVE], name)
+    den = getattr(metrics[BASELINE], name)
     if num is None or den is None or den == 0:
         return math.nan
     return float(num) / float(den)

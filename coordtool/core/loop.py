@@ -10,7 +10,7 @@ import numpy as np
 
 from coordtool.core.commands import BlockEvent, BlockTarget, CommandStream, InitialState
 from coordtool.core.contour import PathTracker
-from coordtool.core.control import CONTROLLERS
+from coordtool.core.control import CONTROLLERS, DEFAULT_CONTROLLERS
 from coordtool.core.control.base import RELEASE_BEHIND
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.plant import Plant
@@ -230,7 +230,7 @@ def simulate(
     plant_settings: PlantSettings,
     control: ControllerSettings,
     inputs: SimInputs,
-    controllers: Sequence[str] = ("traditional", "perceptive"),
+    controllers: Sequence[str] = DEFAULT_CONTROLLERS,
     on_step: Callable[[int], None] | None = None,
 ) -> tuple[ControllerTrace, ...]:
     """Run every named controller on the same inputs and plant (same noise seed)."""

@@ -9,7 +9,7 @@ import numpy as np
 
 from coordtool.kernels.control import record_row
 
-__all__ = ["ROW", "ROW_FIELDS", "ROW_WIDTH", "ControllerTrace", "TraceRecorder"]
+__all__ = ["ROW", "ROW_FIELDS", "ROW_WIDTH", "ControllerTrace", "StepArrays", "TraceRecorder"]
 
 ROW_FIELDS: tuple[tuple[str, int | slice], ...] = (
     ("t_s", 0),
@@ -31,26 +31,24 @@ ROW = MappingProxyType(dict(ROW_FIELDS))
 ROW_WIDTH = 22
 
 
-@dataclass(frozen=True, slots=True)
-class ControllerTrace:
-    """Per-step arrays of one controller's run (N steps, n arm joints).
+@dataclass(frozen=True, slots=True, eq=False)
+class StepArrays:
+    """The per-step arrays of one controller's run (N steps, n arm joints): the columns of
+    timeseries.parquet (results.schema.timeseries_columns names the field of each).
 
     Attributes:
-        controller: its name ("traditional", "perceptive", "recorded", ...).
         t_s: (N,) time [s].
         pose, pose_ref: (N, 6) actual and reference end-effector pose, world,
             x y z [m] roll pitch yaw [rad].
-        e_pos [m], e_yaw [rad, wrapped], e_rot [rad], e_contour [m], lag [s]: (N,) errors.
-        s_d, s_star, s_a, s_b: (N,) operator progress and perceptive references [m].
-        u: (N, 2+n) commanded motor velocities (pre-saturation) [rad/s].
-        base: (N, 3) measured base pose; q: (N, n) measured joints.
-        blocked_base, blocked_arm: (N,) obstacle flags.
-        progress: (N,) fraction of the desired path reached.
-        tail_s: time after the operator's last command until the path was completed and
-            the end-effector at rest; None if that did not happen within the run.
+        e_pos [m], e_yaw [rad, wrapped], e_rot [rad], e_contour [m], lag [s]: (N,) errors;
+            lag: how far behind the operator's timing the end-effector is.
+        s_d, s_star, s_a, s_b: (N,) operator progress and perceptive references [m] (NaN
+            where a controller has none).
+        u: (N, 2+n) commanded motor velocities u_l, u_r, u_1..u_n (pre-saturation) [rad/s].
+        base: (N, 3) measured base x [m], y [m], theta [rad]; q: (N, n) measured joints [rad].
+        blocked_base, blocked_arm: (N,) bool, whether an obstacle stops that part.
     """
 
-    controller: str
     t_s: np.ndarray
     pose: np.ndarray
     pose_ref: np.ndarray
@@ -68,13 +66,27 @@ class ControllerTrace:
     q: np.ndarray
     blocked_base: np.ndarray
     blocked_arm: np.ndarray
-    progress: np.ndarray
-    tail_s: float | None
 
     @property
     def steps(self) -> int:
         """Number of control steps."""
         return int(self.t_s.size)
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerTrace(StepArrays):
+    """One controller's run as the loop recorded it: its StepArrays and what follows.
+
+    Attributes:
+        controller: its name (a core.control name, a plug-in's, or RECORDED).
+        progress: (N,) fraction of the desired path reached.
+        tail_s: time after the operator's last command until the path was completed and
+            the end-effector at rest; None if that did not happen within the run.
+    """
+
+    controller: str
+    progress: np.ndarray
+    tail_s: float | None
 
 
 class TraceRecorder:

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from coordtool.core.control import CONTROLLERS
+from coordtool.core.control import CONTROLLERS, PERCEPTIVE
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError
 from coordtool.live.buttons import ButtonSettings
@@ -55,7 +55,7 @@ class RecordSettings:
     """
 
     rate_hz: float = 100.0
-    controllers: tuple[str, ...] = ("perceptive",)
+    controllers: tuple[str, ...] = (PERCEPTIVE,)
     seed: int = 0
     max_catch_up_s: float = 0.25
     status_every_s: float = 0.1
@@ -116,7 +116,7 @@ def load_record_settings(path: Path | None) -> RecordSettings:
             raise BadConfigError(
                 f"{where}: unknown key {key!r}; expected one of {', '.join(sorted(_KEYS))}"
             )
-    names = data.get("controllers", "perceptive")
+    names = data.get("controllers", PERCEPTIVE)
     if isinstance(names, list) and names and all(isinstance(n, str) for n in names):
         names = tuple(names)
     elif not isinstance(names, str):

@@ -9,6 +9,7 @@ import numpy as np
 
 from coordtool.core.commands import BlockTarget
 from coordtool.core.contour import PathTracker
+from coordtool.core.control import RECORDED
 from coordtool.core.control.reference import DesiredPath
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import COMPLETE_FRACTION, REST_SPEED_MPS, SimInputs
@@ -16,8 +17,6 @@ from coordtool.core.settings import ControllerSettings
 from coordtool.core.trace import ControllerTrace, TraceRecorder
 
 __all__ = ["RECORDED", "MeasuredMotion", "recorded_trace"]
-
-RECORDED = "recorded"
 
 
 @dataclass(frozen=True, slots=True)

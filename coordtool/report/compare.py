@@ -6,8 +6,9 @@ from collections.abc import Sequence
 
 from matplotlib.figure import Figure
 
-from coordtool.report.style import MAX_POINTS, draw_series, new_figure, pretty_name
-from coordtool.results.model import Run, controller_sort_key
+from coordtool.core.control import display_order, title_of
+from coordtool.report.style import MAX_POINTS, draw_series, new_figure
+from coordtool.results.model import Run
 
 __all__ = ["comparison_error_figure", "run_color"]
 
@@ -33,9 +34,9 @@ def run_color(index: int) -> str:
 def comparison_error_figure(runs: Sequence[Run]) -> Figure:
     """Position (left) and yaw (right) errors of all runs overlaid, one row per controller.
 
-    Rows share their scales, so the traditional and perceptive rows compare directly.
+    Rows share their scales, so the controllers' rows compare directly.
     """
-    names = sorted({n for r in runs for n in r.controllers}, key=controller_sort_key)
+    names = display_order(n for r in runs for n in r.controllers)
     fig = new_figure(11.0, 2.6 * len(names) + 0.5, hspace=0.3, wspace=0.22)
     axes = fig.subplots(len(names), 2, sharex=True, sharey="col", squeeze=False)
     points = max(600, MAX_POINTS // max(1, len(runs)))
@@ -53,7 +54,7 @@ def comparison_error_figure(runs: Sequence[Run]) -> Figure:
                     ax.axvspan(ev.start_s, ev.end_s, color=run_color(i), alpha=0.07, lw=0)
         pos_ax.set_ylabel("position error [m]")
         yaw_ax.set_ylabel("yaw error [rad]")
-        pos_ax.set_title(pretty_name(name), loc="left", fontsize=10)
+        pos_ax.set_title(title_of(name), loc="left", fontsize=10)
         for ax in row:
             ax.grid(alpha=0.3)
     for col in (0, 1):

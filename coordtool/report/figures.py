@@ -9,16 +9,9 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
+from coordtool.core.control import BASELINE, colours, title_of
 from coordtool.report.decimate import path_decimate
-from coordtool.report.style import (
-    MAX_POINTS,
-    color_of,
-    draw_series,
-    mark_window,
-    new_figure,
-    pretty_name,
-    shade_events,
-)
+from coordtool.report.style import MAX_POINTS, draw_series, mark_window, new_figure, shade_events
 from coordtool.results.model import ControllerSeries, Run
 
 __all__ = [
@@ -36,10 +29,11 @@ _YAW_COLOR = "#c8511b"
 def error_figure(run: Run) -> Figure:
     """Position and yaw error over time, one block per controller, same scales (Figs. 4-5).
 
-    Traditional is drawn above, perceptive below, a recorded run (if any) under them;
-    blocking intervals are shaded and labelled.
+    The controllers in the run's order (the baseline first), a recorded run (if any)
+    last; blocking intervals are shaded and labelled.
     """
     series = run.series
+    colour = colours(run.controllers)
     fig = new_figure(9.0, 3.0 * len(series) + 0.2, left_in=1.0, top_in=0.3, hspace=0.28)
     outer = fig.add_gridspec(len(series), 1)
     blocks = [outer[i].subgridspec(2, 1, hspace=0.12) for i in range(len(series))]
@@ -52,7 +46,7 @@ def error_figure(run: Run) -> Figure:
         yaw_ax = fig.add_subplot(
             block[1], sharex=first or pos_ax, sharey=yaw_axes[0] if yaw_axes else None
         )
-        pos_ax.set_title(pretty_name(s.name), loc="left", fontsize=10, color=color_of(s.name))
+        pos_ax.set_title(title_of(s.name), loc="left", fontsize=10, color=colour[s.name])
         for ax in (pos_ax, yaw_ax):
             shade_events(ax, run.info.events, run.t_end_s, label=ax is pos_ax)
             mark_window(ax, run.info.window_s)
@@ -70,30 +64,31 @@ def error_figure(run: Run) -> Figure:
 
 
 def progress_figure(run: Run) -> Figure | None:
-    """s*, s_b and s_a of the perceptive controller with the operator's progress s_d.
+    """s*, s_b and s_a of each controller that has them, with the operator's progress s_d.
 
     Returns:
-        The figure, or None when the run has no perceptive references to draw.
+        The figure (one panel per such controller, on the same scales), or None when no
+        controller of the run has progress references to draw.
     """
-    s = run.series_of("perceptive")
-    if s is None or not np.any(np.isfinite(s.s_star)):
+    series = [s for s in run.series if np.any(np.isfinite(s.s_star))]
+    if not series:
         return None
-    fig = new_figure(9.0, 3.4)
-    ax = fig.subplots()
-    shade_events(ax, run.info.events, run.t_end_s)
-    mark_window(ax, run.info.window_s)
-    star = color_of("perceptive")
-    draw_series(
-        ax, s.t, s.s_star, color=star, lw=3.0, alpha=0.45, label="$s^*$ = min($s_b$, $s_a$)"
-    )
-    draw_series(ax, s.t, s.s_d, color="#000000", lw=1.0, ls=":", label="operator $s_d$")
-    draw_series(ax, s.t, s.s_b, color="#ff7f0e", lw=1.1, label="$s_b$ (base)")
-    draw_series(ax, s.t, s.s_a, color="#9467bd", lw=1.1, ls="--", label="$s_a$ (arm)")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("progress s [m]")
-    ax.set_title("Perceptive reference", loc="left", fontsize=10)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="upper left", fontsize=8)
+    colour = colours(run.controllers)
+    fig = new_figure(9.0, 3.2 * len(series) + 0.2, hspace=0.3)
+    axes = fig.subplots(len(series), 1, sharex=True, sharey=True, squeeze=False)[:, 0]
+    for ax, s in zip(axes, series, strict=True):
+        shade_events(ax, run.info.events, run.t_end_s)
+        mark_window(ax, run.info.window_s)
+        draw_series(ax, s.t, s.s_star, color=colour[s.name], lw=3.0, alpha=0.45,
+                    label="$s^*$ = min($s_b$, $s_a$)")  # fmt: skip
+        draw_series(ax, s.t, s.s_d, color="#000000", lw=1.0, ls=":", label="operator $s_d$")
+        draw_series(ax, s.t, s.s_b, color="#ff7f0e", lw=1.1, label="$s_b$ (base)")
+        draw_series(ax, s.t, s.s_a, color="#9467bd", lw=1.1, ls="--", label="$s_a$ (arm)")
+        ax.set_ylabel("progress s [m]")
+        ax.set_title(title_of(s.name), loc="left", fontsize=10, color=colour[s.name])
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper left", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
     return fig
 
 
@@ -109,8 +104,9 @@ def topdown_figure(run: Run) -> Figure:
     xd, yd = _path(ref.x_d, ref.y_d)
     for ax in (scene, close):
         ax.plot(xd, yd, color="#000000", lw=4.0, alpha=0.18, label="desired end-effector path")
+    colour = colours(run.controllers)
     for s in run.series:
-        color = color_of(s.name)
+        color = colour[s.name]
         ex, ey = _path(s.x, s.y)
         bx, by = _path(s.base_x, s.base_y)
         for ax in (scene, close):
@@ -136,6 +132,7 @@ def commands_figure(run: Run) -> Figure:
         s for s in run.series if np.any(np.isfinite(s.u_wheel)) or np.any(np.isfinite(s.u_joint))
     ]
     series = series or list(run.series[:1])
+    colour = colours(run.controllers)
     fig = new_figure(10.0, 2.3 * len(series) + 0.5, left_in=0.8, hspace=0.35, wspace=0.22)
     axes = fig.subplots(len(series), 2, sharex=True, sharey="col", squeeze=False)
     wheel_limit = run.info.robot.wheel_speed_limit_rad_s
@@ -164,7 +161,7 @@ def commands_figure(run: Run) -> Figure:
         _limits(joint_ax, joint_limits)
         wheel_ax.set_ylabel("wheels [rad/s]")
         joint_ax.set_ylabel("joints [rad/s]")
-        wheel_ax.set_title(pretty_name(s.name), loc="left", fontsize=10, color=color_of(s.name))
+        wheel_ax.set_title(title_of(s.name), loc="left", fontsize=10, color=colour[s.name])
     for col in (0, 1):
         axes[-1, col].set_xlabel("time [s]")
     axes[0, 0].legend(loc="upper right", fontsize=7, ncols=3)
@@ -180,8 +177,9 @@ def contour_lag_figure(run: Run) -> Figure:
         shade_events(ax, run.info.events, run.t_end_s)
         mark_window(ax, run.info.window_s)
         ax.grid(alpha=0.3)
+    colour = colours(run.controllers)
     for s in run.series:
-        color, label = color_of(s.name), pretty_name(s.name)
+        color, label = colour[s.name], title_of(s.name)
         draw_series(contour_ax, s.t, s.e_contour, color=color, lw=1.1, label=label)
         draw_series(lag_ax, s.t, s.lag, color=color, lw=1.1, label=label)
     contour_ax.set_ylabel("contour error [m]")
@@ -192,8 +190,8 @@ def contour_lag_figure(run: Run) -> Figure:
 
 
 def _desired_source(series: Sequence[ControllerSeries]) -> ControllerSeries:
-    """The series whose reference covers the desired path: traditional's time-based one."""
-    return next((s for s in series if s.name == "traditional"), series[0])
+    """The series whose reference covers the desired path: the baseline's time-based one."""
+    return next((s for s in series if s.name == BASELINE), series[0])
 
 
 def _path(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

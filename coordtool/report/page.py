@@ -56,16 +56,17 @@ _RUN_FIGURES = (
     _FigureKind(
         "errors",
         "End-effector tracking errors",
-        "Position and yaw error of each controller against its own reference, traditional "
-        "above, perceptive below, on the same scales (the shape of the paper's Figs. 4-5). "
+        "Position and yaw error of each controller against its own reference, one block "
+        "per controller, on the same scales (the shape of the paper's Figs. 4-5). "
         "Shaded: blocking intervals; dotted: the operator's last command.",
         error_figure,
     ),
     _FigureKind(
         "progress",
         "Perceptive reference",
-        "s_b and s_a project the measured base and arm onto their plans (eq. 15); "
-        "s* = min(s_b, s_a) drives both (eq. 16). The operator's own progress s_d for scale.",
+        "For each controller that plans by progress: s_b and s_a project the measured base "
+        "and arm onto their plans (eq. 15); s* = min(s_b, s_a) drives both (eq. 16). The "
+        "operator's own progress s_d for scale.",
         progress_figure,
     ),
     _FigureKind(
@@ -84,8 +85,8 @@ _RUN_FIGURES = (
     _FigureKind(
         "contour",
         "Contour error and lag",
-        "Contour error: distance from the end-effector to the desired path, fair to both "
-        "controllers. Lag: how far behind the operator's timing the end-effector is.",
+        "Contour error: distance from the end-effector to the desired path, fair to every "
+        "controller. Lag: how far behind the operator's timing the end-effector is.",
         contour_lag_figure,
     ),
 )

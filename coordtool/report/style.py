@@ -1,4 +1,7 @@
-"""Shared look of the report figures: colours, names, event shading, decimated lines."""
+"""Shared look of the report figures: fixed margins, event shading, decimated lines.
+
+The controllers' titles and colours are core.control's (title_of, colours).
+"""
 
 from __future__ import annotations
 
@@ -13,37 +16,16 @@ from coordtool.results.model import BlockInterval
 
 __all__ = [
     "MAX_POINTS",
-    "color_of",
     "draw_series",
     "mark_window",
     "new_figure",
-    "pretty_name",
     "shade_events",
 ]
 
 MAX_POINTS = 3000
 """Most points drawn per line; longer series are min/max decimated."""
 
-_CONTROLLER_COLORS = {"traditional": "#d62728", "perceptive": "#1f77b4", "recorded": "#2ca02c"}
-_OTHER_COLORS = ("#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf")
 _EVENT_COLORS = {"base": "#ff7f0e", "arm": "#9467bd"}
-_PRETTY = {
-    "traditional": "Traditional (time-based)",
-    "perceptive": "Perceptive reference",
-    "recorded": "Recorded (from the log)",
-}
-
-
-def color_of(name: str) -> str:
-    """Colour of a controller; unknown names get a stable colour from a small palette."""
-    if name in _CONTROLLER_COLORS:
-        return _CONTROLLER_COLORS[name]
-    return _OTHER_COLORS[sum(name.encode()) % len(_OTHER_COLORS)]
-
-
-def pretty_name(name: str) -> str:
-    """Display name of a controller."""
-    return _PRETTY.get(name, name)
 
 
 def new_figure(

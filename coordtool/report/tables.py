@@ -6,8 +6,8 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+from coordtool.core.control import BASELINE, compared, title_of
 from coordtool.report.context import Cell, Table, TableRow
-from coordtool.report.style import pretty_name
 from coordtool.results.model import ControllerMetrics, Run
 
 __all__ = [
@@ -87,9 +87,7 @@ def metrics_table(run: Run) -> Table:
     metrics = run.info.metrics
     rows = tuple(TableRow(row.label, row.unit, _cells(row, metrics)) for row in METRIC_ROWS)
     header = tuple(
-        f"{pretty_name(m.name)}, own reference {m.reference}"
-        if m.reference
-        else pretty_name(m.name)
+        f"{title_of(m.name)}, own reference {m.reference}" if m.reference else title_of(m.name)
         for m in metrics
     )
     return Table(("metric", "unit"), header, rows, _BEST_NOTE + _REFERENCE_NOTE)
@@ -108,7 +106,7 @@ def comparison_table(runs: Sequence[Run]) -> Table:
         columns = [_cells(spec, metrics) for spec in specs]
         for i, m in enumerate(metrics):
             cells = tuple(column[i] for column in columns)
-            rows.append(TableRow(run.label if i == 0 else "", pretty_name(m.name), cells))
+            rows.append(TableRow(run.label if i == 0 else "", title_of(m.name), cells))
     return Table(("run", "controller"), header, tuple(rows), _BEST_NOTE_RUNS + _REFERENCE_NOTE)
 
 
@@ -143,7 +141,7 @@ def limit_warnings(run: Run) -> tuple[str, ...]:
         at_limit = float(m.values.limit_time_s)
         if session > 0 and at_limit > LIMIT_WARN_FRACTION * session:
             out.append(
-                f"{pretty_name(m.name)}: a joint was at its limit for {at_limit:.2f} s, "
+                f"{title_of(m.name)}: a joint was at its limit for {at_limit:.2f} s, "
                 f"{at_limit / session:.0%} of the session (more than "
                 f"{LIMIT_WARN_FRACTION:.0%}): choose a home further from the limits "
                 "(coordtool robot check)"
@@ -152,24 +150,31 @@ def limit_warnings(run: Run) -> tuple[str, ...]:
 
 
 def headline(run: Run) -> str:
-    """One sentence: the perceptive controller against the traditional one.
+    """One sentence per controller compared against the baseline (core.control.compared).
 
     The reference-independent errors (contour, lag) first, then the position error
-    against r^d(t), which is the same reference for both.
+    against r^d(t), which is the same reference for every controller.
     """
-    trad, perc = run.metrics_of("traditional"), run.metrics_of("perceptive")
-    if trad is None or perc is None:
-        return ""
-    parts = []
-    for key, what, unit in (
-        ("contour_rms_m", "contour error RMS", "m"),
-        ("lag_max_s", "peak lag", "s"),
-        ("time_pos_max_m", "peak position error vs r^d(t)", "m"),
-    ):
-        a, b = float(getattr(trad.values, key)), float(getattr(perc.values, key))
-        if math.isfinite(a) and math.isfinite(b) and a > 0:
-            parts.append(f"{what} {a:.3g} → {b:.3g} {unit} ({(b - a) / a:+.0%})")
-    return "Perceptive against traditional: " + "; ".join(parts) + "." if parts else ""
+    base = run.metrics_of(BASELINE)
+    sentences = []
+    for name in compared(run.controllers):
+        other = run.metrics_of(name)
+        if base is None or other is None:
+            continue
+        parts = []
+        for key, what, unit in (
+            ("contour_rms_m", "contour error RMS", "m"),
+            ("lag_max_s", "peak lag", "s"),
+            ("time_pos_max_m", "peak position error vs r^d(t)", "m"),
+        ):
+            a, b = float(getattr(base.values, key)), float(getattr(other.values, key))
+            if math.isfinite(a) and math.isfinite(b) and a > 0:
+                parts.append(f"{what} {a:.3g} → {b:.3g} {unit} ({(b - a) / a:+.0%})")
+        if parts:
+            sentences.append(
+                f"{name[:1].upper()}{name[1:]} against {BASELINE}: {'; '.join(parts)}."
+            )
+    return " ".join(sentences)
 
 
 def _cells(row: MetricRow, metrics: Sequence[ControllerMetrics | None]) -> tuple[Cell, ...]:

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 from coordtool import __version__
-from coordtool.core.control import CONTROLLERS
+from coordtool.core.control import CONTROLLERS, display_order
 from coordtool.core.metrics import LIMIT_METRICS, METRIC_NAMES, METRIC_REFERENCES
 from coordtool.core.metrics import ControllerMetrics as Metrics
 from coordtool.errors import BadResultError
@@ -21,7 +21,6 @@ from coordtool.results.model import (
     RunInfo,
     Setting,
     SettingsGroup,
-    controller_sort_key,
 )
 from coordtool.results.schema import (
     METRICS_FILE,
@@ -232,8 +231,7 @@ def read_metrics(path: Path) -> RunInfo:
     if not controllers.obj:
         raise top.error(K.CONTROLLERS, "at least one controller")
     metrics = tuple(
-        _controller_metrics(controllers.sub(name), name)
-        for name in sorted(controllers.obj, key=controller_sort_key)
+        _controller_metrics(controllers.sub(name), name) for name in display_order(controllers.obj)
     )
     settings = tuple(
         SettingsGroup(title, _flatten(top.obj.get(key)))

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 
 from coordtool.core.metrics import ControllerMetrics as Metrics
+from coordtool.core.trace import StepArrays
 
 __all__ = [
-    "CONTROLLER_ORDER",
     "BlockInterval",
     "ControllerMetrics",
     "ControllerSeries",
@@ -19,11 +19,7 @@ __all__ = [
     "RunInfo",
     "Setting",
     "SettingsGroup",
-    "controller_sort_key",
 ]
-
-CONTROLLER_ORDER = ("traditional", "perceptive", "recorded")
-"""Display order of the known controllers; any others follow alphabetically."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -91,50 +87,17 @@ class RunInfo:
 
 
 @dataclass(frozen=True, slots=True, eq=False)
-class ControllerSeries:
+class ControllerSeries(StepArrays):
     """The time series of one controller (its rows of timeseries.parquet), as arrays.
 
-    The fields are those of schema.timeseries_columns (the ControllerTrace arrays the file
-    holds), read back; the properties are the views the report draws.
+    The fields are the StepArrays of its trace, read back; the properties are the views
+    the report draws.
 
     Attributes:
         name: controller name.
-        t_s: (N,) time [s].
-        pose, pose_ref: (N, 6) actual and reference end-effector pose x y z [m],
-            roll pitch yaw [rad].
-        e_pos, e_yaw, e_rot, e_contour: position [m], yaw [rad], rotation [rad] and
-            contour [m] errors.
-        lag: how far behind the operator's timing the end-effector is [s].
-        s_d, s_star, s_a, s_b: operator progress and perceptive references (NaN if unused).
-        u: (N, 2 + n) commanded wheel speeds u_l, u_r and joint speeds u_1..u_n [rad/s].
-        base: (N, 3) measured base x [m], y [m], theta [rad].
-        q: (N, n) measured arm joints [rad].
-        blocked_base, blocked_arm: (N,) bool, whether an obstacle stops that part.
     """
 
     name: str
-    t_s: np.ndarray
-    pose: np.ndarray
-    pose_ref: np.ndarray
-    e_pos: np.ndarray
-    e_yaw: np.ndarray
-    e_rot: np.ndarray
-    e_contour: np.ndarray
-    lag: np.ndarray
-    s_d: np.ndarray
-    s_star: np.ndarray
-    s_a: np.ndarray
-    s_b: np.ndarray
-    u: np.ndarray
-    base: np.ndarray
-    q: np.ndarray
-    blocked_base: np.ndarray
-    blocked_arm: np.ndarray
-
-    @property
-    def steps(self) -> int:
-        """Number of control steps."""
-        return int(self.t_s.size)
 
     @property
     def t(self) -> np.ndarray:
@@ -220,10 +183,3 @@ class Run:
     def series_of(self, name: str) -> ControllerSeries | None:
         """The series of controller ``name``, or None if the run has no such controller."""
         return next((s for s in self.series if s.name == name), None)
-
-
-def controller_sort_key(name: str) -> tuple[int, str]:
-    """Sort key putting traditional, perceptive, recorded first, then the rest by name."""
-    if name in CONTROLLER_ORDER:
-        return (CONTROLLER_ORDER.index(name), "")
-    return (len(CONTROLLER_ORDER), name)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.figure import Figure
 
+from coordtool.core.control import colours
 from coordtool.sweep.params import PARAMS
 from coordtool.sweep.summary import SweepSummary, metric_curve
 
@@ -21,8 +22,6 @@ __all__ = [
 FIGURE_METRICS = ("pos_rms_m", "contour_rms_m")
 """Metrics drawn against every varied parameter."""
 
-# The report's colours (coordtool.report.style), so both pages read alike.
-_COLORS = {"traditional": "#d62728", "perceptive": "#1f77b4", "recorded": "#2ca02c"}
 _SCALE = {"_m": (1e3, "mm"), "_rad": (180 / np.pi, "deg"), "_s": (1.0, "s")}
 _SPREAD_PARAMS = ("seed",)  # varied to give spread, never an x axis
 
@@ -35,10 +34,6 @@ class SweepFigure:
     title: str
     caption: str
     figure: Figure
-
-
-def _color(name: str) -> str:
-    return _COLORS.get(name, "#7f7f7f")
 
 
 def _unit(metric: str) -> tuple[float, str]:
@@ -69,10 +64,11 @@ def metric_figure(summary: SweepSummary, param: str, metric: str = "pos_rms_m") 
     fig.subplots_adjust(left=0.13, right=0.97, top=0.9, bottom=0.15)
     ax = fig.add_subplot()
     binned = False
+    colour = colours(summary.controllers)  # the report's, so both pages read alike
     for name in summary.controllers:
         curve = metric_curve(summary, param, metric, name)
         binned = binned or curve.binned
-        color = _color(name)
+        color = colour[name]
         ax.fill_between(curve.x, curve.low * factor, curve.high * factor, color=color,
                         alpha=0.18, lw=0)  # fmt: skip
         ax.plot(curve.x, curve.mean * factor, color=color, lw=1.6, marker="o", ms=3.5,
@@ -96,13 +92,14 @@ def distribution_figure(summary: SweepSummary, metric: str = "pos_rms_m") -> Fig
     fig.subplots_adjust(left=0.16, right=0.96, top=0.9, bottom=0.12)
     ax = fig.add_subplot()
     rng = np.random.default_rng(0)  # fixed jitter: the same page every time
+    colour = colours(summary.controllers)
     for i, name in enumerate(summary.controllers):
         values = summary.rows.loc[summary.rows["controller"] == name, metric].dropna()
         y = values.to_numpy(float) * factor
-        ax.scatter(i + rng.uniform(-0.18, 0.18, y.size), y, color=_color(name), s=9,
+        ax.scatter(i + rng.uniform(-0.18, 0.18, y.size), y, color=colour[name], s=9,
                    alpha=0.5, lw=0)  # fmt: skip
         if y.size:
-            ax.hlines(np.median(y), i - 0.3, i + 0.3, color=_color(name), lw=2)
+            ax.hlines(np.median(y), i - 0.3, i + 0.3, color=colour[name], lw=2)
     ax.set_xticks(range(len(summary.controllers)), summary.controllers)
     ax.set_xlim(-0.6, len(summary.controllers) - 0.4)
     ax.set_ylabel(_label(metric))

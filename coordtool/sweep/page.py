@@ -9,6 +9,7 @@ from jinja2 import Environment, StrictUndefined
 from markupsafe import Markup
 
 from coordtool import __version__
+from coordtool.core.control import BASELINE, compared
 from coordtool.report.page import RenderedPage, ReportSummary, write_page
 from coordtool.report.render import render_png, render_svg
 from coordtool.sweep.figures import sweep_figures
@@ -70,15 +71,18 @@ class _Block:
 
 
 def paired_wins(summary: SweepSummary, metric: str = "pos_rms_m") -> str:
-    """A sentence: in how many runs the perceptive controller beat the traditional one."""
-    rows = summary.rows
-    if not {"perceptive", "traditional"} <= set(summary.controllers):
+    """A sentence per compared controller: in how many runs it beat the baseline."""
+    names = compared(summary.controllers)
+    if not names:
         return ""
-    wide = rows.pivot_table(index="run_id", columns="controller", values=metric)
-    wide = wide[["perceptive", "traditional"]].dropna()
-    wins = int((wide["perceptive"] < wide["traditional"]).sum())
-    return (f"The perceptive controller has the lower {metric} in {wins} of {len(wide)} "
-            "finished runs.")  # fmt: skip
+    wide = summary.rows.pivot_table(index="run_id", columns="controller", values=metric)
+    sentences = []
+    for name in names:
+        pair = wide[[name, BASELINE]].dropna()
+        wins = int((pair[name] < pair[BASELINE]).sum())
+        sentences.append(f"The {name} controller has the lower {metric} in {wins} of "
+                         f"{len(pair)} finished runs (against {BASELINE}).")  # fmt: skip
+    return " ".join(sentences)
 
 
 def _param_rows(summary: SweepSummary) -> list[tuple[str, str, str, str]]:

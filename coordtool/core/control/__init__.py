@@ -2,24 +2,58 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from types import MappingProxyType
 
 from coordtool.core.control.base import Controller, ControlOutput
+from coordtool.core.control.names import (
+    BASELINE,
+    DEFAULT_CONTROLLERS,
+    PALETTE,
+    PERCEPTIVE,
+    RECORDED,
+    TRADITIONAL,
+    colours,
+    compared,
+    title_of,
+)
 from coordtool.core.control.perceptive import PerceptiveController
 from coordtool.core.control.plan import MotionPlan
 from coordtool.core.control.traditional import TraditionalController, task_space_command
 
 __all__ = [
+    "BASELINE",
     "CONTROLLERS",
+    "DEFAULT_CONTROLLERS",
+    "PALETTE",
+    "PERCEPTIVE",
+    "RECORDED",
+    "TRADITIONAL",
     "ControlOutput",
     "Controller",
     "MotionPlan",
     "PerceptiveController",
     "TraditionalController",
+    "colours",
+    "compared",
+    "display_order",
     "task_space_command",
+    "title_of",
 ]
 
 CONTROLLERS: Mapping[str, type[Controller]] = MappingProxyType(
-    {"traditional": TraditionalController, "perceptive": PerceptiveController}
+    {TRADITIONAL: TraditionalController, PERCEPTIVE: PerceptiveController}
 )
+"""The built-in controllers by name, in display order."""
+
+
+def display_order(names: Iterable[str]) -> tuple[str, ...]:
+    """Names in display order: the built-ins in CONTROLLERS' order, then the others as
+    given (plug-ins keep the order they were named in), RECORDED last."""
+
+    def key(name: str) -> tuple[int, int]:
+        if name in CONTROLLERS:
+            return (0, list(CONTROLLERS).index(name))
+        return (2, 0) if name == RECORDED else (1, 0)
+
+    return tuple(sorted(dict.fromkeys(names), key=key))
