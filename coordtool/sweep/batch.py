@@ -7,12 +7,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from coordtool.errors import CoordtoolError
-from coordtool.sweep.resolve import settings_of
+from coordtool.sweep.resolve import base_settings
 from coordtool.sweep.rows import SweepRow
 from coordtool.sweep.runner import run_one
 from coordtool.sweep.spec import RunSpec, SourceKind
 
 __all__ = [
+    "RUN_COST_S",
     "STEP_COST_S",
     "TASK_TARGET_S",
     "Batch",
@@ -23,6 +24,10 @@ __all__ = [
 
 STEP_COST_S = 80e-6
 """A rough cost of one control step of both controllers [s]: only sizes the batches."""
+
+RUN_COST_S = 4e-3
+"""A rough fixed cost of a run besides its steps (inputs, plan, metrics) [s]: measured as
+about 50 steps' worth, at any load (a 5-step run takes a quarter of a 100-step one)."""
 
 TASK_TARGET_S = 0.25
 """About how long a task of several short runs should take [s]: Dask's few milliseconds
@@ -53,12 +58,15 @@ def estimated_run_s(spec: RunSpec) -> float:
     if spec.source.kind is not SourceKind.SCENARIO:
         return math.inf
     try:
-        settings = settings_of(spec)
+        base = base_settings(spec.source, spec.block_target)
     except CoordtoolError:
         return 0.0  # fails at once on the worker
-    if settings.duration_s is None or settings.rate_hz is None:
+    duration_s, rate_hz = spec.value("duration_s"), spec.value("rate_hz")
+    duration_s = base.duration_s if duration_s is None else duration_s
+    rate_hz = base.rate_hz if rate_hz is None else rate_hz
+    if duration_s is None or rate_hz is None:
         return math.inf
-    return settings.duration_s * settings.rate_hz * STEP_COST_S
+    return RUN_COST_S + duration_s * rate_hz * STEP_COST_S
 
 
 def plan_batches(specs: Sequence[RunSpec], workers: int) -> tuple[Batch, ...]:

@@ -70,17 +70,39 @@ def draw_values(axis: RandomAxis, draws: int, draw_seed: int) -> tuple[float | i
     return tuple(_DRAW[type(axis.law)](rng, axis.law, draws, integer))
 
 
+def _json_number(value: float | int) -> str:
+    """``json.dumps`` of a parameter value, without the encoder's overhead for plain numbers."""
+    if type(value) is int or (type(value) is float and math.isfinite(value)):
+        return repr(value)
+    return json.dumps(value)
+
+
+_NAME_JSON = {name: json.dumps(name) for name in PARAMS}
+
+
+def _id_text(head: str, settings: tuple[Setting, ...], tail: str) -> str:
+    pairs = ",".join(f"[{_NAME_JSON[s.name]},{_json_number(s.value)}]" for s in settings)
+    return f"{head}{pairs}{tail}"
+
+
+def _id_ends(source: SourceRef, robot: str | None, block_target: str) -> tuple[str, str]:
+    """The JSON text of a run's id document around its settings (sorted keys, no spaces)."""
+    head = f'{{"block_target":{json.dumps(block_target)},"robot":{json.dumps(robot)},"settings":['
+    tail = f'],"source":[{json.dumps(source.kind.value)},{json.dumps(source.location)}]}}'
+    return head, tail
+
+
 def run_id(source: SourceRef, robot: str | None, block_target: str,
            settings: tuple[Setting, ...]) -> str:  # fmt: skip
-    """A stable 16-hex-digit id of a run's content (not of its position in the sweep)."""
-    doc = {
-        "source": [source.kind.value, source.location],
-        "robot": robot,
-        "block_target": block_target,
-        "settings": [[s.name, s.value] for s in settings],
-    }
-    text = json.dumps(doc, sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+    """A stable 16-hex-digit id of a run's content (not of its position in the sweep).
+
+    The SHA-256 of ``json.dumps({"source": [kind, location], "robot": robot,
+    "block_target": block_target, "settings": [[name, value], ...]}, sort_keys=True,
+    separators=(",", ":"))``, written out directly (the same text, a sweep's ids are made
+    by the hundred thousand).
+    """
+    head, tail = _id_ends(source, robot, block_target)
+    return hashlib.sha256(_id_text(head, settings, tail).encode()).hexdigest()[:16]
 
 
 def plan_size(plan: SweepPlan) -> int:
@@ -117,11 +139,13 @@ def expand(plan: SweepPlan, max_runs: int = MAX_RUNS) -> tuple[RunSpec, ...]:
     )
     specs: dict[str, RunSpec] = {}
     for source in plan.sources:
+        head, tail = _id_ends(source, plan.robot, plan.block_target.value)
         for grid_point in grid_points:
             for draw_point in draw_points:
                 settings = tuple(sorted((*plan.fixed, *grid_point, *draw_point),
                                         key=lambda s: s.name))  # fmt: skip
-                rid = run_id(source, plan.robot, plan.block_target.value, settings)
+                text = _id_text(head, settings, tail)
+                rid = hashlib.sha256(text.encode()).hexdigest()[:16]
                 if rid not in specs:
                     specs[rid] = RunSpec(rid, len(specs), source, plan.robot, plan.block_target,
                                          settings)  # fmt: skip

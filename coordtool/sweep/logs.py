@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -11,6 +10,7 @@ from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import SimInputs
 from coordtool.core.trace import ControllerTrace
 from coordtool.errors import CoordtoolError
+from coordtool.sweep.cache import StampedCache
 from coordtool.sweep.params import RunSettings
 
 __all__ = ["DEFAULT_LOG_RATE_HZ", "Recording", "prepare_log"]
@@ -28,13 +28,22 @@ class Recording:
     source_sha256: str | None
 
 
-@functools.lru_cache(maxsize=4)
-def _read(path: Path, robot: MobileManipulator) -> tuple[object, str]:
-    """The log read once per process (and its digest); runs of one log share it."""
+def _read_log(key: tuple[Path, MobileManipulator]) -> tuple[object, str]:
+    """A log read (and its digest), for the runs of that log to share."""
     from coordtool.logs import ReadOptions, read_recording  # lazy: heavy, logs only
     from coordtool.logs.digest import log_sha256
 
+    path, robot = key
     return read_recording(path, ReadOptions.for_robot(robot)), log_sha256(path)
+
+
+def _log_files(key: tuple[Path, MobileManipulator], value: object) -> tuple[str, ...]:
+    return (str(key[0]),)
+
+
+_LOGS: StampedCache[tuple[Path, MobileManipulator], tuple[object, str]] = StampedCache(
+    _read_log, _log_files, 4
+)
 
 
 def prepare_log(path: Path, robot: MobileManipulator, settings: RunSettings) -> Recording:
@@ -51,7 +60,7 @@ def prepare_log(path: Path, robot: MobileManipulator, settings: RunSettings) -> 
         raise CoordtoolError(f"{path}: replaying logs needs coordtool.replay ({err})") from err
     if settings.duration_s is not None:
         raise CoordtoolError(f"{path}: duration_s cannot be set for a log (its session is its own)")
-    recording, digest = _read(path, robot)
+    recording, digest = _LOGS.get((path, robot))
     rate = DEFAULT_LOG_RATE_HZ if settings.rate_hz is None else settings.rate_hz
     replay_settings = ReplaySettings(rate_hz=rate, seed=settings.seed or 0)
     events: tuple[BlockEvent, ...] = settings.events(())

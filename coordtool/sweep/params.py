@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, replace
 from enum import StrEnum
 from types import MappingProxyType
-from typing import Literal
+from typing import Literal, TypeVar
 
 from coordtool.core.commands import BlockEvent, BlockTarget
 from coordtool.core.settings import ControllerSettings, PlantSettings
@@ -19,6 +20,7 @@ __all__ = [
     "ParamTarget",
     "RunSettings",
     "apply_value",
+    "apply_values",
     "read_value",
 ]
 
@@ -183,6 +185,16 @@ PARAMS: Mapping[str, Param] = MappingProxyType(
 )  # fmt: skip
 
 
+def _typed(name: str, value: float) -> float:
+    """The value as its parameter's type, checked against the parameter's own lower bound."""
+    param = PARAMS[name]
+    typed: float = int(value) if param.dtype == "int" else float(value)
+    if param.low is not None and (typed <= param.low if param.low_open else typed < param.low):
+        relation = ">" if param.low_open else ">="
+        raise BadConfigError(f"{name} = {typed:g}: expected a value {relation} {param.low:g}")
+    return typed
+
+
 def apply_value(settings: RunSettings, name: str, value: float) -> RunSettings:
     """Settings with one parameter set (validated by the settings classes).
 
@@ -191,11 +203,39 @@ def apply_value(settings: RunSettings, name: str, value: float) -> RunSettings:
         BadConfigError: the value is outside the parameter's allowed range.
     """
     param = PARAMS[name]
-    typed: float = int(value) if param.dtype == "int" else float(value)
-    if param.low is not None and (typed <= param.low if param.low_open else typed < param.low):
-        relation = ">" if param.low_open else ">="
-        raise BadConfigError(f"{name} = {typed:g}: expected a value {relation} {param.low:g}")
-    return _APPLY[param.target](settings, param.field, typed)
+    return _APPLY[param.target](settings, param.field, _typed(name, value))
+
+
+_Settings = TypeVar("_Settings", PlantSettings, ControllerSettings)
+
+
+@functools.lru_cache(maxsize=4096)
+def _with_fields(obj: _Settings, values: tuple[tuple[str, float], ...]) -> _Settings:
+    """A frozen settings object with some fields changed (validated); runs share the copies."""
+    return replace(obj, **dict(values))  # type: ignore[arg-type]
+
+
+def apply_values(settings: RunSettings, values: Iterable[tuple[str, float]]) -> RunSettings:
+    """Settings with several parameters set at once: one validated copy per settings object.
+
+    The same settings as ``apply_value`` of each in turn (a parameter given twice keeps its
+    last value), at a fraction of the cost: a sweep resolves every run this way.
+
+    Raises:
+        KeyError: unknown parameter name.
+        BadConfigError: a value is outside its parameter's allowed range.
+    """
+    by_target: dict[ParamTarget, dict[str, float]] = {}
+    for name, value in values:
+        param = PARAMS[name]
+        by_target.setdefault(param.target, {})[param.field] = _typed(name, value)
+    plant, controller = settings.plant, settings.controller
+    if ParamTarget.PLANT in by_target:
+        plant = _with_fields(plant, tuple(by_target[ParamTarget.PLANT].items()))
+    if ParamTarget.CONTROLLER in by_target:
+        controller = _with_fields(controller, tuple(by_target[ParamTarget.CONTROLLER].items()))
+    own = {**by_target.get(ParamTarget.INPUTS, {}), **by_target.get(ParamTarget.BLOCK, {})}
+    return replace(settings, plant=plant, controller=controller, **own)  # type: ignore[arg-type]
 
 
 def read_value(settings: RunSettings, name: str) -> float:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -14,10 +13,11 @@ from coordtool.core.loop import SimInputs
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.core.trace import ControllerTrace
 from coordtool.errors import BadConfigError, CoordtoolError
-from coordtool.scenarios import Scenario, build_inputs, load_scenario
+from coordtool.scenarios import BUILTIN_SCENARIOS, Scenario, build_inputs, load_scenario
 from coordtool.settings.robot import load_robot
+from coordtool.sweep.cache import StampedCache
 from coordtool.sweep.logs import prepare_log
-from coordtool.sweep.params import PARAMS, RunSettings, apply_value
+from coordtool.sweep.params import PARAMS, RunSettings, apply_value, apply_values
 from coordtool.sweep.spec import (
     Choice,
     LogUniform,
@@ -47,18 +47,31 @@ class PreparedRun:
     source_sha256: str | None = None
 
 
-@functools.lru_cache(maxsize=8)
+def _robot_files(path: str | None, robot: MobileManipulator) -> tuple[str, ...]:
+    return () if path is None else (path, str(robot.config.urdf_path))
+
+
+_ROBOTS: StampedCache[str | None, MobileManipulator] = StampedCache(load_robot, _robot_files, 8)
+
+
 def cached_robot(path: str | None) -> MobileManipulator:
     """The robot of a TOML path (None: the shipped one), built once per process.
 
-    It holds a Pinocchio model, so it is never pickled: each worker builds its own.
+    It holds a Pinocchio model, so it is never pickled: each worker builds its own, and
+    builds it again when the robot TOML or its URDF changes (a worker outlives a sweep).
     """
-    return load_robot(path)
+    return _ROBOTS.get(path)
 
 
-@functools.lru_cache(maxsize=64)
+def _scenario_files(location: str, scenario: Scenario) -> tuple[str, ...]:
+    return () if location in BUILTIN_SCENARIOS else (location,)
+
+
+_SCENARIOS: StampedCache[str, Scenario] = StampedCache(load_scenario, _scenario_files, 64)
+
+
 def _scenario(location: str) -> Scenario:
-    return load_scenario(location)
+    return _SCENARIOS.get(location)
 
 
 def _scenario_base(source: SourceRef, block_target: BlockTarget) -> RunSettings:
@@ -96,10 +109,8 @@ def settings_of(spec: RunSpec) -> RunSettings:
     Raises:
         BadConfigError: a value is out of range.
     """
-    settings = base_settings(spec.source, spec.block_target)
-    for setting in spec.settings:
-        settings = apply_value(settings, setting.name, setting.value)
-    return settings
+    base = base_settings(spec.source, spec.block_target)
+    return apply_values(base, ((s.name, s.value) for s in spec.settings))
 
 
 def _prepare_scenario(spec: RunSpec, settings: RunSettings) -> PreparedRun:

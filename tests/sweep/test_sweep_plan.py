@@ -2,14 +2,20 @@
 
 from __future__ import annotations
 
+import hashlib
+import json
 from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 from dask.distributed import LocalCluster
 
-from coordtool.sweep import expand, load_plan
-from coordtool.sweep.spec import SourceKind
+from coordtool.core.commands import BlockTarget
+from coordtool.errors import BadConfigError
+from coordtool.sweep import expand, load_plan, run_id
+from coordtool.sweep.params import apply_value, apply_values
+from coordtool.sweep.resolve import base_settings
+from coordtool.sweep.spec import RunSpec, Setting, SourceKind, SourceRef
 from tests.support.cli import assert_one_line_error, run_cli
 
 GRID = """
@@ -130,3 +136,56 @@ def test_cli_end_to_end(write_plan: Callable[..., Path], tmp_path: Path, cluster
     assert proc.returncode == 0, proc.stderr
     assert "2 runs: 0 already done, 2 run, 0 failed" in proc.stdout
     assert proc.stderr == ""  # not a terminal: no progress bar, no Dask log lines
+
+
+def _reference_id(spec: RunSpec) -> str:
+    """The id's definition, through the json encoder (the engine writes the text itself)."""
+    doc = {
+        "source": [spec.source.kind.value, spec.source.location],
+        "robot": spec.robot,
+        "block_target": spec.block_target.value,
+        "settings": [[s.name, s.value] for s in spec.settings],
+    }
+    text = json.dumps(doc, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def test_run_ids_are_the_hash_of_the_json_document(write_plan: Callable[..., Path]):
+    """Ids of earlier sweeps stay valid (--resume): the same text as json.dumps gives."""
+    text = """
+scenario = ["straight-line", "spaceball"]
+[fixed]
+rate_hz = 50
+duration_s = 1e-3
+[grid]
+seed = [0, 7, 123456789012]
+k_b = [1.0, 0.1, 2.5e-7, 333.33333333333331]
+[random]
+draws = 20
+draw_seed = 3
+turning_efficiency = { low = 0.7, high = 0.95 }
+k_a = { low = 1.0, high = 20.0, log = true }
+"""
+    specs = expand(load_plan(write_plan(text)))
+    assert len(specs) == 2 * 3 * 4 * 20
+    assert [s.run_id for s in specs] == [_reference_id(s) for s in specs]
+    odd = SourceRef(SourceKind.LOG, '/data/ünïcode "quoted"\\path.mcap')
+    settings = (Setting("k_b", 1e300), Setting("seed", 2**70), Setting("tau_b_s", 0.5))
+    spec = RunSpec("", 0, odd, "/r/robot.toml", BlockTarget.ARM, settings)
+    assert run_id(odd, spec.robot, "arm", settings) == _reference_id(spec)
+
+
+def test_values_applied_at_once_equal_one_by_one():
+    base = base_settings(SourceRef(SourceKind.SCENARIO, "spaceball"), BlockTarget.BASE)
+    values = [("tau_b_s", 0.4), ("k_b", 3.0), ("seed", 5), ("k_a", 7.5), ("tau_a_s", 0.03),
+              ("duration_s", 4.0), ("block_start_s", 2.0), ("k_b", 4.0)]  # fmt: skip
+    one_by_one = base
+    for name, value in values:
+        one_by_one = apply_value(one_by_one, name, value)
+    assert apply_values(base, values) == one_by_one
+    assert apply_values(base, values).controller.k_b == 4.0  # the last value wins
+    assert apply_values(base, []) == base
+    with pytest.raises(BadConfigError, match=r"tau_base_s = 2\.0: expected a value in"):
+        apply_values(base, [("k_b", 3.0), ("tau_b_s", 2.0)])
+    with pytest.raises(BadConfigError, match="seed = -1: expected a value >= 0"):
+        apply_values(base, [("seed", -1)])

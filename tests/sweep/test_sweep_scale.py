@@ -25,7 +25,14 @@ from coordtool.sweep import (
     run_one,
     run_specs,
 )
-from coordtool.sweep.batch import TASK_TARGET_S, estimated_run_s, plan_batches, run_batch
+from coordtool.sweep.batch import (
+    RUN_COST_S,
+    STEP_COST_S,
+    TASK_TARGET_S,
+    estimated_run_s,
+    plan_batches,
+    run_batch,
+)
 from coordtool.sweep.expand import MAX_RUNS, plan_size
 from coordtool.sweep.plans import BUILTIN_PLANS, plan_file
 from coordtool.sweep.resolve import check_plan, settings_of
@@ -54,7 +61,9 @@ def test_short_runs_share_tasks_long_runs_do_not():
 
 def test_estimate_follows_the_steps_and_is_unknown_for_logs(tmp_path: Path):
     a, b = bench_specs(1, 2.0, 50.0)[0], bench_specs(1, 4.0, 50.0)[0]
-    assert estimated_run_s(b) == pytest.approx(2 * estimated_run_s(a))
+    # a fixed cost per run, plus a cost per step
+    assert estimated_run_s(b) - RUN_COST_S == pytest.approx(2 * (estimated_run_s(a) - RUN_COST_S))
+    assert estimated_run_s(a) == pytest.approx(RUN_COST_S + 100 * STEP_COST_S)
     settings = settings_of(a)
     assert (settings.duration_s, settings.rate_hz) == (2.0, 50.0)
     log = tmp_path / "x.mcap"
