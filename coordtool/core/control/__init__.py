@@ -6,8 +6,10 @@ from collections.abc import Iterable, Mapping
 from types import MappingProxyType
 
 from coordtool.core.control.base import Controller, ControlOutput
+from coordtool.core.control.compensated import CompensatedController
 from coordtool.core.control.names import (
     BASELINE,
+    COMPENSATED,
     DEFAULT_CONTROLLERS,
     PALETTE,
     PERCEPTIVE,
@@ -24,11 +26,13 @@ from coordtool.core.control.traditional import TraditionalController, task_space
 __all__ = [
     "BASELINE",
     "CONTROLLERS",
+    "COMPENSATED",
     "DEFAULT_CONTROLLERS",
     "PALETTE",
     "PERCEPTIVE",
     "RECORDED",
     "TRADITIONAL",
+    "CompensatedController",
     "ControlOutput",
     "Controller",
     "MotionPlan",
@@ -42,7 +46,11 @@ __all__ = [
 ]
 
 CONTROLLERS: Mapping[str, type[Controller]] = MappingProxyType(
-    {TRADITIONAL: TraditionalController, PERCEPTIVE: PerceptiveController}
+    {
+        TRADITIONAL: TraditionalController,
+        PERCEPTIVE: PerceptiveController,
+        COMPENSATED: CompensatedController,
+    }
 )
 """The built-in controllers by name, in display order."""
 

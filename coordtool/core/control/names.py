@@ -7,6 +7,7 @@ from types import MappingProxyType
 
 __all__ = [
     "BASELINE",
+    "COMPENSATED",
     "DEFAULT_CONTROLLERS",
     "PALETTE",
     "PERCEPTIVE",
@@ -19,6 +20,8 @@ __all__ = [
 
 TRADITIONAL = "traditional"
 PERCEPTIVE = "perceptive"
+COMPENSATED = "compensated"
+"""The third built-in (not in the paper; docs/theory.md C1-C8)."""
 RECORDED = "recorded"
 """The entry of a replayed log's own run (what the robot did), beside the controllers."""
 
@@ -32,11 +35,12 @@ _TITLES: Mapping[str, str] = MappingProxyType(
     {
         TRADITIONAL: "Traditional (time-based)",
         PERCEPTIVE: "Perceptive reference",
+        COMPENSATED: "Compensated (perceptive + arm compensation)",
         RECORDED: "Recorded (from the log)",
     }
 )
 _COLOURS: Mapping[str, str] = MappingProxyType(
-    {TRADITIONAL: "#d62728", PERCEPTIVE: "#1f77b4", RECORDED: "#2ca02c"}
+    {TRADITIONAL: "#d62728", PERCEPTIVE: "#1f77b4", COMPENSATED: "#ff7f0e", RECORDED: "#2ca02c"}
 )
 PALETTE = ("#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f")
 """Colours of the other controllers, taken in turn (cycled when there are more)."""

@@ -98,6 +98,11 @@ class MotionPlan:
     def __len__(self) -> int:
         return len(self.table)
 
+    @property
+    def base_pose(self) -> np.ndarray:
+        """(3,) the nominal robot's base pose (x_b, y_b, theta_b) at the plan's last node."""
+        return self._base.copy()
+
     # --- perceptive references (eq. 15) ----------------------------------------------
     def project_base(self, meas: Measurement, k_prev: int) -> Projection:
         """s_b = argmin_s (r_b^d(s) - r_b)^T W_b (r_b^d(s) - r_b), windowed."""
