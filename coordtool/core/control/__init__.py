@@ -25,8 +25,8 @@ from coordtool.core.control.traditional import TraditionalController, task_space
 
 __all__ = [
     "BASELINE",
-    "CONTROLLERS",
     "COMPENSATED",
+    "CONTROLLERS",
     "DEFAULT_CONTROLLERS",
     "PALETTE",
     "PERCEPTIVE",
