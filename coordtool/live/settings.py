@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from coordtool.core.control import CONTROLLERS, PERCEPTIVE
+from coordtool.core.control import CONTROLLERS, DEFAULT_CONTROLLERS, PERCEPTIVE
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError
 from coordtool.live.buttons import ButtonSettings
@@ -91,9 +91,9 @@ class RecordSettings:
 
 
 def resolve_controllers(name: str) -> tuple[str, ...]:
-    """`--controller NAME|both` as controller names (both = every registered one)."""
+    """`--controller NAME|both` as controller names (both = the paper's two, the defaults)."""
     if name == BOTH:
-        return tuple(CONTROLLERS)
+        return DEFAULT_CONTROLLERS
     if name not in CONTROLLERS:
         raise BadConfigError(
             f"--controller {name!r}: unknown; expected one of {', '.join(CONTROLLERS)} or {BOTH}"
