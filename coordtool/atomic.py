@@ -3,14 +3,36 @@
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import ctypes.util
+import errno
+import fcntl
 import os
+import re
 import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
-__all__ = ["atomic_dir", "atomic_open", "atomic_path", "temp_sibling", "write_atomic"]
+__all__ = [
+    "FolderBusyError",
+    "atomic_dir",
+    "atomic_open",
+    "atomic_path",
+    "folder_lock",
+    "remove_stale",
+    "temp_sibling",
+    "write_atomic",
+]
+
+_RENAME_EXCHANGE = 2  # linux/fs.h
+_AT_FDCWD = -100
+_HELD: dict[Path, int] = {}  # folders this process holds the lock of -> lock file descriptor
+
+
+class FolderBusyError(OSError):
+    """Another live process holds the lock of an output folder."""
 
 
 def _umask() -> int:
@@ -25,7 +47,8 @@ def temp_sibling(path: Path, *, directory: bool = False) -> Path:
     It is on the same file system as ``path``, so os.replace onto ``path`` is atomic; the
     leading dot keeps it out of globs such as ``part-*.parquet``. Its mode is what a plain
     open (or mkdir) would give under the current umask, not mkstemp's private 0600.
-    Missing folders above ``path`` are made.
+    Missing folders above ``path`` are made. A folder's name also carries this process's
+    id, ``.<name>.<pid>.<random>.tmp``, so that remove_stale knows a dead writer's.
 
     Raises:
         OSError: the folder of ``path`` cannot be written.
@@ -34,7 +57,7 @@ def temp_sibling(path: Path, *, directory: bool = False) -> Path:
     prefix, where = f".{path.name}.", path.parent
     where.mkdir(parents=True, exist_ok=True)
     if directory:
-        tmp = Path(tempfile.mkdtemp(prefix=prefix, suffix=".tmp", dir=where))
+        tmp = Path(tempfile.mkdtemp(prefix=f"{prefix}{os.getpid()}.", suffix=".tmp", dir=where))
         tmp.chmod(0o777 & ~_umask())
         return tmp
     fd, name = tempfile.mkstemp(prefix=prefix, suffix=".tmp", dir=where)
@@ -94,28 +117,197 @@ def write_atomic(path: Path, data: bytes) -> None:
         fh.write(data)
 
 
-@contextlib.contextmanager
-def atomic_dir(path: Path) -> Iterator[Path]:
-    """A temporary sibling folder to fill; on success it becomes ``path``.
+def _key(path: Path) -> Path:
+    return Path(os.path.abspath(path))
 
-    If ``path`` does not exist the folder is renamed onto it (atomic); if it exists, each
-    entry written is renamed into it (each atomic, the set not). On an exception, or after
-    the move, the temporary folder is removed.
+
+def _lock_file(path: Path) -> Path:
+    return path.parent / f".{path.name}.lock"
+
+
+def _acquire(lock: Path) -> int:
+    """An open, exclusively flock'ed descriptor of the lock file that is at ``lock`` now.
+
+    A holder removes the file when it is done; one that locked a file removed meanwhile
+    holds nothing and tries again, so two processes never both hold a lock of one path.
+    """
+    while True:
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError as err:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
+            os.close(fd)
+            raise FolderBusyError(
+                errno.EBUSY, f"another coordtool process (pid {holder}) is writing it"
+            ) from err
+        except BaseException:
+            os.close(fd)
+            raise
+        try:
+            same = os.stat(lock).st_ino == os.fstat(fd).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            return fd
+        os.close(fd)
+
+
+@contextlib.contextmanager
+def folder_lock(path: Path) -> Iterator[None]:
+    """Hold the advisory lock of output folder ``path``: ``.<name>.lock`` beside it.
+
+    The lock is fcntl.flock on that file, which holds the holder's pid; the kernel
+    releases it when the process ends however it ends, and the holder removes the file
+    when done. A second holder does not wait: it gets FolderBusyError at once. Taking
+    it removes dead writers' temporary folders (remove_stale). Re-entrant in a process.
 
     Raises:
+        FolderBusyError: another process holds it.
+        OSError: the lock file cannot be made (missing parent folders are made).
+    """
+    key = _key(path)
+    if key in _HELD:
+        yield
+        return
+    key.parent.mkdir(parents=True, exist_ok=True)
+    lock = _lock_file(key)
+    fd = _acquire(lock)
+    try:
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        _HELD[key] = fd
+        try:
+            remove_stale(key)
+            yield
+        finally:
+            del _HELD[key]
+            with contextlib.suppress(OSError):
+                os.unlink(lock)  # while still locked: a waiting opener sees it gone
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True
+
+
+def remove_stale(path: Path) -> list[Path]:
+    """Remove the temporary folders of ``path`` whose writer is dead (killed mid-write).
+
+    They are the hidden siblings ``.<name>.<pid>.<random>.tmp`` of temp_sibling, of a pid
+    that no longer runs. Called by folder_lock, so only under the lock.
+
+    Returns:
+        The folders removed.
+    """
+    path = _key(path)
+    pattern = re.compile(rf"\.{re.escape(path.name)}\.(\d+)\..+\.tmp")
+    removed = []
+    with contextlib.suppress(OSError):
+        for entry in path.parent.iterdir():
+            m = pattern.fullmatch(entry.name)
+            if m and entry.is_dir() and not entry.is_symlink() and not _alive(int(m.group(1))):
+                shutil.rmtree(entry, ignore_errors=True)
+                removed.append(entry)
+    return removed
+
+
+def _libc() -> ctypes.CDLL | None:
+    name = ctypes.util.find_library("c")
+    try:
+        return ctypes.CDLL(name or "libc.so.6", use_errno=True)
+    except OSError:
+        return None
+
+
+_LIBC = _libc()
+
+
+def exchange(a: Path, b: Path) -> bool:
+    """Swap two paths atomically with renameat2(RENAME_EXCHANGE); False if not supported.
+
+    Raises:
+        OSError: the swap is supported but failed.
+    """
+    fn = getattr(_LIBC, "renameat2", None)
+    if fn is None:
+        return False
+    res = fn(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE)
+    if res == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP):  # kernel or file system lacks it
+        return False
+    raise OSError(err, os.strerror(err), str(b))
+
+
+def _carry_over(old: Path, new: Path) -> list[Path]:
+    """Hard-link the old folder's files the new one lacks into it; their folders after."""
+    later = []
+    for entry in old.iterdir():
+        target = new / entry.name
+        if target.exists() or target.is_symlink():
+            continue
+        if entry.is_dir() and not entry.is_symlink():
+            later.append(entry)
+        elif entry.is_symlink():
+            os.symlink(os.readlink(entry), target)
+        else:
+            try:
+                os.link(entry, target)
+            except OSError:
+                shutil.copy2(entry, target)
+    return later
+
+
+def _replace(tmp: Path, path: Path) -> None:
+    """Put folder tmp at path, as one step where the kernel allows; the old folder goes."""
+    if not path.exists():
+        os.rename(tmp, path)
+        return
+    folders = _carry_over(path, tmp)
+    if exchange(tmp, path):  # tmp now holds the old folder
+        old = tmp
+    else:  # fallback: two renames; between them path is briefly absent, never mixed
+        old = tmp.with_name(f"{tmp.name[:-4]}.old.tmp")
+        os.rename(path, old)
+        os.rename(tmp, path)
+    for folder in folders:
+        os.rename(old / folder.name, path / folder.name)
+    shutil.rmtree(old, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def atomic_dir(path: Path) -> Iterator[Path]:
+    """A temporary sibling folder to fill; on success it replaces ``path`` as a whole.
+
+    Under folder_lock(path): a second writer of the same folder gets FolderBusyError,
+    and dead writers' temporary folders are removed first. On success the new folder and
+    ``path`` are swapped with one renameat2(RENAME_EXCHANGE) (a reader sees the old set of
+    files or the new one, never a mix), then the old one is removed; where the kernel
+    lacks the exchange, ``path`` is renamed aside and the new folder onto it. Files and
+    folders of ``path`` that the new folder does not have (a user's notes) are kept. On
+    an exception the temporary folder is removed and ``path`` is left as it was.
+
+    Raises:
+        FolderBusyError: another process is writing ``path``.
         OSError: the folder cannot be made, written or moved.
     """
     path = Path(path)
-    tmp = temp_sibling(path, directory=True)
-    try:
-        yield tmp
-        for entry in tmp.iterdir():
-            if entry.is_file():
-                _fsync(entry)
-        if not path.exists():
-            os.replace(tmp, path)
-            return
-        for entry in sorted(tmp.iterdir()):
-            os.replace(entry, path / entry.name)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    with folder_lock(path):
+        tmp = temp_sibling(path, directory=True)
+        try:
+            yield tmp
+            for entry in tmp.iterdir():
+                if entry.is_file():
+                    _fsync(entry)
+            _replace(tmp, path)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)

@@ -20,7 +20,7 @@ from coordtool.app.console import (
     progress_hooks,
     sweep_progress,
 )
-from coordtool.app.outputs import OutKind, check_out
+from coordtool.app.outputs import OutKind, check_not_input, check_out
 from coordtool.app.robot_cli import robot_app
 from coordtool.errors import CoordtoolError
 from coordtool.settings.robot import load_robot
@@ -68,14 +68,23 @@ def _return_freed_memory() -> None:
     libc.mallopt(_M_MMAP_THRESHOLD, 128 * 1024)
 
 
+def _usage_line(err: typer.TyperException) -> str:
+    """click's message of a usage error as one `error: ...` line with a --help hint."""
+    message = " ".join(err.format_message().split())
+    ctx = getattr(err, "ctx", None)
+    command = ctx.command_path if ctx is not None else "coordtool"
+    return f"error: {message} (see '{command} --help')"
+
+
 def main() -> None:
     """Entry point: run the app, turning CoordtoolError into one `error: ...` line, exit 1.
 
-    Usage errors keep click's message and exit status 2; Ctrl-C exits 130.
+    Usage errors (an unknown option, ``--seed abc``) are one line too, with a ``--help``
+    hint, exit 1; Ctrl-C exits 130.
     """
     _return_freed_memory()
     try:
-        status = app(standalone_mode=False)
+        status = app(standalone_mode=False, prog_name="coordtool")
     except CoordtoolError as err:
         if _DEBUG["on"]:
             raise
@@ -90,11 +99,11 @@ def main() -> None:
         err_console.print("error: interrupted", markup=False, highlight=False)
         sys.exit(130)
     except typer.TyperException as err:  # typer's (vendored click's) usage errors
-        show = getattr(err, "show", None)
-        if show is None:
-            raise
-        show()
-        sys.exit(getattr(err, "exit_code", 2))
+        if type(err).__name__ == "NoArgsIsHelpError":  # bare `coordtool`: the help text
+            err.show()  # type: ignore[attr-defined]
+            sys.exit(err.exit_code)
+        err_console.print(_usage_line(err), markup=False, highlight=False, soft_wrap=True)
+        sys.exit(1)
     if status == 130:  # click turns Ctrl-C into a returned 130 when not standalone
         err_console.print("error: interrupted", markup=False, highlight=False)
         sys.exit(130)
@@ -305,6 +314,7 @@ def report(
     from coordtool.app.jobs import report_to_file
 
     check_out(html, "--html", OutKind.FILE, "report.html")
+    check_not_input(html, "--html", dirs)
     if png is not None:
         check_out(png, "--png", OutKind.FOLDER, "figures")
 

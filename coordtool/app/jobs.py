@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
-from collections.abc import Callable, Sequence
+import re
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from coordtool.atomic import FolderBusyError, folder_lock
 from coordtool.core.commands import BlockEvent, BlockTarget
+from coordtool.core.run_limits import check_run_size
 from coordtool.core.settings import ControllerSettings, PlantSettings
-from coordtool.errors import BadConfigError, MissingTopicError
+from coordtool.errors import BadConfigError, CoordtoolError, MissingTopicError
 from coordtool.logs import BaseFrom, ReadOptions, TimeSource, describe_log, read_recording
 from coordtool.logs.digest import log_sha256
 from coordtool.replay.base_pose import resolve_base
@@ -35,6 +39,7 @@ __all__ = [
     "report_to_file",
     "resolve_events",
     "simulate_to_dir",
+    "writing",
 ]
 
 
@@ -68,6 +73,8 @@ class EventOptions:
 
     def __post_init__(self) -> None:
         _check("--rate", self.rate_hz, _positive(self.rate_hz), "a positive number of Hz")
+        if self.rate_hz is not None:
+            check_run_size(1.0, self.rate_hz, "--rate")
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,7 +89,13 @@ class SimulateOptions:
     def __post_init__(self) -> None:
         d = self.duration_s
         _check("--duration", d, _positive(d), "a positive number of seconds")
+        if d is not None:
+            check_run_size(d, 1.0, "--duration")
         _check("--seed", self.seed, (self.seed or 0) >= 0, "a non-negative integer")
+
+
+_NUMBER = r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*"
+_SPAN = re.compile(f"{_NUMBER}-{_NUMBER}")  # START-END, each a number such as 1e-3
 
 
 def parse_block(text: str) -> BlockEvent:
@@ -92,9 +105,8 @@ def parse_block(text: str) -> BlockEvent:
         BadConfigError: naming the flag and the text.
     """
     target, sep, span = text.partition(":")
-    start, dash, end = span.partition("-")
     targets = ", ".join(t.value for t in BlockTarget)
-    if not sep or not dash:
+    if not sep or "-" not in span:
         raise BadConfigError(f"--block {text!r}: expected TARGET:START-END, e.g. base:6.5-8.0")
     try:
         kind = BlockTarget(target)
@@ -102,10 +114,10 @@ def parse_block(text: str) -> BlockEvent:
         raise BadConfigError(
             f"--block {text!r}: unknown target {target!r}; expected one of {targets}"
         ) from err
-    try:
-        t0, t1 = float(start), float(end)
-    except ValueError as err:
-        raise BadConfigError(f"--block {text!r}: START and END must be numbers") from err
+    match = _SPAN.fullmatch(span.strip())
+    if match is None:
+        raise BadConfigError(f"--block {text!r}: START and END must be numbers, e.g. base:6.5-8.0")
+    t0, t1 = float(match[1]), float(match[2])
     return BlockEvent(kind, t0, t1)
 
 
@@ -122,6 +134,28 @@ def resolve_events(
     return default
 
 
+@contextlib.contextmanager
+def writing(out_dir: Path, flag: str = "--out") -> Iterator[None]:
+    """Hold the lock of a result directory for a whole job: a second writer fails at once.
+
+    Two commands into one --out would otherwise both run and one result be lost; the
+    second gets one line naming the first's pid before any work (coordtool.atomic).
+
+    Raises:
+        CoordtoolError: another process is writing out_dir, or its lock cannot be made.
+    """
+    with contextlib.ExitStack() as stack:
+        try:
+            stack.enter_context(folder_lock(out_dir))
+        except FolderBusyError as err:
+            raise CoordtoolError(
+                f"{flag} {out_dir}: {err.strerror}; wait for it to end or choose another {flag}"
+            ) from err
+        except OSError as err:
+            raise CoordtoolError(f"{flag} {out_dir}: cannot write ({err.strerror or err})") from err
+        yield
+
+
 def simulate_to_dir(
     options: SimulateOptions,
     out_dir: Path,
@@ -134,6 +168,16 @@ def simulate_to_dir(
         on_total: told the largest number of steps the run can take (for a progress bar).
         on_step: told each finished step.
     """
+    with writing(out_dir):
+        return _simulate(options, out_dir, on_step, on_total)
+
+
+def _simulate(
+    options: SimulateOptions,
+    out_dir: Path,
+    on_step: Callable[[int], None] | None,
+    on_total: Callable[[int], None] | None,
+) -> RunResult:
     robot = load_robot(options.events.robot)
     scenario = load_scenario(options.scenario)
     ev = options.events
@@ -217,6 +261,17 @@ def replay_to_dir(
     Raises:
         BadLogError, MissingTopicError: the log is unreadable or lacks what replay needs.
     """
+    with writing(out_dir):
+        return _replay(options, log_path, out_dir, on_step, on_total)
+
+
+def _replay(
+    options: ReplayOptions,
+    log_path: Path,
+    out_dir: Path,
+    on_step: Callable[[int], None] | None,
+    on_total: Callable[[int], None] | None,
+) -> ReplayOutcome:
     robot = load_robot(options.events.robot)
     ev = options.events
     read = ReadOptions.for_robot(
@@ -248,6 +303,8 @@ def replay_to_dir(
     if identified is not None:
         plant = identified.apply(plant)
     replay = replay_inputs(recording, robot, settings, resolve_events(ev, default_events))
+    window = replay.inputs.window_s
+    check_run_size(window[1] - window[0], replay.inputs.rate_hz, f"{log_path} at --rate")
     plant = plant.as_ideal() if ev.ideal else plant
     if on_total is not None:
         inputs = replay.inputs

@@ -3,12 +3,18 @@
 from __future__ import annotations
 
 import os
+import tempfile
+from collections.abc import Sequence
 from enum import Enum
 from pathlib import Path
 
 from coordtool.errors import BadConfigError
 
-__all__ = ["OutKind", "check_out"]
+__all__ = ["OutKind", "check_not_input", "check_out"]
+
+# room a name needs beside it: the temporary ``.<name>.<pid>.<random>.tmp`` and ``.lock``
+_TEMP_OVERHEAD = 40
+_NAME_MAX = 255  # bytes of one name on Linux's file systems (ext4, xfs, btrfs, tmpfs)
 
 
 class OutKind(Enum):
@@ -46,7 +52,28 @@ def check_out(path: Path, flag: str, kind: OutKind, example: str) -> Path:
     Raises:
         BadConfigError: one line naming the flag, the path and what was expected.
     """
+    if not str(path).strip() or Path(path).name in ("", ".", ".."):
+        raise BadConfigError(
+            f"{flag} {str(path)!r}: expected a {kind.name.lower()} name such as {example} "
+            "(not empty, '.' or '..')"
+        )
     path = Path(path)
+    for part in path.parts:  # before any stat: a name too long is ENAMETOOLONG there
+        size = len(os.fsencode(part))
+        room = _NAME_MAX - (_TEMP_OVERHEAD if part == path.name else 0)
+        if size > room:
+            raise BadConfigError(
+                f"{flag} {part[:40]}...: a name of {size} bytes; expected at most {room} "
+                "(the file system's limit, less the room of a temporary sibling)"
+            )
+    try:
+        _check_kind(path, flag, kind, example)
+    except OSError as err:
+        raise BadConfigError(f"{flag} {path}: cannot be used ({err.strerror or err})") from err
+    return path
+
+
+def _check_kind(path: Path, flag: str, kind: OutKind, example: str) -> None:
     if kind is OutKind.FILE and path.is_dir():
         raise BadConfigError(f"{flag} {path}: is a folder; expected a file such as {example}")
     if kind is OutKind.FOLDER and path.exists() and not path.is_dir():
@@ -55,6 +82,34 @@ def check_out(path: Path, flag: str, kind: OutKind, example: str) -> Path:
     if not parent.is_dir():
         raise BadConfigError(f"{flag} {path}: {parent} is a file; expected a folder")
     for folder in (parent, path) if kind is OutKind.FOLDER and path.is_dir() else (parent,):
-        if not os.access(folder, os.W_OK | os.X_OK):
+        if not os.access(folder, os.W_OK | os.X_OK) or not _can_create(folder):
             raise BadConfigError(f"{flag} {path}: folder {folder} is not writable")
-    return path
+
+
+def _can_create(folder: Path) -> bool:
+    """Whether a file can be made in folder: access() passes root on a read-only mount or /proc."""
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            return True
+    except OSError:
+        return False
+
+
+def check_not_input(path: Path, flag: str, inputs: Sequence[Path]) -> None:
+    """Refuse an output path that is a file of one of the input folders the command reads.
+
+    A file the command writes beside its inputs is fine (``report runs/a --html
+    runs/a/report.html``); overwriting one of them (``--html runs/a/metrics.json``) is not.
+
+    Raises:
+        BadConfigError: one line naming the flag, the path and the input.
+    """
+    target = Path(os.path.abspath(path))
+    for folder in inputs:
+        where = Path(os.path.abspath(folder))
+        inside = target == where or where in target.parents
+        if inside and target.exists() and target.suffix.lower() not in (".html", ".htm"):
+            raise BadConfigError(
+                f"{flag} {path}: is a file of the input {folder}; "
+                "expected a new file such as report.html"
+            )

@@ -12,7 +12,7 @@ import numpy as np
 from coordtool.errors import BadLogError
 from coordtool.logs.buffers import RowBuffer
 from coordtool.logs.rawjoints import decode_names, parse_cdr, parse_ros1
-from coordtool.logs.timing import TopicTime, sample_times
+from coordtool.logs.timing import TimeRule, TopicTime, sample_times
 from coordtool.logs.topics import (
     JOY,
     ODOMETRY,
@@ -21,14 +21,35 @@ from coordtool.logs.topics import (
     TWIST,
     TWIST_STAMPED,
 )
-from coordtool.logs.validate import check_finite, check_times
+from coordtool.logs.validate import (
+    check_finite,
+    check_quaternions,
+    check_stamps,
+    check_times,
+    unit_quaternion,
+)
 
-__all__ = ["BaseSink", "JointSink", "JoyScale", "PoseSink", "Sink", "TwistSink", "pose_matrix"]
+__all__ = [
+    "MAX_POSITION",
+    "MAX_SPEED",
+    "BaseSink",
+    "JointSink",
+    "JoyScale",
+    "PoseSink",
+    "Sink",
+    "TwistSink",
+    "pose_matrix",
+    "skipped_note",
+]
 
 # rosbags builds message classes at run time, so messages are typed Any here and nowhere
 # else: every sink turns them into numpy rows at once.
 Msg = Any
 _NS = 1_000_000_000
+
+# Magnitudes beyond these are absurd, not data (SI units): a robot log never holds them.
+MAX_SPEED = 1e3  # twists [m/s, rad/s], joint and wheel velocities [rad/s or m/s]
+MAX_POSITION = 1e8  # positions [m] (UTM coordinates are ~1e7), joint angles [rad]
 
 
 class Sink(Protocol):
@@ -60,31 +81,30 @@ def _timed(
     source: Path, topic: str, buf: RowBuffer, time: TopicTime
 ) -> tuple[np.ndarray, np.ndarray]:
     """(K,) validated times [ns] and (K, width) rows kept under the topic's time rule."""
+    if time.rule is TimeRule.HEADER:
+        check_stamps(source, topic, buf.times())
     keep, t_ns = sample_times(buf.times(), buf.log_times(), time)
     rows = buf.values()[keep] if not keep.all() else buf.values()
     check_times(source, topic, t_ns)
     return t_ns, rows
 
 
-def _yaw(q: Msg) -> float:
-    """Yaw [rad] of a geometry_msgs/Quaternion (z-y-x Euler convention)."""
-    return float(np.arctan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
+def _yaw_norm(q: Msg) -> tuple[float, float]:
+    """(yaw [rad] of the normalised quaternion (z-y-x Euler convention), its norm)."""
+    x, y, z, w, norm = unit_quaternion(q.x, q.y, q.z, q.w)
+    return float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))), norm
 
 
-def pose_matrix(position: Msg, q: Msg) -> np.ndarray:
-    """(4, 4) homogeneous matrix of a geometry_msgs position and quaternion."""
-    x, y, z, w = q.x, q.y, q.z, q.w
-    n = x * x + y * y + z * z + w * w
-    s = 2.0 / n if n > 0 else 0.0
+def pose_matrix(position: Msg, q: tuple[float, float, float, float]) -> np.ndarray:
+    """(4, 4) homogeneous matrix of a geometry_msgs position and a unit quaternion (x, y, z, w)."""
+    x, y, z, w = q
     T = np.eye(4)
     T[:3, :3] = [
-        [1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
-        [s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)],
-        [s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)],
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
     ]
     T[:3, 3] = position.x, position.y, position.z
-    if n == 0 or not np.isfinite(n):
-        T[:3, :3] = np.nan  # a zero or NaN quaternion is no rotation; flagged by check_finite
     return T
 
 
@@ -161,7 +181,7 @@ class TwistSink:
     def arrays(self, time: TopicTime) -> tuple[np.ndarray, np.ndarray]:
         """Validated (N,) times [ns] and (N, 6) twists, timed by the topic's rule."""
         t_ns, rows = _timed(self.source, self.topic, self.buffer, time)
-        check_finite(self.source, self.topic, rows, _TWIST_FIELDS)
+        check_finite(self.source, self.topic, rows, _TWIST_FIELDS, bound=MAX_SPEED)
         return t_ns, rows
 
 
@@ -170,6 +190,24 @@ _TWIST_DECODERS: Mapping[str, Callable[[TwistSink, Msg, int], None]] = {
     TWIST_STAMPED: TwistSink._twist_stamped,
     JOY: TwistSink._joy,
 }
+
+
+# (arm columns, wheel columns, arm joints lacking, wheel joints lacking) of a name list
+_Layout = tuple[np.ndarray | None, np.ndarray | None, tuple[str, ...], tuple[str, ...]]
+
+
+def skipped_note(sink: JointSink, group: int) -> str | None:
+    """One line on the messages of a JointSink that named a group only in part, or None."""
+    skipped = sink.skipped[group]
+    if not skipped:
+        return None
+    what = ("arm", "wheel")[group]
+    total = sum(skipped.values())
+    lacking, count = max(skipped.items(), key=lambda kv: kv[1])
+    return (
+        f"{sink.topic}: {total} of {sink.messages} messages name only some {what} joints "
+        f"and give no {what} sample (most often lacking {', '.join(lacking)}: {count})"
+    )
 
 
 class JointSink:
@@ -200,7 +238,10 @@ class JointSink:
         self.first_names: tuple[str, ...] | None = None
         self.seen_names: dict[str, None] = {}  # every name met, in order (log names)
         self._renames = dict(renames or {})
-        self._index: dict[object, tuple[np.ndarray | None, np.ndarray | None]] = {}
+        self._index: dict[object, _Layout] = {}
+        # per group, {joints lacking: messages}: messages naming some of the group's
+        # joints but not all, which give no sample of it (reported, not silently dropped)
+        self.skipped: tuple[dict[tuple[str, ...], int], dict[tuple[str, ...], int]] = ({}, {})
         self._cdr = cdr
         self._parse = parse_cdr if cdr else parse_ros1
         self._deserialize = deserialize
@@ -210,20 +251,32 @@ class JointSink:
     def __len__(self) -> int:
         return len(self.arm) + len(self.wheels)
 
-    def _lookup(
-        self, key: object, names: tuple[str, ...]
-    ) -> tuple[np.ndarray | None, np.ndarray | None]:
+    def _lookup(self, key: object, names: tuple[str, ...]) -> _Layout:
         if self.first_names is None:
             self.first_names = names
         self.seen_names.update(dict.fromkeys(names))
         renames = self._renames
-        where = {renames.get(name, name): i for i, name in enumerate(names)}
+        where: dict[str, int] = {}
+        for i, name in enumerate(names):
+            mapped = renames.get(name, name)
+            if mapped in where:
+                twice = name if mapped == name else f"{name} (mapped to {mapped})"
+                raise BadLogError(
+                    f"{self.source}: {self.topic}: message {self.messages} names joint "
+                    f"{twice} twice; expected each joint once"
+                )
+            where[mapped] = i
         groups = []
+        partial: list[tuple[str, ...]] = []
         for wanted in (self.arm_names, self.wheel_names):
-            ok = bool(wanted) and all(n in where for n in wanted)
+            lacking = tuple(n for n in wanted if n not in where)
+            ok = bool(wanted) and not lacking
             groups.append(np.array([where[n] for n in wanted]) if ok else None)
-        self._index[key] = (groups[0], groups[1])
-        return groups[0], groups[1]
+            # some of the group's joints but not all: the message gives no sample of it
+            partial.append(lacking if lacking and len(lacking) < len(wanted) else ())
+        layout = (groups[0], groups[1], partial[0], partial[1])
+        self._index[key] = layout
+        return layout
 
     def push(self, msg: Msg, log_ns: int) -> None:
         key = tuple(msg.name)
@@ -250,7 +303,7 @@ class JointSink:
         n_names: int,
         pos: np.ndarray,
         vel: np.ndarray,
-        idx: tuple[np.ndarray | None, np.ndarray | None],
+        idx: _Layout,
     ) -> None:
         if len(pos) != n_names or len(vel) not in (0, n_names):
             raise BadLogError(
@@ -260,8 +313,14 @@ class JointSink:
             )
         self.messages += 1
         self.received.next_row(t, log_ns)
-        for group, buf in zip(idx, (self.arm, self.wheels), strict=True):
+        arm, wheels, arm_lacking, wheels_lacking = idx
+        for group, buf, lacking, skipped in (
+            (arm, self.arm, arm_lacking, self.skipped[0]),
+            (wheels, self.wheels, wheels_lacking, self.skipped[1]),
+        ):
             if group is None:
+                if lacking:
+                    skipped[lacking] = skipped.get(lacking, 0) + 1
                 continue
             row = buf.next_row(t, log_ns)
             k = group.size
@@ -294,7 +353,8 @@ class JointSink:
         # A whole-NaN velocity block is a message without velocities; a single NaN is bad data.
         absent = np.zeros(rows.shape, dtype=bool)
         absent[:, n:] = np.isnan(rows[:, n:]).all(axis=1, keepdims=True)
-        check_finite(self.source, self.topic, rows, fields, allow_nan=absent)
+        bound = [MAX_POSITION] * n + [MAX_SPEED] * n
+        check_finite(self.source, self.topic, rows, fields, allow_nan=absent, bound=bound)
         return t_ns, names, rows[:, :n], rows[:, n:]
 
 
@@ -321,8 +381,8 @@ class BaseSink:
     ) -> None:
         self.source, self.topic, self.stamped = source, topic, True
         self.base_frame = base_frame.lstrip("/")
-        # Columns: x, y, yaw, v, omega.
-        self.buffer = RowBuffer(5, capacity)
+        # Columns: x, y, yaw, v, omega, and the norm the quaternion had (checked in arrays).
+        self.buffer = RowBuffer(6, capacity)
         self.frame_id = ""
         self.child_frame_id = ""
         self.child_frames: set[str] = set()
@@ -340,12 +400,14 @@ class BaseSink:
         if not self.frame_id:
             self.frame_id, self.child_frame_id = msg.header.frame_id, msg.child_frame_id
         pose, tw = msg.pose.pose, msg.twist.twist
+        yaw, norm = _yaw_norm(pose.orientation)
         self.buffer.next_row(_stamp(msg.header), log_ns)[:] = (
             pose.position.x,
             pose.position.y,
-            _yaw(pose.orientation),
+            yaw,
             tw.linear.x,
             tw.angular.z,
+            norm,
         )
 
     def _tf(self, msg: Msg, log_ns: int) -> None:
@@ -360,12 +422,14 @@ class BaseSink:
             elif parent != self.frame_id:
                 continue  # the first parent seen fixes the frame; others would mix frames
             tr = tf.transform
+            yaw, norm = _yaw_norm(tr.rotation)
             self.buffer.next_row(_stamp(tf.header), log_ns)[:] = (
                 tr.translation.x,
                 tr.translation.y,
-                _yaw(tr.rotation),
+                yaw,
                 np.nan,
                 np.nan,
+                norm,
             )
 
     def stamps(self) -> tuple[np.ndarray, ...]:
@@ -377,10 +441,12 @@ class BaseSink:
     def arrays(self, time: TopicTime) -> tuple[np.ndarray, np.ndarray]:
         """Validated (N,) times [ns] and (N, 5) rows x, y, yaw (unwrapped), v, omega."""
         t_ns, rows = _timed(self.source, self.topic, self.buffer, time)
-        rows = rows.copy()
+        check_quaternions(self.source, self.topic, rows[:, 5])
+        rows = rows[:, :5].copy()
         allow = np.zeros(rows.shape, dtype=bool)
         allow[:, 3:] = self._decode is BaseSink._tf  # /tf carries no velocities
-        check_finite(self.source, self.topic, rows, _BASE_FIELDS, allow_nan=allow)
+        bound = (MAX_POSITION, MAX_POSITION, np.inf, MAX_SPEED, MAX_SPEED)
+        check_finite(self.source, self.topic, rows, _BASE_FIELDS, allow_nan=allow, bound=bound)
         rows[:, 2] = np.unwrap(rows[:, 2])
         return t_ns, rows
 
@@ -397,7 +463,7 @@ class PoseSink:
 
     def __init__(self, source: Path, topic: str, capacity: int) -> None:
         self.source, self.topic, self.stamped = source, topic, True
-        self.buffer = RowBuffer(16, capacity)
+        self.buffer = RowBuffer(17, capacity)  # T row by row, the quaternion's norm
         self.frame_id = ""
         self.messages = 0
 
@@ -407,8 +473,11 @@ class PoseSink:
     def push(self, msg: Msg, log_ns: int) -> None:
         self.messages += 1
         self.frame_id = self.frame_id or msg.header.frame_id
-        T = pose_matrix(msg.pose.position, msg.pose.orientation)
-        self.buffer.next_row(_stamp(msg.header), log_ns)[:] = T.ravel()
+        q = msg.pose.orientation
+        x, y, z, w, norm = unit_quaternion(q.x, q.y, q.z, q.w)
+        row = self.buffer.next_row(_stamp(msg.header), log_ns)
+        row[:16] = pose_matrix(msg.pose.position, (x, y, z, w)).ravel()
+        row[16] = norm
 
     def stamps(self) -> tuple[np.ndarray, ...]:
         return (self.buffer.times(),)
@@ -419,6 +488,8 @@ class PoseSink:
     def arrays(self, time: TopicTime) -> tuple[np.ndarray, np.ndarray]:
         """Validated (N,) times [ns] and (N, 4, 4) poses."""
         t_ns, rows = _timed(self.source, self.topic, self.buffer, time)
+        check_quaternions(self.source, self.topic, rows[:, 16])
+        rows = rows[:, :16]
         fields = [f"pose element T[{i // 4},{i % 4}]" for i in range(16)]
-        check_finite(self.source, self.topic, rows, fields)
+        check_finite(self.source, self.topic, rows, fields, bound=MAX_POSITION)
         return t_ns, rows.reshape(-1, 4, 4)

@@ -6,7 +6,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from coordtool.errors import BadLogError
-from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink
+from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink, skipped_note
+from coordtool.logs.mcap_scan import McapScan, open_readable
 from coordtool.logs.reader import (
     ReadOptions,
     choose_topics,
@@ -16,9 +17,9 @@ from coordtool.logs.reader import (
     topic_times,
 )
 from coordtool.logs.series import LogFormat
-from coordtool.logs.source import LogSource, open_log
+from coordtool.logs.source import LogSource, TopicInfo
 from coordtool.logs.timing import TopicTime
-from coordtool.logs.topics import ODOMETRY, BaseFrom, Role, TopicChoice
+from coordtool.logs.topics import BASE_TYPES, ODOMETRY, BaseFrom, Role, TopicChoice, select_topic
 
 __all__ = ["LogSummary", "TopicSummary", "describe_log"]
 
@@ -98,29 +99,46 @@ class LogSummary:
         return next(c for c in self.choices if c.role is role)
 
 
-def _scan(log: LogSource, sinks: dict[Role, Sink]) -> dict[str, tuple[int, int]]:
-    """One pass: first and last log time of every topic; the chosen topics decoded in full.
+def _scan(
+    log: LogSource, sinks: dict[Role, Sink]
+) -> tuple[dict[str, tuple[int, int]], dict[str, int]]:
+    """One pass: first and last log time and message count of every topic (counted, not
+    taken from the index); the chosen topics decoded in full.
 
     Decoding the chosen topics validates them as read_recording would (lengths, finite
     values, times), so that info reports a log that replay would reject.
     """
     times: dict[str, tuple[int, int]] = {}
+    counts: dict[str, int] = {}
 
     def on_any(topic: str, log_ns: int) -> None:
         times[topic] = (times.get(topic, (log_ns, log_ns))[0], log_ns)
+        counts[topic] = counts.get(topic, 0) + 1
 
     log.feed(handlers(log, sinks), on_any)
-    return times
+    return times, counts
 
 
-def _validate(sinks: dict[Role, Sink], times: dict[Role, TopicTime]) -> None:
-    """Raise BadLogError on invalid samples of any chosen topic."""
+def _validate(sinks: dict[Role, Sink], times: dict[Role, TopicTime]) -> list[str]:
+    """Raise BadLogError on invalid samples of any chosen topic but the optional ones.
+
+    Returns:
+        Notes on optional topics (the end-effector pose) set aside for invalid samples,
+        as read_recording sets them aside.
+    """
+    notes = []
     for role, sink in sinks.items():
         if isinstance(sink, JointSink):
             sink.arrays("arm", times[role])
             sink.arrays("wheels", times[role])
-        elif len(sink) and isinstance(sink, TwistSink | BaseSink | PoseSink):
+        elif len(sink) and isinstance(sink, PoseSink):
+            try:
+                sink.arrays(times[role])
+            except BadLogError as err:
+                notes.append(f"end-effector pose (optional) not used: {err}")
+        elif len(sink) and isinstance(sink, TwistSink | BaseSink):
             sink.arrays(times[role])
+    return notes
 
 
 def _missing(
@@ -148,6 +166,10 @@ def _missing(
     ):
         lack = lacking_joints(wheel_sink, options.wheel_joint_names, options)
         notes.append(f"wheel joints (optional): {lack}")
+    for sink, group in ((joints, 0), (wheel_sink, 1)):
+        note = skipped_note(sink, group) if isinstance(sink, JointSink) else None
+        if note is not None:
+            notes.append(note)
     if isinstance(joints, JointSink) and joints.messages:
         seen = set(joints.seen_names)
         if isinstance(wheel_sink, JointSink):
@@ -195,40 +217,42 @@ def describe_log(path: str | Path, options: ReadOptions | None = None) -> LogSum
         path: an ``.mcap`` file, a ROS 1 ``.bag`` or a ROS 2 bag folder.
         options: joint names and topic overrides, as for read_recording.
 
+    Any valid file is described, exit 0: an empty bag, an MCAP of another profile or
+    encoding, or without an index (read with a sequential pass, mcap_scan) say in
+    ``missing`` what replay lacks. Counts are of the messages read, not the index's.
+
     Raises:
-        BadLogError: the log is damaged, holds no messages, or a chosen topic holds
-            invalid values (mismatched lengths, NaN or infinite values, times going back).
+        BadLogError: the log is damaged, or a chosen topic holds invalid values
+            (mismatched lengths, NaN or infinite values, times going back).
         MissingTopicError: a topic override names no topic of a fitting type.
     """
     options = options or ReadOptions()
-    with open_log(path) as log:
-        if log.message_count == 0:
-            raise BadLogError(f"{log.path}: the log holds no messages; expected a recording")
+    path = Path(path)
+    opened = open_readable(path)
+    if isinstance(opened, McapScan):
+        return _describe_scan(path, opened, options)
+    with opened as log:
         choices = choose_topics(log, options)
         sinks = make_sinks(log, choices, options)
-        times = _scan(log, sinks)
+        times, counts = _scan(log, sinks)
         rules = topic_times(sinks, options.time_source)
-        _validate(sinks, rules)
-        start_ns, end_ns = log.time_range_ns
+        set_aside = _validate(sinks, rules)
+        first = [t[0] for t in times.values()]
+        start_ns = min(first) if first else 0
+        end_ns = max((t[1] for t in times.values()), default=0)
         topics = []
         for t in log.topics:
-            first, last = times.get(t.name, (None, None))
-            span = (last - first) / _NS if first is not None and last is not None else 0.0
             topics.append(
-                TopicSummary(
-                    t.name,
-                    t.msgtype,
-                    t.count,
-                    None if first is None else (first - start_ns) / _NS,
-                    None if last is None else (last - start_ns) / _NS,
-                    (t.count - 1) / span if t.count > 1 and span > 0 else None,
-                )
+                _topic(t.name, t.msgtype, counts.get(t.name, 0), times.get(t.name), start_ns)
             )
         missing, notes = _missing(choices, sinks, options)
+        notes += set_aside
+        if not counts:
+            missing.insert(0, (Role.COMMANDS, "messages: the log holds none"))
         return LogSummary(
             path=log.path,
             format=log.format,
-            message_count=log.message_count,
+            message_count=sum(counts.values()),
             start_ns=start_ns,
             end_ns=end_ns,
             topics=tuple(topics),
@@ -238,3 +262,46 @@ def describe_log(path: str | Path, options: ReadOptions | None = None) -> LogSum
             missing_roles=tuple(role for role, _ in missing),
             notes=tuple(notes),
         )
+
+
+def _topic(
+    name: str, msgtype: str, count: int, span: tuple[int, int] | None, start_ns: int
+) -> TopicSummary:
+    if span is None:
+        return TopicSummary(name, msgtype, count, None, None, None)
+    first, last = span
+    seconds = (last - first) / _NS
+    rate = (count - 1) / seconds if count > 1 and seconds > 0 else None
+    return TopicSummary(
+        name, msgtype, count, (first - start_ns) / _NS, (last - start_ns) / _NS, rate
+    )
+
+
+def _describe_scan(path: Path, scan: McapScan, options: ReadOptions) -> LogSummary:
+    """The summary of a valid MCAP file replay cannot read: topics, types, counts, why."""
+    first = [t.first_ns for t in scan.topics if t.first_ns is not None]
+    start_ns = min(first) if first else 0
+    end_ns = max((t.last_ns for t in scan.topics if t.last_ns is not None), default=0)
+    infos = [TopicInfo(t.name, t.msgtype, t.count) for t in scan.topics]
+    types = {Role.BASE: BASE_TYPES[options.base_from]}
+    choices = [select_topic(r, infos, options.override(r), types.get(r)) for r in Role]
+    spans = {
+        t.name: (t.first_ns, t.last_ns)
+        for t in scan.topics
+        if t.first_ns is not None and t.last_ns is not None
+    }
+    return LogSummary(
+        path=path,
+        format=LogFormat.MCAP,
+        message_count=scan.message_count,
+        start_ns=start_ns,
+        end_ns=end_ns,
+        topics=tuple(
+            _topic(t.name, t.msgtype, t.count, spans.get(t.name), start_ns) for t in scan.topics
+        ),
+        choices=tuple(choices),
+        times=(),
+        missing=tuple(f"the file: {why}" for why in scan.lacking),
+        missing_roles=tuple(Role.COMMANDS for _ in scan.lacking),
+        notes=(f"read with a sequential pass (profile {scan.profile!r}); nothing decoded",),
+    )

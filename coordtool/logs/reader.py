@@ -10,9 +10,18 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from coordtool.errors import BadConfigError, BadLogError, MissingTopicError
-from coordtool.logs.decoders import BaseSink, JointSink, JoyScale, PoseSink, Sink, TwistSink
+from coordtool.logs.decoders import (
+    BaseSink,
+    JointSink,
+    JoyScale,
+    PoseSink,
+    Sink,
+    TwistSink,
+    skipped_note,
+)
 from coordtool.logs.jointnames import describe_map, suggest_joint_map
 from coordtool.logs.jointtopics import split_joint_topics
+from coordtool.logs.mcap_scan import McapScan, open_readable
 from coordtool.logs.series import (
     BasePoseSeries,
     JointSeries,
@@ -43,6 +52,7 @@ __all__ = [
     "ReadOptions",
     "choose_topics",
     "handlers",
+    "initial_capacity",
     "lacking_joints",
     "make_sinks",
     "read_joint_states",
@@ -53,6 +63,8 @@ __all__ = [
 # The shipped "msu" robot's joints (coordtool/robots/msu.toml and its URDF).
 DEFAULT_ARM_JOINTS = tuple(f"arm_joint_{i}" for i in range(1, 8))
 DEFAULT_WHEEL_JOINTS = ("left_wheel_joint", "right_wheel_joint")
+
+_MAX_INITIAL_ROWS = 1 << 14  # rows a buffer starts with at most, whatever the index says
 
 
 @dataclass(frozen=True, slots=True)
@@ -136,6 +148,15 @@ class ReadOptions:
         }[role]
 
 
+def initial_capacity(count: int) -> int:
+    """A buffer's first size from an index's message count: a hint, never trusted.
+
+    A damaged or hostile index may claim 10^12 messages; buffers start at most this big
+    and grow as messages really arrive (RowBuffer doubles).
+    """
+    return min(max(int(count), 0) + 1, _MAX_INITIAL_ROWS)
+
+
 def choose_topics(log: LogSource, options: ReadOptions) -> dict[Role, TopicChoice]:
     """The topic choice of every role (ambiguous or empty choices included)."""
     types = {Role.BASE: BASE_TYPES[options.base_from]}
@@ -167,7 +188,7 @@ def make_sinks(
     for role, choice in choices.items():
         if choice.topic is None or choice.msgtype is None:
             continue
-        topic, msgtype, cap = choice.topic, choice.msgtype, counts[choice.topic] + 1
+        topic, msgtype, cap = choice.topic, choice.msgtype, initial_capacity(counts[choice.topic])
         src = log.path
         if role is Role.COMMANDS:
             sinks[role] = TwistSink(
@@ -245,7 +266,11 @@ def _decoding(
 def _joint_notes(
     sink: JointSink, options: ReadOptions, wheels: bool, arm: bool = True
 ) -> list[str]:
-    notes = []
+    notes = [
+        n
+        for n in (skipped_note(sink, 0) if arm else None, skipped_note(sink, 1) if wheels else None)
+        if n is not None
+    ]
     if arm and not len(sink.arm):
         notes.append(f"arm joints: {lacking_joints(sink, options.arm_joint_names, options)}")
     if wheels and options.wheel_joint_names and not len(sink.wheels):
@@ -283,7 +308,11 @@ def read_recording(path: str | Path, options: ReadOptions | None = None) -> Reco
         MissingTopicError: there is no spaceball topic, or a role's topic is ambiguous.
     """
     options = options or ReadOptions()
-    with open_log(path) as log:
+    path = Path(path)
+    opened = open_readable(path)
+    if isinstance(opened, McapScan):
+        raise BadLogError(f"{path}: cannot replay it: {'; '.join(opened.lacking)}")
+    with opened as log:
         if log.message_count == 0:
             raise BadLogError(f"{log.path}: the log holds no messages; expected a recording")
         choices = choose_topics(log, options)
@@ -331,7 +360,7 @@ def read_joint_states(
             name,
             arm_names=joint_names,
             wheel_names=(),
-            capacity=count + 1,
+            capacity=initial_capacity(count),
             cdr=log.is_cdr,
             deserialize=log.deserializer(JOINT_STATE),
         )
@@ -393,8 +422,12 @@ def _assemble(
             )
     pose_sink = sinks.get(Role.EE_POSE)
     if isinstance(pose_sink, PoseSink) and len(pose_sink):
-        pose = pose_sink.arrays(times[Role.EE_POSE])
-        timed.append(pose[0])
+        try:
+            pose = pose_sink.arrays(times[Role.EE_POSE])
+        except BadLogError as err:  # optional: set aside with the reason, not fatal
+            notes.append(f"end-effector pose (optional) not used: {err}")
+        else:
+            timed.append(pose[0])
     t0 = int(min(int(t[0]) for t in timed if t.size))
 
     def rel(t_ns: np.ndarray) -> np.ndarray:

@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import os
+import sqlite3
+import stat
 import struct
+import tempfile
 from collections.abc import Callable, Collection, Iterator, Mapping
-from contextlib import AbstractContextManager
+from contextlib import AbstractContextManager, ExitStack
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
@@ -23,6 +27,8 @@ try:  # the zstd module rosbags decompresses chunks with
     from compression.zstd import ZstdError
 except ImportError:
     from backports.zstd import ZstdError
+
+from apsw import Error as ApswError  # rosbags reads ROS 2 .db3 files through apsw
 
 __all__ = ["DEFAULT_TYPESTORE", "LogSource", "TopicInfo", "detect_format", "open_log"]
 
@@ -50,6 +56,10 @@ _LIBRARY_ERRORS = (
     KeyError,
     IndexError,
     AssertionError,
+    TypeError,  # rosbags on an MCAP that is only its magic: ord() of an empty string
+    OverflowError,
+    ApswError,  # a .db3 with changed bytes: apsw.CorruptError while iterating
+    sqlite3.Error,
 )
 
 
@@ -73,6 +83,35 @@ def _head(path: Path, size: int) -> bytes:
         return f.read(size)
 
 
+def _kind(path: Path) -> str:
+    """What a non-regular file is ('a FIFO', 'a device', ...); '' for a regular file."""
+    mode = path.stat().st_mode
+    if stat.S_ISREG(mode):
+        return ""
+    if stat.S_ISFIFO(mode):
+        return "a FIFO"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a file"
+
+
+def _reader_path(path: Path, fmt: LogFormat, stack: ExitStack) -> Path:
+    """The path to hand rosbags, which knows a file's format by its exact suffix.
+
+    A file named ``upper.MCAP`` is read through a symbolic link ``upper.mcap`` in a
+    temporary folder, removed when the log is closed.
+    """
+    wanted = {LogFormat.MCAP: ".mcap", LogFormat.ROS1_BAG: ".bag"}.get(fmt)
+    if wanted is None or path.suffix == wanted:
+        return path
+    folder = Path(stack.enter_context(tempfile.TemporaryDirectory(prefix="coordtool-log-")))
+    link = folder / f"{path.stem}{wanted}"
+    os.symlink(path.resolve(), link)
+    return link
+
+
 def detect_format(path: Path) -> LogFormat:
     """The container format of a log, by its magic bytes (or metadata.yaml for folders).
 
@@ -85,6 +124,12 @@ def detect_format(path: Path) -> LogFormat:
         if not (path / "metadata.yaml").is_file():
             raise BadLogError(f"{path}: folder has no metadata.yaml; expected a ROS 2 bag folder")
         return LogFormat.ROS2_BAG
+    kind = _kind(path)
+    if kind:  # opening a FIFO or a device would block or read forever
+        raise BadLogError(
+            f"{path}: is {kind}, not a regular file; expected an .mcap file, a ROS 1 .bag "
+            "or a ROS 2 bag folder"
+        )
     try:
         head = _head(path, 16)
     except OSError as err:
@@ -92,11 +137,11 @@ def detect_format(path: Path) -> LogFormat:
     if not head:
         raise BadLogError(f"{path}: file is empty; expected an MCAP file or a ROS 1 bag")
     if head.startswith(_MCAP_MAGIC):
-        if path.suffix != ".mcap":
+        if path.suffix.lower() != ".mcap":
             raise BadLogError(f"{path}: an MCAP file must be named *.mcap to be read")
         return LogFormat.MCAP
     if head.startswith(_ROS1_MAGIC):
-        if path.suffix != ".bag":
+        if path.suffix.lower() != ".bag":
             raise BadLogError(f"{path}: a ROS 1 bag must be named *.bag to be read")
         return LogFormat.ROS1_BAG
     raise BadLogError(
@@ -114,10 +159,13 @@ class LogSource(AbstractContextManager["LogSource"]):
     def __init__(self, path: Path) -> None:
         self.path = path
         self.format = detect_format(path)
+        self._stack = ExitStack()
         try:
-            self._reader = AnyReader([path], default_typestore=get_typestore(DEFAULT_TYPESTORE))
+            where = _reader_path(path, self.format, self._stack)
+            self._reader = AnyReader([where], default_typestore=get_typestore(DEFAULT_TYPESTORE))
             self._reader.open()
         except _LIBRARY_ERRORS as err:
+            self._stack.close()
             raise self._error(err) from err
         self._by_topic: dict[str, list[Connection]] = {}
         for conn in self._reader.connections:
@@ -143,8 +191,11 @@ class LogSource(AbstractContextManager["LogSource"]):
 
     def close(self) -> None:
         """Release the file handles."""
-        if self._reader.stack is not None:
-            self._reader.close()
+        try:
+            if self._reader.stack is not None:
+                self._reader.close()
+        finally:
+            self._stack.close()
 
     @property
     def topics(self) -> tuple[TopicInfo, ...]:

@@ -203,6 +203,8 @@ def read_metrics(path: Path) -> RunInfo:
         doc = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
         raise BadResultError(f"{path}: not readable JSON ({err})") from err
+    except RecursionError as err:
+        raise BadResultError(f"{path}: JSON nested too deeply to be a metrics file") from err
     top = _Fields(path, doc)
     schema = top.raw(K.SCHEMA)
     if schema != METRICS_SCHEMA:
@@ -222,6 +224,10 @@ def read_metrics(path: Path) -> RunInfo:
         )
     robot = top.sub(K.ROBOT)
     joint_limits = robot.numbers(R.JOINT_VELOCITY_LIMIT)
+    if not joint_limits:
+        raise robot.error(
+            f"{K.ROBOT}.{R.JOINT_VELOCITY_LIMIT}", "one limit per arm joint (at least one)", []
+        )
     limits = RobotLimits(
         name=str(robot.text(R.NAME)),
         wheel_speed_limit_rad_s=robot.number(R.WHEEL_SPEED_LIMIT),
@@ -234,7 +240,7 @@ def read_metrics(path: Path) -> RunInfo:
         _controller_metrics(controllers.sub(name), name) for name in display_order(controllers.obj)
     )
     settings = tuple(
-        SettingsGroup(title, _flatten(top.obj.get(key)))
+        SettingsGroup(title, _flatten(top.obj.get(key), where=(path, key)))
         for key, title in _SETTINGS_GROUPS
         if isinstance(top.obj.get(key), Mapping)
     )
@@ -269,12 +275,23 @@ def _controller_metrics(fields: _Fields, name: str) -> ControllerMetrics:
     return ControllerMetrics(name, Metrics(steps=steps, **values), reference)
 
 
-def _flatten(value: object, prefix: str = "") -> tuple[Setting, ...]:
+_MAX_SETTINGS_DEPTH = 8  # coordtool writes 2 levels; more is not a metrics file of its
+
+
+def _flatten(
+    value: object, prefix: str = "", *, where: tuple[Path, str], depth: int = 0
+) -> tuple[Setting, ...]:
     """Nested settings as sorted dotted keys with display strings."""
     if isinstance(value, Mapping):
+        if depth > _MAX_SETTINGS_DEPTH:
+            raise BadResultError(
+                f"{where[0]}: {where[1]}.{prefix}: nested more than {_MAX_SETTINGS_DEPTH} "
+                "levels deep; expected the settings coordtool writes"
+            )
         out: list[Setting] = []
-        for key in sorted(value):
-            out.extend(_flatten(value[key], f"{prefix}.{key}" if prefix else str(key)))
+        for key in sorted(value, key=str):
+            name = f"{prefix}.{key}" if prefix else str(key)
+            out.extend(_flatten(value[key], name, where=where, depth=depth + 1))
         return tuple(out)
     if isinstance(value, float):
         text = f"{value:.6g}"

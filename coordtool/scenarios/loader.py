@@ -12,6 +12,7 @@ import numpy as np
 from coordtool.core.commands import BlockEvent, BlockTarget, InitialState
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import SimInputs
+from coordtool.core.run_limits import check_run_size
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError
 from coordtool.scenarios.generators import GENERATORS, ConstantCommands, SpaceballCommands, generate
@@ -154,6 +155,8 @@ def build_inputs(
     rate = scenario.rate_hz if rate_hz is None else rate_hz
     if not (math.isfinite(rate) and rate > 0):
         raise BadConfigError(f"rate_hz {rate}: expected a positive number of Hz")
+    given = duration_s is not None or rate_hz is not None
+    check_run_size(duration, rate, "--duration/--rate" if given else str(scenario.source))
     seed = scenario.seed if seed is None else seed
     if seed < 0:
         raise BadConfigError(f"seed {seed}: expected a non-negative integer")

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import sys
 import xml.etree.ElementTree as ET
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,6 +79,21 @@ class WheelGroups:
     speed_limit_rad_s: float | None
 
 
+@contextlib.contextmanager
+def _quiet_stderr() -> Iterator[None]:
+    """File descriptor 2 to /dev/null: urdfdom's C++ parser prints its errors there."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
+
+
 def parse_urdf(text: str, name: str) -> UrdfRobot:
     """Parse a URDF's text (no mesh is loaded).
 
@@ -83,10 +101,12 @@ def parse_urdf(text: str, name: str) -> UrdfRobot:
         BadConfigError: naming the file when it is not a valid URDF.
     """
     try:
-        model = pin.buildModelFromXML(text)
-        root = ET.fromstring(text)
+        root = ET.fromstring(text)  # first: bad XML is refused before the C++ parser sees it
+        with _quiet_stderr():
+            model = pin.buildModelFromXML(text)
     except (RuntimeError, ValueError, ET.ParseError) as err:
-        raise BadConfigError(f"{name}: not a valid URDF ({err})") from err
+        detail = " ".join(str(err).split())
+        raise BadConfigError(f"{name}: not a valid URDF ({detail})") from err
     radius: dict[str, float] = {}
     for link in root.iter("link"):
         for geometry in link.iterfind("collision/geometry"):
@@ -94,7 +114,13 @@ def parse_urdf(text: str, name: str) -> UrdfRobot:
             shape = geometry.find("sphere") if shape is None else shape
             value = None if shape is None else shape.get("radius")
             if value is not None and link.get("name") not in radius:
-                radius[str(link.get("name"))] = float(value)
+                try:
+                    radius[str(link.get("name"))] = float(value)
+                except ValueError as err:
+                    raise BadConfigError(
+                        f"{name}: link {link.get('name')}: collision radius {value!r}; "
+                        "expected a number"
+                    ) from err
     child = {
         str(j.get("name")): str(j.find("child").get("link"))  # type: ignore[union-attr]
         for j in root.iter("joint")

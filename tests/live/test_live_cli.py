@@ -155,6 +155,5 @@ def test_ctrl_c_finishes_the_file(sock_dir: Path) -> None:
 def test_without_spacenav_is_a_usage_error(sock_dir: Path) -> None:
     out = sock_dir / "x.mcap"
     result = run_cli("record", "--out", out, in_process=True)
-    assert result.returncode == 2
-    assert "--spacenav" in result.stderr and "Traceback" not in result.stderr
+    assert_one_line_error(result, "--spacenav", "coordtool record --help")
     assert not out.exists()

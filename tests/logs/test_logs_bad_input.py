@@ -103,9 +103,15 @@ def test_random_bytes(tmp_path: Path, suffix: str) -> None:
     )
 
 
-def test_empty_bag(tmp_path: Path) -> None:
+def test_empty_bag_is_described_and_replay_refuses_it(tmp_path: Path) -> None:
     empty = write_bag(tmp_path / "empty")
-    assert_one_line_error(run_cli("info", empty, in_process=True), str(empty), "no messages")
+    info = run_cli("info", empty, in_process=True)
+    assert info.returncode == 0, info.stderr
+    assert "0 messages" in info.stdout and "/spacenav/twist" in info.stdout
+    assert "missing for replay: messages: the log holds none" in info.stdout
+    replay = run_cli("replay", empty, "--out", tmp_path / "out", in_process=True)
+    assert_one_line_error(replay, str(empty), "no messages")
+    assert not (tmp_path / "out").exists()
 
 
 def test_directory_that_is_no_bag(tmp_path: Path) -> None:

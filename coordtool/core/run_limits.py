@@ -1,0 +1,44 @@
+"""The largest run coordtool accepts: every step of every controller is kept in memory."""
+
+from __future__ import annotations
+
+import math
+
+from coordtool.errors import BadConfigError
+
+__all__ = ["MAX_DURATION_S", "MAX_RATE_HZ", "MAX_STEPS", "check_run_size"]
+
+# A run holds each controller's trace (a row of about 60 float64 per step) and the
+# operator's commands in memory: 2 million steps are about 2 GB across two controllers.
+MAX_DURATION_S = 3600.0  # one hour of operator session
+MAX_RATE_HZ = 10_000.0  # well above any control loop of a mobile manipulator
+MAX_STEPS = 2_000_000  # steps of a controller: e.g. 3600 s at 500 Hz, 200 s at 10 kHz
+
+
+def check_run_size(duration_s: float, rate_hz: float, where: str) -> None:
+    """Refuse a run longer, faster or with more steps than the limits above.
+
+    Args:
+        duration_s: the operator's session [s] (the command window; the tail comes on top).
+        rate_hz: the control rate [Hz].
+        where: what named the values, for the message (a flag, a file and key).
+
+    Raises:
+        BadConfigError: one line naming the value, the limit and its reason (memory).
+    """
+    if not (math.isfinite(duration_s) and 0 < duration_s <= MAX_DURATION_S):
+        raise BadConfigError(
+            f"{where}: duration {duration_s:g} s: expected a positive number of seconds, at "
+            f"most {MAX_DURATION_S:g} (every step is kept in memory)"
+        )
+    if not (math.isfinite(rate_hz) and 0 < rate_hz <= MAX_RATE_HZ):
+        raise BadConfigError(
+            f"{where}: rate {rate_hz:g} Hz: expected a positive number of Hz, at most "
+            f"{MAX_RATE_HZ:g} (every step is kept in memory)"
+        )
+    steps = duration_s * rate_hz
+    if steps > MAX_STEPS:
+        raise BadConfigError(
+            f"{where}: {duration_s:g} s at {rate_hz:g} Hz is {steps:.3g} steps; expected at "
+            f"most {MAX_STEPS:g} (every step is kept in memory): shorten it or lower the rate"
+        )
