@@ -5,9 +5,8 @@ from __future__ import annotations
 import ctypes
 import os
 import sys
-from enum import StrEnum
 from pathlib import Path
-from typing import Annotated, TypeVar
+from typing import Annotated
 
 import typer
 
@@ -17,8 +16,27 @@ from coordtool.app.console import (
     print_log_summary,
     print_metrics,
     progress_enabled,
-    progress_hooks,
     sweep_progress,
+)
+from coordtool.app.options import (
+    BaseFromOpt,
+    BlocksOpt,
+    ControllersOpt,
+    IdealOpt,
+    JointMapOpt,
+    JointsTopicOpt,
+    LogArg,
+    NoEventsOpt,
+    OdomTopicOpt,
+    OutOpt,
+    RateOpt,
+    RobotOpt,
+    TwistTopicOpt,
+    WheelsTopicOpt,
+    choice,
+    event_options,
+    read_options,
+    with_progress,
 )
 from coordtool.app.outputs import OutKind, check_not_input, check_out
 from coordtool.app.robot_cli import robot_app
@@ -28,7 +46,6 @@ from coordtool.sweep.plans import BUILTIN_PLANS
 
 _PLAN_NAMES = ", ".join(BUILTIN_PLANS)
 
-E = TypeVar("E", bound=StrEnum)
 
 _M_MMAP_THRESHOLD = -3  # mallopt's parameter (malloc.h)
 
@@ -113,7 +130,7 @@ def main() -> None:
 
 @app.command()
 def simulate(
-    out: Annotated[Path, typer.Option("--out", help="Result directory to write.")],
+    out: OutOpt,
     scenario: Annotated[
         str, typer.Option(help="straight-line, spaceball, or a TOML file.")
     ] = "straight-line",
@@ -121,19 +138,15 @@ def simulate(
     seed: Annotated[
         int | None, typer.Option(help="Seed of the operator and the plant noise.")
     ] = None,
-    block: Annotated[
-        list[str] | None,
-        typer.Option(help="Obstacle TARGET:START-END, e.g. base:6.5-8.0 (repeatable)."),
-    ] = None,
-    no_events: Annotated[bool, typer.Option("--no-events", help="No obstacles.")] = False,
-    ideal: Annotated[bool, typer.Option("--ideal", help="No lag, slip, noise or events.")] = False,
-    rate: Annotated[float | None, typer.Option(help="Control rate [Hz].")] = None,
-    robot: Annotated[
-        Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")
-    ] = None,
+    controllers: ControllersOpt = None,
+    block: BlocksOpt = None,
+    no_events: NoEventsOpt = False,
+    ideal: IdealOpt = False,
+    rate: RateOpt = None,
+    robot: RobotOpt = None,
 ) -> None:
-    """Simulate both controllers on a scenario; write metrics.json, timeseries.parquet, log.mcap."""
-    from coordtool.app.jobs import EventOptions, SimulateOptions, simulate_to_dir
+    """Simulate the controllers on a scenario; write metrics.json, timeseries.parquet, log.mcap."""
+    from coordtool.app.jobs import SimulateOptions, simulate_to_dir
 
     check_out(out, "--out", OutKind.FOLDER, "runs/straight-line")
 
@@ -141,93 +154,52 @@ def simulate(
         scenario=scenario,
         duration_s=duration,
         seed=seed,
-        events=EventOptions(
-            blocks=tuple(block or ()), no_events=no_events, ideal=ideal, rate_hz=rate, robot=robot
-        ),
+        events=event_options(controllers, block, no_events, ideal, rate, robot),
     )
-    bar, on_step, on_total = progress_hooks()
-    if bar is not None:
-        with bar:
-            result = simulate_to_dir(options, out, on_step, on_total)
-    else:
-        result = simulate_to_dir(options, out)
+    result = with_progress(lambda step, total: simulate_to_dir(options, out, step, total))
     print_metrics(result)
     console.print(f"wrote {out}/metrics.json, timeseries.parquet, log.mcap")
 
 
-def _choice(flag: str, value: str, choices: type[E]) -> E:
-    """The member of a StrEnum named by a flag's value (one line naming the flag otherwise)."""
-    from coordtool.errors import BadConfigError
-
-    known = {c.value: c for c in choices}
-    if value not in known:
-        raise BadConfigError(f"{flag} {value!r}: expected one of {', '.join(known)}")
-    return known[value]
-
-
 @app.command()
 def info(
-    log: Annotated[Path, typer.Argument(help="An .mcap file, a ROS 1 .bag or a ROS 2 bag folder.")],
+    log: LogArg,
     robot: Annotated[Path | None, typer.Option(help="Robot TOML naming the joints.")] = None,
-    twist_topic: Annotated[str | None, typer.Option(help="Spaceball topic.")] = None,
-    joints_topic: Annotated[str | None, typer.Option(help="JointState topic.")] = None,
-    wheels_topic: Annotated[
-        str | None, typer.Option(help="JointState topic of the wheels, if not the joints one.")
-    ] = None,
-    odom_topic: Annotated[str | None, typer.Option(help="Odometry (or /tf) topic.")] = None,
-    joint_map: Annotated[
-        list[str] | None,
-        typer.Option(
-            help="Joint LOG_NAME=URDF_NAME for a log naming joints otherwise (repeatable)."
-        ),
-    ] = None,
-    base_from: Annotated[
-        str, typer.Option(help="Base pose from: auto, odom, tf or wheels (integrated).")
-    ] = "auto",
+    twist_topic: TwistTopicOpt = None,
+    joints_topic: JointsTopicOpt = None,
+    wheels_topic: WheelsTopicOpt = None,
+    odom_topic: OdomTopicOpt = None,
+    joint_map: JointMapOpt = None,
+    base_from: BaseFromOpt = "auto",
 ) -> None:
     """Describe a log: topics, rates, time range, what coordtool would use, what is missing."""
-    from coordtool.logs import BaseFrom, ReadOptions
     from coordtool.logs.info import describe_log
-    from coordtool.logs.jointnames import parse_joint_map
 
-    options = ReadOptions.for_robot(
-        load_robot(robot),
-        twist_topic=twist_topic,
-        joints_topic=joints_topic,
-        wheels_topic=wheels_topic,
-        odom_topic=odom_topic,
-        joint_map=parse_joint_map(joint_map or ()),
-        base_from=_choice("--base-from", base_from, BaseFrom),
-    )
+    options = read_options(
+        load_robot(robot), twist_topic, joints_topic, wheels_topic, odom_topic, joint_map,
+        base_from,
+    )  # fmt: skip
     print_log_summary(describe_log(log, options))
 
 
 @app.command()
 def replay(
-    log: Annotated[Path, typer.Argument(help="An .mcap file, a ROS 1 .bag or a ROS 2 bag folder.")],
-    out: Annotated[Path, typer.Option("--out", help="Result directory to write.")],
-    block: Annotated[
-        list[str] | None,
-        typer.Option(
-            help="Obstacle TARGET:START-END in the log's time, e.g. base:6.5-8.0 (repeatable)."
-        ),
-    ] = None,
-    no_events: Annotated[bool, typer.Option("--no-events", help="No obstacles.")] = False,
-    ideal: Annotated[bool, typer.Option("--ideal", help="No lag, slip, noise or events.")] = False,
-    robot: Annotated[
-        Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")
-    ] = None,
-    rate: Annotated[float | None, typer.Option(help="Control rate [Hz] (default 100).")] = None,
+    log: LogArg,
+    out: OutOpt,
+    controllers: ControllersOpt = None,
+    block: BlocksOpt = None,
+    no_events: NoEventsOpt = False,
+    ideal: IdealOpt = False,
+    robot: RobotOpt = None,
+    rate: RateOpt = None,
     identify: Annotated[
         bool,
         typer.Option("--identify", help="Fit lags, turning efficiency and blockages from the log."),
     ] = False,
-    twist_topic: Annotated[str | None, typer.Option(help="Spaceball topic.")] = None,
-    joints_topic: Annotated[str | None, typer.Option(help="JointState topic.")] = None,
-    wheels_topic: Annotated[
-        str | None, typer.Option(help="JointState topic of the wheels, if not the joints one.")
-    ] = None,
-    odom_topic: Annotated[str | None, typer.Option(help="Odometry (or /tf) topic.")] = None,
+    twist_topic: TwistTopicOpt = None,
+    joints_topic: JointsTopicOpt = None,
+    wheels_topic: WheelsTopicOpt = None,
+    odom_topic: OdomTopicOpt = None,
     command_frame: Annotated[
         str,
         typer.Option(help="Frame of the logged twists: auto (from frame_id), world, base or tool."),
@@ -241,53 +213,33 @@ def replay(
         ),
     ] = "header",
     seed: Annotated[int, typer.Option(help="Seed of the plant noise.")] = 0,
-    joint_map: Annotated[
-        list[str] | None,
-        typer.Option(
-            help="Joint LOG_NAME=URDF_NAME for a log naming joints otherwise (repeatable)."
-        ),
-    ] = None,
-    base_from: Annotated[
-        str, typer.Option(help="Base pose from: auto, odom, tf or wheels (integrated).")
-    ] = "auto",
+    joint_map: JointMapOpt = None,
+    base_from: BaseFromOpt = "auto",
 ) -> None:
-    """Rerun both controllers on a recorded session; write the same outputs as simulate."""
-    from coordtool.app.jobs import EventOptions, ReplayOptions, replay_to_dir
-    from coordtool.errors import BadConfigError
+    """Rerun the controllers on a recorded session; write the same outputs as simulate."""
+    from coordtool.app.jobs import ReplayOptions, replay_to_dir
     from coordtool.logs import BaseFrom, TimeSource
     from coordtool.logs.jointnames import parse_joint_map
     from coordtool.replay.inputs import CommandFrame
 
     check_out(out, "--out", OutKind.FOLDER, "runs/replay")
-    frames, sources = {f.value: f for f in CommandFrame}, {t.value: t for t in TimeSource}
-    for flag, value, known in (
-        ("--command-frame", command_frame, frames),
-        ("--time", time, sources),
-    ):
-        if value not in known:
-            raise BadConfigError(f"{flag} {value!r}: expected one of {', '.join(known)}")
+    frame = choice("--command-frame", command_frame, CommandFrame)
+    time_source = choice("--time", time, TimeSource)
     options = ReplayOptions(
-        events=EventOptions(
-            blocks=tuple(block or ()), no_events=no_events, ideal=ideal, rate_hz=rate, robot=robot
-        ),
+        events=event_options(controllers, block, no_events, ideal, rate, robot),
         identify=identify,
         twist_topic=twist_topic,
         joints_topic=joints_topic,
         wheels_topic=wheels_topic,
         odom_topic=odom_topic,
-        command_frame=frames[command_frame],
+        command_frame=frame,
         scale=scale,
-        time_source=sources[time],
+        time_source=time_source,
         seed=seed,
         joint_map=parse_joint_map(joint_map or ()),
-        base_from=_choice("--base-from", base_from, BaseFrom),
+        base_from=choice("--base-from", base_from, BaseFrom),
     )
-    bar, on_step, on_total = progress_hooks()
-    if bar is not None:
-        with bar:
-            outcome = replay_to_dir(options, log, out, on_step, on_total)
-    else:
-        outcome = replay_to_dir(options, log, out)
+    outcome = with_progress(lambda step, total: replay_to_dir(options, log, out, step, total))
     for line in (
         *(f"note: {n}" for n in outcome.notes),
         *(() if outcome.identified is None else outcome.identified.lines()),

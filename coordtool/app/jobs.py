@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 
 from coordtool.atomic import FolderBusyError, folder_lock
 from coordtool.core.commands import BlockEvent, BlockTarget
+from coordtool.core.control import DEFAULT_CONTROLLERS
 from coordtool.core.run_limits import check_run_size
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError, CoordtoolError, MissingTopicError
@@ -23,6 +24,7 @@ from coordtool.replay.inputs import CommandFrame, ReplaySettings, identify_recor
 from coordtool.results.directory import RunResult, run, write_result_dir
 from coordtool.results.sweep_layout import is_sweep_dir
 from coordtool.scenarios import build_inputs, load_scenario
+from coordtool.settings.controllers import resolve_controllers
 from coordtool.settings.robot import load_robot
 
 if TYPE_CHECKING:
@@ -55,9 +57,11 @@ def _positive(value: float | None) -> bool:
 
 @dataclass(frozen=True, slots=True)
 class EventOptions:
-    """Plant and event options shared by simulate and replay.
+    """Controller, plant and event options shared by simulate and replay.
 
     Attributes:
+        controllers: the controllers to run, in order: built-in names, entry points or
+            module:Class (settings.controllers.resolve_controller).
         blocks: ``--block`` texts such as ``base:6.5-8.0``; replace the scenario's events.
         no_events: drop every event.
         ideal: no lag, slip, noise or events.
@@ -65,6 +69,7 @@ class EventOptions:
         robot: robot TOML, None for the shipped "msu" robot.
     """
 
+    controllers: tuple[str, ...] = DEFAULT_CONTROLLERS
     blocks: Sequence[str] = ()
     no_events: bool = False
     ideal: bool = False
@@ -162,7 +167,7 @@ def simulate_to_dir(
     on_step: Callable[[int], None] | None = None,
     on_total: Callable[[int], None] | None = None,
 ) -> RunResult:
-    """Run both controllers on a scenario and write the result directory.
+    """Run the controllers on a scenario and write the result directory.
 
     Args:
         on_total: told the largest number of steps the run can take (for a progress bar).
@@ -178,6 +183,7 @@ def _simulate(
     on_step: Callable[[int], None] | None,
     on_total: Callable[[int], None] | None,
 ) -> RunResult:
+    controllers = resolve_controllers(options.events.controllers)
     robot = load_robot(options.events.robot)
     scenario = load_scenario(options.scenario)
     ev = options.events
@@ -193,8 +199,10 @@ def _simulate(
     plant = scenario.plant.as_ideal() if ev.ideal else scenario.plant
     if on_total is not None:
         per = inputs.window_s[1] - inputs.window_s[0] + inputs.tail_max_s
-        on_total(int(2 * per * inputs.rate_hz) + 2)
-    result = run(robot, plant, scenario.controller, inputs, on_step=on_step)
+        on_total(int(len(controllers) * per * inputs.rate_hz) + len(controllers))
+    result = run(
+        robot, plant, scenario.controller, inputs, on_step=on_step, controllers=controllers
+    )
     write_result_dir(result, out_dir)
     return result
 
@@ -248,7 +256,7 @@ def replay_to_dir(
     on_step: Callable[[int], None] | None = None,
     on_total: Callable[[int], None] | None = None,
 ) -> ReplayOutcome:
-    """Rerun both controllers on a recorded session and write the result directory.
+    """Rerun the controllers on a recorded session and write the result directory.
 
     The log must hold the commands and the arm joints or the base pose (the other then
     starts at the robot's home posture or the world origin). The plant is PlantSettings'
@@ -272,6 +280,7 @@ def _replay(
     on_step: Callable[[int], None] | None,
     on_total: Callable[[int], None] | None,
 ) -> ReplayOutcome:
+    controllers = resolve_controllers(options.events.controllers)
     robot = load_robot(options.events.robot)
     ev = options.events
     read = ReadOptions.for_robot(
@@ -309,7 +318,7 @@ def _replay(
     if on_total is not None:
         inputs = replay.inputs
         per = inputs.window_s[1] - inputs.window_s[0] + inputs.tail_max_s
-        on_total(int(2 * per * inputs.rate_hz) + 2)
+        on_total(int(len(controllers) * per * inputs.rate_hz) + len(controllers))
     result = run(
         robot,
         plant,
@@ -318,6 +327,7 @@ def _replay(
         on_step=on_step,
         recorded=replay.recorded(robot, control),
         source_sha256=log_sha256(log_path),
+        controllers=controllers,
     )
     write_result_dir(result, out_dir)
     return ReplayOutcome(result, identified, replay.notes)

@@ -10,8 +10,9 @@ import numpy as np
 
 from coordtool.core.commands import BlockEvent, BlockTarget, CommandStream, InitialState
 from coordtool.core.contour import PathTracker
-from coordtool.core.control import CONTROLLERS, DEFAULT_CONTROLLERS
+from coordtool.core.control import DEFAULT_CONTROLLERS, NamedController, named
 from coordtool.core.control.base import RELEASE_BEHIND
+from coordtool.core.control.reference import DesiredPath
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.plant import Plant
 from coordtool.core.settings import ControllerSettings, PlantSettings
@@ -93,11 +94,12 @@ class ClosedLoop:
 
     The same loop serves a known command stream (simulate, replay) and a live one
     (record): nothing is used before it has been commanded. Each `step` records one row.
+    The controller is a built-in's name or a NamedController (a plug-in's class).
     """
 
     def __init__(
         self,
-        name: str,
+        controller: str | NamedController,
         robot: MobileManipulator,
         plant_settings: PlantSettings,
         control: ControllerSettings,
@@ -107,13 +109,8 @@ class ClosedLoop:
         seed: int,
         capacity: int = 4096,
     ) -> None:
-        try:
-            cls = CONTROLLERS[name]
-        except KeyError as err:
-            raise BadConfigError(
-                f"controller {name!r}: unknown; expected one of {', '.join(CONTROLLERS)}"
-            ) from err
-        self.name = name
+        chosen = named(controller)
+        self.name = chosen.name
         self.robot = robot
         self.dt_s = dt_s
         self.t0_s = t0_s
@@ -121,8 +118,14 @@ class ClosedLoop:
         self.plant = Plant(robot, plant_settings, initial.base, initial.q, dt_s, seed)
         self.meas = self.plant.measure()
         self._noisy = plant_settings.measurement_noisy
-        self.controller = cls(robot, control, self.meas, t0_s)
-        self.path = self.controller.desired
+        self.controller = chosen.cls(robot, control, self.meas, t0_s)
+        path = getattr(self.controller, "desired", None)
+        if not isinstance(path, DesiredPath):
+            raise BadConfigError(
+                f"controller {self.name!r}: its desired is {type(path).__name__}; expected the "
+                "DesiredPath it integrates the commands into (core.control.reference)"
+            )
+        self.path = path
         self._tracker = PathTracker(self.path)
         self._rec = TraceRecorder(capacity, robot.n_joints)
         self.progress = 0.0
@@ -182,7 +185,7 @@ class ClosedLoop:
 
 
 def run_controller(
-    name: str,
+    controller: str | NamedController,
     robot: MobileManipulator,
     plant_settings: PlantSettings,
     control: ControllerSettings,
@@ -200,7 +203,7 @@ def run_controller(
     n_max = n_cmd + math.ceil(inputs.tail_max_s * inputs.rate_hz - 1e-9) + 1
     t_end = inputs.window_s[1]
     loop = ClosedLoop(
-        name,
+        controller,
         robot,
         plant_settings,
         control,
@@ -230,11 +233,11 @@ def simulate(
     plant_settings: PlantSettings,
     control: ControllerSettings,
     inputs: SimInputs,
-    controllers: Sequence[str] = DEFAULT_CONTROLLERS,
+    controllers: Sequence[str | NamedController] = DEFAULT_CONTROLLERS,
     on_step: Callable[[int], None] | None = None,
 ) -> tuple[ControllerTrace, ...]:
-    """Run every named controller on the same inputs and plant (same noise seed)."""
+    """Run every controller (a built-in's name or a NamedController) on the same inputs
+    and plant (same noise seed), in the order given."""
     return tuple(
-        run_controller(name, robot, plant_settings, control, inputs, on_step)
-        for name in controllers
+        run_controller(c, robot, plant_settings, control, inputs, on_step) for c in controllers
     )

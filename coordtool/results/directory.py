@@ -2,13 +2,19 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from coordtool.atomic import atomic_dir
+from coordtool.core.control import (
+    DEFAULT_CONTROLLERS,
+    NamedController,
+    TraditionalController,
+    named,
+)
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import SimInputs, simulate
 from coordtool.core.metrics import ControllerMetrics, controller_metrics, time_reference
@@ -28,7 +34,14 @@ __all__ = ["WRITERS", "RunResult", "run", "write_result_dir"]
 
 @dataclass(frozen=True, slots=True)
 class RunResult:
-    """Every controller's trace and metrics for one set of inputs and settings."""
+    """Every controller's trace and metrics for one set of inputs and settings.
+
+    Attributes:
+        traces: one per controller, in the order run (a recorded robot's last).
+        metrics: per name, in the same order.
+        references: per name, what its own errors are measured against (the controller
+            class's ``reference``: "r^d(t)", "r^d(s*)", ...).
+    """
 
     inputs: SimInputs
     robot: MobileManipulator
@@ -36,6 +49,7 @@ class RunResult:
     control: ControllerSettings
     traces: tuple[ControllerTrace, ...]
     metrics: Mapping[str, ControllerMetrics]
+    references: Mapping[str, str]
     source_sha256: str | None = None
 
     @property
@@ -61,20 +75,34 @@ def run(
     on_step: Callable[[int], None] | None = None,
     recorded: ControllerTrace | None = None,
     source_sha256: str | None = None,
+    controllers: Sequence[str | NamedController] = DEFAULT_CONTROLLERS,
 ) -> RunResult:
-    """Simulate both controllers on the inputs and compute their metrics.
+    """Simulate the controllers on the inputs and compute their metrics.
 
     Args:
         recorded: what the real robot did, when the inputs come from a log; it gets
             metrics over the same window and is kept beside the controllers.
+        controllers: built-in names or NamedControllers (settings.controllers finds
+            plug-ins), run in this order.
     """
-    traces = simulate(robot, plant, control, inputs, on_step=on_step)
+    chosen = [named(c) for c in controllers]
+    traces = simulate(robot, plant, control, inputs, chosen, on_step=on_step)
+    references = {c.name: c.cls.reference for c in chosen}
     if recorded is not None:
         traces = (*traces, recorded)
+        # measured against r^d(t) as the traditional controller is (replay.recorded)
+        references[recorded.controller] = TraditionalController.reference
     ref = time_reference(robot, control, inputs, max(tr.steps for tr in traces))
     metrics = {tr.controller: controller_metrics(tr, inputs.window_s, ref, robot) for tr in traces}
     return RunResult(
-        inputs, robot, plant, control, traces, MappingProxyType(metrics), source_sha256
+        inputs,
+        robot,
+        plant,
+        control,
+        traces,
+        MappingProxyType(metrics),
+        MappingProxyType(references),
+        source_sha256,
     )
 
 

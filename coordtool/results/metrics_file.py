@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 from coordtool import __version__
-from coordtool.core.control import CONTROLLERS, display_order
+from coordtool.core.control import display_order
 from coordtool.core.metrics import LIMIT_METRICS, METRIC_NAMES, METRIC_REFERENCES
 from coordtool.core.metrics import ControllerMetrics as Metrics
 from coordtool.errors import BadResultError
@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     from coordtool.core.loop import SimInputs
     from coordtool.core.settings import ControllerSettings, PlantSettings
 
-__all__ = ["metrics_document", "own_reference", "read_metrics", "write_metrics"]
+__all__ = ["metrics_document", "read_metrics", "write_metrics"]
 
 K, R, E = MetricsKey, RobotKey, EventKey
 
@@ -62,16 +62,11 @@ class FinishedRun(Protocol):
     @property
     def metrics(self) -> Mapping[str, Metrics]: ...
     @property
+    def references(self) -> Mapping[str, str]: ...
+    @property
     def source_sha256(self) -> str | None: ...
     @property
     def duration_s(self) -> float: ...
-
-
-def own_reference(name: str) -> str:
-    """What an entry's own errors are measured against: its controller's reference, and
-    r^d(t) for a recorded robot (measured as the traditional controller is)."""
-    cls = CONTROLLERS.get(name)
-    return "r^d(t)" if cls is None else cls.reference
 
 
 def metrics_document(result: FinishedRun) -> dict[str, object]:
@@ -103,7 +98,7 @@ def metrics_document(result: FinishedRun) -> dict[str, object]:
         K.CONTROLLER_SETTINGS: asdict(result.control),
         K.ERROR_REFERENCES: dict(METRIC_REFERENCES),
         K.CONTROLLERS: {
-            name: {**m.to_json(), REFERENCE_KEY: own_reference(name)}
+            name: {**m.to_json(), REFERENCE_KEY: result.references[name]}
             for name, m in result.metrics.items()
         },
     }

@@ -148,5 +148,5 @@ def expand(plan: SweepPlan, max_runs: int = MAX_RUNS) -> tuple[RunSpec, ...]:
                 rid = hashlib.sha256(text.encode()).hexdigest()[:16]
                 if rid not in specs:
                     specs[rid] = RunSpec(rid, len(specs), source, plan.robot, plan.block_target,
-                                         settings)  # fmt: skip
+                                         settings, plan.controllers)  # fmt: skip
     return tuple(specs.values())

@@ -7,8 +7,10 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from coordtool.core.commands import BlockTarget
+from coordtool.core.control import DEFAULT_CONTROLLERS
 from coordtool.errors import BadConfigError
 from coordtool.scenarios import BUILTIN_SCENARIOS
+from coordtool.settings.controllers import resolve_controllers
 from coordtool.settings.tables import number, read_toml
 from coordtool.sweep.params import PARAMS
 from coordtool.sweep.spec import (
@@ -25,7 +27,8 @@ from coordtool.sweep.spec import (
 
 __all__ = ["load_plan", "parse_plan"]
 
-_TOP_KEYS = ("scenario", "logs", "robot", "block_target", "fixed", "grid", "random")
+_TOP_KEYS = ("scenario", "logs", "robot", "block_target", "controllers", "fixed", "grid",
+             "random")  # fmt: skip
 _RANDOM_KEYS = ("draws", "draw_seed")
 
 
@@ -62,6 +65,10 @@ def parse_plan(data: Mapping[str, object], path: Path) -> SweepPlan:
             f"{where}: block_target = {target_text!r}: expected 'base' or 'arm'"
         ) from err
 
+    controllers = DEFAULT_CONTROLLERS
+    if "controllers" in data:
+        controllers = _names(data["controllers"], f"{where}: controllers")
+        resolve_controllers(controllers, f"{where}: controllers")  # each worker resolves again
     fixed_table = _table(data, "fixed", where)
     grid_table = _table(data, "grid", where)
     random_table = _table(data, "random", where)
@@ -97,7 +104,7 @@ def parse_plan(data: Mapping[str, object], path: Path) -> SweepPlan:
             f"{where} [random] draw_seed = {draw_seed!r}: expected an integer >= 0"
         )
     return SweepPlan(where, sources, robot_path, block_target, fixed, grid, draws, draw_seed,
-                     random)  # fmt: skip
+                     random, controllers)  # fmt: skip
 
 
 def _unknown(where: str, key: str, known: tuple[str, ...] | list[str], what: str) -> str:

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import functools
 import time
 
+from coordtool.core.control import NamedController
 from coordtool.errors import CoordtoolError
 from coordtool.results.directory import run
+from coordtool.settings.controllers import resolve_controllers
 from coordtool.sweep.params import read_value
 from coordtool.sweep.resolve import prepare
 from coordtool.sweep.rows import PARAM_COLUMNS, RunStatus, SweepRow, failed_row
@@ -20,8 +23,14 @@ def error_text(err: BaseException) -> str:
     return text if isinstance(err, CoordtoolError) else f"{type(err).__name__}: {text}"
 
 
+@functools.lru_cache(maxsize=16)
+def _controllers(names: tuple[str, ...]) -> tuple[NamedController, ...]:
+    """The run's controllers, found once per process (a plug-in must import on a worker)."""
+    return resolve_controllers(names, "controllers")
+
+
 def run_one(spec: RunSpec) -> tuple[SweepRow, ...]:
-    """Run both controllers of one sweep run; never raises for a failing run.
+    """Run the controllers of one sweep run; never raises for a failing run.
 
     Deterministic given the spec (the simulation is seeded); the robot is built once per
     process. A run that fails gives one row with status ``failed`` and the error text.
@@ -38,7 +47,8 @@ def run_one(spec: RunSpec) -> tuple[SweepRow, ...]:
         prepared = prepare(spec)
         settings = prepared.settings
         result = run(prepared.robot, settings.plant, settings.controller, prepared.inputs,
-                     recorded=prepared.recorded, source_sha256=prepared.source_sha256)  # fmt: skip
+                     recorded=prepared.recorded, source_sha256=prepared.source_sha256,
+                     controllers=_controllers(spec.controllers))  # fmt: skip
     except Exception as err:  # recorded as a failed run, never dropped
         return (failed_row(spec, error_text(err), time.perf_counter() - start),)
     wall_s = time.perf_counter() - start

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from enum import StrEnum
 
 from coordtool.core.commands import BlockTarget
+from coordtool.core.control import DEFAULT_CONTROLLERS
 
 __all__ = [
     "Choice",
@@ -104,6 +105,7 @@ class SweepPlan:
         draws: number of random draws (0 when there are no random axes).
         draw_seed: seed of the random draws.
         random: the randomly drawn axes.
+        controllers: the controllers every run runs, as named (settings.controllers).
     """
 
     path: str
@@ -115,6 +117,7 @@ class SweepPlan:
     draws: int
     draw_seed: int
     random: tuple[RandomAxis, ...]
+    controllers: tuple[str, ...] = DEFAULT_CONTROLLERS
 
 
 @dataclass(frozen=True, slots=True)
@@ -128,6 +131,7 @@ class RunSpec:
         robot: robot TOML, None for the shipped robot.
         block_target: the subsystem the swept obstacle stops.
         settings: the parameter values, sorted by name.
+        controllers: the controllers it runs, as named (not part of the id).
     """
 
     run_id: str
@@ -136,6 +140,7 @@ class RunSpec:
     robot: str | None
     block_target: BlockTarget
     settings: tuple[Setting, ...]
+    controllers: tuple[str, ...] = DEFAULT_CONTROLLERS
 
     def value(self, name: str) -> float | int | None:
         """The value this run gives a parameter, None when it keeps the base's."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
 from types import MappingProxyType
 
 from coordtool.core.control.base import Controller, ControlOutput
@@ -22,6 +23,7 @@ from coordtool.core.control.names import (
 from coordtool.core.control.perceptive import PerceptiveController
 from coordtool.core.control.plan import MotionPlan
 from coordtool.core.control.traditional import TraditionalController, task_space_command
+from coordtool.errors import BadConfigError
 
 __all__ = [
     "BASELINE",
@@ -36,11 +38,13 @@ __all__ = [
     "ControlOutput",
     "Controller",
     "MotionPlan",
+    "NamedController",
     "PerceptiveController",
     "TraditionalController",
     "colours",
     "compared",
     "display_order",
+    "named",
     "task_space_command",
     "title_of",
 ]
@@ -53,6 +57,33 @@ CONTROLLERS: Mapping[str, type[Controller]] = MappingProxyType(
     }
 )
 """The built-in controllers by name, in display order."""
+
+
+@dataclass(frozen=True, slots=True)
+class NamedController:
+    """A controller to run: the name its results carry and the class that runs it.
+
+    A built-in's name is its key in CONTROLLERS; settings.controllers finds plug-ins.
+    """
+
+    name: str
+    cls: type[Controller]
+
+
+def named(controller: str | NamedController) -> NamedController:
+    """A NamedController as it is, or the built-in controller of a name.
+
+    Raises:
+        BadConfigError: no built-in has that name.
+    """
+    if isinstance(controller, NamedController):
+        return controller
+    try:
+        return NamedController(controller, CONTROLLERS[controller])
+    except KeyError as err:
+        raise BadConfigError(
+            f"controller {controller!r}: unknown; expected one of {', '.join(CONTROLLERS)}"
+        ) from err
 
 
 def display_order(names: Iterable[str]) -> tuple[str, ...]:

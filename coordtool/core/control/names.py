@@ -25,7 +25,7 @@ COMPENSATED = "compensated"
 RECORDED = "recorded"
 """The entry of a replayed log's own run (what the robot did), beside the controllers."""
 
-DEFAULT_CONTROLLERS = (TRADITIONAL, PERCEPTIVE)
+DEFAULT_CONTROLLERS: tuple[str, ...] = (TRADITIONAL, PERCEPTIVE)
 """What simulate, replay and a sweep run when no controllers are named: the paper's two."""
 
 BASELINE = TRADITIONAL
