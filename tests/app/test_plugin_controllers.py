@@ -194,3 +194,10 @@ def test_a_sweep_runs_the_plug_in_on_its_workers(tmp_path, env):
     html = tmp_path / "sweep.html"
     assert run_cli("report", out, "--html", html).returncode == 0
     assert f"The {NAME} controller has the lower pos_rms_m in 2 of 2" in html.read_text()
+
+
+def test_the_worked_example_of_the_docs_is_this_plug_in():
+    doc = (REPO / "docs" / "controllers.md").read_text()
+    block = doc.split("## A worked example", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
+    source = (REPO / "tests" / "support" / "plugin_controller.py").read_text()
+    assert "class StiffTracker:" in block and block.strip() in source
