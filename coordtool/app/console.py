@@ -13,7 +13,7 @@ from rich.table import Table
 
 if TYPE_CHECKING:
     from coordtool.logs.info import LogSummary
-    from coordtool.results.directory import RunResult
+    from coordtool.results.metrics_file import FinishedRun
     from coordtool.sweep import RunProgress
 
 __all__ = [
@@ -89,7 +89,7 @@ def sweep_progress() -> tuple[Progress, Callable[[int], None], Callable[[RunProg
     return bar, on_total, on_run
 
 
-def print_metrics(result: RunResult) -> None:
+def print_metrics(result: FinishedRun) -> None:
     """The metrics table of a run, one column per controller."""
     table = Table(
         title=f"{result.inputs.scenario}: metrics over the session "

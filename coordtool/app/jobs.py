@@ -7,6 +7,7 @@ import math
 import re
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -21,7 +22,7 @@ from coordtool.logs.digest import log_sha256
 from coordtool.replay.base_pose import resolve_base
 from coordtool.replay.identify import IdentifiedPlant
 from coordtool.replay.inputs import CommandFrame, ReplaySettings, identify_recording, replay_inputs
-from coordtool.results.directory import RunResult, run, write_result_dir
+from coordtool.results.stream import RunSummary, run_to_dir
 from coordtool.results.sweep_layout import is_sweep_dir
 from coordtool.scenarios import build_inputs, load_scenario
 from coordtool.settings.controllers import resolve_controllers
@@ -166,8 +167,8 @@ def simulate_to_dir(
     out_dir: Path,
     on_step: Callable[[int], None] | None = None,
     on_total: Callable[[int], None] | None = None,
-) -> RunResult:
-    """Run the controllers on a scenario and write the result directory.
+) -> RunSummary:
+    """Run the controllers on a scenario and write the result directory (streamed).
 
     Args:
         on_total: told the largest number of steps the run can take (for a progress bar).
@@ -182,7 +183,7 @@ def _simulate(
     out_dir: Path,
     on_step: Callable[[int], None] | None,
     on_total: Callable[[int], None] | None,
-) -> RunResult:
+) -> RunSummary:
     controllers = resolve_controllers(options.events.controllers)
     robot = load_robot(options.events.robot)
     scenario = load_scenario(options.scenario)
@@ -200,11 +201,10 @@ def _simulate(
     if on_total is not None:
         per = inputs.window_s[1] - inputs.window_s[0] + inputs.tail_max_s
         on_total(int(len(controllers) * per * inputs.rate_hz) + len(controllers))
-    result = run(
-        robot, plant, scenario.controller, inputs, on_step=on_step, controllers=controllers
-    )
-    write_result_dir(result, out_dir)
-    return result
+    return run_to_dir(
+        robot, plant, scenario.controller, inputs, out_dir, on_step=on_step,
+        controllers=controllers,
+    )  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -244,7 +244,7 @@ class ReplayOptions:
 class ReplayOutcome:
     """A finished replay: the result written, what was identified, what was assumed."""
 
-    result: RunResult
+    result: RunSummary
     identified: IdentifiedPlant | None
     notes: tuple[str, ...]
 
@@ -319,17 +319,17 @@ def _replay(
         inputs = replay.inputs
         per = inputs.window_s[1] - inputs.window_s[0] + inputs.tail_max_s
         on_total(int(len(controllers) * per * inputs.rate_hz) + len(controllers))
-    result = run(
+    result = run_to_dir(
         robot,
         plant,
         control,
         replay.inputs,
+        out_dir,
         on_step=on_step,
-        recorded=replay.recorded(robot, control),
+        recorded=partial(replay.stream_recorded, robot, control),
         source_sha256=log_sha256(log_path),
         controllers=controllers,
     )
-    write_result_dir(result, out_dir)
     return ReplayOutcome(result, identified, replay.notes)
 
 

@@ -16,7 +16,7 @@ from coordtool.core.control.reference import DesiredPath
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.plant import Plant
 from coordtool.core.settings import ControllerSettings, PlantSettings
-from coordtool.core.trace import ControllerTrace, TraceRecorder
+from coordtool.core.trace import BLOCK_ROWS, ControllerTrace, StreamedRun, TraceRecorder, TraceSink
 from coordtool.errors import BadConfigError
 
 __all__ = [
@@ -24,8 +24,10 @@ __all__ = [
     "REST_SPEED_MPS",
     "ClosedLoop",
     "SimInputs",
+    "max_steps",
     "run_controller",
     "simulate",
+    "stream_controller",
 ]
 
 COMPLETE_FRACTION = 0.999
@@ -72,12 +74,10 @@ class SimInputs:
         return self.commands.t_start_s, self.commands.t_end_s
 
 
-def _command_grid(inputs: SimInputs) -> tuple[np.ndarray, np.ndarray]:
-    """Control instants during the session (M,) and the twists held at them (M, 6)."""
+def _command_steps(inputs: SimInputs) -> int:
+    """Control instants during the session (from the first command, every dt_s)."""
     t0, t1 = inputs.window_s
-    n = max(1, math.ceil((t1 - t0) * inputs.rate_hz - 1e-9))
-    t = t0 + np.arange(n) * inputs.dt_s
-    return t, inputs.commands.sample(t)
+    return max(1, math.ceil((t1 - t0) * inputs.rate_hz - 1e-9))
 
 
 def _blocked(events: Sequence[BlockEvent], target: BlockTarget, t_s: np.ndarray) -> list[bool]:
@@ -93,7 +93,8 @@ class ClosedLoop:
     """One controller driving the plant, one operator command at a time.
 
     The same loop serves a known command stream (simulate, replay) and a live one
-    (record): nothing is used before it has been commanded. Each `step` records one row.
+    (record): nothing is used before it has been commanded. Each `step` records one row,
+    kept (`trace`) or, given a sink, handed to it in blocks of `capacity` rows (`close`).
     The controller is a built-in's name or a NamedController (a plug-in's class).
     """
 
@@ -108,6 +109,7 @@ class ClosedLoop:
         dt_s: float,
         seed: int,
         capacity: int = 4096,
+        sink: TraceSink | None = None,
     ) -> None:
         chosen = named(controller)
         self.name = chosen.name
@@ -127,8 +129,9 @@ class ClosedLoop:
             )
         self.path = path
         self._tracker = PathTracker(self.path)
-        self._rec = TraceRecorder(capacity, robot.n_joints)
+        self._rec = TraceRecorder(capacity, robot.n_joints, sink, self.name)
         self.progress = 0.0
+        self._p = np.full((2, 3), np.nan)  # end-effector positions of the last two rows
 
     def step(self, twist: np.ndarray, blocked_base: bool, blocked_arm: bool) -> np.ndarray:
         """Control, record and advance the plant over one period under the command (6,).
@@ -153,6 +156,7 @@ class ClosedLoop:
             t, T, out.p_ref, out.R_ref, contour, lag, s_d, out.s_star, out.s_a, out.s_b
         )
         rec.record(out.u, self.meas.base, self.meas.q, blocked_base, blocked_arm, self.progress)
+        self._p[self.k & 1] = row[1:4]
         self.plant.step(out.u, blocked_base, blocked_arm)
         self.meas = self.plant.measure()
         self.k += 1
@@ -169,10 +173,10 @@ class ClosedLoop:
     @property
     def speed_mps(self) -> float:
         """End-effector speed over the last step [m/s] (NaN before two steps)."""
-        n = self._rec.n
-        if n < 2:
+        k = self.k
+        if k < 2:
             return float("nan")
-        dx, dy, dz = (self._rec.f[n - 1, 1:4] - self._rec.f[n - 2, 1:4]).tolist()
+        dx, dy, dz = (self._p[(k - 1) & 1] - self._p[k & 1]).tolist()
         return math.sqrt(dx * dx + dy * dy + dz * dz) / self.dt_s
 
     def done(self) -> bool:
@@ -182,6 +186,64 @@ class ClosedLoop:
     def trace(self, tail_s: float | None = None) -> ControllerTrace:
         """The rows recorded so far (views: take it when the loop has stopped stepping)."""
         return self._rec.finish(self.name, tail_s)
+
+    def close(self, tail_s: float | None = None) -> StreamedRun:
+        """Hand the last rows to the sink (a loop made with one): what the run was."""
+        return self._rec.close(tail_s)
+
+
+def _run(
+    loop: ClosedLoop,
+    plant_settings: PlantSettings,
+    inputs: SimInputs,
+    n_max: int,
+    on_step: Callable[[int], None] | None,
+) -> float | None:
+    """Step the loop over the session and its tail; the tail's length [s] or None.
+
+    The twists and obstacle flags are taken BLOCK_ROWS instants at a time, so nothing
+    per step of the whole run is held.
+    """
+    n_cmd = _command_steps(inputs)
+    t0, t_end = inputs.window_s
+    events = () if plant_settings.ideal else inputs.events
+    for a in range(0, n_max, BLOCK_ROWS):
+        k_all = np.arange(a, min(a + BLOCK_ROWS, n_max))
+        t_all = loop.t0_s + k_all * loop.dt_s  # the instants loop.t_s will take
+        t_cmd = t0 + k_all[k_all < n_cmd] * inputs.dt_s  # the command grid's instants
+        twists = np.zeros((k_all.size, 6))
+        twists[: t_cmd.size] = inputs.commands.sample(t_cmd)
+        blocked_base = _blocked(events, BlockTarget.BASE, t_all)
+        blocked_arm = _blocked(events, BlockTarget.ARM, t_all)
+        for i, k in enumerate(k_all.tolist()):
+            t = loop.t_s
+            loop.step(twists[i], blocked_base[i], blocked_arm[i])
+            if on_step is not None:
+                on_step(1)
+            if k >= n_cmd and loop.done():
+                return t - t_end
+    return None
+
+
+def _loop(
+    controller: str | NamedController,
+    robot: MobileManipulator,
+    plant_settings: PlantSettings,
+    control: ControllerSettings,
+    inputs: SimInputs,
+    capacity: int,
+    sink: TraceSink | None,
+) -> ClosedLoop:
+    t0 = inputs.window_s[0]
+    return ClosedLoop(
+        controller, robot, plant_settings, control, inputs.initial, t0, inputs.dt_s, inputs.seed,
+        capacity=capacity, sink=sink,
+    )  # fmt: skip
+
+
+def max_steps(inputs: SimInputs) -> int:
+    """The most control steps a run of the inputs takes (the session and the longest tail)."""
+    return _command_steps(inputs) + math.ceil(inputs.tail_max_s * inputs.rate_hz - 1e-9) + 1
 
 
 def run_controller(
@@ -198,34 +260,31 @@ def run_controller(
     COMPLETE_FRACTION of the desired path and is at rest (< REST_SPEED_MPS), or
     inputs.tail_max_s has passed.
     """
-    t_grid, twists = _command_grid(inputs)
-    n_cmd = t_grid.size
-    n_max = n_cmd + math.ceil(inputs.tail_max_s * inputs.rate_hz - 1e-9) + 1
-    t_end = inputs.window_s[1]
-    loop = ClosedLoop(
-        controller,
-        robot,
-        plant_settings,
-        control,
-        inputs.initial,
-        float(t_grid[0]),
-        inputs.dt_s,
-        inputs.seed,
-        capacity=n_max,
-    )
-    events = () if plant_settings.ideal else inputs.events
-    t_all = loop.t0_s + np.arange(n_max) * loop.dt_s  # the instants loop.t_s will take
-    blocked_base = _blocked(events, BlockTarget.BASE, t_all)
-    blocked_arm = _blocked(events, BlockTarget.ARM, t_all)
-    zero = np.zeros(6)
-    for k in range(n_max):
-        t = loop.t_s
-        loop.step(twists[k] if k < n_cmd else zero, blocked_base[k], blocked_arm[k])
-        if on_step is not None:
-            on_step(1)
-        if k >= n_cmd and loop.done():
-            return loop.trace(tail_s=t - t_end)
-    return loop.trace(tail_s=None)
+    n_max = max_steps(inputs)
+    loop = _loop(controller, robot, plant_settings, control, inputs, n_max, None)
+    tail_s = _run(loop, plant_settings, inputs, n_max, on_step)
+    return loop.trace(tail_s=tail_s)
+
+
+def stream_controller(
+    controller: str | NamedController,
+    robot: MobileManipulator,
+    plant_settings: PlantSettings,
+    control: ControllerSettings,
+    inputs: SimInputs,
+    sink: TraceSink,
+    on_step: Callable[[int], None] | None = None,
+    block_rows: int = BLOCK_ROWS,
+) -> StreamedRun:
+    """run_controller, its rows handed to sink in blocks of block_rows instead of kept.
+
+    The rows are those run_controller's trace holds, in order; memory stays bounded by
+    a block whatever the length of the session.
+    """
+    n_max = max_steps(inputs)
+    loop = _loop(controller, robot, plant_settings, control, inputs, block_rows, sink)
+    tail_s = _run(loop, plant_settings, inputs, n_max, on_step)
+    return loop.close(tail_s)
 
 
 def simulate(

@@ -4,12 +4,23 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import Protocol
 
 import numpy as np
 
 from coordtool.kernels.control import record_row
 
-__all__ = ["ROW", "ROW_FIELDS", "ROW_WIDTH", "ControllerTrace", "StepArrays", "TraceRecorder"]
+__all__ = [
+    "BLOCK_ROWS",
+    "ROW",
+    "ROW_FIELDS",
+    "ROW_WIDTH",
+    "ControllerTrace",
+    "StepArrays",
+    "StreamedRun",
+    "TraceRecorder",
+    "TraceSink",
+]
 
 ROW_FIELDS: tuple[tuple[str, int | slice], ...] = (
     ("t_s", 0),
@@ -29,6 +40,7 @@ ROW_FIELDS: tuple[tuple[str, int | slice], ...] = (
 fills it in this order)."""
 ROW = MappingProxyType(dict(ROW_FIELDS))
 ROW_WIDTH = 22
+BLOCK_ROWS = 16_384  # rows a streaming recorder hands its sink at a time (~5 MB for 7 joints)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -89,11 +101,57 @@ class ControllerTrace(StepArrays):
     tail_s: float | None
 
 
-class TraceRecorder:
-    """Preallocated per-step buffers that become a ControllerTrace."""
+class TraceSink(Protocol):
+    """Where a streamed run's rows go while it runs, block after block (results/ writes them).
 
-    def __init__(self, capacity: int, n_joints: int) -> None:
+    The core calls it with arrays only; the files are written by the sink's owner.
+    """
+
+    def write(self, block: ControllerTrace) -> None:
+        """The next rows of one controller's run, in order (block.tail_s is None).
+
+        The arrays are views of buffers the recorder reuses after the call returns:
+        copy what is kept.
+        """
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class StreamedRun:
+    """What is left of a run streamed into a TraceSink: its name, size and end.
+
+    Attributes:
+        controller: its name; steps: rows written to the sink.
+        t_last_s: time of the last row [s] (NaN for none).
+        tail_s: as ControllerTrace.tail_s.
+    """
+
+    controller: str
+    steps: int
+    t_last_s: float
+    tail_s: float | None
+
+
+class TraceRecorder:
+    """Preallocated per-step buffers that become a ControllerTrace, or stream to a sink.
+
+    Without a sink the buffers grow to hold the whole run (finish returns it); with one,
+    they hold `capacity` rows, handed to the sink as a block whenever they are full and at
+    close, so memory does not grow with the run.
+    """
+
+    def __init__(
+        self,
+        capacity: int,
+        n_joints: int,
+        sink: TraceSink | None = None,
+        controller: str = "",
+    ) -> None:
         self.n = 0
+        self.flushed = 0  # rows already handed to the sink
+        self.sink = sink
+        self.controller = controller
+        self._t_last = float("nan")
         self.f = np.full((capacity, ROW_WIDTH), np.nan)  # laid out as ROW_FIELDS
         self.u = np.empty((capacity, 2 + n_joints))
         self.base = np.empty((capacity, 3))
@@ -104,7 +162,10 @@ class TraceRecorder:
     def next_row(self) -> np.ndarray:
         """The float row (ROW_WIDTH,) of the next step (see ROW), growing the buffers when full."""
         if self.n == self.f.shape[0]:
-            self._grow()
+            if self.sink is None:
+                self._grow()
+            else:
+                self._flush()
         return self.f[self.n]
 
     def record_pose(
@@ -150,6 +211,26 @@ class TraceRecorder:
         self.blocked[n] = (blocked_base, blocked_arm)
         self.progress[n] = progress
         self.n = n + 1
+
+    @property
+    def steps(self) -> int:
+        """Rows recorded so far (those handed to the sink included)."""
+        return self.flushed + self.n
+
+    def _flush(self) -> None:
+        """Hand the rows held to the sink and start the buffers over."""
+        if self.sink is None or self.n == 0:
+            return
+        block = self.finish(self.controller, None)
+        self._t_last = float(block.t_s[-1])
+        self.sink.write(block)
+        self.flushed += self.n
+        self.n = 0
+
+    def close(self, tail_s: float | None) -> StreamedRun:
+        """Hand the last rows to the sink: the streamed run's summary."""
+        self._flush()
+        return StreamedRun(self.controller, self.steps, self._t_last, tail_s)
 
     def _grow(self) -> None:
         for name in ("f", "u", "base", "q", "blocked", "progress"):

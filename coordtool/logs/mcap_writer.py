@@ -23,6 +23,7 @@ from coordtool.logs.run_packer import (
     WORLD_FRAME,
     RunPacker,
     RunSteps,
+    RunWindows,
     StepRecords,
     step_records,
 )
@@ -142,7 +143,7 @@ class _Extras:
 def _write(
     f: IO[bytes],
     robot: MobileManipulator,
-    runs: Sequence[RunSteps],
+    runs: Sequence[RunSteps | RunWindows],
     commands: CommandStream,
     t0_ns: int,
     window_steps: int,
@@ -183,7 +184,7 @@ def _write(
 def write_trace_log(
     path: str | Path,
     robot: MobileManipulator,
-    runs: Sequence[RunSteps],
+    runs: Sequence[RunSteps | RunWindows],
     commands: CommandStream,
     *,
     t0_ns: int = 0,
@@ -207,7 +208,8 @@ def write_trace_log(
     Args:
         path: the .mcap file to write.
         robot: the robot of the run (joint names, mount, link poses, URDF).
-        runs: each controller's run (ControllerTrace, LoggedRun), in namespace order.
+        runs: each controller's run (ControllerTrace, LoggedRun, or a RunWindows read
+            window by window), in namespace order.
         commands: the operator command stream; the last twist is followed by a zero twist
             at commands.t_end_s, when the operator lets go.
         t0_ns: time [ns] of t = 0; every log time and stamp is t0_ns + t.

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -23,7 +23,15 @@ from coordtool.logs.run_topics import CONTROLLER_TOPICS, TF_TOPIC, controller_to
 if TYPE_CHECKING:
     from coordtool.core.kinematics import MobileManipulator
 
-__all__ = ["NS", "WORLD_FRAME", "RunPacker", "RunSteps", "StepRecords", "step_records"]
+__all__ = [
+    "NS",
+    "WORLD_FRAME",
+    "RunPacker",
+    "RunSteps",
+    "RunWindows",
+    "StepRecords",
+    "step_records",
+]
 
 WORLD_FRAME = "world"
 NS = 1_000_000_000
@@ -56,6 +64,53 @@ class RunSteps(Protocol):
     def base(self) -> np.ndarray: ...
     @property
     def q(self) -> np.ndarray: ...
+
+
+@runtime_checkable
+class RunWindows(Protocol):
+    """A run read a window of steps at a time (e.g. from a file), not held whole.
+
+    Attributes:
+        controller: as RunSteps'.
+        t_s: (K,) every step's time [s] (the only array of the whole run).
+    """
+
+    @property
+    def controller(self) -> str: ...
+    @property
+    def t_s(self) -> np.ndarray: ...
+    def window(self, lo: int, hi: int) -> RunSteps:
+        """Steps lo..hi (0 <= lo < hi <= K) as a RunSteps of hi - lo steps."""
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class _Window:
+    """Steps lo..hi of a RunSteps held whole: views."""
+
+    controller: str
+    t_s: np.ndarray
+    pose: np.ndarray
+    pose_ref: np.ndarray
+    u: np.ndarray
+    base: np.ndarray
+    q: np.ndarray
+
+
+class _Whole:
+    """A RunSteps held whole, read window by window as a RunWindows."""
+
+    def __init__(self, run: RunSteps) -> None:
+        self.run = run
+        self.controller, self.t_s = run.controller, run.t_s
+
+    def window(self, lo: int, hi: int) -> RunSteps:
+        r = self.run
+        rows = slice(lo, hi)
+        return _Window(
+            r.controller, r.t_s[rows], r.pose[rows], r.pose_ref[rows], r.u[rows], r.base[rows],
+            r.q[rows],
+        )  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -132,9 +187,14 @@ class RunPacker:
     """
 
     def __init__(
-        self, robot: MobileManipulator, run: RunSteps, channels: dict[str, int], t0_ns: int
+        self,
+        robot: MobileManipulator,
+        run: RunSteps | RunWindows,
+        channels: dict[str, int],
+        t0_ns: int,
     ) -> None:
-        self.robot, self.run, self.t0_ns = robot, run, t0_ns
+        self.robot, self.t0_ns = robot, t0_ns
+        self.run: RunWindows = run if isinstance(run, RunWindows) else _Whole(run)
         p = f"{run.controller}/"
         names = [*robot.joint_names, *robot.wheel_joint_names]
         links = robot.arm_link_poses(robot.home)
@@ -170,25 +230,27 @@ class RunPacker:
         """
         if a != self._next or not a < b <= self.steps:
             raise ValueError(f"window {a}..{b} after {self._next} of {self.steps} steps")
-        run, lay, n = self.run, self.layouts, self.robot.n_joints
+        lay, n = self.layouts, self.robot.n_joints
         lo = max(a - 1, 0)  # one step back, for the differences
         hi = max(b, min(2, self.steps))  # one step on for the first: its speed is the second's
         t = self.t_ns(lo, hi)
         if np.any(np.diff(t) < 0):
-            raise BadResultError(f"{run.controller}: step times decrease near step {a}")
-        t_win = t[a - lo : b - lo]
+            raise BadResultError(f"{self.run.controller}: step times decrease near step {a}")
+        w = self.run.window(lo, hi)  # steps lo..hi; steps a..b are win
+        win = slice(a - lo, b - lo)
+        t_win = t[win]
         stamp = {"stamp_sec": t_win // NS, "stamp_nsec": t_win % NS}
         js = lay["js"].pack(
             {
                 **stamp,
-                "position": np.hstack([run.q[a:b], self._wheel_angles(a, b, t)]),
-                "velocity": np.hstack([run.u[a:b, 2 : 2 + n], run.u[a:b, :2]]),
+                "position": np.hstack([w.q[win], self._wheel_angles(a, b, t, w.u)]),
+                "velocity": np.hstack([w.u[win, 2 : 2 + n], w.u[win, :2]]),
             }
         )
-        x, y, th = run.base[a:b].T
+        x, y, th = w.base[win].T
         zeros = np.zeros_like(x)
         yaw = quaternions_from_rpy(np.column_stack([zeros, zeros, th]))
-        tw = self._body_twist(a, b, hi, t)
+        tw = self._body_twist(a, b, w.base, t)
         odom = lay["odom"].pack(
             {
                 **stamp,
@@ -199,26 +261,27 @@ class RunPacker:
         ch = self.channels
         records = [message_records(ch[0], t_win, js), message_records(ch[1], t_win, odom)]
         present: list[np.ndarray | None] = [None, None]
-        for c, rows in zip(ch[2:4], (run.pose[a:b], run.pose_ref[a:b]), strict=True):
+        for c, rows in zip(ch[2:4], (w.pose[win], w.pose_ref[win]), strict=True):
             clean = np.nan_to_num(rows)
             pose = np.hstack([clean[:, :3], quaternions_from_rpy(clean[:, 3:])])
             records.append(message_records(c, t_win, lay["pose"].pack({**stamp, "pose": pose})))
             ok = np.all(np.isfinite(rows), axis=1)  # a reference may be undefined before it starts
             present.append(None if ok.all() else ok)
-        records.append(message_records(ch[4], t_win, self._tf(a, b, stamp)))
+        records.append(message_records(ch[4], t_win, self._tf(w.base[win], w.q[win], stamp)))
         present.append(None)
         self._next = b
         return step_records(t_win, ch, records, present)
 
-    def _wheel_angles(self, a: int, b: int, t: np.ndarray) -> np.ndarray:
+    def _wheel_angles(self, a: int, b: int, t: np.ndarray, u: np.ndarray) -> np.ndarray:
         """(b - a, 2) wheel angles [rad]: the commanded speeds integrated, each held over its step.
 
         Args:
             t: log times [ns] from step max(a - 1, 0) on.
+            u: the commands (2 + n) of the same steps.
         """
         lo = max(a - 1, 0)
         dt = np.diff(t[: b - lo]) / NS
-        inc = self.run.u[lo : b - 1, :2] * dt[:, None]
+        inc = u[: b - 1 - lo, :2] * dt[:, None]
         if a == 0:
             wheels = np.vstack([np.zeros(2), np.cumsum(inc, axis=0)])
         else:
@@ -226,17 +289,16 @@ class RunPacker:
         self._wheels = wheels[-1]
         return wheels
 
-    def _body_twist(self, a: int, b: int, hi: int, t: np.ndarray) -> np.ndarray:
+    def _body_twist(self, a: int, b: int, base: np.ndarray, t: np.ndarray) -> np.ndarray:
         """(b - a, 2) measured forward speed [m/s] and yaw rate [rad/s], backward differences.
 
         The first step copies the second's; a run of one step has zeros.
 
         Args:
-            hi: end of the steps in t, b or more.
-            t: log times [ns] of steps max(a - 1, 0) to hi.
+            base: (hi - lo, 3) base poses of steps lo = max(a - 1, 0) to hi (b or more).
+            t: log times [ns] of the same steps.
         """
         lo = max(a - 1, 0)
-        base = self.run.base[lo:hi]
         theta, corrections = _unwrapped(base[:, 2], self._unwrap)
         self._unwrap = float(corrections[b - 1 - lo])
         dt = np.diff(t) / NS
@@ -250,10 +312,10 @@ class RunPacker:
             return np.zeros((b, 2))
         return np.vstack([rows[:1], rows])[:b]
 
-    def _tf(self, a: int, b: int, stamp: dict[str, np.ndarray]) -> np.ndarray:
-        """world -> base_link -> arm root -> every arm link, all prefixed."""
-        run, k = self.run, b - a
-        x, y, th = run.base[a:b].T
+    def _tf(self, base: np.ndarray, q: np.ndarray, stamp: dict[str, np.ndarray]) -> np.ndarray:
+        """world -> base_link -> arm root -> every arm link, all prefixed, of base (k, 3), q."""
+        k = base.shape[0]
+        x, y, th = base.T
         c, s = np.cos(th), np.sin(th)
         R = np.zeros((k, 3, 3))
         R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1.0
@@ -263,7 +325,7 @@ class RunPacker:
         cols["T1"] = np.tile(
             np.concatenate([T_ba[:3, 3], quaternions_from_matrices(T_ba[None, :3, :3])[0]]), (k, 1)
         )
-        T_pc = self._link_poses(run.q[a:b])  # (k, L, 4, 4)
+        T_pc = self._link_poses(q)  # (k, L, 4, 4)
         flat = T_pc.reshape(-1, 4, 4)
         quat = quaternions_from_matrices(flat[:, :3, :3]).reshape(k, -1, 4)
         for j in range(T_pc.shape[1]):

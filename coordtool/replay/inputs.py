@@ -14,12 +14,12 @@ from coordtool.core.commands import BlockEvent, CommandStream, InitialState
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import SimInputs
 from coordtool.core.settings import ControllerSettings
-from coordtool.core.trace import ControllerTrace
+from coordtool.core.trace import ControllerTrace, StreamedRun, TraceSink
 from coordtool.errors import BadConfigError, BadLogError, MissingTopicError
 from coordtool.logs import Recording
 from coordtool.replay.base_pose import WHEEL_FRAME
 from coordtool.replay.identify import ArmSamples, BaseSamples, IdentifiedPlant, identify_plant
-from coordtool.replay.recorded import MeasuredMotion, recorded_trace
+from coordtool.replay.recorded import MeasuredMotion, recorded_trace, stream_recorded
 
 __all__ = [
     "TIME_TOLERANCE_S",
@@ -108,6 +108,14 @@ class ReplayInputs:
         if self.motion is None:
             return None
         return recorded_trace(robot, control, self.inputs, self.motion)
+
+    def stream_recorded(
+        self, robot: MobileManipulator, control: ControllerSettings, sink: TraceSink
+    ) -> StreamedRun | None:
+        """recorded(), its rows handed to sink block by block instead of kept."""
+        if self.motion is None:
+            return None
+        return stream_recorded(robot, control, self.inputs, self.motion, sink)
 
 
 def hold(t_samples_s: np.ndarray, t_query_s: np.ndarray) -> np.ndarray:

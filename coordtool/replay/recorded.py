@@ -14,9 +14,15 @@ from coordtool.core.control.reference import DesiredPath
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import COMPLETE_FRACTION, REST_SPEED_MPS, SimInputs
 from coordtool.core.settings import ControllerSettings
-from coordtool.core.trace import ControllerTrace, TraceRecorder
+from coordtool.core.trace import (
+    BLOCK_ROWS,
+    ControllerTrace,
+    StreamedRun,
+    TraceRecorder,
+    TraceSink,
+)
 
-__all__ = ["RECORDED", "MeasuredMotion", "recorded_trace"]
+__all__ = ["RECORDED", "MeasuredMotion", "recorded_trace", "stream_recorded"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,6 +48,59 @@ def _on_grid(t_s: np.ndarray, values: np.ndarray, grid_s: np.ndarray) -> np.ndar
     return np.column_stack([np.interp(grid_s, t_s, values[:, j]) for j in range(values.shape[1])])
 
 
+def _grid_steps(inputs: SimInputs, motion: MeasuredMotion) -> int:
+    """Control steps of the recorded entry: to the end of the measurements or of the tail."""
+    t_last = min(float(motion.t_s[-1]), inputs.window_s[1] + inputs.tail_max_s)
+    return max(1, math.floor((t_last - inputs.window_s[0]) * inputs.rate_hz + 1e-9) + 1)
+
+
+def _record(
+    robot: MobileManipulator,
+    control: ControllerSettings,
+    inputs: SimInputs,
+    motion: MeasuredMotion,
+    rec: TraceRecorder,
+) -> float | None:
+    """Record the measured robot's rows into rec, BLOCK_ROWS instants at a time; tail_s."""
+    dt, (t0, t_end) = inputs.dt_s, inputs.window_s
+    n = _grid_steps(inputs, motion)
+    path: DesiredPath | None = None
+    tracker: PathTracker | None = None
+    blocks = {t: [e for e in inputs.events if e.target is t] for t in BlockTarget}
+    p_prev: np.ndarray | None = None
+    for a in range(0, n, BLOCK_ROWS):
+        grid = t0 + np.arange(a, min(a + BLOCK_ROWS, n)) * dt
+        q = _on_grid(motion.t_s, motion.q, grid)
+        base = _on_grid(motion.t_s, motion.base, grid)
+        u = _on_grid(motion.t_s, motion.u, grid)
+        twists = inputs.commands.sample(grid)
+        if path is None:
+            path = DesiredPath(
+                robot.fk(base[0], q[0]), t0, control.rho_m, control.window_back,
+                control.window_ahead,
+            )  # fmt: skip
+            tracker = PathTracker(path)
+        assert tracker is not None
+        for i in range(grid.size):
+            t = float(grid[i])
+            p_d, R_d = path.p.copy(), path.R.copy()
+            s_d = path.length
+            path.advance(twists[i], dt)
+            T = robot.fk(base[i], q[i])
+            p, R = T[:3, 3], T[:3, :3]
+            contour, s_ee, lag = tracker.update(p, R, t)
+            length = path.length
+            progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
+            rec.record_pose(t, T, p_d, R_d, contour, lag, s_d)
+            blocked = [any(e.active(t) for e in blocks[b]) for b in BlockTarget]
+            rec.record(u[i], base[i], q[i], blocked[0], blocked[1], progress)
+            speed = math.nan if p_prev is None else float(np.linalg.norm(p - p_prev)) / dt
+            p_prev = p
+            if t >= t_end and progress >= COMPLETE_FRACTION and speed < REST_SPEED_MPS:
+                return t - t_end
+    return None
+
+
 def recorded_trace(
     robot: MobileManipulator,
     control: ControllerSettings,
@@ -64,38 +123,19 @@ def recorded_trace(
         inputs: the commands, rate and events of the replay.
         motion: the measured states.
     """
-    dt, (t0, t_end) = inputs.dt_s, inputs.window_s
-    t_last = min(float(motion.t_s[-1]), t_end + inputs.tail_max_s)
-    n = max(1, math.floor((t_last - t0) * inputs.rate_hz + 1e-9) + 1)
-    grid = t0 + np.arange(n) * dt
-    q = _on_grid(motion.t_s, motion.q, grid)
-    base = _on_grid(motion.t_s, motion.base, grid)
-    u = _on_grid(motion.t_s, motion.u, grid)
-    twists = inputs.commands.sample(grid)
-    path = DesiredPath(
-        robot.fk(base[0], q[0]), t0, control.rho_m, control.window_back, control.window_ahead
-    )
-    tracker = PathTracker(path)
-    rec = TraceRecorder(n, robot.n_joints)
-    blocks = {t: [e for e in inputs.events if e.target is t] for t in BlockTarget}
-    p_prev: np.ndarray | None = None
-    tail_s = None
-    for k in range(n):
-        t = float(grid[k])
-        p_d, R_d = path.p.copy(), path.R.copy()
-        s_d = path.length
-        path.advance(twists[k], dt)
-        T = robot.fk(base[k], q[k])
-        p, R = T[:3, 3], T[:3, :3]
-        contour, s_ee, lag = tracker.update(p, R, t)
-        length = path.length
-        progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
-        rec.record_pose(t, T, p_d, R_d, contour, lag, s_d)
-        blocked = [any(e.active(t) for e in blocks[b]) for b in BlockTarget]
-        rec.record(u[k], base[k], q[k], blocked[0], blocked[1], progress)
-        speed = math.nan if p_prev is None else float(np.linalg.norm(p - p_prev)) / dt
-        p_prev = p
-        if t >= t_end and progress >= COMPLETE_FRACTION and speed < REST_SPEED_MPS:
-            tail_s = t - t_end
-            break
+    rec = TraceRecorder(_grid_steps(inputs, motion), robot.n_joints)
+    tail_s = _record(robot, control, inputs, motion, rec)
     return rec.finish(RECORDED, tail_s)
+
+
+def stream_recorded(
+    robot: MobileManipulator,
+    control: ControllerSettings,
+    inputs: SimInputs,
+    motion: MeasuredMotion,
+    sink: TraceSink,
+    block_rows: int = BLOCK_ROWS,
+) -> StreamedRun:
+    """recorded_trace's rows handed to sink in blocks of block_rows instead of kept."""
+    rec = TraceRecorder(block_rows, robot.n_joints, sink, RECORDED)
+    return rec.close(_record(robot, control, inputs, motion, rec))

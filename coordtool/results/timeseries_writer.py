@@ -10,15 +10,21 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from coordtool.core.trace import ControllerTrace
+from coordtool.core.trace import BLOCK_ROWS, ControllerTrace
 from coordtool.results.schema import CONTROLLER_COLUMN, trace_columns
 
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["ROW_GROUP_ROWS", "timeseries_frame", "timeseries_schema", "write_timeseries"]
+__all__ = [
+    "ROW_GROUP_ROWS",
+    "TimeseriesWriter",
+    "timeseries_frame",
+    "timeseries_schema",
+    "write_timeseries",
+]
 
-ROW_GROUP_ROWS = 16_384
+ROW_GROUP_ROWS = BLOCK_ROWS  # a streamed run's block is one row group
 
 
 def timeseries_frame(traces: Sequence[ControllerTrace]) -> pd.DataFrame:
@@ -54,6 +60,45 @@ def _batch(trace: ControllerTrace, rows: slice, schema: pa.Schema) -> pa.RecordB
     return pa.RecordBatch.from_arrays(arrays, schema=schema)
 
 
+class TimeseriesWriter:
+    """timeseries.parquet written block by block: each block's rows as row groups.
+
+    Blocks come controller after controller, each controller's in order; a block is cut
+    into row groups of row_group_rows rows from its first row, so blocks of exactly
+    row_group_rows rows (core.trace.BLOCK_ROWS) give the row groups write_timeseries
+    gives the whole traces: the same file, byte for byte.
+    """
+
+    def __init__(self, path: Path, row_group_rows: int = ROW_GROUP_ROWS) -> None:
+        self.path, self.row_group_rows = path, row_group_rows
+        self._writer: pq.ParquetWriter | None = None
+        self._schema: pa.Schema | None = None
+
+    def write(self, block: ControllerTrace) -> None:
+        """Append the rows of block (views are not kept).
+
+        Raises:
+            OSError: the file cannot be written.
+        """
+        if self._writer is None:
+            self._schema = timeseries_schema(block)
+            # Dictionaries only where values repeat: on float columns they cost time and space.
+            self._writer = pq.ParquetWriter(
+                self.path, self._schema, compression="snappy", use_dictionary=[CONTROLLER_COLUMN]
+            )
+        assert self._schema is not None
+        rows = self.row_group_rows
+        for a in range(0, block.steps, rows):
+            batch = _batch(block, slice(a, a + rows), self._schema)
+            self._writer.write_batch(batch, row_group_size=rows)
+
+    def close(self) -> None:
+        """Write the footer (nothing if no row was written)."""
+        if self._writer is not None:
+            self._writer.close()
+            self._writer = None
+
+
 def write_timeseries(
     path: Path, traces: Sequence[ControllerTrace], row_group_rows: int = ROW_GROUP_ROWS
 ) -> None:
@@ -73,11 +118,9 @@ def write_timeseries(
     Raises:
         OSError: the file cannot be written.
     """
-    schema = timeseries_schema(traces[0])
-    # Dictionaries only where values repeat: on float columns they cost time and space.
-    dictionary = [CONTROLLER_COLUMN]
-    with pq.ParquetWriter(path, schema, compression="snappy", use_dictionary=dictionary) as writer:
+    writer = TimeseriesWriter(path, row_group_rows)
+    try:
         for trace in traces:
-            for a in range(0, trace.steps, row_group_rows):
-                batch = _batch(trace, slice(a, a + row_group_rows), schema)
-                writer.write_batch(batch, row_group_size=row_group_rows)
+            writer.write(trace)
+    finally:
+        writer.close()

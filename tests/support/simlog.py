@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from coordtool.app.jobs import SimulateOptions, simulate_to_dir
-from coordtool.results.directory import RunResult
+from coordtool.results.stream import RunSummary
 
 PLANT = {"tau_base_s": 0.7, "turning_efficiency": 0.85, "tau_arm_s": 0.03}
 BLOCK = (2.0, 3.0)
@@ -24,7 +24,7 @@ def scenario_toml(folder: Path, duration_s: float = 5.0) -> Path:
     return path
 
 
-def simulate_known_plant(folder: Path, duration_s: float = 5.0) -> tuple[Path, RunResult]:
+def simulate_known_plant(folder: Path, duration_s: float = 5.0) -> tuple[Path, RunSummary]:
     """(result directory, result) of a run on the known plant."""
     out = folder / "run"
     result = simulate_to_dir(SimulateOptions(scenario=str(scenario_toml(folder, duration_s))), out)
