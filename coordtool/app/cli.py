@@ -42,6 +42,7 @@ from coordtool.app.outputs import OutKind, check_not_input, check_out
 from coordtool.app.robot_cli import robot_app
 from coordtool.errors import CoordtoolError
 from coordtool.settings.robot import load_robot
+from coordtool.sweep.expand import MAX_RUNS
 from coordtool.sweep.plans import BUILTIN_PLANS
 
 _PLAN_NAMES = ", ".join(BUILTIN_PLANS)
@@ -352,6 +353,9 @@ def sweep(
         str | None, typer.Option(help="Submit to an existing Dask scheduler, tcp://HOST:PORT.")
     ] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Skip runs already in DIR.")] = False,
+    max_runs: Annotated[
+        int, typer.Option("--max-runs", help="Refuse a plan of more runs than this.")
+    ] = MAX_RUNS,
 ) -> None:
     """Run a parameter sweep on Dask; write DIR/sweep.parquet (docs/sweep.md)."""
     from coordtool.sweep import ClusterOptions, SweepOptions, sweep_to_dir
@@ -359,7 +363,7 @@ def sweep(
     check_out(out, "--out", OutKind.FOLDER, "sweeps/first")
 
     options = SweepOptions(
-        Path(plan), out, ClusterOptions(workers=workers, scheduler=scheduler), resume
+        Path(plan), out, ClusterOptions(workers=workers, scheduler=scheduler), resume, max_runs
     )
     try:
         if progress_enabled():

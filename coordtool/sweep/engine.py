@@ -187,6 +187,7 @@ def run_specs(
     options: ClusterOptions,
     on_run: Callable[[RunProgress], None] | None = None,
     client: Client | None = None,
+    workers: int | None = None,
 ) -> int:
     """Run the specs as Dask tasks (short runs batched) and store rows as they finish.
 
@@ -202,6 +203,8 @@ def run_specs(
         options: the cluster to use.
         on_run: told after every finished run (a progress bar).
         client: an open ``dask.distributed.Client`` to use instead of ``options``.
+        workers: the workers ``prepare_workers`` already made ready on ``client`` (then
+            they are not checked again); None checks them here.
 
     Returns:
         The number of failed runs.
@@ -215,7 +218,8 @@ def run_specs(
     if client is None:
         with open_client(options) as own:
             return run_specs(specs, store, options, on_run, own)
-    workers = prepare_workers(client, specs)
+    if workers is None:
+        workers = prepare_workers(client, specs)
     batches = {batch.key: batch for batch in plan_batches(specs, max(1, workers))}
     buffer = _Buffer(store, options)
     failed = done = 0

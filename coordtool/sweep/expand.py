@@ -125,7 +125,7 @@ def expand(plan: SweepPlan, max_runs: int = MAX_RUNS) -> tuple[RunSpec, ...]:
                            *([f"{plan.draws} draws"] if plan.draws else [])])  # fmt: skip
         raise BadConfigError(
             f"{plan.path}: {size} runs ({axes}); expected at most {max_runs}: split the sweep "
-            "into several files"
+            "into several files, or raise the limit with --max-runs"
         )
     grid_points = list(itertools.product(*(
         [Setting(axis.name, v) for v in axis.values] for axis in plan.grid

@@ -10,7 +10,7 @@ from pathlib import Path
 from coordtool.atomic import write_atomic
 from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.sweep.engine import ClusterOptions, RunProgress, open_client, run_specs
-from coordtool.sweep.expand import expand
+from coordtool.sweep.expand import MAX_RUNS, expand
 from coordtool.sweep.parse import load_plan
 from coordtool.sweep.plans import plan_file
 from coordtool.sweep.resolve import check_plan
@@ -31,12 +31,18 @@ class SweepOptions:
         out_dir: the sweep directory (DIR/sweep.parquet).
         cluster: local cluster size or an existing scheduler.
         resume: skip runs already finished ok in out_dir (failed runs are run again).
+        max_runs: the most runs the plan may expand into (``MAX_RUNS`` by default).
     """
 
     plan: Path
     out_dir: Path
     cluster: ClusterOptions = field(default_factory=ClusterOptions)
     resume: bool = False
+    max_runs: int = MAX_RUNS
+
+    def __post_init__(self) -> None:
+        if self.max_runs < 1:
+            raise BadConfigError(f"--max-runs {self.max_runs}: expected an integer >= 1")
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,7 +88,7 @@ def sweep_to_dir(
     """
     plan_path = plan_file(options.plan)
     plan = load_plan(plan_path)
-    specs = expand(plan)
+    specs = expand(plan, options.max_runs)
     check_plan(plan, specs)
     out_dir = Path(options.out_dir)
     if not options.resume and (out_dir / SWEEP_FILE).exists():
@@ -99,12 +105,12 @@ def sweep_to_dir(
     # Connect (or start the local cluster) before touching out_dir: a scheduler that cannot
     # be reached leaves nothing behind.
     with open_client(options.cluster) if todo else contextlib.nullcontext() as client:
-        if client is not None:  # a worker that cannot read the files: nothing written
-            prepare_workers(client, todo)
+        # a worker that cannot read the files: nothing written
+        workers = None if client is None else prepare_workers(client, todo)
         store = SweepStore(out_dir)
         _copy_plan(plan_path, out_dir)
         if on_total is not None:
             on_total(len(todo))
-        failed = run_specs(todo, store, options.cluster, on_run, client=client)
+        failed = run_specs(todo, store, options.cluster, on_run, client=client, workers=workers)
     rows = store.compact()
     return SweepOutcome(len(specs), len(specs) - len(todo), len(todo), failed, rows, store.path)

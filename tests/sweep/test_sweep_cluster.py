@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import signal
 from collections.abc import Callable
 from pathlib import Path
 
@@ -19,12 +18,20 @@ from coordtool.sweep import (
     expand,
     load_plan,
     read_sweep_table,
+    rows_to_table,
+    run_one,
     run_specs,
     sweep_to_dir,
 )
 from coordtool.sweep.batch import plan_batches
+from coordtool.sweep.engine import local_cluster
 from coordtool.sweep.store import PARTS_DIR
-from tests.sweep.sweep_helpers import SMALL_PLAN, sweep_frame
+from tests.sweep.sweep_helpers import (
+    SMALL_PLAN,
+    WorkerKiller,
+    frame_without_timing,
+    sweep_frame,
+)
 
 pytestmark = pytest.mark.slow  # a local Dask cluster
 
@@ -114,36 +121,33 @@ def test_interrupt_keeps_finished_rows(
     pd.testing.assert_frame_equal(frame, expected_rows, check_exact=True)
 
 
-def test_worker_killed_mid_sweep(
-    small_plan: Path, expected_rows: pd.DataFrame, tmp_path: Path, client: Client
-):
-    """Runs last in this module: it kills a worker of the shared cluster (the nanny restarts it)."""
-    plan = small_plan
+KILL_PLAN = SMALL_PLAN.replace("duration_s = 2.0", "duration_s = 4.0").replace(
+    "seed = [0, 1]", "seed = [0, 1, 2]"
+)  # 24 runs, in 8 tasks of 3
+
+
+def test_worker_killed_mid_sweep(write_plan: Callable[..., Path], tmp_path: Path):
+    """SIGKILL of a busy worker after the first rows are stored: its tasks run again elsewhere,
+    every row arrives once, equal to the run made alone. A cluster of its own (the nanny
+    restarts the killed worker), so that no other test shares the loss."""
+    plan = write_plan(KILL_PLAN)
     specs = expand(load_plan(plan))
+    expected = frame_without_timing(rows_to_table([r for s in specs for r in run_one(s)]))
     store = SweepStore(tmp_path / "out")
-    killed: dict[str, object] = {}
-    pids = client.run(os.getpid)
-
-    def kill_once(progress: RunProgress) -> None:
-        if killed:
-            return
-        busy = {w: keys for w, keys in client.processing().items() if keys}
-        if not busy:
-            return
-        worker, keys = next(iter(busy.items()))
-        killed.update(worker=worker, pid=pids[worker], keys=set(keys))
-        os.kill(pids[worker], signal.SIGKILL)
-
-    failed = run_specs(specs, store, ClusterOptions(), on_run=kill_once, client=client)
-    pids_after = set(client.run(os.getpid).values())
-    assert killed, "no worker was busy when the first run finished"
-    assert killed["pid"] not in pids_after  # the nanny started a new worker process
+    options = ClusterOptions(flush_s=0.0)  # every finished task is stored at once
+    with local_cluster(2) as cluster, Client(cluster) as client:
+        client.wait_for_workers(2)
+        killer = WorkerKiller(client, store.out_dir, client.run(os.getpid))
+        failed = run_specs(specs, store, options, on_run=killer, client=client)
+        pids_after = set(client.run(os.getpid).values())
+    assert killer.killed, "the sweep ended before a worker could be killed"
+    assert 0 < killer.killed["done"] < len(specs)  # type: ignore[operator]
+    assert killer.killed["pid"] not in pids_after
     frame = sweep_frame(store.out_dir)
     _check_complete(frame, plan)
     assert not frame.duplicated(["run_id", "controller"]).any()
-    pd.testing.assert_frame_equal(frame, expected_rows, check_exact=True)
-    assert failed == 8  # only the bad-q runs; none lost to the dead worker
+    pd.testing.assert_frame_equal(frame, expected, check_exact=True)
+    assert failed == 12  # only the bad-q runs; none lost to the dead worker
     batches = {batch.key: batch for batch in plan_batches(specs, workers=2)}
-    lost = {s.run_id for key in killed["keys"] for s in batches[key].specs}  # type: ignore[attr-defined]
-    # the runs of the killed worker's tasks arrived (with the rows of the one-by-one runs)
-    assert lost and lost <= set(frame["run_id"])
+    lost = {s.run_id for key in killer.killed["keys"] for s in batches[key].specs}  # type: ignore[attr-defined]
+    assert lost and lost <= set(frame["run_id"])  # the killed worker's runs arrived

@@ -9,7 +9,8 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
 import pandas as pd
@@ -18,7 +19,6 @@ from dask.distributed import Client
 
 from coordtool.sweep import (
     ClusterOptions,
-    RunProgress,
     SweepOptions,
     expand,
     load_plan,
@@ -27,7 +27,12 @@ from coordtool.sweep import (
     sweep_to_dir,
 )
 from tests.support.cli import run_cli
-from tests.sweep.sweep_helpers import BAD_Q_SCENARIO, frame_without_timing, sweep_frame
+from tests.sweep.sweep_helpers import (
+    BAD_Q_SCENARIO,
+    WorkerKiller,
+    frame_without_timing,
+    sweep_frame,
+)
 
 pytestmark = pytest.mark.slow  # a dask-CLI cluster that loses a worker
 
@@ -51,10 +56,13 @@ def _wait_for_file(path: Path, proc: subprocess.Popen[bytes]) -> None:
         time.sleep(0.05)
 
 
-@pytest.fixture
-def dask_cli_cluster(tmp_path: Path) -> Iterator[tuple[str, list[subprocess.Popen[bytes]]]]:
-    """(scheduler address, the two worker processes): each its own process, as the dask CLI
-    starts them on separate machines; workers without a nanny, so a killed one stays dead."""
+@contextmanager
+def _dask_cli_cluster(
+    tmp_path: Path, wrappers: Sequence[Sequence[str]]
+) -> Iterator[tuple[str, list[subprocess.Popen[bytes]]]]:
+    """(scheduler address, the worker processes): each its own process, as the dask CLI
+    starts them on separate machines; workers without a nanny, so a killed one stays dead.
+    Worker i's command line starts with ``wrappers[i]`` (e.g. another mount namespace)."""
     scheduler_file = tmp_path / "scheduler.json"
     quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
     procs: list[subprocess.Popen[bytes]] = []
@@ -68,7 +76,8 @@ def dask_cli_cluster(tmp_path: Path) -> Iterator[tuple[str, list[subprocess.Pope
         workers = [
             subprocess.Popen(
                 [
-                    BIN / "dask",
+                    *wrapper,
+                    str(BIN / "dask"),
                     "worker",
                     address,
                     "--nthreads",
@@ -82,11 +91,11 @@ def dask_cli_cluster(tmp_path: Path) -> Iterator[tuple[str, list[subprocess.Pope
                 ],
                 **quiet,
             )
-            for i in range(2)
+            for i, wrapper in enumerate(wrappers)
         ]
         procs += workers
         with Client(address, timeout=_START_TIMEOUT_S) as client:
-            client.wait_for_workers(2, timeout=_START_TIMEOUT_S)
+            client.wait_for_workers(len(workers), timeout=_START_TIMEOUT_S)
         yield address, workers
     finally:
         for proc in reversed(procs):
@@ -98,6 +107,13 @@ def dask_cli_cluster(tmp_path: Path) -> Iterator[tuple[str, list[subprocess.Pope
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()
+
+
+@pytest.fixture
+def dask_cli_cluster(tmp_path: Path) -> Iterator[tuple[str, list[subprocess.Popen[bytes]]]]:
+    """A scheduler and two plain workers."""
+    with _dask_cli_cluster(tmp_path, [[], []]) as cluster:
+        yield cluster
 
 
 def test_dask_cli_cluster_loses_a_worker(
@@ -117,27 +133,47 @@ def test_dask_cli_cluster_loses_a_worker(
     assert "12 runs: 0 already done, 12 run, 6 failed" in proc.stdout
     pd.testing.assert_frame_equal(sweep_frame(out), expected, check_exact=True)
 
-    # the same sweep again; a worker is killed (SIGKILL, as a machine lost) mid-sweep
+    # the same sweep again; a busy worker is killed (SIGKILL, as a machine lost) once the
+    # first rows are stored
     by_pid = {w.pid: w for w in workers}
+    again = tmp_path / "again"
     with Client(address) as client:
-        pids = client.run(os.getpid)
-        killed: list[int] = []
-
-        def kill_busy_worker(progress: RunProgress) -> None:
-            if killed or progress.done == progress.total:
-                return
-            busy = [addr for addr, keys in client.processing().items() if keys]
-            if busy:
-                pid = pids[busy[0]]
-                os.kill(by_pid[pid].pid, signal.SIGKILL)
-                killed.append(pid)
-
-        again = tmp_path / "again"
-        outcome = sweep_to_dir(SweepOptions(plan, again, ClusterOptions(scheduler=address)),
-                               on_run=kill_busy_worker)  # fmt: skip
-    assert killed, "no worker was busy after the first runs"
-    assert by_pid[killed[0]].wait(timeout=10) == -signal.SIGKILL
+        killer = WorkerKiller(client, again, client.run(os.getpid))
+        options = ClusterOptions(scheduler=address, flush_s=0.0)
+        outcome = sweep_to_dir(SweepOptions(plan, again, options), on_run=killer)
+    assert killer.killed, "the sweep ended before a worker could be killed"
+    assert 0 < killer.killed["done"] < len(specs)  # type: ignore[operator]
+    assert by_pid[killer.killed["pid"]].wait(timeout=10) == -signal.SIGKILL  # type: ignore[index]
     assert (outcome.runs, outcome.ran, outcome.failed) == (12, 12, 6)
     frame = sweep_frame(again)
     assert not frame.duplicated(["run_id", "controller"]).any()
     pd.testing.assert_frame_equal(frame, expected, check_exact=True)
+
+
+def test_worker_without_the_sweeps_files_is_one_error_line(tmp_path: Path):
+    """A worker that does not see the client's files (here: its own mount namespace, with an
+    empty file system over the plan's folder, as a machine without the shared disk): the
+    sweep stops before anything runs, with one line naming that worker and the file."""
+    data = tmp_path / "data"
+    data.mkdir()
+    (data / "mine.toml").write_text('name = "mine"\n[commands]\nkind = "constant"\n'
+                                    "twist = [0.0, 0.05, 0.0, 0.0, 0.0, 0.0]\n")  # fmt: skip
+    plan = data / "SWEEP.toml"
+    plan.write_text('scenario = "mine.toml"\n[fixed]\nduration_s = 1.0\n[grid]\nseed = [0, 1]\n')
+    blind = ["unshare", "--user", "--map-root-user", "--mount", "sh", "-c",
+             f'mount -t tmpfs tmpfs "{data}" && exec "$0" "$@"']  # fmt: skip
+    with _dask_cli_cluster(tmp_path, [[], blind]) as (address, _):
+        with Client(address) as client:
+            seen = client.run(os.path.exists, str(data / "mine.toml"))
+            names = {w: info["name"] for w, info in client.scheduler_info()["workers"].items()}
+        assert {names[w]: ok for w, ok in seen.items()} == {"w0": True, "w1": False}
+        hidden = next(w for w, name in names.items() if name == "w1")
+        out = tmp_path / "out"
+        proc = run_cli("sweep", plan, "--out", out, "--scheduler", address)
+    assert proc.returncode == 1
+    assert proc.stderr.splitlines() == [
+        f"error: worker {hidden}: cannot read {data / 'mine.toml'}; every worker needs the "
+        "sweep's robot, scenario and log files at the same path (e.g. a shared file system), "
+        "see docs/sweep.md"
+    ]
+    assert not out.exists()

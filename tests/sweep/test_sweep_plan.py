@@ -4,16 +4,18 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pytest
 from dask.distributed import LocalCluster
 
 from coordtool.core.commands import BlockTarget
 from coordtool.errors import BadConfigError
 from coordtool.sweep import expand, load_plan, run_id
-from coordtool.sweep.params import apply_value, apply_values
+from coordtool.sweep.params import PARAMS, RunSettings, apply_value, apply_values
 from coordtool.sweep.resolve import base_settings
 from coordtool.sweep.spec import RunSpec, Setting, SourceKind, SourceRef
 from tests.support.cli import assert_one_line_error, run_cli
@@ -189,3 +191,46 @@ def test_values_applied_at_once_equal_one_by_one():
         apply_values(base, [("k_b", 3.0), ("tau_b_s", 2.0)])
     with pytest.raises(BadConfigError, match="seed = -1: expected a value >= 0"):
         apply_values(base, [("seed", -1)])
+
+
+SWEEP_DOC = Path(__file__).resolve().parents[2] / "docs" / "sweep.md"
+
+
+def _doc_table() -> dict[str, str]:
+    """docs/sweep.md's parameter table: name -> its "allowed" cell."""
+    text = SWEEP_DOC.read_text()
+    table = text[text.index("| parameter | what it sets | allowed |") :].split("\n\n")[0]
+    allowed: dict[str, str] = {}
+    for line in table.splitlines()[2:]:
+        names, _, cell = (c.strip() for c in line.strip("|").split("|"))
+        for name in re.findall(r"`(\w+)`", names):
+            allowed[name] = cell
+    return allowed
+
+
+def _accepts(base: RunSettings, name: str, value: float) -> bool:
+    try:
+        apply_values(base, [(name, value)])
+    except BadConfigError:
+        return False
+    return True
+
+
+def test_docs_parameter_table_is_what_the_settings_allow():
+    """Every sweepable parameter in docs/sweep.md, with the range the settings check."""
+    allowed = _doc_table()
+    assert list(allowed) == list(PARAMS)
+    base = base_settings(SourceRef(SourceKind.SCENARIO, "straight-line"), BlockTarget.BASE)
+    for name, cell in allowed.items():
+        if m := re.fullmatch(r"(\S+) to (\S+)", cell):
+            low, high = float(m[1]), float(m[2])
+            inside = np.linspace(low, high, 5)
+            outside = [low - max(1e-9, 1e-3 * abs(low)), high * (1 + 1e-6)]
+        elif m := re.fullmatch(r"(integer )?>(=)? (\S+)", cell):
+            bound = float(m[3])
+            inside = np.array([bound, bound + 1, 1e6]) if m[2] else np.array([bound + 1e-9, 1e6])
+            outside = [bound - 1] if m[2] else [bound, bound - 1]
+        else:
+            raise AssertionError(f"{name}: allowed {cell!r} is not a range the test reads")
+        assert all(_accepts(base, name, v) for v in inside), (name, cell)
+        assert not any(_accepts(base, name, v) for v in outside), (name, cell)

@@ -8,6 +8,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
+import pandas as pd
 import pytest
 from dask.distributed import Client
 
@@ -22,6 +23,7 @@ from coordtool.sweep import (
     expand,
     load_plan,
     parse_plan,
+    rows_to_table,
     run_one,
     run_specs,
 )
@@ -36,9 +38,11 @@ from coordtool.sweep.batch import (
 from coordtool.sweep.expand import MAX_RUNS, plan_size
 from coordtool.sweep.plans import BUILTIN_PLANS, plan_file
 from coordtool.sweep.resolve import check_plan, settings_of
+from coordtool.sweep.spec import Setting
 from coordtool.sweep.store import has_sweep_rows
 from coordtool.sweep.workers import worker_files
-from tests.support.cli import run_cli
+from tests.support.cli import assert_one_line_error, run_cli
+from tests.sweep.sweep_helpers import frame_without_timing, sweep_frame
 
 
 def test_short_runs_share_tasks_long_runs_do_not():
@@ -94,13 +98,25 @@ def test_plan_size_limit_is_one_line(write_plan: Callable[..., Path], tmp_path: 
         expand(plan)
     assert str(err.value) == (
         f"{plan_path}: 102000 runs (2 sources x 1000 seed x 51 k_b); expected at most "
-        f"{MAX_RUNS}: split the sweep into several files"
+        f"{MAX_RUNS}: split the sweep into several files, or raise the limit with --max-runs"
     )
     proc = run_cli("sweep", plan_path, "--out", tmp_path / "o")
     assert proc.returncode == 1
     assert proc.stderr.splitlines() == [f"error: {err.value}"]
     assert not (tmp_path / "o").exists()
     assert len(expand(plan, max_runs=plan_size(plan))) == plan_size(plan)
+
+
+@pytest.mark.parametrize(
+    ("limit", "message"),
+    [("5", "6 runs (1 sources x 6 seed); expected at most 5: split the sweep"),
+     ("0", "--max-runs 0: expected an integer >= 1")],
+)  # fmt: skip
+def test_max_runs_flag(limit: str, message: str, write_plan: Callable[..., Path], tmp_path: Path):
+    plan = write_plan('scenario = "straight-line"\n[grid]\nseed = [0, 1, 2, 3, 4, 5]\n')
+    result = run_cli("sweep", plan, "--out", tmp_path / "o", "--max-runs", limit, in_process=True)
+    assert message in assert_one_line_error(result)
+    assert not (tmp_path / "o").exists()
 
 
 def test_progress_rate_and_time_left():
@@ -116,16 +132,30 @@ def test_progress_rate_and_time_left():
 
 @pytest.mark.slow
 @pytest.mark.parametrize(("name", "runs"), [("example", 2000), ("sensitivity", 270)])
-def test_shipped_plans_expand_check_and_run(name: str, runs: int):
+def test_shipped_plans_expand_check_and_run(name: str, runs: int, tmp_path: Path, client: Client):
+    """Each shipped plan as shipped expands and checks; a short version of it (1 s runs at
+    50 Hz: the first run and one more per varied parameter) runs on a cluster."""
     path = plan_file(name)
     assert path == BUILTIN_PLANS[name] and path.is_file()
     plan = load_plan(path)
     specs = expand(plan)
     assert len(specs) == runs
     check_plan(plan, specs)
-    rows = run_one(specs[0])
-    assert [r.controller for r in rows] == ["traditional", "perceptive"]
-    assert all(r.status.value == "ok" and r.metrics is not None for r in rows)
+    short_fixed = (*(s for s in plan.fixed if s.name not in ("duration_s", "rate_hz")),
+                   Setting("duration_s", 1.0), Setting("rate_hz", 50.0))  # fmt: skip
+    short = expand(replace(plan, fixed=short_fixed))
+    assert len(short) == runs
+    varied = [a.name for a in plan.grid] + [a.name for a in plan.random]
+    first = short[0]  # and, for each varied parameter, the first run where it differs
+    others = (next(s for s in short if s.value(name) != first.value(name)) for name in varied)
+    chosen = tuple(dict.fromkeys((first, *others)))
+    store = SweepStore(tmp_path / "out")
+    assert run_specs(chosen, store, ClusterOptions(), client=client) == 0
+    got = sweep_frame(store.out_dir)
+    expected = frame_without_timing(rows_to_table([r for s in chosen for r in run_one(s)]))
+    pd.testing.assert_frame_equal(got, expected, check_exact=True)
+    assert set(got["status"]) == {"ok"} and set(got["controller"]) == {"traditional", "perceptive"}
+    assert all(got[name].nunique() > 1 for name in varied)  # the plan's values reached the runs
 
 
 def test_sensitivity_plan_holds_the_gain_table_of_the_results():
