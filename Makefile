@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT := out
 
-.PHONY: demo test lint bench results browser clean
+.PHONY: demo test lint bench results browser clean fuzz
 
 KERNELS := $(wildcard coordtool/kernels/*.pyx coordtool/kernels/*.pxd coordtool/kernels/*.hpp) setup.py
 
@@ -35,6 +35,11 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff check coordtool tests
 	$(VENV)/bin/ruff format --check coordtool tests
 	$(VENV)/bin/mypy
+
+# a big seeded corpus of bad inputs through the CLI (tests/reliability/corpus.py); the
+# test suite runs a small one
+fuzz: $(STAMP)
+	$(PY) -m tests.reliability.corpus --size 1500 --seed 15
 
 bench: $(STAMP)
 	$(PY) -m coordtool.bench --out bench.json

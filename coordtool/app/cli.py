@@ -106,7 +106,8 @@ def main() -> None:
     except CoordtoolError as err:
         if _DEBUG["on"]:
             raise
-        err_console.print(f"error: {err}", markup=False, highlight=False, soft_wrap=True)
+        text = " ".join(str(err).splitlines())  # names from a file may hold line breaks
+        err_console.print(f"error: {text}", markup=False, highlight=False, soft_wrap=True)
         sys.exit(1)
     except typer.Exit as err:
         sys.exit(err.exit_code)
@@ -383,3 +384,8 @@ def sweep(
     console.print(f"{outcome.runs} runs: {outcome.skipped} already done, {outcome.ran} run, "
                   f"{outcome.failed} failed; wrote {outcome.path} ({outcome.rows} rows)",
                   markup=False, highlight=False, soft_wrap=True)  # fmt: skip
+    if outcome.failed:  # the rows are written; the status says not every run finished
+        raise CoordtoolError(
+            f"{outcome.failed} of {outcome.ran} runs failed; their errors are the rows of "
+            f"status 'failed' in {outcome.path}; --resume runs them again"
+        )

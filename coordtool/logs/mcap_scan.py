@@ -6,6 +6,7 @@ import struct
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import zstandard  # what the mcap library decompresses zstd chunks with (its dependency)
 from mcap.exceptions import McapError
 from mcap.records import Channel, Chunk, ChunkIndex, Header, Message, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
@@ -15,6 +16,21 @@ from coordtool.logs.series import LogFormat
 from coordtool.logs.source import LogSource, detect_format, open_log
 
 __all__ = ["McapScan", "TopicCount", "open_readable", "rescan", "scan_mcap"]
+
+# What the mcap library and its decompressors raise on damaged input (lz4: RuntimeError;
+# a length field beyond memory: MemoryError).
+_SCAN_ERRORS: tuple[type[BaseException], ...] = (
+    McapError,
+    struct.error,
+    ValueError,
+    KeyError,
+    IndexError,
+    EOFError,
+    OSError,
+    MemoryError,
+    RuntimeError,
+    zstandard.ZstdError,
+)
 
 # A chunk claiming more than this once decompressed is refused, not allocated.
 _MAX_CHUNK_BYTES = 1 << 30
@@ -147,7 +163,7 @@ def scan_mcap(path: Path) -> McapScan:
     """
     try:
         tally = _pass(path)
-    except (McapError, struct.error, ValueError, KeyError, EOFError, OSError, MemoryError) as err:
+    except _SCAN_ERRORS as err:
         detail = " ".join(str(err).split()) or type(err).__name__
         raise BadLogError(f"{path}: damaged or not an MCAP file ({detail})") from err
     topics = []

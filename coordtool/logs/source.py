@@ -57,6 +57,7 @@ _LIBRARY_ERRORS = (
     IndexError,
     AssertionError,
     TypeError,  # rosbags on an MCAP that is only its magic: ord() of an empty string
+    MemoryError,  # rosbags reads a record of the length the file claims, whatever it is
     OverflowError,
     ApswError,  # a .db3 with changed bytes: apsw.CorruptError while iterating
     sqlite3.Error,
@@ -169,16 +170,26 @@ class LogSource(AbstractContextManager["LogSource"]):
             raise self._error(err) from err
         self._by_topic: dict[str, list[Connection]] = {}
         for conn in self._reader.connections:
+            if not isinstance(conn.topic, str) or not isinstance(conn.msgtype, str):
+                self.close()
+                raise BadLogError(
+                    f"{path}: a topic of the log has no name or type ({conn.topic!r}, "
+                    f"{conn.msgtype!r}); damaged or not {self._what}"
+                )
             self._by_topic.setdefault(conn.topic, []).append(conn)
 
-    def _error(self, err: BaseException) -> BadLogError:
-        what = {
+    @property
+    def _what(self) -> str:
+        return {
             LogFormat.MCAP: "an MCAP file",
             LogFormat.ROS1_BAG: "a ROS 1 bag",
             LogFormat.ROS2_BAG: "a ROS 2 bag folder",
         }[self.format]
+
+    def _error(self, err: BaseException) -> BadLogError:
+        what = self._what
         detail = " ".join(str(a) for a in err.args) or type(err).__name__
-        detail = detail.replace("\n", " ").strip()
+        detail = " ".join(detail.split())[:500]
         return BadLogError(f"{self.path}: damaged or not {what} ({detail})")
 
     def __exit__(
@@ -203,7 +214,8 @@ class LogSource(AbstractContextManager["LogSource"]):
         out = []
         for name in sorted(self._by_topic):
             conns = self._by_topic[name]
-            out.append(TopicInfo(name, conns[0].msgtype, sum(c.msgcount for c in conns)))
+            counts = (c.msgcount if isinstance(c.msgcount, int) else 0 for c in conns)
+            out.append(TopicInfo(name, conns[0].msgtype, sum(counts)))
         return tuple(out)
 
     @property

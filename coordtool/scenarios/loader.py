@@ -68,7 +68,11 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     """A built-in scenario by name (straight-line, spaceball) or a user's TOML file."""
     text = str(name_or_path)
     path = SCENARIO_DIR / f"{text}.toml" if text in BUILTIN_SCENARIOS else Path(text)
-    if not path.exists():
+    try:
+        found = path.exists()
+    except OSError as err:
+        raise BadConfigError(f"--scenario {text[:80]!r}: cannot be used ({err.strerror})") from err
+    if not found:
         raise BadConfigError(
             f"--scenario {text!r}: no such file; built-in scenarios are "
             f"{', '.join(BUILTIN_SCENARIOS)}"

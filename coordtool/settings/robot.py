@@ -129,9 +129,13 @@ def _from_data(
         if key in data and not isinstance(data[key], str):
             raise BadConfigError(f"{path}: {key} = {data[key]!r}: expected a string")
     urdf_path = Path(data["urdf"])
-    if not urdf_path.is_absolute():
-        urdf_path = (base_dir / urdf_path).resolve()
-    if not urdf_path.is_file():
+    try:
+        if not urdf_path.is_absolute():
+            urdf_path = (base_dir / urdf_path).resolve()
+        found = urdf_path.is_file()
+    except (OSError, RuntimeError) as err:  # a name too long, a loop of links
+        raise BadConfigError(f"{path}: urdf {data['urdf'][:80]!r}: cannot be used ({err})") from err
+    if not found:
         raise BadConfigError(f"{path}: urdf {str(urdf_path)!r} does not exist")
     urdf, text = _read_urdf(path, urdf_path)
     locked = _locked(path, data.get("locked", {}))

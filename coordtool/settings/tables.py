@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import stat
 import tomllib
 from collections.abc import Mapping
 from dataclasses import MISSING, dataclass, fields
@@ -24,14 +25,22 @@ __all__ = [
 
 
 def read_toml(path: Path) -> dict[str, Any]:
-    """Read a TOML file, turning every failure into a BadConfigError naming the file."""
+    """Read a TOML file, turning every failure into a BadConfigError naming the file.
+
+    Only a regular file is opened: a FIFO or a device would block or never end.
+    """
     try:
+        mode = path.stat().st_mode
+        if not stat.S_ISREG(mode) and not stat.S_ISDIR(mode):
+            raise BadConfigError(f"{path}: not a regular file; expected a TOML file")
         with path.open("rb") as handle:
             return tomllib.load(handle)
     except FileNotFoundError as err:
         raise BadConfigError(f"{path}: no such file") from err
     except IsADirectoryError as err:
         raise BadConfigError(f"{path}: is a directory, expected a TOML file") from err
+    except OSError as err:
+        raise BadConfigError(f"{path}: cannot be read ({err.strerror or err})") from err
     except tomllib.TOMLDecodeError as err:
         raise BadConfigError(f"{path}: not valid TOML ({err})") from err
     except UnicodeDecodeError as err:

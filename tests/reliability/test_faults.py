@@ -172,9 +172,10 @@ def test_the_lock_refuses_another_process_and_stale_folders_of_live_pids_stay(
     assert sorted(p.name for p in tmp_path.iterdir()) == [live.name]  # lock file removed
 
 
-def _full_disk() -> None:  # in the child: writes beyond 200 kB fail with EFBIG
+def _full_disk(size: int = 200_000) -> None:
+    """In the child: writing a file beyond size bytes fails with EFBIG (a full disk)."""
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-    resource.setrlimit(resource.RLIMIT_FSIZE, (200_000, 200_000))
+    resource.setrlimit(resource.RLIMIT_FSIZE, (size, size))
 
 
 def test_a_full_disk_is_one_line_and_leaves_nothing(tmp_path: Path, old_run: Path) -> None:
@@ -227,3 +228,42 @@ def test_report_refuses_to_write_over_its_input(tmp_path: Path, old_run: Path) -
         assert_one_line_error(result, f"--html {run / target}", "input")
     assert run_cli("report", run, "--html", "", in_process=True).returncode == 1
     assert _files(run) == before
+
+
+SMALL_SWEEP = """# two short runs: one of a good scenario, one of a scenario whose runs fail
+scenario = ["straight-line", "bad-q.toml"]
+[fixed]
+duration_s = 1.0
+rate_hz = 50.0
+"""
+
+
+def test_a_sweep_with_failed_runs_exits_1_saying_how_many(tmp_path: Path) -> None:
+    from tests.sweep.sweep_helpers import BAD_Q_SCENARIO
+
+    (tmp_path / "bad-q.toml").write_text(BAD_Q_SCENARIO)
+    (tmp_path / "plan.toml").write_text(SMALL_SWEEP)
+    out = tmp_path / "sweep"
+    result = run_cli("sweep", tmp_path / "plan.toml", "--workers", "1", "--out", out)
+    assert_one_line_error(result, "1 of 2 runs failed", str(out / "sweep.parquet"))
+    assert "2 runs: 0 already done, 2 run, 1 failed" in result.stdout
+    assert (out / "sweep.parquet").is_file()
+
+
+def test_a_sweep_into_a_full_disk_leaves_no_temporary_file(tmp_path: Path) -> None:
+    from tests.support.cli import COORDTOOL, _env
+
+    (tmp_path / "plan.toml").write_text(SMALL_SWEEP.replace(', "bad-q.toml"', ""))
+    out = tmp_path / "sweep"
+    proc = subprocess.run(
+        [str(COORDTOOL), "sweep", str(tmp_path / "plan.toml"), "--workers", "1", "--out", str(out)],
+        check=False,
+        capture_output=True,
+        text=True,
+        env=_env(None),
+        preexec_fn=lambda: _full_disk(100),
+        timeout=300,
+    )
+    assert_one_line_error(proc.stderr, str(out), "cannot write")
+    assert proc.returncode == 1
+    assert [p for p in tmp_path.rglob("*") if p.is_file()] == [tmp_path / "plan.toml"]

@@ -26,7 +26,7 @@ from coordtool.sweep import (
     run_one,
     sweep_to_dir,
 )
-from tests.support.cli import run_cli
+from tests.support.cli import assert_one_line_error, run_cli
 from tests.sweep.sweep_helpers import (
     BAD_Q_SCENARIO,
     WorkerKiller,
@@ -129,7 +129,7 @@ def test_dask_cli_cluster_loses_a_worker(
     # the command line, as a user on another machine would run it
     out = tmp_path / "cli"
     proc = run_cli("sweep", plan, "--out", out, "--scheduler", address)
-    assert proc.returncode == 0, proc.stderr
+    assert_one_line_error(proc, "6 of 12 runs failed")  # exit 1: not every run finished
     assert "12 runs: 0 already done, 12 run, 6 failed" in proc.stdout
     pd.testing.assert_frame_equal(sweep_frame(out), expected, check_exact=True)
 
