@@ -227,6 +227,10 @@ def test_report_refuses_to_write_over_its_input(tmp_path: Path, old_run: Path) -
         result = run_cli("report", run, "--html", run / target, in_process=True)
         assert_one_line_error(result, f"--html {run / target}", "input")
     assert run_cli("report", run, "--html", "", in_process=True).returncode == 1
+    for flags in (("--html", "/proc/r.html"), ("--html", tmp_path / "r.html", "--png", "/proc/f")):
+        result = run_cli("report", run, *flags, in_process=True)
+        assert_one_line_error(result, "not writable")
+    assert not (tmp_path / "r.html").exists()
     assert _files(run) == before
 
 
