@@ -1,4 +1,4 @@
-"""`make results`: both controllers on the built-in scenarios, seeds 0-4, into docs/results.md."""
+"""`make results`: the built-in controllers, both scenarios, seeds 0-9, into docs/results.md."""
 
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ from dataclasses import fields, replace
 from pathlib import Path
 from typing import Any
 
-from coordtool.core.control import BASELINE, DEFAULT_CONTROLLERS, PERCEPTIVE
-from coordtool.core.metrics import ControllerMetrics
-from coordtool.results.directory import run
+from coordtool.core.control import BASELINE, COMPENSATED, PERCEPTIVE, TRADITIONAL
+from coordtool.core.loop import simulate
+from coordtool.core.metrics import ControllerMetrics, controller_metrics, time_reference
 from coordtool.scenarios import build_inputs, load_scenario
 from coordtool.settings.robot import load_robot
 
@@ -22,6 +22,7 @@ __all__ = [
     "METRICS",
     "RATIO_METRICS",
     "build_document",
+    "goal_table",
     "main",
     "ratio",
     "run_case",
@@ -34,10 +35,12 @@ Metrics = Mapping[str, ControllerMetrics]
 Case = tuple[str, int, tuple[tuple[str, Any], ...]]  # scenario, seed, controller overrides
 
 SCENARIOS = ("straight-line", "spaceball")
-SEEDS = (0, 1, 2, 3, 4)
-CONTROLLERS = DEFAULT_CONTROLLERS
+SEEDS = tuple(range(10))
+CONTROLLERS = (TRADITIONAL, PERCEPTIVE, COMPENSATED)
+COMPARED = tuple(c for c in CONTROLLERS if c != BASELINE)
 METRICS = tuple(f.name for f in fields(ControllerMetrics))
-RATIO_METRICS = ("pos_rms_m", "yaw_rms_rad", "contour_rms_m", "lag_max_s")
+RATIO_METRICS = ("pos_rms_m", "yaw_rms_rad", "contour_rms_m", "time_pos_rms_m", "lag_max_s")
+GOAL_METRICS = ("contour_rms_m", "time_pos_rms_m")
 GAINS = (2.0, 5.0, 10.0)
 ARM_REFERENCES = ("plan", "world")
 NOTES = "results-notes.md"
@@ -49,7 +52,7 @@ def run_case(
     overrides: Mapping[str, Any] | None = None,
     duration_s: float | None = None,
 ) -> dict[str, ControllerMetrics]:
-    """Metrics of both controllers on a built-in scenario at the plant's defaults.
+    """Metrics of every controller of CONTROLLERS on a built-in scenario at the plant's defaults.
 
     Args:
         scenario: built-in scenario name (with its default events).
@@ -61,7 +64,9 @@ def run_case(
     sc = load_scenario(scenario)
     inputs = build_inputs(sc, robot, duration_s=duration_s, seed=seed)
     control = replace(sc.controller, **dict(overrides or {}))
-    return dict(run(robot, sc.plant, control, inputs).metrics)
+    traces = simulate(robot, sc.plant, control, inputs, controllers=CONTROLLERS)
+    ref = time_reference(robot, control, inputs, max(tr.steps for tr in traces))
+    return {tr.controller: controller_metrics(tr, inputs.window_s, ref, robot) for tr in traces}
 
 
 def _run_key(case: Case) -> tuple[Case, dict[str, ControllerMetrics]]:
@@ -69,9 +74,9 @@ def _run_key(case: Case) -> tuple[Case, dict[str, ControllerMetrics]]:
     return case, run_case(case[0], case[1], dict(case[2]))
 
 
-def ratio(metrics: Metrics, name: str) -> float:
-    """perceptive / traditional of one metric (NaN when undefined)."""
-    num = getattr(metrics[PERCEPTIVE], name)
+def ratio(metrics: Metrics, name: str, controller: str = PERCEPTIVE) -> float:
+    """controller / BASELINE of one metric (NaN when undefined)."""
+    num = getattr(metrics[controller], name)
     den = getattr(metrics[BASELINE], name)
     if num is None or den is None or den == 0:
         return math.nan
@@ -98,25 +103,52 @@ def _table(header: Sequence[str], rows: Iterable[Sequence[str]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _ratio_name(controller: str) -> str:
+    return f"{controller}/{BASELINE}"
+
+
 def seed_table(metrics: Metrics) -> str:
-    """Every metric of both controllers, and perceptive/traditional of RATIO_METRICS."""
+    """Every metric of every controller, and each compared one / BASELINE of RATIO_METRICS."""
     rows = []
     for name in METRICS:
-        r = fmt(ratio(metrics, name)) if name in RATIO_METRICS else ""
-        rows.append([name, *(fmt(getattr(metrics[c], name)) for c in CONTROLLERS), r])
-    return _table(["metric", *CONTROLLERS, "perceptive/traditional"], rows)
+        cells = [fmt(getattr(metrics[c], name)) for c in CONTROLLERS]
+        ratios = [fmt(ratio(metrics, name, c)) if name in RATIO_METRICS else "" for c in COMPARED]
+        rows.append([name, *cells, *ratios])
+    return _table(["metric", *CONTROLLERS, *(_ratio_name(c) for c in COMPARED)], rows)
 
 
-def summary_table(runs: Mapping[int, Metrics]) -> str:
-    """Per seed the ratios of RATIO_METRICS, then their medians over the seeds."""
-    rows = [[str(seed), *(fmt(ratio(m, n)) for n in RATIO_METRICS)] for seed, m in runs.items()]
-    med = [fmt(_median(ratio(m, n) for m in runs.values())) for n in RATIO_METRICS]
+def summary_table(runs: Mapping[int, Metrics], controller: str = PERCEPTIVE) -> str:
+    """Per seed controller / BASELINE of RATIO_METRICS, then their medians over the seeds."""
+    rows = [
+        [str(seed), *(fmt(ratio(m, n, controller)) for n in RATIO_METRICS)]
+        for seed, m in runs.items()
+    ]
+    med = [fmt(_median(ratio(m, n, controller) for m in runs.values())) for n in RATIO_METRICS]
     rows.append(["**median**", *med])
     return _table(["seed", *(f"{n} ratio" for n in RATIO_METRICS)], rows)
 
 
+def goal_table(runs: Mapping[int, Metrics]) -> str:
+    """Per seed GOAL_METRICS of every controller, lag_max and tail of COMPENSATED (issue 14)."""
+    header = ["seed"]
+    header += [f"{c} {n}" for n in GOAL_METRICS for c in CONTROLLERS]
+    header += [f"{COMPENSATED} lag_max_s", f"{COMPENSATED} tail_s", "below both"]
+    rows = []
+    for seed, m in runs.items():
+        cells = [fmt(getattr(m[c], n)) for n in GOAL_METRICS for c in CONTROLLERS]
+        below = all(
+            getattr(m[COMPENSATED], n) < getattr(m[c], n)
+            for n in GOAL_METRICS
+            for c in CONTROLLERS
+            if c != COMPENSATED
+        )
+        cells += [fmt(m[COMPENSATED].lag_max_s), fmt(m[COMPENSATED].tail_s)]
+        rows.append([str(seed), *cells, "yes" if below else "**no**"])
+    return _table(header, rows)
+
+
 def median_table(runs: Mapping[int, Metrics]) -> str:
-    """Median over the seeds of every metric of both controllers."""
+    """Median over the seeds of every metric of every controller."""
     rows = [
         [name, *(fmt(_median(getattr(m[c], name) for m in runs.values())) for c in CONTROLLERS)]
         for name in METRICS
@@ -124,8 +156,11 @@ def median_table(runs: Mapping[int, Metrics]) -> str:
     return _table(["metric", *(f"{c} (median)" for c in CONTROLLERS)], rows)
 
 
+SENSITIVITY_METRICS = ("pos_rms_m", "contour_rms_m", "time_pos_rms_m", "lag_max_s")
+
+
 def sensitivity_table(label: str, rows_in: Mapping[str, Mapping[str, Sequence[Metrics]]]) -> str:
-    """One row per (case, setting): medians of pos_rms of both controllers and the ratios.
+    """One row per (setting, case, controller): medians over the seeds, and / BASELINE.
 
     Args:
         label: name of the varied setting (the first column).
@@ -134,14 +169,17 @@ def sensitivity_table(label: str, rows_in: Mapping[str, Mapping[str, Sequence[Me
     rows = []
     for setting, cases in rows_in.items():
         for case, runs in cases.items():
-            pos = [fmt(_median(m[c].pos_rms_m for m in runs)) for c in CONTROLLERS]
-            rat = [fmt(_median(ratio(m, n) for m in runs)) for n in RATIO_METRICS]
-            rows.append([setting, case, *pos, *rat])
+            for c in CONTROLLERS:
+                med = [fmt(_median(getattr(m[c], n) for m in runs)) for n in SENSITIVITY_METRICS]
+                rat = ["" if c == BASELINE else fmt(_median(ratio(m, n, c) for m in runs))
+                       for n in SENSITIVITY_METRICS[:3]]  # fmt: skip
+                rows.append([setting, case, c, *med, *rat])
     header = [
         label,
         "case",
-        *(f"{c} pos_rms_m" for c in CONTROLLERS),
-        *(f"{n} ratio" for n in RATIO_METRICS),
+        "controller",
+        *SENSITIVITY_METRICS,
+        *(f"{n} ratio" for n in SENSITIVITY_METRICS[:3]),
     ]
     return _table(header, rows)
 
@@ -152,28 +190,34 @@ def build_document(runs: Mapping[Case, Metrics]) -> str:
     def at(scenario: str, seed: int, **over: Any) -> Metrics:
         return runs[(scenario, seed, tuple(sorted(over.items())))]
 
+    seeds = f"{SEEDS[0]}-{SEEDS[-1]}"
     out = [
-        "# Results: traditional vs perceptive controller\n",
+        f"# Results: {', '.join(CONTROLLERS[:-1])} and {CONTROLLERS[-1]} controllers\n",
         "Generated by `make results` (`coordtool/bench/results.py`); do not edit by hand, "
         f"the analysis is in [{NOTES}]({NOTES}). Both built-in scenarios at their defaults "
         "(straight-line with its base blockage 6.5-8.0 s; spaceball without events), default "
-        "plant and gains, seeds 0-4. The straight-line commands do not depend on the seed; "
-        "its seeds vary only the plant's slip noise. Ratios are perceptive / traditional "
-        "(below 1: perceptive smaller). Error statistics cover the operator's session "
+        f"plant and gains, seeds {seeds}. The straight-line commands do not depend on the "
+        "seed; its seeds vary only the plant's slip noise. Ratios are controller / "
+        f"{BASELINE} (below 1: smaller than {BASELINE}). `{COMPENSATED}` is not in the paper "
+        "(docs/theory.md C1-C8). Error statistics cover the operator's session "
         "(`window_s`), command peaks the whole run.\n",
     ]
     for scenario in SCENARIOS:
         by_seed = {seed: at(scenario, seed) for seed in SEEDS}
         out.append(f"## {scenario}\n")
-        out.append("### Ratios per seed\n")
-        out.append(summary_table(by_seed))
+        out.append(f"### {COMPENSATED} against both others, per seed\n")
+        out.append(goal_table(by_seed))
+        for c in COMPARED:
+            out.append(f"### Ratios per seed: {c} / {BASELINE}\n")
+            out.append(summary_table(by_seed, c))
         out.append("### Medians over the seeds\n")
         out.append(median_table(by_seed))
         for seed, m in by_seed.items():
             out.append(f"### {scenario}, seed {seed}\n")
             out.append(seed_table(m))
-    cases = {"straight-line seed 0": [0], "spaceball seeds 0-4 (median)": list(SEEDS)}
-    sc = {"straight-line seed 0": "straight-line", "spaceball seeds 0-4 (median)": "spaceball"}
+    spaceball = f"spaceball seeds {seeds} (median)"
+    cases = {"straight-line seed 0": [0], spaceball: list(SEEDS)}
+    sc = {"straight-line seed 0": "straight-line", spaceball: "spaceball"}
 
     def group(**over: Any) -> dict[str, list[Metrics]]:
         return {
@@ -183,7 +227,10 @@ def build_document(runs: Mapping[Case, Metrics]) -> str:
     out.append("## Sensitivity\n")
     out.append("### (a) Gains k_r = k_b = k_a (default 5)\n")
     out.append(sensitivity_table("k", {fmt(k): group(**_gain(k)) for k in GAINS}))
-    out.append('### (b) arm_reference (default "plan"; only the perceptive controller uses it)\n')
+    out.append(
+        '### (b) arm_reference (default "plan"; only the perceptive controller uses it, '
+        f"{COMPENSATED} always tracks the world reference)\n"
+    )
     out.append(sensitivity_table("arm_reference", {a: group(**_arm(a)) for a in ARM_REFERENCES}))
     return "\n".join(out)
 

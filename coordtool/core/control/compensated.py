@@ -66,6 +66,8 @@ class CompensatedController:
         self._k_a = 0
         self._s_star = 0.0
         self._last: Measurement | None = None
+        # the arm's initial manipulability: the scale of its reach (C5)
+        self._w0 = max(robot.manipulability(robot.arm(initial.q).J_a), 1e-12)
         self._s_ref = 0.0
         self._T_wa_prev: np.ndarray | None = None  # the last step's measured T_world_arm
         self._guard = LimitGuard(robot.q_min, robot.q_max, settings.limit_zone, settings.k_limit)
@@ -95,9 +97,14 @@ class CompensatedController:
         s_star = min(s_b, s_a)
         self._s_star = s_star
         c = self.catch_up
-        moved = self._moved(meas)
-        growth = c.lead_rate_mps * dt_s
-        lead = next_lead(self.lead_m, s_operator, s_star, moved, c.lead_max_m, growth)
+        reach = robot.manipulability(arm.J_a) / self._w0
+        change = 0.0
+        if reach < c.reach_shrink:
+            change = -c.lead_rate_mps * dt_s
+        elif reach >= c.reach_grow and self._moved(meas):
+            change = c.lead_rate_mps * dt_s
+        self._last = meas
+        lead = next_lead(self.lead_m, s_operator, s_star, c.lead_max_m, change)
         self.lead_m = lead
         s_ref = s_star + lead
         ref = plan.at(s_ref)
@@ -159,7 +166,7 @@ class CompensatedController:
 
     def _moved(self, meas: Measurement) -> bool:
         """Whether the base and the arm both moved since the last step (C5)."""
-        last, self._last = self._last, meas
+        last = self._last
         if last is None:
             return False
         still = self.catch_up.still_m

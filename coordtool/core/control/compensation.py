@@ -35,43 +35,40 @@ class CatchUpSettings:
         still_m: a subsystem whose measured output moved less than this over a step
             (base: |d_b| + rho |theta_b|; arm: the largest joint change, in rad) has not
             moved: the lead does not grow then (no windup when blocked).
+        reach_grow, reach_shrink: the lead grows only while the arm's manipulability is at
+            least reach_grow times its initial one, and shrinks while it is below
+            reach_shrink times it (the arm's reach is spent: give it back).
     """
 
     lead_max_m: float = 0.05
     lead_rate_mps: float = 0.1
     still_m: float = 1e-7
+    reach_grow: float = 0.5
+    reach_shrink: float = 0.25
 
     def __post_init__(self) -> None:
-        for name in ("lead_max_m", "lead_rate_mps", "still_m"):
+        for name in ("lead_max_m", "lead_rate_mps", "still_m", "reach_grow", "reach_shrink"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise BadConfigError(f"catch-up {name} = {value}: expected a number >= 0")
 
 
 def next_lead(
-    lead_prev_m: float,
-    s_d: float,
-    s_star: float,
-    both_moved: bool,
-    lead_max_m: float,
-    growth_m: float,
+    lead_prev_m: float, s_op: float, s_star: float, lead_max_m: float, change_m: float
 ) -> float:
-    """The lead l_k of the reference over s* (C5).
+    """The lead l_k of the reference over s* (C5): max(0, min(l_max, s_op - s*, l_(k-1) + dl)).
 
-    l_k = max(0, min(lead_max, s_d - s*, l_(k-1) + growth)) with growth = lead_rate dt if
-    both subsystems moved over the last step, else 0: bounded, never beyond the
-    operator's progress, growing at a bounded rate and not at all while a subsystem
-    stands still.
+    Bounded, never beyond the operator's progress; the caller's change is +lead_rate dt
+    (both subsystems moving, the arm well conditioned), 0 (one stands still: no windup)
+    or -lead_rate dt (the arm near a singularity: give its reach back).
 
     Args:
         lead_prev_m: l_(k-1) [m].
-        s_d: the operator's progress (the desired path's length so far) [m].
+        s_op: the operator's progress at this instant (the desired path's length) [m].
         s_star: the robot's progress min(s_b, s_a) [m].
-        both_moved: whether the base and the arm both moved over the last step.
-        growth_m: lead_rate dt, the most the lead may grow in one step [m].
+        change_m: the change of this step [m].
     """
-    grown = lead_prev_m + (growth_m if both_moved else 0.0)
-    lead = min(lead_max_m, s_d - s_star, grown)
+    lead = min(lead_max_m, s_op - s_star, lead_prev_m + change_m)
     return lead if lead > 0.0 else 0.0
 
 

@@ -57,30 +57,32 @@ def test_whole_vector_saturation_keeps_the_direction_and_every_limit():
     assert cos(J @ clipped, J @ u) < 0.99
 
 
-def test_the_lead_is_bounded_never_beyond_the_operator_and_frozen_when_still():
-    """C5: 0 <= l <= min(lead_max, s_d - s*), growth <= lead_rate dt, none when still."""
+def test_the_lead_is_bounded_never_beyond_the_operator_and_changes_at_a_bounded_rate():
+    """C5: 0 <= l <= min(lead_max, s_op - s*), |l_k - l_(k-1)| <= |change|."""
     rng = np.random.default_rng(2)
-    lead_max, growth = 0.05, 0.001
+    lead_max, rate_dt = 0.05, 0.001
     lead = 0.0
     for _ in range(5000):
         s_star = rng.uniform(0, 1)
-        s_d = s_star + rng.choice([-0.01, 0.0, 0.002, 0.03, 0.2]) * rng.uniform()
-        moved = bool(rng.integers(2))
-        new = next_lead(lead, s_d, s_star, moved, lead_max, growth)
+        s_op = s_star + rng.choice([-0.01, 0.0, 0.002, 0.03, 0.2]) * rng.uniform()
+        change = rng.choice([-rate_dt, 0.0, rate_dt])
+        new = next_lead(lead, s_op, s_star, lead_max, change)
         assert 0.0 <= new <= lead_max
-        assert new <= max(0.0, s_d - s_star) + 1e-15
-        assert new <= lead + (growth if moved else 0.0) + 1e-15
-        expected = max(0.0, min(lead_max, s_d - s_star, lead + (growth if moved else 0.0)))
-        assert new == expected
+        assert new <= max(0.0, s_op - s_star) + 1e-15
+        assert new <= max(0.0, lead + change) + 1e-15  # never more than the change allows
+        if change == 0.0:  # standing still: the lead does not grow (no windup)
+            assert new <= lead
+        assert new == max(0.0, min(lead_max, s_op - s_star, lead + change))
         lead = new
     # a robot caught up with the operator has no lead: the reference is r^d(s*)
-    assert next_lead(0.02, 0.5, 0.5, True, lead_max, growth) == 0.0
-    # from zero, the lead needs lead_max / growth steps of motion to reach its bound
+    assert next_lead(0.02, 0.5, 0.5, lead_max, rate_dt) == 0.0
+    # from zero, the lead needs lead_max / rate_dt steps of motion to reach its bound
     leads = [0.0]
     for _ in range(100):
-        leads.append(next_lead(leads[-1], 10.0, 0.0, True, lead_max, growth))
+        leads.append(next_lead(leads[-1], 10.0, 0.0, lead_max, rate_dt))
     assert np.isclose(leads[-1], lead_max)
-    assert np.allclose(leads[:51], np.arange(51) * growth)  # lead_max / growth = 50 steps
+    assert np.allclose(leads[:51], np.arange(51) * rate_dt)  # lead_max / rate_dt = 50 steps
+    assert next_lead(0.03, 10.0, 0.0, lead_max, -rate_dt) == pytest.approx(0.029)
 
 
 def test_catch_up_settings_reject_bad_values():

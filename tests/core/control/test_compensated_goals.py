@@ -120,6 +120,18 @@ def test_ideal_plant_equal_to_the_others_within_one_percent(robot, scenario):
     assert m[COMPENSATED].contour_max_m < 1e-3
 
 
+def test_straight_line_at_low_gains_the_lead_gives_the_arms_reach_back(robot):
+    """k = 2: without the reach bound of C5 the catch-up after the blockage stretched the
+    arm to a singularity (manipulability 2e-4, contour 190 mm) and the whole-command
+    saturation then slowed the base too."""
+    over = {"k_r": 2.0, "k_b": 2.0, "k_a": 2.0}
+    _, m = _run(robot, "straight-line", 0, (TRADITIONAL, COMPENSATED), control_over=over)
+    w0 = robot.manipulability(robot.arm(robot.home).J_a)
+    assert m[COMPENSATED].manipulability_min > 0.25 * w0
+    assert m[COMPENSATED].pos_rms_m < m[TRADITIONAL].pos_rms_m
+    assert m[COMPENSATED].contour_max_m < m[TRADITIONAL].contour_max_m
+
+
 CORNERS = list(itertools.product((2.0, 10.0), (2.0, 10.0), (0.3, 1.0), (0.7, 1.0)))
 
 
