@@ -43,8 +43,8 @@ class CatchUpSettings:
     lead_max_m: float = 0.05
     lead_rate_mps: float = 0.1
     still_m: float = 1e-7
-    reach_grow: float = 0.5
-    reach_shrink: float = 0.25
+    reach_grow: float = 0.2
+    reach_shrink: float = 0.1
 
     def __post_init__(self) -> None:
         for name in ("lead_max_m", "lead_rate_mps", "still_m", "reach_grow", "reach_shrink"):

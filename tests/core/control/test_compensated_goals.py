@@ -127,7 +127,7 @@ def test_straight_line_at_low_gains_the_lead_gives_the_arms_reach_back(robot):
     over = {"k_r": 2.0, "k_b": 2.0, "k_a": 2.0}
     _, m = _run(robot, "straight-line", 0, (TRADITIONAL, COMPENSATED), control_over=over)
     w0 = robot.manipulability(robot.arm(robot.home).J_a)
-    assert m[COMPENSATED].manipulability_min > 0.25 * w0
+    assert m[COMPENSATED].manipulability_min > 0.05 * w0  # without the bound: 0.002 w0
     assert m[COMPENSATED].pos_rms_m < m[TRADITIONAL].pos_rms_m
     assert m[COMPENSATED].contour_max_m < m[TRADITIONAL].contour_max_m
 
