@@ -14,8 +14,10 @@ from pathlib import Path
 from dask.distributed import Client
 
 from coordtool.core.commands import BlockTarget
+from coordtool.sweep.batch import plan_batches
 from coordtool.sweep.engine import ClusterOptions, local_cluster, run_specs
 from coordtool.sweep.expand import expand
+from coordtool.sweep.resolve import check_plan
 from coordtool.sweep.runner import run_one
 from coordtool.sweep.spec import GridAxis, RunSpec, Setting, SourceKind, SourceRef, SweepPlan
 from coordtool.sweep.store import SweepStore, read_sweep_table
@@ -32,6 +34,8 @@ class WorkerThroughput:
         cluster_start_s: starting the cluster until every worker is warm (imports, robot).
         wall_s: the timed sweep (submit, run, store rows, compact).
         task_run_s: mean time of ``run_one`` inside the workers (from the rows' wall_s).
+        busy_fraction: the workers' time spent in runs over ``workers * wall_s`` (1.0: no
+            worker ever waited for the engine: scheduling, transfers, the client, the end).
     """
 
     workers: int
@@ -40,6 +44,7 @@ class WorkerThroughput:
     runs_per_s: float
     cluster_start_s: float
     task_run_s: float
+    busy_fraction: float
 
 
 @dataclass(frozen=True, slots=True)
@@ -49,7 +54,12 @@ class SweepBench:
     Attributes:
         long_runs, long_duration_s: spaceball runs timed on 1 and 2 workers.
         long: the engine on 1 and 2 workers on those runs.
-        scaling_ratio: runs/s on 2 workers over runs/s on 1 (2.0 is perfect).
+        scaling_ratio: runs/s on 2 workers over runs/s on 1 (2.0 is perfect); it is
+            ``engine_scaling / run_slowdown``:
+        engine_scaling: 2 x busy fraction on 2 workers over that on 1: the speed-up if a
+            run took as long beside another as alone (what the engine decides).
+        run_slowdown: a run's time on 2 workers over its time on 1 (1.0 on two free cores;
+            about 2 when other processes hold the cores: what the machine decides).
         short_runs, short_duration_s, short_rate_hz: straight-line runs for the overhead.
         direct_run_s: mean time of ``run_one`` called in this process (no engine).
         short: the engine on 1 worker on the short runs.
@@ -59,6 +69,8 @@ class SweepBench:
         overhead_vs_direct_s: 1-worker wall time per short run minus ``direct_run_s``
             (includes any difference in load between the two measurements).
         cluster_start_s: the longest start (cluster until every worker is warm).
+        plan_runs, plan_s_per_run: a plan of ``plan_runs`` runs expanded, checked and
+            batched on the client before anything is submitted: the time per run.
         cpu_count, load_avg_1min: the machine, for reading the figures.
     """
 
@@ -66,6 +78,8 @@ class SweepBench:
     long_duration_s: float
     long: tuple[WorkerThroughput, ...]
     scaling_ratio: float
+    engine_scaling: float
+    run_slowdown: float
     short_runs: int
     short_duration_s: float
     short_rate_hz: float
@@ -74,6 +88,8 @@ class SweepBench:
     overhead_per_run_s: float
     overhead_vs_direct_s: float
     cluster_start_s: float
+    plan_runs: int
+    plan_s_per_run: float
     cpu_count: int
     load_avg_1min: float
 
@@ -101,15 +117,16 @@ def bench_specs(
     return expand(plan)
 
 
-def _timed_sweep(client: Client, specs: Sequence[RunSpec]) -> tuple[float, float]:
-    """Wall time of one sweep through the engine, and the mean run time inside the workers."""
+def _timed_sweep(client: Client, specs: Sequence[RunSpec]) -> tuple[float, float, float]:
+    """Wall time of one sweep through the engine, and the mean and total run time inside
+    the workers."""
     with tempfile.TemporaryDirectory(prefix="coordtool-bench-") as tmp:
         store = SweepStore(Path(tmp))
         t0 = time.perf_counter()
         run_specs(specs, store, ClusterOptions(), client=client)
         wall = time.perf_counter() - t0
-        per_run = read_sweep_table(store.out_dir).to_pandas().groupby("run_id")["wall_s"]
-        return wall, float(per_run.first().mean())
+        per_run = read_sweep_table(store.out_dir).to_pandas().groupby("run_id")["wall_s"].first()
+        return wall, float(per_run.mean()), float(per_run.sum())
 
 
 def _throughput(workers: int, specs: Sequence[RunSpec]) -> WorkerThroughput:
@@ -118,13 +135,35 @@ def _throughput(workers: int, specs: Sequence[RunSpec]) -> WorkerThroughput:
     with local_cluster(workers) as cluster, Client(cluster) as client:
         prepare_workers(client, specs[:1])
         started = time.perf_counter() - start
-        wall, task_run = _timed_sweep(client, specs)
-    return WorkerThroughput(workers, len(specs), wall, len(specs) / wall, started, task_run)
+        wall, task_run, busy = _timed_sweep(client, specs)
+    return WorkerThroughput(workers, len(specs), wall, len(specs) / wall, started, task_run,
+                            busy / (workers * wall))  # fmt: skip
+
+
+def _plan_time(runs: int) -> float:
+    """Seconds per run to expand, check and batch a plan of ``runs`` runs (2 sources)."""
+    plan = SweepPlan(
+        path="<bench>",
+        sources=tuple(SourceRef(SourceKind.SCENARIO, s) for s in ("straight-line", "spaceball")),
+        robot=None,
+        block_target=BlockTarget.BASE,
+        fixed=(Setting("duration_s", 5.0),),
+        grid=(GridAxis("seed", tuple(range(runs // 20))),
+              GridAxis("k_b", tuple(1.0 + k for k in range(10)))),
+        draws=0,
+        draw_seed=0,
+        random=(),
+    )  # fmt: skip
+    t0 = time.perf_counter()
+    specs = expand(plan)
+    check_plan(plan, specs)
+    plan_batches(specs, 2)
+    return (time.perf_counter() - t0) / len(specs)
 
 
 def measure_sweep(
     long_runs: int = 24, long_duration_s: float = 60.0, short_runs: int = 200,
-    short_duration_s: float = 2.0, short_rate_hz: float = 50.0,
+    short_duration_s: float = 2.0, short_rate_hz: float = 50.0, plan_runs: int = 20_000,
 ) -> SweepBench:  # fmt: skip
     """Time the engine: 2 workers against 1 on long runs, and its cost per short run.
 
@@ -132,6 +171,7 @@ def measure_sweep(
         long_runs, long_duration_s: spaceball runs at 100 Hz for the scaling ratio.
         short_runs, short_duration_s, short_rate_hz: straight-line runs for the per-run
             overhead (each a few milliseconds long, so the engine's cost shows).
+        plan_runs: the size of the plan whose expansion, check and batching is timed.
     """
     long_specs = bench_specs(long_runs, long_duration_s, 100.0, scenario="spaceball")
     short_specs = bench_specs(short_runs, short_duration_s, short_rate_hz, first_seed=1000)
@@ -147,6 +187,8 @@ def measure_sweep(
         long_duration_s=long_duration_s,
         long=long,
         scaling_ratio=long[1].runs_per_s / long[0].runs_per_s,
+        engine_scaling=2 * long[1].busy_fraction / long[0].busy_fraction,
+        run_slowdown=long[1].task_run_s / long[0].task_run_s,
         short_runs=short_runs,
         short_duration_s=short_duration_s,
         short_rate_hz=short_rate_hz,
@@ -155,6 +197,8 @@ def measure_sweep(
         overhead_per_run_s=short.wall_s / short.runs - short.task_run_s,
         overhead_vs_direct_s=short.wall_s / short.runs - direct,
         cluster_start_s=max(t.cluster_start_s for t in (short, *long)),
+        plan_runs=plan_runs,
+        plan_s_per_run=_plan_time(plan_runs),
         cpu_count=os.cpu_count() or 1,
         load_avg_1min=os.getloadavg()[0],
     )
