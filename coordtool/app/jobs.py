@@ -184,7 +184,7 @@ def _simulate(
     on_step: Callable[[int], None] | None,
     on_total: Callable[[int], None] | None,
 ) -> RunSummary:
-    controllers = resolve_controllers(options.events.controllers)
+    controllers = resolve_controllers(options.events.controllers, "--controllers")
     robot = load_robot(options.events.robot)
     scenario = load_scenario(options.scenario)
     ev = options.events
@@ -280,7 +280,7 @@ def _replay(
     on_step: Callable[[int], None] | None,
     on_total: Callable[[int], None] | None,
 ) -> ReplayOutcome:
-    controllers = resolve_controllers(options.events.controllers)
+    controllers = resolve_controllers(options.events.controllers, "--controllers")
     robot = load_robot(options.events.robot)
     ev = options.events
     read = ReadOptions.for_robot(

@@ -82,8 +82,9 @@ def progress_figure(run: Run) -> Figure | None:
         draw_series(ax, s.t, s.s_star, color=colour[s.name], lw=3.0, alpha=0.45,
                     label="$s^*$ = min($s_b$, $s_a$)")  # fmt: skip
         draw_series(ax, s.t, s.s_d, color="#000000", lw=1.0, ls=":", label="operator $s_d$")
-        draw_series(ax, s.t, s.s_b, color="#ff7f0e", lw=1.1, label="$s_b$ (base)")
-        draw_series(ax, s.t, s.s_a, color="#9467bd", lw=1.1, ls="--", label="$s_a$ (arm)")
+        # s_b, s_a in greys: the controller's own colour is s*'s, whatever it is
+        draw_series(ax, s.t, s.s_b, color="#555555", lw=1.1, label="$s_b$ (base)")
+        draw_series(ax, s.t, s.s_a, color="#999999", lw=1.1, ls="--", label="$s_a$ (arm)")
         ax.set_ylabel("progress s [m]")
         ax.set_title(title_of(s.name), loc="left", fontsize=10, color=colour[s.name])
         ax.grid(alpha=0.3)

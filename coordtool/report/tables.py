@@ -171,9 +171,9 @@ def headline(run: Run) -> str:
             if math.isfinite(a) and math.isfinite(b) and a > 0:
                 parts.append(f"{what} {a:.3g} → {b:.3g} {unit} ({(b - a) / a:+.0%})")
         if parts:
-            sentences.append(
-                f"{name[:1].upper()}{name[1:]} against {BASELINE}: {'; '.join(parts)}."
-            )
+            words = name.replace("_", " ")
+            who = f"{words[:1].upper()}{words[1:]} against {BASELINE}"
+            sentences.append(f"{who}: {'; '.join(parts)}.")
     return " ".join(sentences)
 
 

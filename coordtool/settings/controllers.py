@@ -112,7 +112,7 @@ def _protocol_gap(target: object) -> str | None:
     return None
 
 
-def resolve_controller(text: str, where: str = "--controllers") -> NamedController:
+def resolve_controller(text: str, where: str) -> NamedController:
     """The controller a name stands for, checked against the Controller protocol.
 
     A name is, in this order: a built-in (core.control.CONTROLLERS), the name of an
@@ -151,9 +151,7 @@ def resolve_controller(text: str, where: str = "--controllers") -> NamedControll
     return NamedController(name, cast("type[Controller]", target))
 
 
-def resolve_controllers(
-    texts: Iterable[str], where: str = "--controllers"
-) -> tuple[NamedController, ...]:
+def resolve_controllers(texts: Iterable[str], where: str) -> tuple[NamedController, ...]:
     """Every named controller (resolve_controller), at least one, no name twice.
 
     Raises:

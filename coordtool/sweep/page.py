@@ -77,7 +77,7 @@ def paired_wins(summary: SweepSummary, metric: str = "pos_rms_m") -> str:
         return ""
     wide = summary.rows.pivot_table(index="run_id", columns="controller", values=metric)
     sentences = []
-    for name in names:
+    for name in (n for n in names if n in wide and BASELINE in wide):  # a metric all NaN: none
         pair = wide[[name, BASELINE]].dropna()
         wins = int((pair[name] < pair[BASELINE]).sum())
         sentences.append(f"The {name} controller has the lower {metric} in {wins} of "

@@ -159,7 +159,8 @@ def test_the_report_draws_the_plug_ins_beside_the_built_ins(simulated, replayed,
     text = html.read_text()
     for name in (NAME, ENTRY):
         assert f"{title_of(name)}, own reference r^d(t)" in text  # its metrics column
-        assert f"{name[:1].upper()}{name[1:]} against {BASELINE}: contour error RMS" in text
+        words = name.replace("_", " ")
+        assert f"{words[:1].upper()}{words[1:]} against {BASELINE}: contour error RMS" in text
     run = load_run(simulated)
     colour = colours(run.controllers)
     assert len(set(colour.values())) == 3

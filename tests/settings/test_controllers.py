@@ -19,6 +19,7 @@ from tests.support import plugin_controller
 from tests.support.plugin_controller import StiffTracker
 
 PLUGIN = "tests.support.plugin_controller"
+FLAG = "--controllers"  # what names them, for messages
 
 
 def write_distribution(root: Path, entry_points: dict[str, str]) -> Path:
@@ -35,17 +36,17 @@ def write_distribution(root: Path, entry_points: dict[str, str]) -> Path:
 
 
 def test_built_ins_resolve_to_their_classes():
-    found = resolve_controllers(DEFAULT_CONTROLLERS)
+    found = resolve_controllers(DEFAULT_CONTROLLERS, FLAG)
     assert [(c.name, c.cls) for c in found] == [(n, CONTROLLERS[n]) for n in DEFAULT_CONTROLLERS]
 
 
 def test_module_class_is_imported_and_named_from_the_class():
-    found = resolve_controller(f"{PLUGIN}:StiffTracker")
+    found = resolve_controller(f"{PLUGIN}:StiffTracker", FLAG)
     assert (found.name, found.cls) == ("stiff_tracker", StiffTracker)
     # a built-in named by its module:Class is the built-in
     builtin = next(iter(CONTROLLERS))
     cls = CONTROLLERS[builtin]
-    assert resolve_controller(f"{cls.__module__}:{cls.__name__}").name == builtin
+    assert resolve_controller(f"{cls.__module__}:{cls.__name__}", FLAG).name == builtin
 
 
 @pytest.mark.parametrize(
@@ -62,17 +63,17 @@ def test_an_entry_point_of_an_installed_distribution(tmp_path: Path, monkeypatch
         tmp_path, {"stiff": f"{PLUGIN}:StiffTracker", "broken": "no_such_module_x:Y"}
     )
     monkeypatch.syspath_prepend(str(root))
-    found = resolve_controller("stiff")
+    found = resolve_controller("stiff", FLAG)
     assert (found.name, found.cls) == ("stiff", StiffTracker)
     with pytest.raises(BadConfigError) as err:
-        resolve_controller("broken")
+        resolve_controller("broken", FLAG)
     assert str(err.value).startswith("--controllers 'broken': entry point 'no_such_module_x:Y'")
     assert "ModuleNotFoundError" in str(err.value)
 
 
 def test_without_the_distribution_the_entry_point_is_unknown():
     with pytest.raises(BadConfigError, match="'stiff': unknown controller; expected a built-in"):
-        resolve_controller("stiff")
+        resolve_controller("stiff", FLAG)
 
 
 class _Arity:
@@ -132,9 +133,9 @@ def test_each_bad_name_is_one_message_naming_it(text: str, expected: str):
 
 def test_a_list_names_each_controller_once():
     with pytest.raises(BadConfigError, match="a second controller named 'stiff_tracker'"):
-        resolve_controllers([f"{PLUGIN}:StiffTracker", f"{PLUGIN}:StiffTracker"])
+        resolve_controllers([f"{PLUGIN}:StiffTracker", f"{PLUGIN}:StiffTracker"], FLAG)
     with pytest.raises(BadConfigError, match="no controller; expected at least one"):
-        resolve_controllers([])
+        resolve_controllers([], FLAG)
 
 
 def test_parse_controller_list():
