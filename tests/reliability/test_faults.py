@@ -16,7 +16,7 @@ import pytest
 
 from coordtool import atomic
 from coordtool.atomic import atomic_dir, folder_lock
-from tests.support.cli import assert_one_line_error, run_cli, start_cli
+from tests.support.cli import COORDTOOL, assert_one_line_error, run_cli, start_cli
 
 RUN = ("simulate", "--duration", "3")
 
@@ -179,7 +179,7 @@ def _full_disk(size: int = 200_000) -> None:
 
 
 def test_a_full_disk_is_one_line_and_leaves_nothing(tmp_path: Path, old_run: Path) -> None:
-    from tests.support.cli import COORDTOOL, _env
+    from tests.support.cli import _env
 
     for existing in (False, True):
         out = tmp_path / f"run{existing}"
@@ -255,7 +255,7 @@ def test_a_sweep_with_failed_runs_exits_1_saying_how_many(tmp_path: Path) -> Non
 
 
 def test_a_sweep_into_a_full_disk_leaves_no_temporary_file(tmp_path: Path) -> None:
-    from tests.support.cli import COORDTOOL, _env
+    from tests.support.cli import _env
 
     (tmp_path / "plan.toml").write_text(SMALL_SWEEP.replace(', "bad-q.toml"', ""))
     out = tmp_path / "sweep"
@@ -271,3 +271,40 @@ def test_a_sweep_into_a_full_disk_leaves_no_temporary_file(tmp_path: Path) -> No
     assert_one_line_error(proc.stderr, str(out), "cannot write")
     assert proc.returncode == 1
     assert [p for p in tmp_path.rglob("*") if p.is_file()] == [tmp_path / "plan.toml"]
+
+
+def _in_private_tmpfs(folder: Path, size_kb: int, script: str) -> subprocess.CompletedProcess[str]:
+    """Run a shell script with a tmpfs of size_kb mounted on folder, in a user and mount
+    namespace of its own: a real full disk (ENOSPC) that no other process sees."""
+    mount = f'mount -t tmpfs -o size={size_kb}k tmpfs "{folder}" && {script}'
+    return subprocess.run(
+        ["unshare", "--user", "--map-root-user", "--mount", "sh", "-c", mount],
+        check=False,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+
+
+def test_a_really_full_disk_is_one_line_and_keeps_the_old_result(
+    tmp_path: Path, old_run: Path
+) -> None:
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    probe = _in_private_tmpfs(disk, 64, "true")
+    if probe.returncode != 0:
+        pytest.skip(f"no user namespace with a tmpfs here: {probe.stderr.strip()}")
+    size_kb = sum(p.stat().st_size for p in old_run.iterdir()) // 1024 + 96
+    out = disk / "run"
+    script = (
+        f'cp -r "{old_run}" "{out}" && sha256sum "{out}"/* > "{tmp_path}/before" && '
+        f'"{COORDTOOL}" simulate --scenario spaceball --out "{out}" 2> "{tmp_path}/err"; '
+        f'echo $? > "{tmp_path}/rc"; sha256sum "{out}"/* > "{tmp_path}/after"; '
+        f'ls -A "{disk}" > "{tmp_path}/left"'
+    )
+    result = _in_private_tmpfs(disk, size_kb, script)
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / "rc").read_text().strip() == "1"
+    assert_one_line_error((tmp_path / "err").read_text(), str(out), "No space left on device")
+    assert (tmp_path / "after").read_text() == (tmp_path / "before").read_text()
+    assert (tmp_path / "left").read_text().split() == ["run"]  # no temporary folder, no lock
