@@ -273,10 +273,12 @@ def test_a_sweep_into_a_full_disk_leaves_no_temporary_file(tmp_path: Path) -> No
     assert [p for p in tmp_path.rglob("*") if p.is_file()] == [tmp_path / "plan.toml"]
 
 
-def _in_private_tmpfs(folder: Path, size_kb: int, script: str) -> subprocess.CompletedProcess[str]:
+def _in_private_tmpfs(
+    folder: Path, size_kb: int, script: str, options: str = ""
+) -> subprocess.CompletedProcess[str]:
     """Run a shell script with a tmpfs of size_kb mounted on folder, in a user and mount
-    namespace of its own: a real full disk (ENOSPC) that no other process sees."""
-    mount = f'mount -t tmpfs -o size={size_kb}k tmpfs "{folder}" && {script}'
+    namespace of its own: a real full (or read-only) disk that no other process sees."""
+    mount = f'mount -t tmpfs -o size={size_kb}k{options} tmpfs "{folder}" && {script}'
     return subprocess.run(
         ["unshare", "--user", "--map-root-user", "--mount", "sh", "-c", mount],
         check=False,
@@ -308,3 +310,21 @@ def test_a_really_full_disk_is_one_line_and_keeps_the_old_result(
     assert_one_line_error((tmp_path / "err").read_text(), str(out), "No space left on device")
     assert (tmp_path / "after").read_text() == (tmp_path / "before").read_text()
     assert (tmp_path / "left").read_text().split() == ["run"]  # no temporary folder, no lock
+
+
+def test_a_read_only_file_system_is_refused_before_the_run(tmp_path: Path) -> None:
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    probe = _in_private_tmpfs(disk, 64, "true", ",ro")
+    if probe.returncode != 0:
+        pytest.skip(f"no user namespace with a tmpfs here: {probe.stderr.strip()}")
+    script = (
+        f'"{COORDTOOL}" simulate --scenario spaceball --out "{disk}/run" 2> "{tmp_path}/err"; '
+        f'echo $? > "{tmp_path}/rc"; ls -A "{disk}" > "{tmp_path}/left"'
+    )
+    started = time.monotonic()
+    assert _in_private_tmpfs(disk, 64, script, ",ro").returncode == 0
+    assert time.monotonic() - started < 60  # refused before simulating 30 s of spaceball
+    assert (tmp_path / "rc").read_text().strip() == "1"
+    assert_one_line_error((tmp_path / "err").read_text(), f"--out {disk}/run", "not writable")
+    assert (tmp_path / "left").read_text() == ""
