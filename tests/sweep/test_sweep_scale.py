@@ -4,13 +4,17 @@ the workers' file check."""
 from __future__ import annotations
 
 import math
+import os
+import pty
+import re
+import subprocess
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
 import pandas as pd
 import pytest
-from dask.distributed import Client
+from dask.distributed import Client, LocalCluster
 
 from coordtool.app.console import sweep_progress_text
 from coordtool.bench.sweep import bench_specs
@@ -41,7 +45,7 @@ from coordtool.sweep.resolve import check_plan, settings_of
 from coordtool.sweep.spec import Setting
 from coordtool.sweep.store import has_sweep_rows
 from coordtool.sweep.workers import worker_files
-from tests.support.cli import assert_one_line_error, run_cli
+from tests.support.cli import COORDTOOL, assert_one_line_error, run_cli
 from tests.sweep.sweep_helpers import frame_without_timing, sweep_frame
 
 
@@ -194,3 +198,36 @@ def test_worker_that_cannot_read_a_file_is_one_error(
     assert "\n" not in message and message.startswith("worker tcp://")
     assert f"cannot read {scenario.resolve()}; every worker needs" in message
     assert not has_sweep_rows(store.out_dir)
+
+
+@pytest.mark.slow
+def test_progress_bar_on_a_terminal(
+    write_plan: Callable[..., Path], tmp_path: Path, cluster: LocalCluster
+):
+    """stderr a real terminal (a pty): the bar shows runs done, runs/s and the time left."""
+    plan = write_plan('scenario = "straight-line"\n[fixed]\nduration_s = 1.0\nrate_hz = 50.0\n'
+                      "[grid]\nseed = [0, 1, 2, 3]\n")  # fmt: skip
+    leader, follower = pty.openpty()
+    env = {**os.environ, "TERM": "xterm-256color", "COLUMNS": "120"}
+    env.pop("NO_COLOR", None)
+    proc = subprocess.Popen(
+        [str(COORDTOOL), "sweep", str(plan), "--out", str(tmp_path / "out"),
+         "--scheduler", cluster.scheduler_address],
+        stdout=subprocess.PIPE, stderr=follower, env=env, text=True,
+    )  # fmt: skip
+    os.close(follower)
+    screen = b""
+    while True:  # until the process closes its end of the terminal
+        try:
+            chunk = os.read(leader, 4096)
+        except OSError:  # EIO: no writer left
+            break
+        if not chunk:
+            break
+        screen += chunk
+    os.close(leader)
+    stdout = proc.communicate(timeout=600)[0]
+    assert proc.returncode == 0, screen
+    assert "4 runs: 0 already done, 4 run, 0 failed" in stdout
+    text = re.sub(r"\x1b\[[0-9;?]*[A-Za-z]", "", screen.decode(errors="replace"))
+    assert re.search(r"4/4 runs, 0 failed, [0-9.]+ runs/s, ETA 0:00", text), text
