@@ -7,7 +7,9 @@ from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
 
+from coordtool.core.control.names import PERCEPTIVE, TRADITIONAL
 from coordtool.errors import MissingTopicError
+from coordtool.logs.run_topics import controller_topic
 from coordtool.logs.source import TopicInfo
 
 __all__ = [
@@ -79,6 +81,7 @@ ROLE_FLAGS: dict[Role, str] = {
 
 # Usual names, most usual first. coordtool's own logs hold one namespace per controller;
 # the perceptive one is preferred (both start from the same state).
+_OWN = (PERCEPTIVE, TRADITIONAL)
 _USUAL_NAMES: dict[Role, tuple[str, ...]] = {
     Role.COMMANDS: (
         "/spacenav/twist",
@@ -87,10 +90,10 @@ _USUAL_NAMES: dict[Role, tuple[str, ...]] = {
         "/spacemouse/joy",
         "/servo_node/delta_twist_cmds",  # the operator's twist sent on to MoveIt Servo
     ),
-    Role.JOINTS: ("/joint_states", "/perceptive/joint_states", "/traditional/joint_states"),
+    Role.JOINTS: ("/joint_states", *(controller_topic(c, "joint_states") for c in _OWN)),
     Role.WHEELS: (),
-    Role.BASE: ("/odom", "/perceptive/odom", "/traditional/odom", "/tf"),
-    Role.EE_POSE: ("/ee_pose", "/perceptive/ee_pose", "/traditional/ee_pose"),
+    Role.BASE: ("/odom", *(controller_topic(c, "odom") for c in _OWN), "/tf"),
+    Role.EE_POSE: ("/ee_pose", *(controller_topic(c, "ee_pose") for c in _OWN)),
 }
 
 # Last path element of usual names, for namespaced topics such as /robot/joint_states.

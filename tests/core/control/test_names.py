@@ -21,12 +21,19 @@ PACKAGE = Path(__file__).parents[3] / "coordtool"
 CONTROL = PACKAGE / "core" / "control"
 
 
+def _names_a_controller(text: str, names: set[str]) -> bool:
+    """The text is a controller's name, or a topic naming one ("/perceptive/odom")."""
+    return text in names or (text.startswith("/") and bool(names & set(text.split("/")[1:-1])))
+
+
 def _name_literals(path: Path, root: Path, names: set[str]) -> list[str]:
-    """'file:line "name"' for every string constant of the file that is a controller name."""
+    """'file:line "text"' for every string constant of the file that names a controller."""
     return [
         f"{path.relative_to(root)}:{node.lineno} {node.value!r}"
         for node in ast.walk(ast.parse(path.read_text(), str(path)))
-        if isinstance(node, ast.Constant) and isinstance(node.value, str) and node.value in names
+        if isinstance(node, ast.Constant)
+        and isinstance(node.value, str)
+        and _names_a_controller(node.value, names)
     ]
 
 
@@ -40,8 +47,13 @@ def test_no_controller_name_literal_outside_core_control():
 
 def test_the_scan_finds_a_literal_and_passes_prose(tmp_path: Path):
     path = tmp_path / "mod.py"
-    path.write_text(f'"""About the {RECORDED} run."""\nX = {BASELINE!r}\nY = f"{{X}} {BASELINE}"\n')
-    assert _name_literals(path, tmp_path, {BASELINE, RECORDED}) == [f"mod.py:2 {BASELINE!r}"]
+    topic = f"/{BASELINE}/odom"
+    path.write_text(
+        f'"""About the {RECORDED} run."""\nX = {BASELINE!r}\nY = f"{{X}} {BASELINE}"\n'
+        f'Z = ("/{BASELINE}x/odom", {topic!r}, "a/{BASELINE}/b")\n'
+    )
+    found = _name_literals(path, tmp_path, {BASELINE, RECORDED})
+    assert found == [f"mod.py:2 {BASELINE!r}", f"mod.py:4 {topic!r}"]
 
 
 def test_defaults_and_baseline_are_built_ins():
