@@ -96,7 +96,9 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     short, long = (60.0, 300.0) if args.quick else (600.0, 3600.0)
     robot = load_robot()
-    results: dict[str, object] = {"machine": {"cpus": os.cpu_count()}}
+    results: dict[str, object] = {
+        "machine": {"cpus": os.cpu_count(), "load_1min": os.getloadavg()[0]}
+    }
 
     def say(text: str) -> None:
         print(text, file=sys.stderr, flush=True)
@@ -135,7 +137,16 @@ def main(argv: list[str] | None = None) -> None:
             "short": {"session_s": short, **asdict(a)},
             "long": {"session_s": long, **asdict(b)},
             "long_over_short": b.wall_s / a.wall_s,
+            "long_over_short_peak_rss": b.peak_rss_mib / a.peak_rss_mib,
         }
+        from coordtool.bench.memory import cli_process, writing_share
+
+        say(f"writing's share of a {short:.0f} s run, and a replay of the {long:.0f} s log ...")
+        share = writing_share(robot, short, Path(tmp) / "share")
+        results["writing_share"] = asdict(share)
+        replay = cli_process("replay", str(Path(tmp) / "long" / "log.mcap"), "--out",
+                             str(Path(tmp) / "replay"))  # fmt: skip
+        results["replay_long"] = {"session_s": long, **asdict(replay)}
         say("log reading ...")
         from coordtool.bench.logs import make_joint_state_log, measure_joint_state_read_rate
 
@@ -177,6 +188,7 @@ def _print_table(r: dict) -> None:
     table = Table(title="coordtool bench (one run, this machine)")
     table.add_column("figure")
     table.add_column("value", justify="right")
+    table.add_row("load average (1 min) at the start", f"{r['machine']['load_1min']:.2f}")
     table.add_row("floor: FK + Jacobian + 6x9 solve", f"{r['floor_us_per_step']:.1f} us/step")
     for name, s in r["closed_loop"].items():
         table.add_row(
@@ -196,7 +208,20 @@ def _print_table(r: dict) -> None:
             f"simulate {sim[key]['session_s']:.0f} s session",
             f"{sim[key]['wall_s']:.1f} s, {sim[key]['peak_rss_mib']:.0f} MiB peak",
         )
-    table.add_row("simulate long / short", f"{sim['long_over_short']:.2f}x")
+    table.add_row(
+        "simulate long / short",
+        f"{sim['long_over_short']:.2f}x time, {sim['long_over_short_peak_rss']:.2f}x peak",
+    )
+    w = r["writing_share"]
+    table.add_row(
+        f"writing's share of a {w['session_s']:.0f} s run",
+        f"{100 * w['share']:.0f} % ({w['with_files_s']:.1f} s vs {w['metrics_only_s']:.1f} s)",
+    )
+    rp = r["replay_long"]
+    table.add_row(
+        f"replay of the {rp['session_s']:.0f} s log",
+        f"{rp['wall_s']:.1f} s, {rp['peak_rss_mib']:.0f} MiB peak",
+    )
     j = r["joint_state_read"]
     table.add_row(
         "JointState read vs rosbags", f"{j['ratio']:.2f}x ({j['coordtool_msgs_per_s']:.0f} msg/s)"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib.metadata
+import json
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -42,9 +44,15 @@ def timeseries_frame(traces: Sequence[ControllerTrace]) -> pd.DataFrame:
 def timeseries_schema(trace: ControllerTrace) -> pa.Schema:
     """The Arrow schema (with pandas' metadata) DataFrame.to_parquet gives timeseries_frame.
 
-    It is taken from pandas itself on zero rows, so reading the file back with pandas gives
-    the same columns and dtypes as timeseries_frame.
+    With pandas >= 3 it is built here, as pyarrow builds it from pandas (pyarrow's
+    pandas_compat), without importing pandas (~35 MB a simulation need not hold; a test
+    checks it against pandas' own); older pandas: taken from pandas itself on zero rows.
+    Either way, reading the file back with pandas gives the columns and dtypes of
+    timeseries_frame.
     """
+    pandas_version = importlib.metadata.version("pandas")
+    if int(pandas_version.split(".")[0]) >= 3:
+        return _pandas3_schema(trace, pandas_version)
     import pandas as pd  # for the pandas metadata of the schema, at writing time only
 
     empty = pd.DataFrame({CONTROLLER_COLUMN: np.full(0, trace.controller)})
@@ -52,11 +60,67 @@ def timeseries_schema(trace: ControllerTrace) -> pa.Schema:
     return pa.Schema.from_pandas(empty, preserve_index=False)
 
 
+def _pandas3_schema(trace: ControllerTrace, pandas_version: str) -> pa.Schema:
+    """pa.Schema.from_pandas(timeseries_frame([trace])[:0], preserve_index=False), pandas 3."""
+    fields = [pa.field(CONTROLLER_COLUMN, pa.large_string())]
+    columns: list[dict[str, object]] = [
+        {
+            "name": CONTROLLER_COLUMN,
+            "field_name": CONTROLLER_COLUMN,
+            "pandas_type": "object",
+            "numpy_type": "str",
+            "metadata": None,
+        }
+    ]
+    for name, values in trace_columns(trace, slice(0, 0)):
+        kind = "bool" if values.dtype == np.bool_ else "float64"
+        fields.append(pa.field(name, pa.bool_() if kind == "bool" else pa.float64()))
+        columns.append(
+            {
+                "name": name,
+                "field_name": name,
+                "pandas_type": kind,
+                "numpy_type": kind,
+                "metadata": None,
+            }
+        )
+    metadata = {
+        "index_columns": [],
+        "column_indexes": [],
+        "columns": columns,
+        "attributes": {},
+        "creator": {"library": "pyarrow", "version": pa.__version__},
+        "pandas_version": pandas_version,
+    }
+    return pa.schema(fields, metadata={b"pandas": json.dumps(metadata).encode()})
+
+
+def _column(values: np.ndarray) -> pa.Array:
+    """A float64 or bool column (K,) as an Arrow array without nulls, as pa.array makes it.
+
+    Made from its buffers: pa.array imports pandas (to look for a Series), ~35 MB.
+    """
+    if values.dtype == np.bool_:
+        bits = np.packbits(values, bitorder="little")
+        return pa.Array.from_buffers(pa.bool_(), values.size, [None, pa.py_buffer(bits)])
+    data = np.ascontiguousarray(values, dtype=np.float64)
+    return pa.Array.from_buffers(pa.float64(), values.size, [None, pa.py_buffer(data)])
+
+
+def _repeated(text: str, k: int, kind: pa.DataType) -> pa.Array:
+    """(k,) the same string, as pa.repeat gives it (large_string or string)."""
+    raw = text.encode()
+    wide = kind == pa.large_string()
+    offsets = np.arange(k + 1, dtype=np.int64 if wide else np.int32) * len(raw)
+    buffers = [None, pa.py_buffer(offsets), pa.py_buffer(raw * k)]
+    return pa.Array.from_buffers(kind, k, buffers)
+
+
 def _batch(trace: ControllerTrace, rows: slice, schema: pa.Schema) -> pa.RecordBatch:
     """Rows of one trace as a record batch; float columns are wrapped, not copied, when dense."""
     k = len(range(*rows.indices(trace.steps)))
-    arrays = [pa.repeat(pa.scalar(trace.controller, schema.field(0).type), k)]
-    arrays += [pa.array(values) for _, values in trace_columns(trace, rows)]
+    arrays = [_repeated(trace.controller, k, schema.field(0).type)]
+    arrays += [_column(values) for _, values in trace_columns(trace, rows)]
     return pa.RecordBatch.from_arrays(arrays, schema=schema)
 
 

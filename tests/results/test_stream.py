@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 from functools import partial
 from pathlib import Path
 
@@ -171,3 +173,16 @@ def test_streamed_replay_files_equal_the_whole_ones(tmp_path, robot) -> None:
     assert list(summary.metrics) == ["traditional", "perceptive", "recorded"]
     doc = json.loads((tmp_path / "streamed" / METRICS_FILE).read_text())
     assert doc["controllers"]["recorded"]["steps"] == result.traces[-1].steps > 211
+
+
+def test_a_simulation_does_not_import_pandas(tmp_path) -> None:
+    """pandas (~35 MB resident) is for reading results back, not for writing them."""
+    code = (
+        "import sys\n"
+        "from pathlib import Path\n"
+        "from coordtool.app.jobs import SimulateOptions, simulate_to_dir\n"
+        f"simulate_to_dir(SimulateOptions(duration_s=1.0), Path({str(tmp_path / 'o')!r}))\n"
+        "assert 'pandas' not in sys.modules, 'pandas imported'\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+    assert (tmp_path / "o" / TIMESERIES_FILE).is_file()

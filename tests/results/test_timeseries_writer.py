@@ -6,11 +6,19 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
+from coordtool.core.loop import run_controller
 from coordtool.core.trace import ControllerTrace, TraceRecorder
-from coordtool.results.timeseries_writer import timeseries_frame, write_timeseries
+from coordtool.results.schema import CONTROLLER_COLUMN, trace_columns
+from coordtool.results.timeseries_writer import (
+    timeseries_frame,
+    timeseries_schema,
+    write_timeseries,
+)
+from coordtool.scenarios import build_inputs, load_scenario
 
 
 def _trace(name: str, steps: int, n_joints: int, seed: int) -> ControllerTrace:
@@ -51,3 +59,15 @@ def test_same_table_as_the_concatenated_frames(tmp_path: Path, n_joints: int) ->
 def test_unwritable_path_raises_oserror(tmp_path: Path) -> None:
     with pytest.raises(OSError):
         write_timeseries(tmp_path / "missing" / "t.parquet", [_trace("traditional", 10, 7, 0)])
+
+
+def test_schema_is_pandas_own(robot) -> None:
+    """The schema built without pandas is the one pyarrow takes from pandas on zero rows."""
+    scenario = load_scenario("spaceball")
+    inputs = build_inputs(scenario, robot, duration_s=0.2)
+    trace = run_controller("perceptive", robot, scenario.plant, scenario.controller, inputs)
+    empty = pd.DataFrame({CONTROLLER_COLUMN: np.full(0, trace.controller)})
+    empty = empty.assign(**dict(trace_columns(trace, slice(0, 0))))
+    expected = pa.Schema.from_pandas(empty, preserve_index=False)
+    got = timeseries_schema(trace)
+    assert got.equals(expected, check_metadata=True)

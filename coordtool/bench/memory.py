@@ -1,0 +1,92 @@
+"""Bench: what writing costs of a streamed run, and an hour-long replay's time and memory."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from coordtool.core.control import DEFAULT_CONTROLLERS
+from coordtool.core.kinematics import MobileManipulator
+from coordtool.core.loop import stream_controller
+from coordtool.core.metrics import MetricsAccumulator, TimeReferenceStream
+from coordtool.core.trace import ControllerTrace
+from coordtool.results.stream import run_to_dir
+from coordtool.scenarios import build_inputs, load_scenario
+
+__all__ = ["ProcessRun", "WritingShare", "cli_process", "writing_share"]
+
+
+@dataclass(frozen=True, slots=True)
+class ProcessRun:
+    """Wall time and peak resident memory of one child process."""
+
+    wall_s: float
+    peak_rss_mib: float
+
+
+def cli_process(*args: str) -> ProcessRun:
+    """Run `coordtool ARGS` in this interpreter as its own process: its wall time and peak RSS.
+
+    Raises:
+        RuntimeError: the command failed (its stderr in the message).
+    """
+    cmd = [sys.executable, "-c", "from coordtool.app.cli import main; main()", *args]
+    start = time.perf_counter()
+    with tempfile.TemporaryFile() as err:
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - start
+        if status != 0:
+            err.seek(0)
+            raise RuntimeError(f"coordtool {' '.join(args)} failed: {err.read()!r}")
+    return ProcessRun(wall, usage.ru_maxrss / 1024.0)
+
+
+class _MetricsOnly:
+    """A TraceSink that only accumulates the metrics (what a run costs without its files)."""
+
+    def __init__(self, accumulator: MetricsAccumulator) -> None:
+        self.accumulator = accumulator
+
+    def write(self, block: ControllerTrace) -> None:
+        self.accumulator.add(block)
+
+
+@dataclass(frozen=True, slots=True)
+class WritingShare:
+    """A streamed run with its files against the same run computing its metrics only.
+
+    Attributes:
+        session_s: the session; with_files_s: run_to_dir (the three files written);
+        metrics_only_s: the same controllers streamed into metrics-only sinks.
+        share: (with_files_s - metrics_only_s) / with_files_s, writing's part of the run.
+    """
+
+    session_s: float
+    with_files_s: float
+    metrics_only_s: float
+    share: float
+
+
+def writing_share(robot: MobileManipulator, session_s: float, out_dir: Path) -> WritingShare:
+    """Writing's share of a streamed spaceball run, the two runs side by side in this process."""
+    scenario = load_scenario("spaceball")
+    inputs = build_inputs(scenario, robot, duration_s=session_s)
+    plant, control = scenario.plant, scenario.controller
+    start = time.perf_counter()
+    for name in DEFAULT_CONTROLLERS:
+        acc = MetricsAccumulator(
+            inputs.window_s, TimeReferenceStream(robot, control, inputs), robot
+        )
+        run = stream_controller(name, robot, plant, control, inputs, _MetricsOnly(acc))
+        acc.result(run.tail_s)
+    bare = time.perf_counter() - start
+    start = time.perf_counter()
+    run_to_dir(robot, plant, control, inputs, out_dir)
+    full = time.perf_counter() - start
+    return WritingShare(session_s, full, bare, (full - bare) / full)
