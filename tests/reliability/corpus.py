@@ -430,10 +430,18 @@ def run_case(case: Case, timeout_s: float = TIMEOUT_S) -> Outcome:
     return Outcome(case, "lines", status, " | ".join(lines)[:300])
 
 
-def run_corpus(size: int, seed: int, timeout_s: float = TIMEOUT_S) -> Iterator[Outcome]:
-    """Build and run a corpus in a temporary folder; yields each outcome."""
+def run_corpus(
+    size: int, seed: int, timeout_s: float = TIMEOUT_S, start: int = 0
+) -> Iterator[Outcome]:
+    """Build and run a corpus in a temporary folder; yields each outcome from case start.
+
+    Each case's index and name go to stderr before it runs, so that a crash of the
+    interpreter itself (a segfault) names its case; ``--start`` resumes after it.
+    """
     with tempfile.TemporaryDirectory(prefix="coordtool-corpus-") as tmp:
-        for case in make_cases(Path(tmp), size, seed):
+        cases = make_cases(Path(tmp), size, seed)
+        for index, case in enumerate(cases[start:], start):
+            print(f"case {index} {case.name}", file=sys.stderr, flush=True)
             yield run_case(case, timeout_s)
 
 
@@ -443,11 +451,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--size", type=int, default=1500)
     parser.add_argument("--seed", type=int, default=15)
     parser.add_argument("--timeout", type=float, default=TIMEOUT_S)
+    parser.add_argument("--start", type=int, default=0, help="resume at this case")
     ns = parser.parse_args(argv)
     kinds: Counter[str] = Counter()
     started = time.monotonic()
     failures: list[Outcome] = []
-    for outcome in run_corpus(ns.size, ns.seed, ns.timeout):
+    for outcome in run_corpus(ns.size, ns.seed, ns.timeout, ns.start):
         kinds[outcome.kind] += 1
         if outcome.kind != "ok":
             failures.append(outcome)
