@@ -93,14 +93,17 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         raise BadConfigError(f"{where}: rate_hz = {rate}: expected a positive number")
     seed = integer(data.get("seed", 0), f"{where} seed")
 
-    commands_table = dict(data.get("commands", {}))
+    commands = data.get("commands", {})
+    if not isinstance(commands, dict):
+        raise BadConfigError(f"{where}: commands = {commands!r:.60}: expected a table [commands]")
+    commands_table = dict(commands)
     kind = commands_table.pop("kind", None)
-    if kind not in GENERATORS:
+    if not isinstance(kind, str) or kind not in GENERATORS:
         raise BadConfigError(
             f"{where} [commands] kind = {kind!r}: expected one of {', '.join(GENERATORS)}"
         )
     spec_cls = GENERATORS[kind][0]
-    commands: ConstantCommands | SpaceballCommands = settings_from_table(
+    generator: ConstantCommands | SpaceballCommands = settings_from_table(
         spec_cls, commands_table, f"{where} [commands]"
     )
 
@@ -118,7 +121,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         seed=seed,
         rate_hz=rate,
         tail_max_s=tail,
-        commands=commands,
+        commands=generator,
         events=events,
         initial_base=initial.base,
         initial_q=initial.q,

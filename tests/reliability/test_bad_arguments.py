@@ -148,3 +148,23 @@ def test_a_deeply_nested_metrics_file_is_one_line(
         )
     result = run_cli("report", run, "--html", tmp_path / "r.html", in_process=True)
     assert_one_line_error(result, str(run / "metrics.json"), "nested")
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ("[commands]\nkind = {}\n", "kind = {}"),
+        ('commands = "spaceball"\n', "expected a table [commands]"),
+        ('duration_s = "15"\n[commands]\nkind = "spaceball"\n', "duration_s"),
+        ('duration_s = 1e9\n[commands]\nkind = "spaceball"\n', "at most 3600"),
+    ],
+)
+def test_a_scenario_toml_of_the_wrong_types_is_one_line(
+    tmp_path: Path, text: str, fragment: str
+) -> None:
+    (tmp_path / "s.toml").write_text(f'name = "mine"\n{text}')
+    result = run_cli(
+        "simulate", "--scenario", tmp_path / "s.toml", "--out", tmp_path / "o", in_process=True
+    )
+    assert_one_line_error(result, str(tmp_path / "s.toml"), fragment)
+    assert not (tmp_path / "o").exists()
