@@ -11,6 +11,7 @@ from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from coordtool.app.flags import ROLE_FLAGS
 from coordtool.atomic import FolderBusyError, folder_lock
 from coordtool.core.commands import BlockEvent, BlockTarget
 from coordtool.core.control import DEFAULT_CONTROLLERS
@@ -292,6 +293,7 @@ def _replay(
         time_source=options.time_source,
         joint_map=options.joint_map,
         base_from=options.base_from,
+        labels=ROLE_FLAGS,
     )
     plant, control = PlantSettings(), ControllerSettings()
     recording = read_recording(log_path, read)

@@ -284,7 +284,9 @@ def _describe_scan(path: Path, scan: McapScan, options: ReadOptions) -> LogSumma
     end_ns = max((t.last_ns for t in scan.topics if t.last_ns is not None), default=0)
     infos = [TopicInfo(t.name, t.msgtype, t.count) for t in scan.topics]
     types = {Role.BASE: BASE_TYPES[options.base_from]}
-    choices = [select_topic(r, infos, options.override(r), types.get(r)) for r in Role]
+    choices = [
+        select_topic(r, infos, options.override(r), types.get(r), options.label(r)) for r in Role
+    ]
     spans = {
         t.name: (t.first_ns, t.last_ns)
         for t in scan.topics

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 from coordtool.logs.source import LogSource
-from coordtool.logs.topics import JOINT_STATE, ROLE_FLAGS, Role, TopicChoice
+from coordtool.logs.topics import JOINT_STATE, ROLE_OPTIONS, Role, TopicChoice
 
 __all__ = ["split_joint_topics"]
 
@@ -23,12 +23,13 @@ def split_joint_topics(
     arm: Sequence[str],
     wheels: Sequence[str],
     renames: Mapping[str, str],
+    labels: Mapping[Role, str] = ROLE_OPTIONS,
 ) -> dict[Role, TopicChoice]:
     """Choose the arm's and the wheels' JointState topics by the names they carry.
 
     With several JointState topics, the topic whose first message names every arm joint
-    holds the arm (unless --joints-topic chose it); when it lacks the wheels, a topic
-    naming both wheels holds them (Role.WHEELS, unless --wheels-topic chose it). Two
+    holds the arm (unless the joints topic was chosen); when it lacks the wheels, a topic
+    naming both wheels holds them (Role.WHEELS, unless the wheels topic was chosen). Two
     topics naming all the arm joints (or both wheels) are ambiguous unless one is the
     usual choice.
 
@@ -37,6 +38,7 @@ def split_joint_topics(
         choices: the choice of every role; JOINTS and WHEELS are replaced.
         arm, wheels: the robot's arm and wheel joints (URDF names).
         renames: the joint map, log name -> URDF name.
+        labels: what chooses each role's topic, as messages name it.
     """
     out = dict(choices)
     joints = choices[Role.JOINTS]
@@ -63,7 +65,7 @@ def split_joint_topics(
         elif len(fit) > 1:
             reason = (
                 f"several topics name all the {role.value}: {', '.join(fit)}; "
-                f"choose one with {ROLE_FLAGS[role]}"
+                f"choose one with {labels[role]}"
             )
             out[role] = TopicChoice(role, None, None, tuple(fit), reason)
     return out

@@ -35,7 +35,7 @@ from coordtool.logs.timing import TopicTime, align_clocks, clock_offset_ns, deci
 from coordtool.logs.topics import (
     BASE_TYPES,
     JOINT_STATE,
-    ROLE_FLAGS,
+    ROLE_OPTIONS,
     ROLE_TYPES,
     BaseFrom,
     Role,
@@ -85,6 +85,8 @@ class ReadOptions:
         base_frame: child frame of the base in /tf, used when there is no odometry.
         joint_map: (log name, URDF name) pairs for a log whose joints are named otherwise.
         base_from: odometry, /tf or the wheel joints; AUTO takes the first the log has.
+        labels: (role, text) pairs: how messages name what chooses a role's topic, where
+            not by its field (ROLE_OPTIONS), e.g. the command line's flags.
     """
 
     arm_joint_names: tuple[str, ...] = DEFAULT_ARM_JOINTS
@@ -99,6 +101,7 @@ class ReadOptions:
     base_frame: str = "base_link"
     joint_map: tuple[tuple[str, str], ...] = ()
     base_from: BaseFrom = BaseFrom.AUTO
+    labels: tuple[tuple[Role, str], ...] = ()
 
     def __post_init__(self) -> None:
         known = (*self.arm_joint_names, *self.wheel_joint_names)
@@ -137,6 +140,10 @@ class ReadOptions:
             **overrides,  # type: ignore[arg-type]
         )
 
+    def label(self, role: Role) -> str:
+        """How messages name what chooses the topic of a role (labels, else its field)."""
+        return dict(self.labels).get(role, ROLE_OPTIONS[role])
+
     def override(self, role: Role) -> str | None:
         """The user's topic for a role, if any."""
         return {
@@ -161,21 +168,24 @@ def choose_topics(log: LogSource, options: ReadOptions) -> dict[Role, TopicChoic
     """The topic choice of every role (ambiguous or empty choices included)."""
     types = {Role.BASE: BASE_TYPES[options.base_from]}
     choices = {
-        role: select_topic(role, log.topics, options.override(role), types.get(role))
+        role: select_topic(
+            role, log.topics, options.override(role), types.get(role), options.label(role)
+        )
         for role in Role
     }
+    labels = {role: options.label(role) for role in Role}
     return split_joint_topics(
-        log, choices, options.arm_joint_names, options.wheel_joint_names, options.renames
+        log, choices, options.arm_joint_names, options.wheel_joint_names, options.renames, labels
     )
 
 
-def _no_commands(source: Path, choice: TopicChoice) -> MissingTopicError:
+def _no_commands(source: Path, choice: TopicChoice, label: str) -> MissingTopicError:
     if choice.ambiguous:
         return MissingTopicError(f"{source}: commands: {choice.reason}")
     types = ", ".join(ROLE_TYPES[Role.COMMANDS])
     return MissingTopicError(
         f"{source}: no spaceball topic (no {types}); expected the operator's commands, "
-        f"usually on /spacenav/twist (choose another with {ROLE_FLAGS[Role.COMMANDS]})"
+        f"usually on /spacenav/twist (choose another with {label})"
     )
 
 
@@ -317,7 +327,7 @@ def read_recording(path: str | Path, options: ReadOptions | None = None) -> Reco
             raise BadLogError(f"{log.path}: the log holds no messages; expected a recording")
         choices = choose_topics(log, options)
         if choices[Role.COMMANDS].topic is None:
-            raise _no_commands(log.path, choices[Role.COMMANDS])
+            raise _no_commands(log.path, choices[Role.COMMANDS], options.label(Role.COMMANDS))
         for role in (Role.JOINTS, Role.WHEELS, Role.BASE):
             if choices[role].ambiguous:
                 choices[role].require(log.path)

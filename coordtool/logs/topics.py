@@ -14,7 +14,7 @@ from coordtool.logs.source import TopicInfo
 
 __all__ = [
     "BASE_TYPES",
-    "ROLE_FLAGS",
+    "ROLE_OPTIONS",
     "ROLE_TYPES",
     "BaseFrom",
     "Role",
@@ -70,13 +70,14 @@ BASE_TYPES: dict[BaseFrom, tuple[str, ...]] = {
     BaseFrom.WHEELS: (),
 }
 
-# The command-line flag that chooses the topic of a role.
-ROLE_FLAGS: dict[Role, str] = {
-    Role.COMMANDS: "--twist-topic",
-    Role.JOINTS: "--joints-topic",
-    Role.WHEELS: "--wheels-topic",
-    Role.BASE: "--odom-topic",
-    Role.EE_POSE: "--ee-pose-topic",
+# The ReadOptions field that chooses the topic of a role: how messages name that choice
+# unless the caller names it otherwise (the CLI names its flags, app/options.py).
+ROLE_OPTIONS: dict[Role, str] = {
+    Role.COMMANDS: "twist_topic",
+    Role.JOINTS: "joints_topic",
+    Role.WHEELS: "wheels_topic",
+    Role.BASE: "odom_topic",
+    Role.EE_POSE: "ee_pose_topic",
 }
 
 # Usual names, most usual first. coordtool's own logs hold one namespace per controller;
@@ -178,6 +179,7 @@ def select_topic(
     topics: Sequence[TopicInfo],
     override: str | None = None,
     types: tuple[str, ...] | None = None,
+    label: str | None = None,
 ) -> TopicChoice:
     """Choose the topic for a role by message type and usual names.
 
@@ -186,12 +188,13 @@ def select_topic(
         topics: every topic of the log.
         override: a topic the user chose; it must exist and have a fitting type.
         types: the fitting types, a subset of ROLE_TYPES[role] (all of them when None).
+        label: what chooses the topic, as messages name it (ROLE_OPTIONS[role] if None).
 
     Raises:
         MissingTopicError: the override does not exist or has the wrong type.
     """
     types = ROLE_TYPES[role] if types is None else types
-    flag = ROLE_FLAGS[role]
+    flag = ROLE_OPTIONS[role] if label is None else label
     wanted = ", ".join(types)
     if override is not None:
         found = next((t for t in topics if t.name == override), None)

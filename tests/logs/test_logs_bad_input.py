@@ -189,6 +189,6 @@ def test_no_spaceball_topic(tmp_path: Path) -> None:
 def test_ambiguous_topics_list_candidates_and_flag() -> None:
     with pytest.raises(
         MissingTopicError,
-        match=r"/turtle1/cmd_vel, /turtle2/cmd_vel; choose one with --twist-topic",
+        match=r"/turtle1/cmd_vel, /turtle2/cmd_vel; choose one with twist_topic",
     ):
         read_recording(THIRD_PARTY / "example.bag")

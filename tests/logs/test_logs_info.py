@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from coordtool.app.flags import ROLE_FLAGS
 from coordtool.logs import LogFormat, ReadOptions, Role
 from coordtool.logs.info import describe_log
 from tests.support.cli import run_cli
@@ -36,7 +37,9 @@ def test_own_log_is_ready_for_replay(run_log: Path) -> None:
 def test_override_is_reported(run_log: Path) -> None:
     summary = describe_log(run_log, ReadOptions(joints_topic="/traditional/joint_states"))
     assert summary.choice(Role.JOINTS).topic == "/traditional/joint_states"
-    assert "--joints-topic" in summary.choice(Role.JOINTS).reason
+    assert summary.choice(Role.JOINTS).reason == "chosen with joints_topic"  # the field
+    flags = ReadOptions(joints_topic="/traditional/joint_states", labels=ROLE_FLAGS)
+    assert describe_log(run_log, flags).choice(Role.JOINTS).reason == "chosen with --joints-topic"
 
 
 def test_joint_names_of_another_robot_are_missing(tmp_path: Path) -> None:
@@ -52,9 +55,7 @@ def test_joint_names_of_another_robot_are_missing(tmp_path: Path) -> None:
 def test_ambiguous_commands_name_the_flag() -> None:
     summary = describe_log(THIRD_PARTY / "example.bag")
     reason = summary.choice(Role.COMMANDS).reason
-    assert (
-        "/turtle1/cmd_vel" in reason and "/turtle2/cmd_vel" in reason and "--twist-topic" in reason
-    )
+    assert "/turtle1/cmd_vel" in reason and "/turtle2/cmd_vel" in reason and "twist_topic" in reason
     assert any("base_link" in m and "turtle1" in m for m in summary.missing)
 
 

@@ -202,5 +202,5 @@ def test_split_topics_by_flag(logs, robot):
         wheels_topic="/arm_controller/joint_states",
     )
     assert read_recording(path, both).wheels is None  # the wheels are not where it says
-    with pytest.raises(MissingTopicError, match="--wheels-topic /nowhere: no such topic"):
+    with pytest.raises(MissingTopicError, match="wheels_topic /nowhere: no such topic"):
         read_recording(path, ReadOptions.for_robot(robot, wheels_topic="/nowhere"))

@@ -1,0 +1,16 @@
+"""The command line's flags for choices the lower layers name by their options' fields."""
+
+from __future__ import annotations
+
+from coordtool.logs.topics import Role
+
+__all__ = ["ROLE_FLAGS"]
+
+ROLE_FLAGS: tuple[tuple[Role, str], ...] = (
+    (Role.COMMANDS, "--twist-topic"),
+    (Role.JOINTS, "--joints-topic"),
+    (Role.WHEELS, "--wheels-topic"),
+    (Role.BASE, "--odom-topic"),
+)
+"""The flag that chooses each role's topic (logs.ReadOptions.labels), for info and replay:
+the log readers' messages name it where a library caller sees the field (joints_topic)."""
