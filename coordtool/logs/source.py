@@ -220,8 +220,9 @@ class LogSource(AbstractContextManager["LogSource"]):
 
     @property
     def message_count(self) -> int:
-        """Number of messages in the log, from its index."""
-        return int(self._reader.message_count)
+        """Number of messages in the log, from its index: a hint (a count that is no
+        integer, as in a damaged metadata.yaml, counts as 0)."""
+        return sum(t.count for t in self.topics)
 
     @property
     def time_range_ns(self) -> tuple[int, int]:

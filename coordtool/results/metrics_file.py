@@ -40,6 +40,9 @@ __all__ = ["metrics_document", "read_metrics", "write_metrics"]
 
 K, R, E = MetricsKey, RobotKey, EventKey
 
+# No metric or setting coordtool writes comes near this; beyond it a value is damage (and
+# would break the report's axes)
+_MAX_MAGNITUDE = 1e12
 _METRIC_FLOATS = tuple(name for name in METRIC_NAMES if name != "steps")
 _SETTINGS_GROUPS = (
     (K.ROBOT, "Robot"),
@@ -152,6 +155,10 @@ class _Fields:
             return math.nan
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.error(self._key(key), "a number", value)
+        if not abs(value) <= _MAX_MAGNITUDE:  # also NaN and Infinity, which json reads
+            raise self.error(
+                self._key(key), f"a finite number of at most {_MAX_MAGNITUDE:g}", value
+            )
         return float(value)
 
     def integer(self, key: str, optional: bool = False) -> int | None:
@@ -165,9 +172,10 @@ class _Fields:
     def numbers(self, key: str) -> tuple[float, ...]:
         value = self.raw(key)
         if not isinstance(value, list) or not all(
-            isinstance(v, int | float) and not isinstance(v, bool) for v in value
+            isinstance(v, int | float) and not isinstance(v, bool) and abs(v) <= _MAX_MAGNITUDE
+            for v in value
         ):
-            raise self.error(self._key(key), "a list of numbers", value)
+            raise self.error(self._key(key), "a list of finite numbers", value)
         return tuple(float(v) for v in value)
 
     def items(self, key: str) -> list[object]:

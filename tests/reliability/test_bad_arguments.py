@@ -168,3 +168,19 @@ def test_a_scenario_toml_of_the_wrong_types_is_one_line(
     )
     assert_one_line_error(result, str(tmp_path / "s.toml"), fragment)
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("value", ["1e308", "Infinity", "NaN", "-1e300"])
+def test_an_absurd_number_in_metrics_json_is_one_line(
+    tmp_path: Path, result_dir: Path, value: str
+) -> None:
+    run = tmp_path / "run"
+    shutil.copytree(result_dir, run)
+    text = (run / "metrics.json").read_text()
+    doc = json.loads(text)
+    old = json.dumps(doc["robot"]["wheel_speed_limit_rad_s"])
+    text = text.replace(f'"wheel_speed_limit_rad_s": {old}', f'"wheel_speed_limit_rad_s": {value}')
+    (run / "metrics.json").write_text(text)
+    result = run_cli("report", run, "--html", tmp_path / "r.html", in_process=True)
+    assert_one_line_error(result, "wheel_speed_limit_rad_s", "finite number")
+    assert not (tmp_path / "r.html").exists()

@@ -333,3 +333,15 @@ def test_a_corrupt_db3_is_one_line(tmp_path: Path, msgs: list) -> None:
     db3.write_bytes(bytes(data))
     for command in (("info", bag), ("replay", bag, "--out", tmp_path / "o")):
         assert_one_line_error(run_cli(*command, in_process=True), str(bag))
+
+
+@pytest.mark.parametrize("count", ["~", "-5", "abc"])
+def test_a_count_that_is_no_number_in_metadata_yaml(tmp_path: Path, msgs: list, count: str) -> None:
+    bag = write_bag(tmp_path / "bag", msgs, StoragePlugin.MCAP)
+    meta = bag / "metadata.yaml"
+    meta.write_text(re.sub(r"message_count: \d+", f"message_count: {count}", meta.read_text()))
+    result = run_cli("info", bag, in_process=True)
+    if result.returncode == 0:  # described from the messages themselves
+        assert f"{len(msgs)} messages" in result.stdout
+    else:
+        assert_one_line_error(result, str(bag))
