@@ -53,7 +53,7 @@ class LimitGuard:
             return u_arm
         top = _DAMPER_RATE * (self._stop_hi - q)
         bottom = _DAMPER_RATE * (self._stop_lo - q)
-        if np.all(u_arm <= top) and np.all(u_arm >= bottom):
+        if (u_arm <= top).all() and (u_arm >= bottom).all():  # the methods: no numpy wrapper
             return u_arm
         return np.clip(u_arm, bottom, top)
 
