@@ -214,7 +214,7 @@ def _print_table(r: dict) -> None:
     )
     w = r["writing_share"]
     table.add_row(
-        f"writing's share of a {w['session_s']:.0f} s run",
+        f"writing's share of a {w['session_s']:.0f} s run (CPU)",
         f"{100 * w['share']:.0f} % ({w['with_files_s']:.1f} s vs {w['metrics_only_s']:.1f} s)",
     )
     rp = r["replay_long"]

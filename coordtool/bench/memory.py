@@ -61,6 +61,9 @@ class _MetricsOnly:
 class WritingShare:
     """A streamed run with its files against the same run computing its metrics only.
 
+    Both are CPU times of this process (its threads included: zstd compresses in threads),
+    which other processes on the machine change far less than wall time.
+
     Attributes:
         session_s: the session; with_files_s: run_to_dir (the three files written);
         metrics_only_s: the same controllers streamed into metrics-only sinks.
@@ -78,15 +81,15 @@ def writing_share(robot: MobileManipulator, session_s: float, out_dir: Path) -> 
     scenario = load_scenario("spaceball")
     inputs = build_inputs(scenario, robot, duration_s=session_s)
     plant, control = scenario.plant, scenario.controller
-    start = time.perf_counter()
+    start = time.process_time()
     for name in DEFAULT_CONTROLLERS:
         acc = MetricsAccumulator(
             inputs.window_s, TimeReferenceStream(robot, control, inputs), robot
         )
         run = stream_controller(name, robot, plant, control, inputs, _MetricsOnly(acc))
         acc.result(run.tail_s)
-    bare = time.perf_counter() - start
-    start = time.perf_counter()
+    bare = time.process_time() - start
+    start = time.process_time()
     run_to_dir(robot, plant, control, inputs, out_dir)
-    full = time.perf_counter() - start
+    full = time.process_time() - start
     return WritingShare(session_s, full, bare, (full - bare) / full)
