@@ -9,11 +9,13 @@ from pathlib import Path
 
 from coordtool.atomic import write_atomic
 from coordtool.errors import BadConfigError, CoordtoolError
+from coordtool.settings.tables import read_toml
 from coordtool.sweep.engine import ClusterOptions, RunProgress, open_client, run_specs
 from coordtool.sweep.expand import MAX_RUNS, expand
-from coordtool.sweep.parse import load_plan
+from coordtool.sweep.parse import load_plan, plan_controllers
 from coordtool.sweep.plans import plan_file
 from coordtool.sweep.resolve import check_plan
+from coordtool.sweep.spec import SweepPlan
 from coordtool.sweep.store import SWEEP_FILE, SweepStore, finished_run_ids, has_sweep_rows
 from coordtool.sweep.workers import prepare_workers
 
@@ -70,6 +72,32 @@ def _copy_plan(plan: Path, out_dir: Path) -> None:
         raise CoordtoolError(f"{out_dir}: cannot write {PLAN_COPY} ({err})") from err
 
 
+def _check_same_controllers(plan: SweepPlan, out_dir: Path) -> None:
+    """Refuse to resume a sweep whose rows are of other controllers than the plan's.
+
+    Run ids do not cover the controllers (the ids of earlier sweeps stay valid), so a run
+    finished with other controllers would be skipped and its rows mixed with the new ones.
+    The controllers of the rows are those of the plan copy written beside them. Compared
+    as sets of names as written (the order of the rows does not depend on theirs).
+
+    Raises:
+        BadConfigError: they differ, or the directory holds rows but no plan copy.
+    """
+    copy = out_dir / PLAN_COPY
+    if not copy.is_file():
+        raise BadConfigError(
+            f"--resume {out_dir}: holds sweep rows but no {PLAN_COPY}; expected it beside "
+            "them (it names the rows' controllers): choose another --out"
+        )
+    stored = plan_controllers(read_toml(copy), str(copy))
+    if set(stored) != set(plan.controllers):
+        raise BadConfigError(
+            f"--resume {out_dir}: its runs are of controllers {', '.join(stored)} ({copy}), "
+            f"{plan.path} names {', '.join(plan.controllers)}; expected the same controllers "
+            "(run ids do not cover them): choose another --out"
+        )
+
+
 def sweep_to_dir(
     options: SweepOptions,
     on_total: Callable[[int], None] | None = None,
@@ -83,8 +111,9 @@ def sweep_to_dir(
         on_run: told after each finished run.
 
     Raises:
-        BadConfigError: the plan is invalid (nothing is started or written), or out_dir
-            already holds a sweep and ``resume`` is off.
+        BadConfigError: the plan is invalid (nothing is started or written), out_dir
+            already holds a sweep and ``resume`` is off, or ``resume`` is on and its rows
+            are of other controllers than the plan's (nothing is run or written).
     """
     plan_path = plan_file(options.plan)
     plan = load_plan(plan_path)
@@ -100,6 +129,8 @@ def sweep_to_dir(
         raise BadConfigError(
             f"--out {out_dir}: holds rows of an unfinished sweep; pass --resume to continue it"
         )
+    if options.resume and has_sweep_rows(out_dir):
+        _check_same_controllers(plan, out_dir)
     done = finished_run_ids(out_dir) if options.resume else frozenset()
     todo = tuple(spec for spec in specs if spec.run_id not in done)
     # Connect (or start the local cluster) before touching out_dir: a scheduler that cannot

@@ -25,7 +25,7 @@ from coordtool.sweep.spec import (
     Uniform,
 )
 
-__all__ = ["load_plan", "parse_plan"]
+__all__ = ["load_plan", "parse_plan", "plan_controllers"]
 
 _TOP_KEYS = ("scenario", "logs", "robot", "block_target", "controllers", "fixed", "grid",
              "random")  # fmt: skip
@@ -65,9 +65,8 @@ def parse_plan(data: Mapping[str, object], path: Path) -> SweepPlan:
             f"{where}: block_target = {target_text!r}: expected 'base' or 'arm'"
         ) from err
 
-    controllers = DEFAULT_CONTROLLERS
+    controllers = plan_controllers(data, where)
     if "controllers" in data:
-        controllers = _names(data["controllers"], f"{where}: controllers")
         resolve_controllers(controllers, f"{where}: controllers")  # each worker resolves again
     fixed_table = _table(data, "fixed", where)
     grid_table = _table(data, "grid", where)
@@ -105,6 +104,19 @@ def parse_plan(data: Mapping[str, object], path: Path) -> SweepPlan:
         )
     return SweepPlan(where, sources, robot_path, block_target, fixed, grid, draws, draw_seed,
                      random, controllers)  # fmt: skip
+
+
+def plan_controllers(data: Mapping[str, object], where: str) -> tuple[str, ...]:
+    """The ``controllers`` of a SWEEP.toml's content, as named (the default when absent).
+
+    Only checks they are names (``parse_plan`` also resolves them).
+
+    Raises:
+        BadConfigError: not a name or a non-empty list of names, naming ``where``.
+    """
+    if "controllers" not in data:
+        return DEFAULT_CONTROLLERS
+    return _names(data["controllers"], f"{where}: controllers")
 
 
 def _unknown(where: str, key: str, known: tuple[str, ...] | list[str], what: str) -> str:

@@ -26,6 +26,7 @@ from coordtool.sweep import (
 from coordtool.sweep.batch import plan_batches
 from coordtool.sweep.engine import local_cluster
 from coordtool.sweep.store import PARTS_DIR
+from tests.support.cli import assert_one_line_error, run_cli
 from tests.sweep.sweep_helpers import (
     SMALL_PLAN,
     WorkerKiller,
@@ -96,6 +97,62 @@ def test_resume_skips_done_runs(
     third = sweep_to_dir(SweepOptions(full, out, options, resume=True))
     assert (third.skipped, third.ran, third.failed) == (8, 8, 8)
     assert len(read_sweep_table(out)) == len(after)
+
+
+CONTROLLERS_PLAN = """scenario = "straight-line"
+{controllers}
+[fixed]
+duration_s = 1.0
+rate_hz = 50.0
+[grid]
+seed = [0, 1]
+"""
+
+
+def test_resume_with_other_controllers_is_refused(write_plan: Callable[..., Path], tmp_path: Path):
+    """Run ids do not cover the controllers: a resume with others would skip the finished
+    runs and mix their rows with the new controllers'. It is one error line naming both
+    lists, and nothing in the directory changes; the same set (in another order, or as the
+    default written out) resumes."""
+    first = write_plan(CONTROLLERS_PLAN.format(controllers=""), "first.toml")
+    only = write_plan(CONTROLLERS_PLAN.format(controllers='controllers = ["traditional"]'),
+                      "only.toml")  # fmt: skip
+    same = write_plan(CONTROLLERS_PLAN.format(
+        controllers='controllers = ["perceptive", "traditional"]'), "same.toml")  # fmt: skip
+    out = tmp_path / "out"
+    done = run_cli("sweep", first, "--out", out, "--workers", "1")
+    assert done.returncode == 0, done.stderr
+    before = read_sweep_table(out).to_pandas()
+    assert len(before) == 4 and set(before["controller"]) == {"traditional", "perceptive"}
+    copy = out / "sweep.toml"
+    line = assert_one_line_error(run_cli("sweep", only, "--out", out, "--workers", "1",
+                                         "--resume"))  # fmt: skip
+    assert line == (
+        f"error: --resume {out}: its runs are of controllers traditional, perceptive "
+        f"({copy}), {only} names traditional; expected the same controllers (run ids do "
+        "not cover them): choose another --out"
+    )
+    pd.testing.assert_frame_equal(read_sweep_table(out).to_pandas(), before, check_exact=True)
+    assert copy.read_text() == first.read_text() and not (out / PARTS_DIR).exists()
+    # The other way round: a sweep of one controller, resumed with the default two.
+    narrow = tmp_path / "narrow"
+    assert run_cli("sweep", only, "--out", narrow, "--workers", "1").returncode == 0
+    assert set(read_sweep_table(narrow).column("controller").to_pylist()) == {"traditional"}
+    line = assert_one_line_error(run_cli("sweep", first, "--out", narrow, "--workers", "1",
+                                         "--resume"))  # fmt: skip
+    assert "controllers traditional (" in line and f"{first} names traditional, perceptive" in line
+    # The same controllers resume: every run is already done.
+    again = sweep_to_dir(SweepOptions(same, out, ClusterOptions(workers=1), resume=True))
+    assert (again.runs, again.skipped, again.ran) == (2, 2, 0)
+    pd.testing.assert_frame_equal(read_sweep_table(out).to_pandas(), before, check_exact=True)
+    # Rows without the plan copy beside them: which controllers they are of is unknown.
+    copy.unlink()
+    line = assert_one_line_error(run_cli("sweep", first, "--out", out, "--workers", "1",
+                                         "--resume"))  # fmt: skip
+    assert line == (
+        f"error: --resume {out}: holds sweep rows but no sweep.toml; expected it beside them "
+        "(it names the rows' controllers): choose another --out"
+    )
 
 
 def test_interrupt_keeps_finished_rows(
