@@ -9,7 +9,9 @@ import numpy as np
 
 from coordtool.errors import BadConfigError
 
-__all__ = ["BlockEvent", "BlockTarget", "CommandStream", "InitialState"]
+__all__ = ["MAX_COMMAND", "BlockEvent", "BlockTarget", "CommandStream", "InitialState"]
+
+MAX_COMMAND = 1e3  # largest twist component an operator's command may have [m/s, rad/s]
 
 
 @dataclass(frozen=True, slots=True)
@@ -36,6 +38,14 @@ class CommandStream:
             )
         if not (np.all(np.isfinite(self.t_s)) and np.all(np.isfinite(self.twist))):
             raise BadConfigError("commands: times and twists must be finite")
+        big = np.flatnonzero(np.abs(self.twist).max(axis=1) > MAX_COMMAND)
+        if big.size:  # absurd, and beyond what the closed loop's arithmetic is safe with
+            i = int(big[0])
+            raise BadConfigError(
+                f"commands: the twist at t = {self.t_s[i]:.3f} s reaches "
+                f"{np.abs(self.twist[i]).max():.3g}; expected at most {MAX_COMMAND:g} "
+                "(m/s, rad/s)"
+            )
         if np.any(np.diff(self.t_s) <= 0) or not self.t_end_s > self.t_s[-1]:
             raise BadConfigError("commands: times must increase and end before t_end_s")
 

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from coordtool.core.commands import BlockEvent, BlockTarget, InitialState
+from coordtool.core.commands import BlockEvent, BlockTarget, CommandStream, InitialState
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import SimInputs
 from coordtool.core.run_limits import check_run_size
@@ -146,6 +146,13 @@ def _event(table: Any, where: str) -> BlockEvent:
     )
 
 
+def _commands(scenario: Scenario, duration_s: float, rate_hz: float, seed: int) -> CommandStream:
+    try:
+        return generate(scenario.commands, duration_s, rate_hz, seed)
+    except BadConfigError as err:  # name the file: the stream knows no source
+        raise BadConfigError(f"{scenario.source} [commands]: {err}") from err
+
+
 def build_inputs(
     scenario: Scenario,
     robot: MobileManipulator,
@@ -176,7 +183,7 @@ def build_inputs(
     return SimInputs(
         scenario=scenario.name,
         source=str(scenario.source),
-        commands=generate(scenario.commands, duration, rate, seed),
+        commands=_commands(scenario, duration, rate, seed),
         initial=InitialState(np.asarray(scenario.initial_base, float), q.astype(float)),
         events=scenario.events if events is None else events,
         rate_hz=rate,

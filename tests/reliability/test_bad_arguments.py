@@ -184,3 +184,17 @@ def test_an_absurd_number_in_metrics_json_is_one_line(
     result = run_cli("report", run, "--html", tmp_path / "r.html", in_process=True)
     assert_one_line_error(result, "wheel_speed_limit_rad_s", "finite number")
     assert not (tmp_path / "r.html").exists()
+
+
+def test_absurd_commands_are_refused_before_the_closed_loop(tmp_path: Path) -> None:
+    # a constant twist of 1e300 m/s crashed the interpreter inside the compiled loop
+    (tmp_path / "s.toml").write_text(
+        'name = "fast"\nduration_s = 2.0\n[commands]\nkind = "constant"\n'
+        "twist = [1e300, 0.0, 0.0, 0.0, 0.0, 0.0]\n"
+    )
+    result = run_cli("simulate", "--scenario", tmp_path / "s.toml", "--out", tmp_path / "o")
+    assert_one_line_error(result, str(tmp_path / "s.toml"), "1e+300", "at most 1000")
+    log = Path(__file__).parents[2] / "sample_logs" / "spaceball.mcap"
+    result = run_cli("replay", log, "--scale", "1e300", "--out", tmp_path / "o", in_process=True)
+    assert_one_line_error(result, "commands", "at most 1000")
+    assert list(tmp_path.iterdir()) == [tmp_path / "s.toml"]
