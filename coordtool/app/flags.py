@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from coordtool.logs.topics import Role
 
-__all__ = ["ROLE_FLAGS"]
+__all__ = ["OPTION_FLAGS", "ROLE_FLAGS"]
 
 ROLE_FLAGS: tuple[tuple[Role, str], ...] = (
     (Role.COMMANDS, "--twist-topic"),
@@ -14,3 +14,10 @@ ROLE_FLAGS: tuple[tuple[Role, str], ...] = (
 )
 """The flag that chooses each role's topic (logs.ReadOptions.labels), for info and replay:
 the log readers' messages name it where a library caller sees the field (joints_topic)."""
+
+OPTION_FLAGS: tuple[tuple[str, str], ...] = (
+    ("time_source", "--time"),
+    ("base_from", "--base-from"),
+)
+"""The flag of each ReadOptions field the log readers name in messages
+(logs.ReadOptions.option_labels): "chosen with --time log", "--base-from wheels"."""

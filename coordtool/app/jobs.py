@@ -11,7 +11,7 @@ from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from coordtool.app.flags import ROLE_FLAGS
+from coordtool.app.flags import OPTION_FLAGS, ROLE_FLAGS
 from coordtool.atomic import FolderBusyError, folder_lock
 from coordtool.core.commands import BlockEvent, BlockTarget
 from coordtool.core.control import DEFAULT_CONTROLLERS
@@ -294,6 +294,7 @@ def _replay(
         joint_map=options.joint_map,
         base_from=options.base_from,
         labels=ROLE_FLAGS,
+        option_labels=OPTION_FLAGS,
     )
     plant, control = PlantSettings(), ControllerSettings()
     recording = read_recording(log_path, read)

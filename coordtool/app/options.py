@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Annotated, TypeVar
 import typer
 
 from coordtool.app.console import progress_hooks
-from coordtool.app.flags import ROLE_FLAGS
+from coordtool.app.flags import OPTION_FLAGS, ROLE_FLAGS
 from coordtool.core.control import DEFAULT_CONTROLLERS
 from coordtool.errors import BadConfigError
 
@@ -132,6 +132,7 @@ def read_options(
     return ReadOptions.for_robot(
         robot,
         labels=ROLE_FLAGS,
+        option_labels=OPTION_FLAGS,
         twist_topic=twist_topic,
         joints_topic=joints_topic,
         wheels_topic=wheels_topic,

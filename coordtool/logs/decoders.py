@@ -82,10 +82,10 @@ def _timed(
 ) -> tuple[np.ndarray, np.ndarray]:
     """(K,) validated times [ns] and (K, width) rows kept under the topic's time rule."""
     if time.rule is TimeRule.HEADER:
-        check_stamps(source, topic, buf.times())
+        check_stamps(source, topic, buf.times(), time.log_choice)
     keep, t_ns = sample_times(buf.times(), buf.log_times(), time)
     rows = buf.values()[keep] if not keep.all() else buf.values()
-    check_times(source, topic, t_ns)
+    check_times(source, topic, t_ns, time.log_choice)
     return t_ns, rows
 
 

@@ -18,7 +18,7 @@ from coordtool.logs.reader import (
 )
 from coordtool.logs.series import LogFormat
 from coordtool.logs.source import LogSource, TopicInfo
-from coordtool.logs.timing import TopicTime
+from coordtool.logs.timing import TIME_OPTION, TopicTime
 from coordtool.logs.topics import BASE_TYPES, ODOMETRY, BaseFrom, Role, TopicChoice, select_topic
 
 __all__ = ["LogSummary", "TopicSummary", "describe_log"]
@@ -190,7 +190,8 @@ def _missing(
                 f"{', '.join(options.wheel_joint_names)} (no odometry or /tf used)"
             )
         else:
-            missing.append((Role.BASE, "base pose: --base-from wheels, but no wheel joints"))
+            flag = options.option_label("base_from")
+            missing.append((Role.BASE, f"base pose: {flag} wheels, but no wheel joints"))
     elif base.topic is None:
         missing.append((Role.BASE, f"base pose: {base.reason}"))
     elif isinstance(base_sink, BaseSink) and not len(base_sink):
@@ -235,7 +236,7 @@ def describe_log(path: str | Path, options: ReadOptions | None = None) -> LogSum
         choices = choose_topics(log, options)
         sinks = make_sinks(log, choices, options)
         times, counts = _scan(log, sinks)
-        rules = topic_times(sinks, options.time_source)
+        rules = topic_times(sinks, options.time_source, options.option_label(TIME_OPTION))
         set_aside = _validate(sinks, rules)
         first = [t[0] for t in times.values()]
         start_ns = min(first) if first else 0

@@ -31,7 +31,13 @@ from coordtool.logs.series import (
     TwistSeries,
 )
 from coordtool.logs.source import LogSource, open_log
-from coordtool.logs.timing import TopicTime, align_clocks, clock_offset_ns, decide_time
+from coordtool.logs.timing import (
+    TIME_OPTION,
+    TopicTime,
+    align_clocks,
+    clock_offset_ns,
+    decide_time,
+)
 from coordtool.logs.topics import (
     BASE_TYPES,
     JOINT_STATE,
@@ -67,6 +73,9 @@ DEFAULT_WHEEL_JOINTS = ("left_wheel_joint", "right_wheel_joint")
 _MAX_INITIAL_ROWS = 1 << 14  # rows a buffer starts with at most, whatever the index says
 
 
+_LABELLED = (TIME_OPTION, "base_from")  # the fields option_labels may name
+
+
 @dataclass(frozen=True, slots=True)
 class ReadOptions:
     """How to read a log.
@@ -87,6 +96,8 @@ class ReadOptions:
         base_from: odometry, /tf or the wheel joints; AUTO takes the first the log has.
         labels: (role, text) pairs: how messages name what chooses a role's topic, where
             not by its field (ROLE_OPTIONS), e.g. the command line's flags.
+        option_labels: (field, text) pairs: the same for the fields ``time_source`` and
+            ``base_from`` (e.g. ``("time_source", "--time")``); named by the field if absent.
     """
 
     arm_joint_names: tuple[str, ...] = DEFAULT_ARM_JOINTS
@@ -102,8 +113,14 @@ class ReadOptions:
     joint_map: tuple[tuple[str, str], ...] = ()
     base_from: BaseFrom = BaseFrom.AUTO
     labels: tuple[tuple[Role, str], ...] = ()
+    option_labels: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self) -> None:
+        for name, _ in self.option_labels:
+            if name not in _LABELLED:
+                raise BadConfigError(
+                    f"option_labels: {name!r}; expected one of {', '.join(_LABELLED)}"
+                )
         known = (*self.arm_joint_names, *self.wheel_joint_names)
         taken: dict[str, str] = {}
         for log_name, urdf_name in self.joint_map:
@@ -139,6 +156,10 @@ class ReadOptions:
             joint_map=tuple(joint_map.items()),
             **overrides,  # type: ignore[arg-type]
         )
+
+    def option_label(self, name: str) -> str:
+        """How messages name the field ``name`` (time_source, base_from): its label or itself."""
+        return dict(self.option_labels).get(name, name)
 
     def label(self, role: Role) -> str:
         """How messages name what chooses the topic of a role (labels, else its field)."""
@@ -248,10 +269,15 @@ def handlers(
     return out
 
 
-def topic_times(sinks: dict[Role, Sink], source: TimeSource) -> dict[Role, TopicTime]:
-    """The time rule of every sink's topic, on one clock (see coordtool.logs.timing)."""
+def topic_times(
+    sinks: dict[Role, Sink], source: TimeSource, label: str = TIME_OPTION
+) -> dict[Role, TopicTime]:
+    """The time rule of every sink's topic, on one clock (see coordtool.logs.timing).
+
+    ``label`` is what chooses the time source, as messages name it.
+    """
     times = {
-        sink.topic: decide_time(sink.topic, sink.stamps(), sink.stamped, source)
+        sink.topic: decide_time(sink.topic, sink.stamps(), sink.stamped, source, label)
         for sink in sinks.values()
     }
     # topics without samples have no clock to align
@@ -397,7 +423,7 @@ def _assemble(
             f"{log.path}: {cmd.topic}: the spaceball topic holds no messages; "
             "expected the operator's commands"
         )
-    times = topic_times(sinks, options.time_source)
+    times = topic_times(sinks, options.time_source, options.option_label(TIME_OPTION))
     notes += [t.note for t in times.values()]
     cmd_t, cmd_twist = cmd.arrays(times[Role.COMMANDS])
     timed: list[np.ndarray] = [cmd_t]

@@ -12,6 +12,7 @@ from coordtool.logs.series import TimeSource
 
 __all__ = [
     "SIM_START_S",
+    "TIME_OPTION",
     "TimeRule",
     "TopicTime",
     "align_clocks",
@@ -24,6 +25,11 @@ _NS = 1_000_000_000
 # A zero stamp is a time only where a simulated clock starts at 0: before the first
 # non-zero stamp of its topic, when that one is within this much of zero.
 SIM_START_S = 1.0
+
+
+TIME_OPTION = "time_source"
+"""The ReadOptions field that chooses the time rule: how messages name that choice unless
+the caller labels it (ReadOptions.option_labels, e.g. the command line's --time)."""
 
 
 class TimeRule(StrEnum):
@@ -43,6 +49,7 @@ class TopicTime:
         reason: why, one phrase.
         dropped: samples dropped for a zero stamp among non-zero ones.
         offset_ns: added to every header stamp to put it on the log's clock (0: none).
+        log_choice: how the caller chooses log times, as messages name it.
     """
 
     topic: str
@@ -50,6 +57,7 @@ class TopicTime:
     reason: str
     dropped: int = 0
     offset_ns: int = 0
+    log_choice: str = f"{TIME_OPTION} log"
 
     @property
     def note(self) -> str:
@@ -77,7 +85,11 @@ def _zero_dropped(stamp_ns: np.ndarray) -> np.ndarray:
 
 
 def decide_time(
-    topic: str, stamps_ns: Sequence[np.ndarray], stamped: bool, source: TimeSource
+    topic: str,
+    stamps_ns: Sequence[np.ndarray],
+    stamped: bool,
+    source: TimeSource,
+    label: str = TIME_OPTION,
 ) -> TopicTime:
     """The rule of one topic from all its samples' header stamps.
 
@@ -87,17 +99,21 @@ def decide_time(
             the topic feeds (the arm and the wheels of one JointState topic).
         stamped: whether the message type has a header.
         source: TimeSource.LOG forces log times; HEADER decides per topic.
+        label: what chooses the time source, as messages name it (TIME_OPTION by default).
     """
+    choice = f"{label} log"
     if source is TimeSource.LOG:
-        return TopicTime(topic, TimeRule.LOG, "chosen with --time log")
+        return TopicTime(topic, TimeRule.LOG, f"chosen with {choice}", log_choice=choice)
     if not stamped:
-        return TopicTime(topic, TimeRule.LOG, "its messages have no header")
+        return TopicTime(topic, TimeRule.LOG, "its messages have no header", log_choice=choice)
     if not any(s.any() for s in stamps_ns):
-        return TopicTime(topic, TimeRule.LOG, "its header stamps are all zero")
+        return TopicTime(topic, TimeRule.LOG, "its header stamps are all zero", log_choice=choice)
     dropped = sum(int(_zero_dropped(s).sum()) for s in stamps_ns)
     starts = any(s.size and s.min() == 0 for s in stamps_ns) and not dropped
     reason = "of a clock starting at 0" if starts else "non-zero"
-    return TopicTime(topic, TimeRule.HEADER, f"its header stamps are {reason}", dropped)
+    return TopicTime(
+        topic, TimeRule.HEADER, f"its header stamps are {reason}", dropped, log_choice=choice
+    )
 
 
 def sample_times(

@@ -9,6 +9,9 @@ from pathlib import Path
 import numpy as np
 
 from coordtool.errors import BadLogError
+from coordtool.logs.timing import TIME_OPTION
+
+_LOG_TIMES = f"{TIME_OPTION} log"
 
 __all__ = [
     "QUATERNION_TOLERANCE",
@@ -55,29 +58,31 @@ def check_quaternions(source: Path, topic: str, norms: np.ndarray) -> None:
         )
 
 
-def check_stamps(source: Path, topic: str, t_ns: np.ndarray) -> None:
+def check_stamps(source: Path, topic: str, t_ns: np.ndarray, hint: str = _LOG_TIMES) -> None:
     """Raise BadLogError at the first negative header stamp (a time before 1970).
 
     Args:
         source, topic: named in the error.
         t_ns: (N,) header stamps [ns] as recorded (0 where unset).
+        hint: how the caller chooses log times instead (TopicTime.log_choice).
     """
     neg = np.flatnonzero(t_ns < 0)
     if neg.size:
         i = int(neg[0])
         raise BadLogError(
             f"{source}: {topic}: sample {i} has a negative header stamp "
-            f"({t_ns[i] / 1e9:.9f} s); expected a time >= 0 (try --time log)"
+            f"({t_ns[i] / 1e9:.9f} s); expected a time >= 0 (try {hint})"
         )
 
 
-def check_times(source: Path, topic: str, t_ns: np.ndarray) -> None:
+def check_times(source: Path, topic: str, t_ns: np.ndarray, hint: str = _LOG_TIMES) -> None:
     """Raise BadLogError at the first sample whose time is before the previous one.
 
     Args:
         source: the log, named in the error.
         topic: the topic, named in the error.
         t_ns: (N,) sample times [ns].
+        hint: how the caller chooses log times instead (TopicTime.log_choice).
     """
     back = np.flatnonzero(np.diff(t_ns) < 0)
     if back.size:
@@ -85,7 +90,7 @@ def check_times(source: Path, topic: str, t_ns: np.ndarray) -> None:
         raise BadLogError(
             f"{source}: {topic}: time goes backwards at sample {i} "
             f"({t_ns[i] / 1e9:.9f} s after {t_ns[i - 1] / 1e9:.9f} s); "
-            "expected non-decreasing stamps (try --time log)"
+            f"expected non-decreasing stamps (try {hint})"
         )
 
 

@@ -9,8 +9,9 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from coordtool.errors import BadLogError, MissingTopicError
-from coordtool.logs import ReadOptions, TimeSource, read_recording
+from coordtool.app.flags import OPTION_FLAGS
+from coordtool.errors import BadConfigError, BadLogError, MissingTopicError
+from coordtool.logs import BaseFrom, ReadOptions, TimeSource, describe_log, read_recording
 from tests.support.cli import assert_one_line_error, run_cli
 from tests.support.data import THIRD_PARTY
 
@@ -163,9 +164,15 @@ def test_timestamps_going_backwards(tmp_path: Path) -> None:
     bag = write_bag(tmp_path / "back", joints, TWISTS)
     with pytest.raises(BadLogError, match=r"/joint_states: time goes backwards at sample 2"):
         read_recording(bag)
-    assert_one_line_error(
+    # The hint names the ReadOptions field, or the flag where the command line labels it.
+    with pytest.raises(BadLogError, match=r"stamps \(try time_source log\)$"):
+        read_recording(bag)
+    with pytest.raises(BadLogError, match=r"stamps \(try --time log\)$"):
+        read_recording(bag, ReadOptions(option_labels=OPTION_FLAGS))
+    line = assert_one_line_error(
         run_cli("info", bag, in_process=True), str(bag), "/joint_states", "backwards"
     )
+    assert line.endswith("(try --time log)")
     # Log times do increase: --time log (TimeSource.LOG) reads the same bag.
     assert read_recording(bag, ReadOptions(time_source=TimeSource.LOG)).arm is not None
 
@@ -192,3 +199,18 @@ def test_ambiguous_topics_list_candidates_and_flag() -> None:
         match=r"/turtle1/cmd_vel, /turtle2/cmd_vel; choose one with twist_topic",
     ):
         read_recording(THIRD_PARTY / "example.bag")
+
+
+def test_base_from_wheels_without_wheel_joints_names_the_choice(tmp_path: Path) -> None:
+    """info's missing line names the ReadOptions field, or the flag where the CLI labels it."""
+    bag = write_bag(tmp_path / "arm", JOINTS, TWISTS)
+    options = ReadOptions(base_from=BaseFrom.WHEELS)
+    assert "base pose: base_from wheels, but no wheel joints" in describe_log(bag, options).missing
+    flagged = ReadOptions(base_from=BaseFrom.WHEELS, option_labels=OPTION_FLAGS)
+    assert (
+        "base pose: --base-from wheels, but no wheel joints" in describe_log(bag, flagged).missing
+    )
+    result = run_cli("info", bag, "--base-from", "wheels", in_process=True)
+    assert "base pose: --base-from wheels, but no wheel joints" in result.stdout
+    with pytest.raises(BadConfigError, match=r"option_labels: 'time'; expected one of time_sou"):
+        ReadOptions(option_labels=(("time", "--time"),))

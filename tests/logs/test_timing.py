@@ -50,7 +50,13 @@ def test_dropped_counts_add_over_the_series_of_a_topic():
 def test_no_header_and_forced_log_time():
     assert decide_time("/t", (_stamps(1.0),), False, TimeSource.HEADER).rule is TimeRule.LOG
     forced = decide_time("/t", (_stamps(1.0),), True, TimeSource.LOG)
-    assert forced.rule is TimeRule.LOG and "--time log" in forced.reason
+    # named by the ReadOptions field, or as the caller labels it (the CLI: its flag)
+    assert forced.rule is TimeRule.LOG and forced.reason == "chosen with time_source log"
+    flagged = decide_time("/t", (_stamps(1.0),), True, TimeSource.LOG, "--time")
+    assert flagged.reason == "chosen with --time log" and flagged.log_choice == "--time log"
+    assert decide_time("/t", (_stamps(1.0),), True, TimeSource.HEADER, "--time").log_choice == (
+        "--time log"
+    )  # the hint of a stamp error (logs.validate) under header stamps
 
 
 def test_mixed_rules_put_header_topics_on_the_log_clock():
