@@ -5,17 +5,17 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from coordtool.bench.memory import ProcessRun, cli_process
 from coordtool.core.control import DEFAULT_CONTROLLERS
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import run_controller
@@ -56,32 +56,11 @@ def loop_step_s(robot: MobileManipulator, controller: str, duration_s: float) ->
     return trace.steps, (time.perf_counter() - start) / trace.steps
 
 
-@dataclass(frozen=True, slots=True)
-class ProcessRun:
-    """Wall time and peak resident memory of one child process."""
-
-    wall_s: float
-    peak_rss_mib: float
-
-
-def _simulate_command(*args: str) -> list[str]:
-    """`coordtool simulate --scenario spaceball ARGS` in this interpreter."""
-    cli = "from coordtool.app.cli import main; main()"
-    return [sys.executable, "-c", cli, "simulate", "--scenario", "spaceball", *args]
-
-
 def simulate_process(duration_s: float, out_dir: Path) -> ProcessRun:
     """Run `coordtool simulate` on the spaceball scenario as its own process."""
-    cmd = _simulate_command("--duration", str(duration_s), "--out", str(out_dir))
-    start = time.perf_counter()
-    with tempfile.TemporaryFile() as err:
-        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
-        _, status, usage = os.wait4(proc.pid, 0)
-        wall = time.perf_counter() - start
-        if status != 0:
-            err.seek(0)
-            raise RuntimeError(f"simulate --duration {duration_s} failed: {err.read()!r}")
-    return ProcessRun(wall, usage.ru_maxrss / 1024.0)
+    return cli_process(
+        "simulate", "--scenario", "spaceball", "--duration", str(duration_s), "--out", str(out_dir)
+    )
 
 
 def _best(fn: Callable[[], float], repeats: int) -> float:
@@ -139,7 +118,7 @@ def main(argv: list[str] | None = None) -> None:
             "long_over_short": b.wall_s / a.wall_s,
             "long_over_short_peak_rss": b.peak_rss_mib / a.peak_rss_mib,
         }
-        from coordtool.bench.memory import cli_process, writing_share
+        from coordtool.bench.memory import writing_share
 
         say(f"writing's share of a {short:.0f} s run, and a replay of the {long:.0f} s log ...")
         share = writing_share(robot, short, Path(tmp) / "share")
@@ -163,11 +142,7 @@ def main(argv: list[str] | None = None) -> None:
         dirs = []
         for seed in (0, 1):
             d = Path(tmp) / f"sb{seed}"
-            subprocess.run(
-                _simulate_command("--seed", str(seed), "--out", str(d)),
-                check=True,
-                stdout=subprocess.DEVNULL,
-            )
+            cli_process("simulate", "--scenario", "spaceball", "--seed", str(seed), "--out", str(d))
             dirs.append(d)
         timing = measure_report_time(dirs)
         results["report"] = {"seconds": timing.seconds, "html_bytes": timing.html_bytes}
