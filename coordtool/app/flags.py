@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from coordtool.logs.topics import Role
 
-__all__ = ["OPTION_FLAGS", "ROLE_FLAGS"]
+__all__ = ["OPTION_FLAGS", "REPLAY_FLAGS", "ROLE_FLAGS"]
 
 ROLE_FLAGS: tuple[tuple[Role, str], ...] = (
     (Role.COMMANDS, "--twist-topic"),
@@ -21,3 +21,10 @@ OPTION_FLAGS: tuple[tuple[str, str], ...] = (
 )
 """The flag of each ReadOptions field the log readers name in messages
 (logs.ReadOptions.option_labels): "chosen with --time log", "--base-from wheels"."""
+
+REPLAY_FLAGS: tuple[tuple[str, str], ...] = (
+    ("command_frame", "--command-frame"),
+    ("odom_topic", dict(ROLE_FLAGS)[Role.BASE]),
+)
+"""The flags replay's messages name (replay.ReplaySettings.labels): the frame of the logged
+twists and the base's topic."""

@@ -11,7 +11,7 @@ from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from coordtool.app.flags import OPTION_FLAGS, ROLE_FLAGS
+from coordtool.app.flags import OPTION_FLAGS, REPLAY_FLAGS, ROLE_FLAGS
 from coordtool.atomic import FolderBusyError, folder_lock
 from coordtool.core.commands import BlockEvent, BlockTarget
 from coordtool.core.control import DEFAULT_CONTROLLERS
@@ -298,7 +298,13 @@ def _replay(
     )
     plant, control = PlantSettings(), ControllerSettings()
     recording = read_recording(log_path, read)
-    recording = resolve_base(recording, robot, options.base_from, plant.turning_efficiency)
+    recording = resolve_base(
+        recording,
+        robot,
+        options.base_from,
+        plant.turning_efficiency,
+        dict(OPTION_FLAGS)["base_from"],
+    )
     if recording.arm is None and recording.base is None:  # no robot to start from
         missing = "; ".join(describe_log(log_path, read).missing)
         raise MissingTopicError(
@@ -309,6 +315,7 @@ def _replay(
         options.scale,
         100.0 if ev.rate_hz is None else ev.rate_hz,
         options.seed,
+        labels=REPLAY_FLAGS,
     )
     identified = identify_recording(recording, robot) if options.identify and not ev.ideal else None
     default_events = () if identified is None else identified.blocks

@@ -48,20 +48,23 @@ def _lack(rec: Recording, what: str) -> str:
 
 
 def resolve_base(
-    rec: Recording, robot: MobileManipulator, base_from: BaseFrom, turning_efficiency: float
+    rec: Recording,
+    robot: MobileManipulator,
+    base_from: BaseFrom,
+    turning_efficiency: float,
+    label: str = "base_from",
 ) -> Recording:
-    """The recording with the base pose ``--base-from`` asks for.
+    """The recording with the base pose ``base_from`` asks for.
 
     AUTO keeps the log's odometry or /tf pose and integrates the wheels when there is
-    neither; WHEELS always integrates them; ODOM and TF need what they name.
+    neither; WHEELS always integrates them; ODOM and TF need what they name. ``label``
+    names that choice in messages (e.g. the command line's --base-from).
 
     Raises:
         MissingTopicError: the chosen source is not in the log (naming what is).
     """
     if base_from in (BaseFrom.ODOM, BaseFrom.TF) and rec.base is None:
-        raise MissingTopicError(
-            f"{rec.path}: --base-from {base_from.value}: {_lack(rec, 'base pose')}"
-        )
+        raise MissingTopicError(f"{rec.path}: {label} {base_from.value}: {_lack(rec, 'base pose')}")
     if base_from is not BaseFrom.WHEELS and (
         rec.base is not None or base_from is not BaseFrom.AUTO
     ):
@@ -69,10 +72,10 @@ def resolve_base(
     base = wheel_odometry(rec, robot, turning_efficiency)
     if base is None or rec.wheels is None:
         if base_from is BaseFrom.WHEELS:
-            raise MissingTopicError(f"{rec.path}: --base-from wheels: {_lack(rec, 'wheel joints')}")
+            raise MissingTopicError(f"{rec.path}: {label} wheels: {_lack(rec, 'wheel joints')}")
         return rec
     eta = turning_efficiency if robot.config.base.model == "skid-steer" else 1.0
-    why = "chosen with --base-from wheels" if base_from is BaseFrom.WHEELS else "no odometry or /tf"
+    why = f"chosen with {label} wheels" if base_from is BaseFrom.WHEELS else "no odometry or /tf"
     note = (
         f"base pose: integrated from the wheel joints {', '.join(rec.wheels.names)} on "
         f"{base.topic} ({robot.config.base.model} base, turning efficiency {eta:g}), "

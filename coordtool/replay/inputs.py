@@ -43,7 +43,7 @@ TIME_TOLERANCE_S = 1e-6
 
 
 class CommandFrame(StrEnum):
-    """The frame the spaceball's twists are expressed in (``--command-frame``).
+    """The frame the spaceball's twists are expressed in (ReplaySettings.command_frame).
 
     AUTO: from the twists' header frame: the robot's base frame (base_link) is BASE, its
     end-effector frame TOOL, anything else (or no header) WORLD.
@@ -60,6 +60,10 @@ class CommandFrame(StrEnum):
     TOOL = "tool"
 
 
+_LABELLED = ("command_frame", "odom_topic")  # the choices ReplaySettings.labels may name
+_NO_LABELS: Mapping[str, str] = MappingProxyType({})
+
+
 @dataclass(frozen=True, slots=True)
 class ReplaySettings:
     """How a recording becomes closed-loop inputs.
@@ -70,6 +74,9 @@ class ReplaySettings:
         rate_hz: control rate; the commands are resampled onto its grid.
         seed: seed of the plant's noise.
         tail_max_s: longest run after the last command [s].
+        labels: (name, text) pairs: how messages name the choices ``command_frame`` and
+            ``odom_topic`` (logs.ReadOptions), where not by these names, e.g. the command
+            line's flags.
     """
 
     command_frame: CommandFrame = CommandFrame.AUTO
@@ -77,6 +84,7 @@ class ReplaySettings:
     rate_hz: float = 100.0
     seed: int = 0
     tail_max_s: float = 20.0
+    labels: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.scale) and self.scale > 0):
@@ -85,6 +93,9 @@ class ReplaySettings:
             raise BadConfigError(f"rate_hz {self.rate_hz}: expected a positive number of Hz")
         if self.seed < 0:
             raise BadConfigError(f"seed {self.seed}: expected a non-negative integer")
+        for name, _ in self.labels:
+            if name not in _LABELLED:
+                raise BadConfigError(f"labels: {name!r}; expected one of {', '.join(_LABELLED)}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -137,23 +148,29 @@ def _yaw_rotations(theta_rad: np.ndarray) -> np.ndarray:
     return R
 
 
-def _base_rotations(rec: Recording, robot: MobileManipulator, t_s: np.ndarray) -> np.ndarray:
+def _base_rotations(
+    rec: Recording, robot: MobileManipulator, t_s: np.ndarray, labels: Mapping[str, str]
+) -> np.ndarray:
     if rec.base is None:
+        frame, odom = (labels.get(n, n) for n in ("command_frame", "odom_topic"))
         raise MissingTopicError(
-            f"{rec.path}: --command-frame base needs the base pose; the log has no odometry "
-            "or /tf to base_link (choose a topic with --odom-topic)"
+            f"{rec.path}: {frame} base needs the base pose; the log has no odometry "
+            f"or /tf to base_link (choose a topic with {odom})"
         )
     del robot
     return _yaw_rotations(rec.base.theta_rad[hold(rec.base.t_s, t_s)])
 
 
-def _tool_rotations(rec: Recording, robot: MobileManipulator, t_s: np.ndarray) -> np.ndarray:
+def _tool_rotations(
+    rec: Recording, robot: MobileManipulator, t_s: np.ndarray, labels: Mapping[str, str]
+) -> np.ndarray:
     if rec.ee_pose is not None:
         return rec.ee_pose.T[hold(rec.ee_pose.t_s, t_s), :3, :3]
     motion = measured_motion(rec)
     if motion is None:
+        frame = labels.get("command_frame", "command_frame")
         raise MissingTopicError(
-            f"{rec.path}: --command-frame tool needs the end-effector orientation; the log has "
+            f"{rec.path}: {frame} tool needs the end-effector orientation; the log has "
             "no PoseStamped end-effector pose and not both joint states and a base pose"
         )
     k = hold(motion.t_s, t_s)
@@ -161,7 +178,8 @@ def _tool_rotations(rec: Recording, robot: MobileManipulator, t_s: np.ndarray) -
 
 
 _ROTATIONS: Mapping[
-    CommandFrame, Callable[[Recording, MobileManipulator, np.ndarray], np.ndarray]
+    CommandFrame,
+    Callable[[Recording, MobileManipulator, np.ndarray, Mapping[str, str]], np.ndarray],
 ] = MappingProxyType({CommandFrame.BASE: _base_rotations, CommandFrame.TOOL: _tool_rotations})
 
 
@@ -175,14 +193,21 @@ def command_frame(rec: Recording, robot: MobileManipulator, frame: CommandFrame)
 
 
 def world_twists(
-    rec: Recording, robot: MobileManipulator, frame: CommandFrame, scale: float
+    rec: Recording,
+    robot: MobileManipulator,
+    frame: CommandFrame,
+    scale: float,
+    labels: Mapping[str, str] = _NO_LABELS,
 ) -> np.ndarray:
-    """(N, 6) the logged twists, scaled and world-aligned (at the end-effector point)."""
+    """(N, 6) the logged twists, scaled and world-aligned (at the end-effector point).
+
+    ``labels`` names the choices in messages (ReplaySettings.labels), else their names.
+    """
     frame = command_frame(rec, robot, frame)
     twist = rec.commands.twist * scale
     if frame is CommandFrame.WORLD:
         return twist
-    R = _ROTATIONS[frame](rec, robot, rec.commands.t_s)
+    R = _ROTATIONS[frame](rec, robot, rec.commands.t_s, labels)
     return np.concatenate(
         [np.einsum("nij,nj->ni", R, twist[:, :3]), np.einsum("nij,nj->ni", R, twist[:, 3:])],
         axis=1,
@@ -266,7 +291,8 @@ def replay_inputs(
         settings: command frame, scale, rate, seed.
         events: obstacles, in the recording's time [s].
     """
-    twist = world_twists(rec, robot, settings.command_frame, settings.scale)
+    labels = dict(settings.labels)
+    twist = world_twists(rec, robot, settings.command_frame, settings.scale, labels)
     commands = command_stream(rec, rec.commands.t_s, twist, settings.rate_hz)
     initial, notes = initial_state(rec, robot, commands.t_start_s)
     frame = command_frame(rec, robot, settings.command_frame)
@@ -274,7 +300,7 @@ def replay_inputs(
         said = f"frame_id {rec.commands.frame_id!r}" if rec.commands.frame_id else "no frame_id"
         notes += (
             f"commands: in the {frame.value} frame ({said} on {rec.commands.topic}; "
-            "choose with --command-frame)",
+            f"choose with {labels.get('command_frame', 'command_frame')})",
         )
     motion = measured_motion(rec)
     if motion is None:

@@ -8,10 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from coordtool.app.flags import OPTION_FLAGS, REPLAY_FLAGS
 from coordtool.core.metrics import controller_metrics
 from coordtool.core.settings import ControllerSettings
 from coordtool.errors import BadConfigError, BadLogError, MissingTopicError
 from coordtool.logs import (
+    BaseFrom,
     BasePoseSeries,
     LogFormat,
     PoseSeries,
@@ -21,6 +23,7 @@ from coordtool.logs import (
     read_recording,
 )
 from coordtool.logs.digest import log_sha256
+from coordtool.replay.base_pose import resolve_base
 from coordtool.replay.inputs import CommandFrame, ReplaySettings, replay_inputs, world_twists
 from tests.support.simlog import simulate_known_plant
 
@@ -104,10 +107,24 @@ def test_base_and_tool_frames_rotate_twists_into_the_world(robot):
 def test_base_frame_without_a_base_pose_says_so(robot):
     rec = _recording(np.ones(6))
     rec = Recording(rec.path, rec.format, 0, rec.commands, None, None, None, None, ())
-    with pytest.raises(MissingTopicError, match="--command-frame base needs the base pose"):
+    # named by the choices' names, or as the caller labels them (the CLI: its flags)
+    with pytest.raises(
+        MissingTopicError,
+        match=r"command_frame base needs the base pose; .* \(choose a topic with odom_topic\)$",
+    ):
         world_twists(rec, robot, CommandFrame.BASE, 1.0)
-    with pytest.raises(MissingTopicError, match="--command-frame tool needs"):
+    with pytest.raises(MissingTopicError, match="command_frame tool needs"):
         world_twists(rec, robot, CommandFrame.TOOL, 1.0)
+    flags = dict(REPLAY_FLAGS)
+    with pytest.raises(
+        MissingTopicError,
+        match=r": --command-frame base needs .* \(choose a topic with --odom-topic\)$",
+    ):
+        world_twists(rec, robot, CommandFrame.BASE, 1.0, flags)
+    with pytest.raises(MissingTopicError, match=": --command-frame tool needs"):
+        world_twists(rec, robot, CommandFrame.TOOL, 1.0, flags)
+    with pytest.raises(BadConfigError, match=r"labels: 'frame'; expected one of command_frame"):
+        ReplaySettings(labels=(("frame", "--frame"),))
 
 
 def test_missing_states_default_to_home_and_origin_with_notes(robot):
@@ -118,6 +135,20 @@ def test_missing_states_default_to_home_and_origin_with_notes(robot):
     np.testing.assert_array_equal(out.inputs.initial.base, np.zeros(3))
     assert out.motion is None and len(out.notes) == 4
     assert out.inputs.commands.t_end_s == 1.0 and out.inputs.commands.t_s.size == 100
+    # the frame's note names the choice, or its flag where the caller labels it
+    assert any(n.endswith("choose with command_frame)") for n in out.notes), out.notes
+    flagged = replay_inputs(rec, robot, ReplaySettings(labels=REPLAY_FLAGS))
+    assert any(n.endswith("choose with --command-frame)") for n in flagged.notes), flagged.notes
+
+
+def test_a_missing_base_source_names_the_choice(robot):
+    rec = _recording(np.ones(6))
+    rec = Recording(rec.path, rec.format, 0, rec.commands, None, None, None, None, ())
+    with pytest.raises(MissingTopicError, match=r": base_from odom: base pose: none"):
+        resolve_base(rec, robot, BaseFrom.ODOM, 1.0)
+    flag = dict(OPTION_FLAGS)["base_from"]
+    with pytest.raises(MissingTopicError, match=r": --base-from wheels: wheel joints: none"):
+        resolve_base(rec, robot, BaseFrom.WHEELS, 1.0, flag)
 
 
 def test_one_command_message_is_no_session(robot):
