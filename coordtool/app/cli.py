@@ -219,7 +219,7 @@ def replay(
     base_from: BaseFromOpt = "auto",
 ) -> None:
     """Rerun the controllers on a recorded session; write the same outputs as simulate."""
-    from coordtool.app.jobs import ReplayOptions, replay_to_dir
+    from coordtool.app.replay_job import ReplayOptions, replay_to_dir
     from coordtool.logs import BaseFrom, TimeSource
     from coordtool.logs.jointnames import parse_joint_map
     from coordtool.replay.inputs import CommandFrame

@@ -7,22 +7,14 @@ import math
 import re
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
-from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from coordtool.app.flags import OPTION_FLAGS, REPLAY_FLAGS, ROLE_FLAGS
 from coordtool.atomic import FolderBusyError, folder_lock
 from coordtool.core.commands import BlockEvent, BlockTarget
 from coordtool.core.control import DEFAULT_CONTROLLERS
 from coordtool.core.run_limits import check_run_size
-from coordtool.core.settings import ControllerSettings, PlantSettings
-from coordtool.errors import BadConfigError, CoordtoolError, MissingTopicError
-from coordtool.logs import BaseFrom, ReadOptions, TimeSource, describe_log, read_recording
-from coordtool.logs.digest import log_sha256
-from coordtool.replay.base_pose import resolve_base
-from coordtool.replay.identify import IdentifiedPlant
-from coordtool.replay.inputs import CommandFrame, ReplaySettings, identify_recording, replay_inputs
+from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.results.stream import RunSummary, run_to_dir
 from coordtool.results.sweep_layout import is_sweep_dir
 from coordtool.scenarios import build_inputs, load_scenario
@@ -34,12 +26,9 @@ if TYPE_CHECKING:
 
 __all__ = [
     "EventOptions",
-    "ReplayOptions",
-    "ReplayOutcome",
     "SimulateOptions",
     "load_robot",
     "parse_block",
-    "replay_to_dir",
     "report_to_file",
     "resolve_events",
     "simulate_to_dir",
@@ -206,141 +195,6 @@ def _simulate(
         robot, plant, scenario.controller, inputs, out_dir, on_step=on_step,
         controllers=controllers,
     )  # fmt: skip
-
-
-@dataclass(frozen=True, slots=True)
-class ReplayOptions:
-    """`coordtool replay` options.
-
-    Attributes:
-        events: plant and event options, as simulate's.
-        identify: fit the plant (lags, turning efficiency, blockages) from the log itself.
-        twist_topic, joints_topic, wheels_topic, odom_topic: topic overrides.
-        command_frame: frame of the logged twists; scale: factor on them.
-        time_source: header stamps or log times.
-        seed: seed of the plant's noise.
-        joint_map: (log name, URDF name) pairs, over the robot TOML's [joint_map].
-        base_from: odometry, /tf or the wheel joints (AUTO: the first the log has).
-    """
-
-    events: EventOptions = EventOptions()
-    identify: bool = False
-    twist_topic: str | None = None
-    joints_topic: str | None = None
-    wheels_topic: str | None = None
-    odom_topic: str | None = None
-    command_frame: CommandFrame = CommandFrame.AUTO
-    scale: float = 1.0
-    time_source: TimeSource = TimeSource.HEADER
-    seed: int = 0
-    joint_map: tuple[tuple[str, str], ...] = ()
-    base_from: BaseFrom = BaseFrom.AUTO
-
-    def __post_init__(self) -> None:
-        _check("--scale", self.scale, _positive(self.scale), "a positive number")
-        _check("--seed", self.seed, self.seed >= 0, "a non-negative integer")
-
-
-@dataclass(frozen=True, slots=True)
-class ReplayOutcome:
-    """A finished replay: the result written, what was identified, what was assumed."""
-
-    result: RunSummary
-    identified: IdentifiedPlant | None
-    notes: tuple[str, ...]
-
-
-def replay_to_dir(
-    options: ReplayOptions,
-    log_path: Path,
-    out_dir: Path,
-    on_step: Callable[[int], None] | None = None,
-    on_total: Callable[[int], None] | None = None,
-) -> ReplayOutcome:
-    """Rerun the controllers on a recorded session and write the result directory.
-
-    The log must hold the commands and the arm joints or the base pose (the other then
-    starts at the robot's home posture or the world origin). The plant is PlantSettings'
-    defaults; --ideal: no lag, slip or noise; --identify: fitted from the log, and its
-    blockages become the events unless --block or --no-events is given. Times of --block
-    are the recording's, from its earliest kept message. metrics.json's source is the log
-    path, source_sha256 the SHA-256 of the file (of a ROS 2 folder's .db3/.mcap files,
-    concatenated in name order).
-
-    Raises:
-        BadLogError, MissingTopicError: the log is unreadable or lacks what replay needs.
-    """
-    with writing(out_dir):
-        return _replay(options, log_path, out_dir, on_step, on_total)
-
-
-def _replay(
-    options: ReplayOptions,
-    log_path: Path,
-    out_dir: Path,
-    on_step: Callable[[int], None] | None,
-    on_total: Callable[[int], None] | None,
-) -> ReplayOutcome:
-    controllers = resolve_controllers(options.events.controllers, "--controllers")
-    robot = load_robot(options.events.robot)
-    ev = options.events
-    read = ReadOptions.for_robot(
-        robot,
-        twist_topic=options.twist_topic,
-        joints_topic=options.joints_topic,
-        wheels_topic=options.wheels_topic,
-        odom_topic=options.odom_topic,
-        time_source=options.time_source,
-        joint_map=options.joint_map,
-        base_from=options.base_from,
-        labels=ROLE_FLAGS,
-        option_labels=OPTION_FLAGS,
-    )
-    plant, control = PlantSettings(), ControllerSettings()
-    recording = read_recording(log_path, read)
-    recording = resolve_base(
-        recording,
-        robot,
-        options.base_from,
-        plant.turning_efficiency,
-        dict(OPTION_FLAGS)["base_from"],
-    )
-    if recording.arm is None and recording.base is None:  # no robot to start from
-        missing = "; ".join(describe_log(log_path, read).missing)
-        raise MissingTopicError(
-            f"{recording.path}: cannot replay, it holds no measured state of the robot: {missing}"
-        )
-    settings = ReplaySettings(
-        options.command_frame,
-        options.scale,
-        100.0 if ev.rate_hz is None else ev.rate_hz,
-        options.seed,
-        labels=REPLAY_FLAGS,
-    )
-    identified = identify_recording(recording, robot) if options.identify and not ev.ideal else None
-    default_events = () if identified is None else identified.blocks
-    if identified is not None:
-        plant = identified.apply(plant)
-    replay = replay_inputs(recording, robot, settings, resolve_events(ev, default_events))
-    window = replay.inputs.window_s
-    check_run_size(window[1] - window[0], replay.inputs.rate_hz, f"{log_path} at --rate")
-    plant = plant.as_ideal() if ev.ideal else plant
-    if on_total is not None:
-        inputs = replay.inputs
-        per = inputs.window_s[1] - inputs.window_s[0] + inputs.tail_max_s
-        on_total(int(len(controllers) * per * inputs.rate_hz) + len(controllers))
-    result = run_to_dir(
-        robot,
-        plant,
-        control,
-        replay.inputs,
-        out_dir,
-        on_step=on_step,
-        recorded=partial(replay.stream_recorded, robot, control),
-        source_sha256=log_sha256(log_path),
-        controllers=controllers,
-    )
-    return ReplayOutcome(result, identified, replay.notes)
 
 
 def report_to_file(

@@ -6,11 +6,15 @@ from collections.abc import Sequence
 from functools import cache
 
 import numpy as np
-from rosbags.typesys import get_typestore
+from rosbags.typesys import Stores, get_typestore
 
-from coordtool.logs.source import DEFAULT_TYPESTORE
+# Bags that embed no message definitions (rosbag2 before Iron) are decoded with these, and
+# the messages coordtool writes are defined by them (here, so that writing a run needs no
+# log reader: logs.source imports rosbags' readers).
+DEFAULT_TYPESTORE = Stores.ROS2_HUMBLE
 
 __all__ = [
+    "DEFAULT_TYPESTORE",
     "WRITTEN_TYPES",
     "header",
     "message_definition",

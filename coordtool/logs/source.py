@@ -18,9 +18,10 @@ from rosbags.interfaces import Connection
 from rosbags.rosbag1 import ReaderError as Ros1ReaderError
 from rosbags.rosbag2 import ReaderError as Ros2ReaderError
 from rosbags.serde import SerdeError
-from rosbags.typesys import Stores, TypesysError, get_typestore
+from rosbags.typesys import TypesysError, get_typestore
 
 from coordtool.errors import BadLogError
+from coordtool.logs.rosmsg import DEFAULT_TYPESTORE
 from coordtool.logs.series import LogFormat
 
 try:  # the zstd module rosbags decompresses chunks with
@@ -32,8 +33,6 @@ from apsw import Error as ApswError  # rosbags reads ROS 2 .db3 files through ap
 
 __all__ = ["DEFAULT_TYPESTORE", "LogSource", "TopicInfo", "detect_format", "open_log"]
 
-# Bags that embed no message definitions (rosbag2 before Iron) are decoded with these.
-DEFAULT_TYPESTORE = Stores.ROS2_HUMBLE
 
 _MCAP_MAGIC = b"\x89MCAP0\r\n"
 _ROS1_MAGIC = b"#ROSBAG V2.0\n"

@@ -6,11 +6,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from coordtool.core.control.names import PERCEPTIVE, TRADITIONAL
 from coordtool.errors import MissingTopicError
 from coordtool.logs.run_topics import controller_topic
-from coordtool.logs.source import TopicInfo
+
+if TYPE_CHECKING:  # logs.source imports rosbags' readers, which choosing flags need not
+    from coordtool.logs.source import TopicInfo
 
 __all__ = [
     "BASE_TYPES",

@@ -1,7 +1,8 @@
 """Parameter sweeps on Dask: SWEEP.toml -> run specs -> tasks of runs -> sweep.parquet.
 
-The client's modules (Dask client, figures, reports) are imported when first used, so
-that a Dask worker importing the task's module does not pay for them.
+Every name's module is imported when first used, so that a Dask worker importing the
+task's module does not pay for the client's (Dask client, figures, reports), nor a
+command that only needs sweep.plans or sweep.expand for the others.
 """
 
 from __future__ import annotations
@@ -9,19 +10,18 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING
 
-from coordtool.sweep.expand import expand, run_id
-from coordtool.sweep.params import PARAMS, Param, ParamTarget, RunSettings
-from coordtool.sweep.parse import load_plan, parse_plan
-from coordtool.sweep.rows import SCHEMA, RunStatus, SweepRow, rows_to_table
-from coordtool.sweep.runner import run_one
-from coordtool.sweep.spec import RunSpec, Setting, SourceKind, SourceRef, SweepPlan
-from coordtool.sweep.store import SWEEP_FILE, SweepStore, read_sweep_table
-
 if TYPE_CHECKING:
     from coordtool.sweep.engine import ClusterOptions, RunProgress, open_client, run_specs
+    from coordtool.sweep.expand import expand, run_id
     from coordtool.sweep.figures import SweepFigure, metric_figure, sweep_figures
     from coordtool.sweep.job import SweepOptions, SweepOutcome, sweep_to_dir
     from coordtool.sweep.page import build_sweep_page, write_sweep_report
+    from coordtool.sweep.params import PARAMS, Param, ParamTarget, RunSettings
+    from coordtool.sweep.parse import load_plan, parse_plan
+    from coordtool.sweep.rows import SCHEMA, RunStatus, SweepRow, rows_to_table
+    from coordtool.sweep.runner import run_one
+    from coordtool.sweep.spec import RunSpec, Setting, SourceKind, SourceRef, SweepPlan
+    from coordtool.sweep.store import SWEEP_FILE, SweepStore, read_sweep_table
     from coordtool.sweep.summary import (
         ControllerStats,
         FailedRun,
@@ -78,6 +78,27 @@ __all__ = [
 ]
 
 _LAZY = {
+    "expand": "coordtool.sweep.expand",
+    "run_id": "coordtool.sweep.expand",
+    "PARAMS": "coordtool.sweep.params",
+    "Param": "coordtool.sweep.params",
+    "ParamTarget": "coordtool.sweep.params",
+    "RunSettings": "coordtool.sweep.params",
+    "load_plan": "coordtool.sweep.parse",
+    "parse_plan": "coordtool.sweep.parse",
+    "SCHEMA": "coordtool.sweep.rows",
+    "RunStatus": "coordtool.sweep.rows",
+    "SweepRow": "coordtool.sweep.rows",
+    "rows_to_table": "coordtool.sweep.rows",
+    "run_one": "coordtool.sweep.runner",
+    "RunSpec": "coordtool.sweep.spec",
+    "Setting": "coordtool.sweep.spec",
+    "SourceKind": "coordtool.sweep.spec",
+    "SourceRef": "coordtool.sweep.spec",
+    "SweepPlan": "coordtool.sweep.spec",
+    "SWEEP_FILE": "coordtool.sweep.store",
+    "SweepStore": "coordtool.sweep.store",
+    "read_sweep_table": "coordtool.sweep.store",
     "ClusterOptions": "coordtool.sweep.engine",
     "ControllerStats": "coordtool.sweep.summary",
     "FailedRun": "coordtool.sweep.summary",
@@ -102,7 +123,7 @@ _LAZY = {
 
 
 def __getattr__(name: str) -> object:
-    """Import a client-side name's module on first use (PEP 562)."""
+    """Import a name's module on first use (PEP 562)."""
     try:
         module = _LAZY[name]
     except KeyError:

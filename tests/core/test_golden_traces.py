@@ -12,13 +12,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from coordtool.app.jobs import (
-    EventOptions,
-    ReplayOptions,
-    SimulateOptions,
-    replay_to_dir,
-    simulate_to_dir,
-)
+from coordtool.app.jobs import EventOptions, SimulateOptions, simulate_to_dir
+from coordtool.app.replay_job import ReplayOptions, replay_to_dir
 
 GOLDEN = Path(__file__).parents[1] / "data" / "golden" / "traces.npz"
 SAMPLE_LOG = Path(__file__).parents[2] / "sample_logs" / "spaceball.mcap"

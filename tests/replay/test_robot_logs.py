@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from coordtool.app.jobs import ReplayOptions, replay_to_dir
+from coordtool.app.replay_job import ReplayOptions, replay_to_dir
 from coordtool.errors import BadConfigError, MissingTopicError
 from coordtool.logs import BaseFrom, ReadOptions, describe_log, read_recording
 from coordtool.logs.timing import TimeRule

@@ -1,0 +1,58 @@
+"""Each command imports its own machinery only: `simulate` loads no sweep engine or log reader."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+NOT_FOR_SIMULATE = (
+    "dask",
+    "distributed",
+    "pandas",
+    "rosbags.highlevel",
+    "coordtool.logs.reader",
+    "coordtool.logs.source",
+    "coordtool.replay",
+    "coordtool.sweep.engine",
+    "coordtool.report",
+)
+"""Modules a simulation does not use: the sweep's Dask client, the readers of robot logs
+(the run's log.mcap is written by logs.mcap_writer alone), replay, the report."""
+
+
+def test_simulate_does_not_import_dask_pandas_or_the_log_readers(tmp_path) -> None:
+    """Through the real entry point, as `coordtool simulate` runs; the modules it loaded."""
+    out = tmp_path / "run"
+    code = (
+        "import sys\n"
+        "from coordtool.app.cli import main\n"
+        f"sys.argv = ['coordtool', 'simulate', '--duration', '1', '--out', {str(out)!r}]\n"
+        "try:\n"
+        "    main()\n"
+        "except SystemExit as err:\n"
+        "    assert not err.code, err.code\n"
+        "print(' '.join(sorted(sys.modules)))\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False
+    )
+    assert proc.returncode == 0, proc.stderr
+    loaded = set(proc.stdout.splitlines()[-1].split())
+    assert "coordtool.logs.mcap_writer" in loaded  # the check sees what the run imported
+    assert (out / "log.mcap").is_file()
+    imported = sorted(
+        m for m in loaded if any(m == n or m.startswith(f"{n}.") for n in NOT_FOR_SIMULATE)
+    )
+    assert imported == []
+
+
+def test_the_cli_module_imports_no_command_machinery() -> None:
+    """Importing the CLI (its --help) loads no simulation, sweep, log reader or typesys."""
+    code = "import sys\nimport coordtool.app.cli\nprint(' '.join(sorted(sys.modules)))\n"
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True
+    )
+    loaded = set(proc.stdout.split())
+    assert "coordtool.app.cli" in loaded
+    heavy = ("dask", "distributed", "pandas", "pyarrow", "rosbags", "coordtool.sweep.runner")
+    assert sorted(m for m in loaded if m.split(".")[0] in heavy or m in heavy) == []
