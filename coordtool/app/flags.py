@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from coordtool.logs.topics import Role
 
-__all__ = ["OPTION_FLAGS", "REPLAY_FLAGS", "ROLE_FLAGS"]
+__all__ = ["OPTION_FLAGS", "REPLAY_FLAGS", "ROLE_FLAGS", "RUN_SIZE_FLAGS", "SCENARIO_FLAG"]
 
 ROLE_FLAGS: tuple[tuple[Role, str], ...] = (
     (Role.COMMANDS, "--twist-topic"),
@@ -28,3 +28,9 @@ REPLAY_FLAGS: tuple[tuple[str, str], ...] = (
 )
 """The flags replay's messages name (replay.ReplaySettings.labels): the frame of the logged
 twists and the base's topic."""
+
+SCENARIO_FLAG = "--scenario"
+"""The flag naming simulate's scenario (scenarios.load_scenario's label)."""
+
+RUN_SIZE_FLAGS = "--duration/--rate"
+"""The flags overriding a scenario's duration_s and rate_hz (build_inputs' overrides_label)."""

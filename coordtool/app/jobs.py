@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from coordtool.app.flags import RUN_SIZE_FLAGS, SCENARIO_FLAG
 from coordtool.atomic import FolderBusyError, folder_lock
 from coordtool.core.commands import BlockEvent, BlockTarget
 from coordtool.core.control import DEFAULT_CONTROLLERS
@@ -176,7 +177,7 @@ def _simulate(
 ) -> RunSummary:
     controllers = resolve_controllers(options.events.controllers, "--controllers")
     robot = load_robot(options.events.robot)
-    scenario = load_scenario(options.scenario)
+    scenario = load_scenario(options.scenario, SCENARIO_FLAG)
     ev = options.events
     events = resolve_events(ev, scenario.events)
     inputs = build_inputs(
@@ -186,6 +187,7 @@ def _simulate(
         seed=options.seed,
         rate_hz=ev.rate_hz,
         events=events,
+        overrides_label=RUN_SIZE_FLAGS,
     )
     plant = scenario.plant.as_ideal() if ev.ideal else scenario.plant
     if on_total is not None:

@@ -64,18 +64,20 @@ class Scenario:
     controller: ControllerSettings
 
 
-def load_scenario(name_or_path: str | Path) -> Scenario:
-    """A built-in scenario by name (straight-line, spaceball) or a user's TOML file."""
+def load_scenario(name_or_path: str | Path, label: str = "scenario") -> Scenario:
+    """A built-in scenario by name (straight-line, spaceball) or a user's TOML file.
+
+    ``label`` names the choice in messages (e.g. the command line's --scenario).
+    """
     text = str(name_or_path)
     path = SCENARIO_DIR / f"{text}.toml" if text in BUILTIN_SCENARIOS else Path(text)
     try:
         found = path.exists()
     except OSError as err:
-        raise BadConfigError(f"--scenario {text[:80]!r}: cannot be used ({err.strerror})") from err
+        raise BadConfigError(f"{label} {text[:80]!r}: cannot be used ({err.strerror})") from err
     if not found:
         raise BadConfigError(
-            f"--scenario {text!r}: no such file; built-in scenarios are "
-            f"{', '.join(BUILTIN_SCENARIOS)}"
+            f"{label} {text!r}: no such file; built-in scenarios are {', '.join(BUILTIN_SCENARIOS)}"
         )
     data = read_toml(path)
     where = str(path)
@@ -161,8 +163,13 @@ def build_inputs(
     seed: int | None = None,
     rate_hz: float | None = None,
     events: tuple[BlockEvent, ...] | None = None,
+    overrides_label: str = "duration_s/rate_hz",
 ) -> SimInputs:
-    """The closed-loop inputs of a scenario, with command-line overrides applied."""
+    """The closed-loop inputs of a scenario, with the caller's overrides applied.
+
+    ``overrides_label`` names duration_s and rate_hz in messages when either is given
+    (e.g. the command line's --duration/--rate); else the scenario's file is named.
+    """
     duration = scenario.duration_s if duration_s is None else duration_s
     if not (math.isfinite(duration) and duration > 0):
         raise BadConfigError(f"duration_s {duration}: expected a positive number of seconds")
@@ -170,7 +177,7 @@ def build_inputs(
     if not (math.isfinite(rate) and rate > 0):
         raise BadConfigError(f"rate_hz {rate}: expected a positive number of Hz")
     given = duration_s is not None or rate_hz is not None
-    check_run_size(duration, rate, "--duration/--rate" if given else str(scenario.source))
+    check_run_size(duration, rate, overrides_label if given else str(scenario.source))
     seed = scenario.seed if seed is None else seed
     if seed < 0:
         raise BadConfigError(f"seed {seed}: expected a non-negative integer")

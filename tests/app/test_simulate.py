@@ -136,3 +136,35 @@ def test_bad_robot_file_is_one_clear_line(tmp_path):
 def test_debug_shows_the_traceback(tmp_path):
     proc = run_cli("--debug", "simulate", "--rate", "0", "--out", str(tmp_path / "out"))
     assert proc.returncode == 1 and "Traceback" in proc.stderr
+
+
+def test_scenario_and_run_size_are_named_by_flag_or_by_name(tmp_path):
+    """The scenarios layer names its choices by their names (scenario, duration_s/rate_hz);
+    simulate labels them with its flags: the user's lines are the flags'."""
+    from coordtool.errors import BadConfigError
+    from coordtool.scenarios import build_inputs, load_scenario
+    from coordtool.settings.robot import load_robot
+
+    with pytest.raises(BadConfigError, match=r"^scenario 'nope': no such file; built-in"):
+        load_scenario("nope")
+    scenario = load_scenario("straight-line")
+    with pytest.raises(
+        BadConfigError, match=r"^duration_s/rate_hz: 3600 s at 1000 Hz is 3\.6e\+06"
+    ):
+        build_inputs(scenario, load_robot(None), duration_s=3600.0, rate_hz=1000.0)
+    out = tmp_path / "out"
+    line = assert_one_line_error(
+        run_cli("simulate", "--scenario", "nope", "--out", out, in_process=True)
+    )
+    assert (
+        line
+        == "error: --scenario 'nope': no such file; built-in scenarios are straight-line, spaceball"
+    )
+    line = assert_one_line_error(
+        run_cli("simulate", "--duration", "3600", "--rate", "1000", "--out", out, in_process=True)
+    )
+    assert line == (
+        "error: --duration/--rate: 3600 s at 1000 Hz is 3.6e+06 steps; expected at most 2e+06 "
+        "(every step is kept in memory): shorten it or lower the rate"
+    )
+    assert not out.exists()
