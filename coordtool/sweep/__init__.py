@@ -10,9 +10,12 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING
 
+# Eager: the function expand shares its module's name, and once coordtool.sweep.expand is
+# imported the package's attribute would be that module, which __getattr__ never replaces.
+from coordtool.sweep.expand import expand, run_id
+
 if TYPE_CHECKING:
     from coordtool.sweep.engine import ClusterOptions, RunProgress, open_client, run_specs
-    from coordtool.sweep.expand import expand, run_id
     from coordtool.sweep.figures import SweepFigure, metric_figure, sweep_figures
     from coordtool.sweep.job import SweepOptions, SweepOutcome, sweep_to_dir
     from coordtool.sweep.page import build_sweep_page, write_sweep_report
@@ -78,8 +81,6 @@ __all__ = [
 ]
 
 _LAZY = {
-    "expand": "coordtool.sweep.expand",
-    "run_id": "coordtool.sweep.expand",
     "PARAMS": "coordtool.sweep.params",
     "Param": "coordtool.sweep.params",
     "ParamTarget": "coordtool.sweep.params",
