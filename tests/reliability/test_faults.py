@@ -294,8 +294,7 @@ def test_a_really_full_disk_is_one_line_and_keeps_the_old_result(
     disk = tmp_path / "disk"
     disk.mkdir()
     probe = _in_private_tmpfs(disk, 64, "true")
-    if probe.returncode != 0:
-        pytest.skip(f"no user namespace with a tmpfs here: {probe.stderr.strip()}")
+    assert probe.returncode == 0, f"the test needs unshare --user --mount: {probe.stderr}"
     size_kb = sum(p.stat().st_size for p in old_run.iterdir()) // 1024 + 96
     out = disk / "run"
     script = (
@@ -316,8 +315,7 @@ def test_a_read_only_file_system_is_refused_before_the_run(tmp_path: Path) -> No
     disk = tmp_path / "disk"
     disk.mkdir()
     probe = _in_private_tmpfs(disk, 64, "true", ",ro")
-    if probe.returncode != 0:
-        pytest.skip(f"no user namespace with a tmpfs here: {probe.stderr.strip()}")
+    assert probe.returncode == 0, f"the test needs unshare --user --mount: {probe.stderr}"
     script = (
         f'"{COORDTOOL}" simulate --scenario spaceball --out "{disk}/run" 2> "{tmp_path}/err"; '
         f'echo $? > "{tmp_path}/rc"; ls -A "{disk}" > "{tmp_path}/left"'
