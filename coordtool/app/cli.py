@@ -18,6 +18,7 @@ from coordtool.app.console import (
     progress_enabled,
     sweep_progress,
 )
+from coordtool.app.flags import CLUSTER_FLAGS, SWEEP_FLAGS
 from coordtool.app.options import (
     BaseFromOpt,
     BlocksOpt,
@@ -363,9 +364,8 @@ def sweep(
 
     check_out(out, "--out", OutKind.FOLDER, "sweeps/first")
 
-    options = SweepOptions(
-        Path(plan), out, ClusterOptions(workers=workers, scheduler=scheduler), resume, max_runs
-    )
+    cluster = ClusterOptions(workers=workers, scheduler=scheduler, labels=CLUSTER_FLAGS)
+    options = SweepOptions(Path(plan), out, cluster, resume, max_runs, labels=SWEEP_FLAGS)
     try:
         if progress_enabled():
             bar, on_total, on_run = sweep_progress()

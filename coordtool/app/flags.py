@@ -4,7 +4,15 @@ from __future__ import annotations
 
 from coordtool.logs.topics import Role
 
-__all__ = ["OPTION_FLAGS", "REPLAY_FLAGS", "ROLE_FLAGS", "RUN_SIZE_FLAGS", "SCENARIO_FLAG"]
+__all__ = [
+    "CLUSTER_FLAGS",
+    "OPTION_FLAGS",
+    "REPLAY_FLAGS",
+    "ROLE_FLAGS",
+    "RUN_SIZE_FLAGS",
+    "SCENARIO_FLAG",
+    "SWEEP_FLAGS",
+]
 
 ROLE_FLAGS: tuple[tuple[Role, str], ...] = (
     (Role.COMMANDS, "--twist-topic"),
@@ -34,3 +42,17 @@ SCENARIO_FLAG = "--scenario"
 
 RUN_SIZE_FLAGS = "--duration/--rate"
 """The flags overriding a scenario's duration_s and rate_hz (build_inputs' overrides_label)."""
+
+SWEEP_FLAGS: tuple[tuple[str, str], ...] = (
+    ("out_dir", "--out"),
+    ("resume", "--resume"),
+    ("max_runs", "--max-runs"),
+)
+"""The flags sweep's messages name (sweep.SweepOptions.labels): "--out DIR: already holds
+sweep.parquet; pass --resume to continue", "raise the limit with --max-runs"."""
+
+CLUSTER_FLAGS: tuple[tuple[str, str], ...] = (
+    ("workers", "--workers"),
+    ("scheduler", "--scheduler"),
+)
+"""The flags choosing sweep's cluster (sweep.ClusterOptions.labels)."""

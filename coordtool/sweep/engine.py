@@ -20,6 +20,7 @@ from distributed.utils import get_mp_context
 
 from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.sweep.batch import Batch, plan_batches, run_batch
+from coordtool.sweep.labels import Labels, check_labels, label_of
 from coordtool.sweep.rows import RunStatus, SweepRow, failed_row
 from coordtool.sweep.runner import error_text
 from coordtool.sweep.spec import RunSpec
@@ -48,18 +49,27 @@ class ClusterOptions:
             local cluster is started.
         flush_s: longest time finished rows wait in memory before they are written.
         compact_every: parts written between two compactions into sweep.parquet.
+        labels: (field, text) pairs: how messages name ``workers`` and ``scheduler``
+            where not by these names, e.g. the command line's flags.
     """
 
     workers: int | None = None
     scheduler: str | None = None
     flush_s: float = 2.0
     compact_every: int = 30
+    labels: Labels = ()
 
     def __post_init__(self) -> None:
+        check_labels(self.labels, ("workers", "scheduler"))
+        workers, scheduler = self.label("workers"), self.label("scheduler")
         if self.workers is not None and self.scheduler is not None:
-            raise BadConfigError("--workers and --scheduler: choose one")
+            raise BadConfigError(f"{workers} and {scheduler}: choose one")
         if self.workers is not None and self.workers < 1:
-            raise BadConfigError(f"--workers {self.workers}: expected an integer >= 1")
+            raise BadConfigError(f"{workers} {self.workers}: expected an integer >= 1")
+
+    def label(self, name: str) -> str:
+        """How messages name the field ``name``."""
+        return label_of(self.labels, name)
 
 
 @dataclass(frozen=True, slots=True)
@@ -102,8 +112,8 @@ def open_client(options: ClusterOptions) -> Iterator[Client]:
             client = Client(options.scheduler, timeout=_CONNECT_TIMEOUT_S)
         except (OSError, TimeoutError, ValueError) as err:
             raise CoordtoolError(
-                f"--scheduler {options.scheduler}: cannot connect ({err}); expected the "
-                "address a running dask-scheduler prints, e.g. tcp://10.0.0.5:8786"
+                f"{options.label('scheduler')} {options.scheduler}: cannot connect ({err}); "
+                "expected the address a running dask-scheduler prints, e.g. tcp://10.0.0.5:8786"
             ) from err
         with client:
             yield client

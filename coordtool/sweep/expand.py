@@ -29,7 +29,7 @@ __all__ = ["MAX_RUNS", "draw_values", "expand", "plan_size", "run_id"]
 
 MAX_RUNS = 100_000
 """The most runs one SWEEP.toml may expand into: the specs and the client's bookkeeping
-stay a few hundred MB; a larger study is several sweeps (or a --resume of edited plans)."""
+stay a few hundred MB; a larger study is several sweeps (or a resume of edited plans)."""
 
 _Law = Uniform | LogUniform | Choice
 
@@ -110,10 +110,13 @@ def plan_size(plan: SweepPlan) -> int:
     return len(plan.sources) * math.prod(len(a.values) for a in plan.grid) * max(1, plan.draws)
 
 
-def expand(plan: SweepPlan, max_runs: int = MAX_RUNS) -> tuple[RunSpec, ...]:
+def expand(
+    plan: SweepPlan, max_runs: int = MAX_RUNS, max_runs_label: str = "max_runs"
+) -> tuple[RunSpec, ...]:
     """Every run of a plan, in a deterministic order, without duplicates.
 
     Order: for each source, for each grid point (last axis fastest), for each draw.
+    ``max_runs_label`` names the limit in messages (e.g. the command line's --max-runs).
 
     Raises:
         BadConfigError: the plan has more than ``max_runs`` runs (checked before any is made).
@@ -125,7 +128,7 @@ def expand(plan: SweepPlan, max_runs: int = MAX_RUNS) -> tuple[RunSpec, ...]:
                            *([f"{plan.draws} draws"] if plan.draws else [])])  # fmt: skip
         raise BadConfigError(
             f"{plan.path}: {size} runs ({axes}); expected at most {max_runs}: split the sweep "
-            "into several files, or raise the limit with --max-runs"
+            f"into several files, or raise the limit with {max_runs_label}"
         )
     grid_points = list(itertools.product(*(
         [Setting(axis.name, v) for v in axis.values] for axis in plan.grid

@@ -12,6 +12,7 @@ from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.settings.tables import read_toml
 from coordtool.sweep.engine import ClusterOptions, RunProgress, open_client, run_specs
 from coordtool.sweep.expand import MAX_RUNS, expand
+from coordtool.sweep.labels import Labels, check_labels, label_of
 from coordtool.sweep.parse import load_plan, plan_controllers
 from coordtool.sweep.plans import plan_file
 from coordtool.sweep.resolve import check_plan
@@ -22,6 +23,8 @@ from coordtool.sweep.workers import prepare_workers
 __all__ = ["PLAN_COPY", "SweepOptions", "SweepOutcome", "sweep_to_dir"]
 
 PLAN_COPY = "sweep.toml"
+
+_LABELLED = ("out_dir", "resume", "max_runs")  # the fields SweepOptions.labels may name
 
 
 @dataclass(frozen=True, slots=True)
@@ -34,6 +37,9 @@ class SweepOptions:
         cluster: local cluster size or an existing scheduler.
         resume: skip runs already finished ok in out_dir (failed runs are run again).
         max_runs: the most runs the plan may expand into (``MAX_RUNS`` by default).
+        labels: (field, text) pairs: how messages name ``out_dir``, ``resume`` and
+            ``max_runs`` where not by these names, e.g. the command line's flags (the
+            cluster's own are ``cluster.labels``).
     """
 
     plan: Path
@@ -41,10 +47,18 @@ class SweepOptions:
     cluster: ClusterOptions = field(default_factory=ClusterOptions)
     resume: bool = False
     max_runs: int = MAX_RUNS
+    labels: Labels = ()
 
     def __post_init__(self) -> None:
+        check_labels(self.labels, _LABELLED)
         if self.max_runs < 1:
-            raise BadConfigError(f"--max-runs {self.max_runs}: expected an integer >= 1")
+            raise BadConfigError(
+                f"{self.label('max_runs')} {self.max_runs}: expected an integer >= 1"
+            )
+
+    def label(self, name: str) -> str:
+        """How messages name the field ``name``."""
+        return label_of(self.labels, name)
 
 
 @dataclass(frozen=True, slots=True)
@@ -72,7 +86,7 @@ def _copy_plan(plan: Path, out_dir: Path) -> None:
         raise CoordtoolError(f"{out_dir}: cannot write {PLAN_COPY} ({err})") from err
 
 
-def _check_same_controllers(plan: SweepPlan, out_dir: Path) -> None:
+def _check_same_controllers(plan: SweepPlan, options: SweepOptions) -> None:
     """Refuse to resume a sweep whose rows are of other controllers than the plan's.
 
     Run ids do not cover the controllers (the ids of earlier sweeps stay valid), so a run
@@ -83,18 +97,20 @@ def _check_same_controllers(plan: SweepPlan, out_dir: Path) -> None:
     Raises:
         BadConfigError: they differ, or the directory holds rows but no plan copy.
     """
+    out_dir = Path(options.out_dir)
+    resume, out = options.label("resume"), options.label("out_dir")
     copy = out_dir / PLAN_COPY
     if not copy.is_file():
         raise BadConfigError(
-            f"--resume {out_dir}: holds sweep rows but no {PLAN_COPY}; expected it beside "
-            "them (it names the rows' controllers): choose another --out"
+            f"{resume} {out_dir}: holds sweep rows but no {PLAN_COPY}; expected it beside "
+            f"them (it names the rows' controllers): choose another {out}"
         )
     stored = plan_controllers(read_toml(copy), str(copy))
     if set(stored) != set(plan.controllers):
         raise BadConfigError(
-            f"--resume {out_dir}: its runs are of controllers {', '.join(stored)} ({copy}), "
+            f"{resume} {out_dir}: its runs are of controllers {', '.join(stored)} ({copy}), "
             f"{plan.path} names {', '.join(plan.controllers)}; expected the same controllers "
-            "(run ids do not cover them): choose another --out"
+            f"(run ids do not cover them): choose another {out}"
         )
 
 
@@ -117,20 +133,21 @@ def sweep_to_dir(
     """
     plan_path = plan_file(options.plan)
     plan = load_plan(plan_path)
-    specs = expand(plan, options.max_runs)
+    specs = expand(plan, options.max_runs, options.label("max_runs"))
     check_plan(plan, specs)
     out_dir = Path(options.out_dir)
+    out, resume = options.label("out_dir"), options.label("resume")
     if not options.resume and (out_dir / SWEEP_FILE).exists():
         raise BadConfigError(
-            f"--out {out_dir}: already holds {SWEEP_FILE}; pass --resume to continue that "
-            "sweep, or choose another --out"
+            f"{out} {out_dir}: already holds {SWEEP_FILE}; pass {resume} to continue that "
+            f"sweep, or choose another {out}"
         )
     if has_sweep_rows(out_dir) and not options.resume:
         raise BadConfigError(
-            f"--out {out_dir}: holds rows of an unfinished sweep; pass --resume to continue it"
+            f"{out} {out_dir}: holds rows of an unfinished sweep; pass {resume} to continue it"
         )
     if options.resume and has_sweep_rows(out_dir):
-        _check_same_controllers(plan, out_dir)
+        _check_same_controllers(plan, options)
     done = finished_run_ids(out_dir) if options.resume else frozenset()
     todo = tuple(spec for spec in specs if spec.run_id not in done)
     # Connect (or start the local cluster) before touching out_dir: a scheduler that cannot

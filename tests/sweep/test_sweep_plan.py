@@ -13,11 +13,12 @@ import pytest
 from dask.distributed import LocalCluster
 
 from coordtool.core.commands import BlockTarget
-from coordtool.errors import BadConfigError
-from coordtool.sweep import expand, load_plan, run_id
+from coordtool.errors import BadConfigError, CoordtoolError
+from coordtool.sweep import ClusterOptions, SweepOptions, expand, load_plan, run_id, sweep_to_dir
 from coordtool.sweep.params import PARAMS, RunSettings, apply_value, apply_values
 from coordtool.sweep.resolve import base_settings
 from coordtool.sweep.spec import RunSpec, Setting, SourceKind, SourceRef
+from coordtool.sweep.store import PARTS_DIR, SWEEP_FILE
 from tests.support.cli import assert_one_line_error, run_cli
 
 GRID = """
@@ -119,6 +120,49 @@ def test_bad_cluster_options(
     result = run_cli("sweep", plan, "--out", tmp_path / "o", *extra, in_process=True)
     assert assert_one_line_error(result).startswith(f"error: {message}")
     assert not (tmp_path / "o").exists()  # nothing written when nothing could run
+
+
+def test_existing_sweep_dir_is_refused_naming_the_flags(
+    write_plan: Callable[..., Path], tmp_path: Path
+):
+    """A finished or unfinished sweep in --out is one line naming the command's flags;
+    called from Python, the same checks name SweepOptions' fields. Nothing is started."""
+    plan = write_plan(GRID)
+    done, parts = tmp_path / "done", tmp_path / "parts"
+    (done / SWEEP_FILE).parent.mkdir()
+    (done / SWEEP_FILE).write_bytes(b"")
+    (parts / PARTS_DIR).mkdir(parents=True)
+    (parts / PARTS_DIR / "part-0.parquet").write_bytes(b"")
+    line = assert_one_line_error(run_cli("sweep", plan, "--out", done, in_process=True))
+    assert line == (f"error: --out {done}: already holds sweep.parquet; pass --resume to "
+                    "continue that sweep, or choose another --out")  # fmt: skip
+    line = assert_one_line_error(run_cli("sweep", plan, "--out", parts, in_process=True))
+    assert line == (f"error: --out {parts}: holds rows of an unfinished sweep; pass --resume "
+                    "to continue it")  # fmt: skip
+    with pytest.raises(BadConfigError, match=r"^out_dir .*: already holds sweep.parquet; pass "
+                       r"resume to continue that sweep, or choose another out_dir$"):  # fmt: skip
+        sweep_to_dir(SweepOptions(plan, done))
+    with pytest.raises(BadConfigError, match=r"^out_dir .*unfinished sweep; pass resume to"):
+        sweep_to_dir(SweepOptions(plan, parts))
+
+
+def test_library_messages_name_the_fields(write_plan: Callable[..., Path], tmp_path: Path):
+    """Without labels the sweep's options are named by their fields (the command line's
+    flags are app/flags.py's, tested through the CLI above and beside)."""
+    with pytest.raises(BadConfigError, match=r"^max_runs 0: expected an integer >= 1$"):
+        SweepOptions(Path("p.toml"), tmp_path, max_runs=0)
+    with pytest.raises(BadConfigError, match=r"^workers 0: expected an integer >= 1$"):
+        ClusterOptions(workers=0)
+    with pytest.raises(BadConfigError, match=r"^workers and scheduler: choose one$"):
+        ClusterOptions(workers=1, scheduler="tcp://127.0.0.1:1")
+    with pytest.raises(BadConfigError, match=r"^labels: 'out'; expected one of workers, sch"):
+        ClusterOptions(labels=(("out", "--out"),))
+    with pytest.raises(BadConfigError, match=r"or raise the limit with max_runs$"):
+        sweep_to_dir(SweepOptions(write_plan(GRID), tmp_path / "o", max_runs=2))
+    with pytest.raises(CoordtoolError, match=r"^scheduler foo: cannot connect"):
+        sweep_to_dir(SweepOptions(write_plan(GRID), tmp_path / "o",
+                                  ClusterOptions(scheduler="foo")))  # fmt: skip
+    assert not (tmp_path / "o").exists()
 
 
 @pytest.mark.slow

@@ -48,6 +48,8 @@ from coordtool.sweep.workers import worker_files
 from tests.support.cli import COORDTOOL, assert_one_line_error, run_cli
 from tests.sweep.sweep_helpers import frame_without_timing, sweep_frame
 
+DOCS = Path(__file__).resolve().parents[2] / "docs"
+
 
 def test_short_runs_share_tasks_long_runs_do_not():
     short = bench_specs(64, 2.0, 50.0)  # 100 steps: a few milliseconds each
@@ -135,7 +137,9 @@ def test_progress_rate_and_time_left():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("name", "runs"), [("example", 2000), ("sensitivity", 270)])
+@pytest.mark.parametrize(
+    ("name", "runs"), [("example", 2000), ("sensitivity", 270), ("compensated", 60)]
+)
 def test_shipped_plans_expand_check_and_run(name: str, runs: int, tmp_path: Path, client: Client):
     """Each shipped plan as shipped expands and checks; a short version of it (1 s runs at
     50 Hz: the first run and one more per varied parameter) runs on a cluster."""
@@ -158,7 +162,7 @@ def test_shipped_plans_expand_check_and_run(name: str, runs: int, tmp_path: Path
     got = sweep_frame(store.out_dir)
     expected = frame_without_timing(rows_to_table([r for s in chosen for r in run_one(s)]))
     pd.testing.assert_frame_equal(got, expected, check_exact=True)
-    assert set(got["status"]) == {"ok"} and set(got["controller"]) == {"traditional", "perceptive"}
+    assert set(got["status"]) == {"ok"} and set(got["controller"]) == set(plan.controllers)
     assert all(got[name].nunique() > 1 for name in varied)  # the plan's values reached the runs
 
 
@@ -169,15 +173,26 @@ def test_sensitivity_plan_holds_the_gain_table_of_the_results():
     assert len(diagonal) == 2 * 3 * 5  # both scenarios, k = 2, 5, 10, seeds 0-4
 
 
+def test_compensated_plan_draws_the_table_of_the_results_notes():
+    """The 12 draws of the shipped plan are the rows of docs/results-notes.md's table."""
+    specs = expand(load_plan(plan_file("compensated")))
+    assert {s.value("seed") for s in specs} == set(range(5))
+    drawn = {tuple(f"{s.value(n):.2f}" for n in ("k_b", "k_a", "tau_b_s", "turning_efficiency"))
+             for s in specs}  # fmt: skip
+    notes = (DOCS / "results-notes.md").read_text().split("| k_b | k_a |", 1)[1]
+    rows = [line.split("|")[1:5] for line in notes.split("\n\n", 1)[0].splitlines()[2:]]
+    assert len(rows) == 12 and drawn == {tuple(c.strip() for c in row) for row in rows}
+
+
 def test_help_names_the_shipped_plans_and_unknown_names_are_one_line(tmp_path: Path):
     proc = run_cli("sweep", "--help")
     assert proc.returncode == 0, proc.stderr
-    assert "example" in proc.stdout and "sensitivity" in proc.stdout
+    assert all(name in proc.stdout for name in ("compensated", "example", "sensitivity"))
     proc = run_cli("sweep", "exampel", "--out", tmp_path / "o")
     assert proc.returncode == 1
     assert proc.stderr.splitlines() == [
         "error: exampel: no such file; expected a SWEEP.toml or a shipped plan "
-        "(example, sensitivity)"
+        "(compensated, example, sensitivity)"
     ]
 
 
