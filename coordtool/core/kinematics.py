@@ -116,7 +116,7 @@ class MobileManipulator:
         Args:
             q: (n,) joint positions [rad].
         """
-        if self._compiled is not None:  # no Python call into Pinocchio
+        if self._compiled is not None:  # no Python call into Pinocchio (q: angles, as is)
             T, J = np.empty((4, 4)), np.empty((6, self.n_joints))
             self._compiled.kinematics(np.asarray(q, dtype=float), T, J)
             return ArmKinematics(T_arm_ee=T, J_a=J)

@@ -7,6 +7,7 @@ cdef extern from "arm_model.hpp" namespace "coordtool":
         int add_joint(int kind, int parent, const double* placement,
                       const double* axis) except +
         void set_frame(int parent_joint, const double* placement) except +
+        int n()
         int nq()
         bint complete()
         void kinematics(const double* q, double* T, double* J) noexcept nogil
@@ -14,14 +15,20 @@ cdef extern from "arm_model.hpp" namespace "coordtool":
 ARM_JOINT_KINDS = (
     "JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
     "JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned",
+    "JointModelRUBX", "JointModelRUBY", "JointModelRUBZ", "JointModelRevoluteUnboundedUnaligned",
 )
+"""Pinocchio's joint models the kernel has, by kind index; the last four are continuous."""
 
 
 cdef class PinocchioArm:
-    """A serial arm rebuilt joint by joint in C++; ``kinematics`` is one compiled call."""
+    """A serial arm rebuilt joint by joint in C++; ``kinematics`` is one compiled call.
+
+    q has one coordinate per joint (``n``, Pinocchio's nv): a continuous joint's angle, which
+    the kernel turns into Pinocchio's (cos, sin).
+    """
 
     cdef ArmModel model
-    cdef int n
+    cdef int _n
 
     def add_joint(self, int kind, int parent, const double[::1] placement,
                   const double[::1] axis):
@@ -29,7 +36,7 @@ cdef class PinocchioArm:
 
         Args:
             placement: (12,) rotation (row-major) and translation in the parent joint.
-            axis: (3,) the axis of an unaligned joint (ignored by the others).
+            axis: (3,) the unit axis of an unaligned joint (ignored by the others).
         """
         if placement.shape[0] != 12 or axis.shape[0] != 3:
             raise ValueError("placement (12,) and axis (3,) expected")
@@ -40,18 +47,23 @@ cdef class PinocchioArm:
         if placement.shape[0] != 12:
             raise ValueError("placement (12,) expected")
         self.model.set_frame(parent_joint, &placement[0])
-        self.n = self.model.nq()
+        self._n = self.model.n()
+
+    @property
+    def n(self):
+        """Number of joint coordinates q (one per joint; Pinocchio's nv)."""
+        return self.model.n()
 
     @property
     def nq(self):
-        """Number of joint positions."""
+        """Size of Pinocchio's configuration (n plus one per continuous joint)."""
         return self.model.nq()
 
     def kinematics(self, const double[::1] q, double[:, ::1] T_out, double[:, ::1] J_out):
-        """T_arm_ee (4, 4) and J_a (6, n), LOCAL_WORLD_ALIGNED, written into the outputs."""
+        """T_arm_ee (4, 4) and J_a (6, n), LOCAL_WORLD_ALIGNED, of q (n,), into the outputs."""
         if not self.model.complete():
             raise ValueError("set_frame first")
-        if (q.shape[0] != self.n or T_out.shape[0] != 4 or T_out.shape[1] != 4
-                or J_out.shape[0] != 6 or J_out.shape[1] != self.n):
-            raise ValueError(f"q ({self.n},), T_out (4, 4) and J_out (6, {self.n}) expected")
+        if (q.shape[0] != self._n or T_out.shape[0] != 4 or T_out.shape[1] != 4
+                or J_out.shape[0] != 6 or J_out.shape[1] != self._n):
+            raise ValueError(f"q ({self._n},), T_out (4, 4) and J_out (6, {self._n}) expected")
         self.model.kinematics(&q[0], &T_out[0, 0], &J_out[0, 0])

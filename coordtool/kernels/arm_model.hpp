@@ -4,25 +4,33 @@
 // and the end-effector frame, and rebuilds the same model here, so that one call computes
 // the end-effector pose and frame Jacobian with Pinocchio's C++ templates (header-only:
 // nothing is linked, no object crosses between the two libraries).
+//
+// q is coordtool's: one coordinate per joint (n = Pinocchio's nv), a continuous joint's
+// angle included; the kernel makes Pinocchio's configuration from it (cos, sin for a
+// continuous joint, whose nq is 2), as core/joints.py ArmJoints.configuration does.
 #pragma once
 
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
 
+#include <cmath>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace coordtool {
 
-// The joint kinds the arm may have (the order of ARM_JOINT_KINDS in arm.pyx).
-enum JointKind { RX = 0, RY, RZ, R_AXIS, PX, PY, PZ, P_AXIS };
+// The joint kinds the arm may have (the order of ARM_JOINT_KINDS in arm.pyx); the last four
+// are continuous (unbounded revolute) joints.
+enum JointKind { RX = 0, RY, RZ, R_AXIS, PX, PY, PZ, P_AXIS, RUBX, RUBY, RUBZ, RUB_AXIS };
 
 class ArmModel {
  public:
   // placement: row-major rotation (9) then translation (3) of the joint in its parent.
   int add_joint(int kind, int parent, const double* placement, const double* axis) {
+    if (data_) throw std::invalid_argument("add_joint after set_frame");
     if (parent < 0 || parent >= model_.njoints) throw std::invalid_argument("bad parent joint");
     const pinocchio::SE3 M = se3(placement);
     const std::string name = "joint_" + std::to_string(model_.njoints);
@@ -41,8 +49,18 @@ class ArmModel {
       case P_AXIS:
         id = model_.addJoint(parent, pinocchio::JointModelPrismaticUnaligned(a), M, name);
         break;
+      case RUBX: id = model_.addJoint(parent, pinocchio::JointModelRUBX(), M, name); break;
+      case RUBY: id = model_.addJoint(parent, pinocchio::JointModelRUBY(), M, name); break;
+      case RUBZ: id = model_.addJoint(parent, pinocchio::JointModelRUBZ(), M, name); break;
+      case RUB_AXIS:
+        id = model_.addJoint(parent, pinocchio::JointModelRevoluteUnboundedUnaligned(a), M,
+                             name);
+        break;
       default: throw std::invalid_argument("unknown joint kind");
     }
+    // every kind has one coordinate (nv 1): joint id's coordinate is q[id - 1]
+    idx_q_.push_back(model_.joints[id].idx_q());
+    unbounded_.push_back(kind >= RUBX);
     return static_cast<int>(id);
   }
 
@@ -57,15 +75,26 @@ class ArmModel {
     q_ = Eigen::VectorXd::Zero(model_.nq);
   }
 
+  // coordtool's coordinates (one per joint, Pinocchio's nv) and Pinocchio's nq
+  int n() const { return model_.nv; }
   int nq() const { return model_.nq; }
   bool complete() const { return static_cast<bool>(data_); }
 
-  // T (row-major 4x4): pose of the end-effector in the arm's root frame; J (row-major
-  // 6 x n): its frame Jacobian [v; omega], LOCAL_WORLD_ALIGNED, as pinocchio.
-  // computeFrameJacobian gives it (one pass along the frame's support).
+  // q (n): joint coordinates, a continuous joint's angle [rad]. T (row-major 4x4): pose of
+  // the end-effector in the arm's root frame; J (row-major 6 x n): its frame Jacobian
+  // [v; omega], LOCAL_WORLD_ALIGNED, as pinocchio.computeFrameJacobian gives it (one pass
+  // along the frame's support).
   void kinematics(const double* q, double* T, double* J) noexcept {
-    const int n = model_.nq;
-    for (int i = 0; i < n; ++i) q_[i] = q[i];
+    const int n = model_.nv;
+    for (int i = 0; i < n; ++i) {
+      const int k = idx_q_[i];
+      if (unbounded_[i]) {
+        q_[k] = std::cos(q[i]);
+        q_[k + 1] = std::sin(q[i]);
+      } else {
+        q_[k] = q[i];
+      }
+    }
     pinocchio::computeFrameJacobian(model_, *data_, q_, ee_, pinocchio::LOCAL_WORLD_ALIGNED,
                                     J_);
     const pinocchio::SE3& M = data_->oMf[ee_];
@@ -89,7 +118,9 @@ class ArmModel {
   pinocchio::Model model_;
   std::unique_ptr<pinocchio::Data> data_;
   pinocchio::Data::Matrix6x J_;
-  Eigen::VectorXd q_;
+  Eigen::VectorXd q_;  // Pinocchio's configuration (nq)
+  std::vector<int> idx_q_;  // per joint: its first entry in q_
+  std::vector<bool> unbounded_;  // per joint: continuous (q_ holds cos, sin)
   pinocchio::FrameIndex ee_ = 0;
 };
 
