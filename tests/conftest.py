@@ -1,11 +1,20 @@
-"""Shared fixtures: the default robot, built once."""
+"""Shared fixtures (the default robot, built once) and the property tests' profile."""
 
 from __future__ import annotations
 
+import os
+
 import pytest
+from hypothesis import settings
 
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.settings.robot import load_robot
+
+# The suite draws the same examples on every run, so a red run can be rerun and is not
+# luck; HYPOTHESIS_PROFILE=explore draws new ones each time (and keeps what failed).
+settings.register_profile("ci", derandomize=True, database=None)
+settings.register_profile("explore")
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
 @pytest.fixture(scope="session")

@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 from coordtool.core.metrics import METRIC_NAMES, METRIC_REFERENCES, time_errors, time_reference
-from coordtool.core.metrics import _rotations as rotations
+from coordtool.core.metrics.reference import rotations_from_rpy as rotations
 from coordtool.results.directory import run
 from coordtool.results.metrics_file import metrics_document
 from coordtool.scenarios import build_inputs, load_scenario

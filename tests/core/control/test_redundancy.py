@@ -26,12 +26,15 @@ def damped_pinv(J, damping):
     arrays(float, 9, elements=finite),
 )
 def test_resolve_is_eq_11_with_moore_penrose(J, xdot, u0):
-    if np.linalg.matrix_rank(J) < 6 or np.linalg.cond(J) > 1e6:
+    # the solve goes through J J^T, whose condition is cond(J)^2: its relative error is
+    # about cond(J)^2 eps, 1e-10 at the bound (1e6 let a 1.6e4 answer be 1e-6 off)
+    if np.linalg.matrix_rank(J) < 6 or np.linalg.cond(J) > 1e3:
         return
     pinv = np.linalg.pinv(J)
     expected = pinv @ xdot + (np.eye(9) - pinv @ J) @ u0
-    assert np.allclose(resolve(J, xdot, u0, 0.0), expected, atol=1e-7)
-    assert np.allclose(damped_pinv(J, 0.0), pinv, atol=1e-7)
+    scale = 1.0 + np.abs(expected).max()
+    assert np.allclose(resolve(J, xdot, u0, 0.0), expected, rtol=0, atol=1e-8 * scale)
+    assert np.allclose(damped_pinv(J, 0.0), pinv, rtol=0, atol=1e-8 * (1.0 + np.abs(pinv).max()))
 
 
 def test_null_space_motion_does_not_move_the_task():
