@@ -41,7 +41,15 @@ lint: $(STAMP)
 fuzz: $(STAMP)
 	$(PY) -m tests.reliability.corpus --size 1500 --seed 15
 
-bench: $(STAMP)
+# the bench extra's requirements alone (roboticstoolbox-python for bench/rtb.py), not a
+# reinstall of coordtool (which would rebuild the kernels)
+BENCH_STAMP := $(VENV)/.bench-installed
+$(BENCH_STAMP): pyproject.toml $(STAMP)
+	$(PY) -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['bench']))" > $(VENV)/bench-requirements.txt
+	$(PY) -m pip install -q -r $(VENV)/bench-requirements.txt
+	touch $(BENCH_STAMP)
+
+bench: $(BENCH_STAMP)
 	$(PY) -m coordtool.bench --out bench.json
 
 results: $(STAMP)

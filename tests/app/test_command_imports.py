@@ -15,9 +15,12 @@ NOT_FOR_SIMULATE = (
     "coordtool.replay",
     "coordtool.sweep.engine",
     "coordtool.report",
+    "roboticstoolbox",
+    "spatialmath",
 )
 """Modules a simulation does not use: the sweep's Dask client, the readers of robot logs
-(the run's log.mcap is written by logs.mcap_writer alone), replay, the report."""
+(the run's log.mcap is written by logs.mcap_writer alone), replay, the report, the Robotics
+Toolbox (the bench's comparison, bench/rtb.py)."""
 
 
 def test_simulate_does_not_import_dask_pandas_or_the_log_readers(tmp_path) -> None:

@@ -1,0 +1,70 @@
+"""The Robotics Toolbox comparison's loop tracks its goal; without the toolbox, the reason."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pinocchio as pin
+
+from coordtool.bench.rtb import resolved_rate, rtb_step
+from coordtool.core.kinematics import MobileManipulator
+
+
+class _Pose:
+    def __init__(self, T: np.ndarray) -> None:
+        self.A = T
+
+
+class _StandIn:
+    """The shipped arm behind the Robotics Toolbox's names (fkine, jacob0, jacobm), so the
+    loop is checked where the toolbox is not installed (it is a benchmark-only extra)."""
+
+    def __init__(self, robot: MobileManipulator) -> None:
+        self.robot, self.n = robot, robot.n_joints
+
+    def fkine(self, q: np.ndarray) -> _Pose:
+        return _Pose(self.robot.arm(q).T_arm_ee)
+
+    def jacob0(self, q: np.ndarray) -> np.ndarray:
+        return self.robot.arm(q).J_a  # world-aligned at the end-effector, as jacob0
+
+    def jacobm(self, *, J: np.ndarray) -> np.ndarray:
+        return self.robot.manipulability_gradient(J)[1][:, None]
+
+
+def _servo(Te: np.ndarray, goal: np.ndarray, gain: float) -> tuple[np.ndarray, bool]:
+    """p_servo's angle-axis error, world-aligned, times gain."""
+    e = np.concatenate([goal[:3, 3] - Te[:3, 3], pin.log3(goal[:3, :3] @ Te[:3, :3].T)])
+    return gain * e, bool(np.abs(e).sum() < 0.1)
+
+
+def test_the_loop_tracks_a_moving_goal_and_its_null_space_raises_manipulability(robot):
+    arm = _StandIn(robot)
+    start = robot.arm(robot.home).T_arm_ee[:3, 3]
+    q, error = resolved_rate(arm, _servo, robot.home, steps=100)  # 0.1 m along x
+    assert error < 1e-3  # behind a goal moving at 0.1 m/s, by gain and damping only
+    goal = start + np.array([0.099, 0.0, 0.0])
+    np.testing.assert_allclose(robot.arm(q).T_arm_ee[:3, 3], goal, atol=1e-3)
+    q0, error0 = resolved_rate(arm, _servo, robot.home, steps=100, k_null=0.0)
+    assert error0 < 1e-3
+    w = [robot.manipulability(robot.arm(x).J_a) for x in (q0, q)]
+    assert w[1] > w[0]  # the gradient in the null space: more manipulability, same track
+
+
+def test_without_the_toolbox_the_figure_is_the_import_error(monkeypatch):
+    monkeypatch.setitem(sys.modules, "roboticstoolbox", None)  # as if not installed
+    figure = rtb_step(steps=5, repeats=1)
+    assert figure.s_per_step is None and figure.version == ""
+    assert figure.unavailable.startswith(("ImportError", "ModuleNotFoundError"))
+    assert "roboticstoolbox" in figure.unavailable and "\n" not in figure.unavailable
+
+
+def test_the_toolbox_loop_where_it_is_installed_else_the_reason():
+    """`make bench` installs it (the bench extra); the tests' venv may not have it."""
+    figure = rtb_step(steps=30, repeats=1)
+    if figure.unavailable:
+        assert "roboticstoolbox" in figure.unavailable
+    else:
+        assert figure.s_per_step is not None and figure.s_per_step > 0
+        assert figure.final_error_m < 2e-3 and figure.version
