@@ -9,6 +9,7 @@ import pinocchio as pin
 import pytest
 
 from coordtool.core.compiled_arm import ARM_KERNEL_KINDS, PinocchioArm, compiled_arm
+from coordtool.core.joints import joint_kind
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import run_controller
 from coordtool.scenarios import build_inputs, load_scenario
@@ -131,6 +132,12 @@ def test_every_joint_kind_and_frame_placement_equal_pinocchio_python():
         assert np.abs(T - T_ref).max() <= TOL and np.abs(J - J_ref).max() <= TOL
     # and the Jacobian is the derivative of the pose (finite differences)
     _fd_check(arm, rng.uniform(-4.0, 4.0, model.nv))
+
+
+def test_the_kernel_has_every_kind_an_arm_joint_may_be():
+    """Every Pinocchio joint model that core/joints.py takes as an arm joint is compiled."""
+    models = {name for name in dir(pin) if name.startswith("JointModel")}
+    assert {name for name in models if joint_kind(name) is not None} == set(ARM_KERNEL_KINDS)
 
 
 @pytest.mark.parametrize("joint", [pin.JointModelSpherical(), pin.JointModelPlanar()])
