@@ -67,3 +67,16 @@ cdef class PinocchioArm:
                 or J_out.shape[0] != 6 or J_out.shape[1] != self._n):
             raise ValueError(f"q ({self._n},), T_out (4, 4) and J_out (6, {self._n}) expected")
         self.model.kinematics(&q[0], &T_out[0, 0], &J_out[0, 0])
+
+    def jacobians(self, const double[:, ::1] q, double[:, :, ::1] J_out):
+        """J_a (N, 6, n), LOCAL_WORLD_ALIGNED, at each of the postures q (N, n), into J_out."""
+        if not self.model.complete():
+            raise ValueError("set_frame first")
+        cdef Py_ssize_t N = q.shape[0], i
+        if (q.shape[1] != self._n or J_out.shape[0] != N or J_out.shape[1] != 6
+                or J_out.shape[2] != self._n):
+            raise ValueError(f"q (N, {self._n}) and J_out (N, 6, {self._n}) expected")
+        cdef double T[16]
+        with nogil:
+            for i in range(N):
+                self.model.kinematics(&q[i, 0], T, &J_out[i, 0, 0])

@@ -181,3 +181,14 @@ def test_an_arm_beyond_the_kernels_joint_count_is_a_clear_error(tmp_path):
     )
     with pytest.raises(BadConfigError, match=f"{n} arm joints; at most {MAX_JOINTS}"):
         load_robot(path)
+
+
+def test_manipulabilities_are_manipulability_row_by_row(robot):
+    python = MobileManipulator(robot.config, robot.model, robot.urdf_text, compiled=False)
+    q = np.array([q for _, q in _random_states(robot, 40, seed=7)])
+    one_by_one = np.array([robot.manipulability(robot.arm(qk).J_a) for qk in q])
+    # the same bits, compiled or through Pinocchio's Python API, and the closed form
+    assert np.array_equal(robot.manipulabilities(q), one_by_one)
+    assert np.allclose(python.manipulabilities(q), one_by_one, rtol=1e-12, atol=0)
+    assert np.allclose(one_by_one, [_manipulability(robot, qk) for qk in q], rtol=1e-12)
+    assert robot.manipulabilities(q[:0]).shape == (0,)

@@ -90,8 +90,8 @@ class MetricsAccumulator:
         """limit_time_s and manipulability_min, continued over the window's rows t_s, q."""
         robot = self.robot
         assert robot is not None
-        for qk in q:
-            m = robot.manipulability(robot.arm(qk).J_a)
+        if q.shape[0]:
+            m = float(robot.manipulabilities(q).min())
             if not self._manip_any or m < self._manip:
                 self._manip, self._manip_any = m, True
         if not t_s.size or not self._bounded.any():

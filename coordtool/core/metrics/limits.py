@@ -40,4 +40,4 @@ def manipulability_min(robot: MobileManipulator, q: np.ndarray) -> float:
     """The arm's smallest manipulability sqrt(det(J_a J_a^T)) over the postures q (N, n)."""
     if not q.shape[0]:
         return math.nan
-    return min(robot.manipulability(robot.arm(qk).J_a) for qk in q)
+    return float(robot.manipulabilities(q).min())
