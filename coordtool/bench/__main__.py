@@ -16,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 from coordtool.bench.memory import ProcessRun, cli_process
-from coordtool.bench.rtb import DISTRIBUTION, rtb_step
+from coordtool.bench.rtb import rtb_figures, rtb_row, rtb_step
 from coordtool.core.control import DEFAULT_CONTROLLERS
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import run_controller
@@ -68,28 +68,6 @@ def _best(fn: Callable[[], float], repeats: int) -> float:
     return min(fn() for _ in range(repeats))
 
 
-def _rtb_figures(floor: float, steps: dict[str, dict[str, float]]) -> dict[str, object]:
-    """The Robotics Toolbox step beside ours and the floor, measured right after them."""
-    rtb = rtb_step()
-    out: dict[str, object] = {
-        "distribution": DISTRIBUTION,
-        "version": rtb.version,
-        "unavailable": rtb.unavailable,
-        "load_1min": os.getloadavg()[0],
-    }
-    if rtb.s_per_step is not None:
-        out |= {
-            "us_per_step": rtb.s_per_step * 1e6,
-            "steps": rtb.steps,
-            "final_error_m": rtb.final_error_m,
-            "ratio_to_floor": rtb.s_per_step / floor,
-            "over_ours": {
-                name: rtb.s_per_step * 1e6 / s["us_per_step"] for name, s in steps.items()
-            },
-        }
-    return out
-
-
 def main(argv: list[str] | None = None) -> None:
     """Measure everything in one run, print a table, write bench.json."""
     parser = argparse.ArgumentParser(description=__doc__)
@@ -125,7 +103,7 @@ def main(argv: list[str] | None = None) -> None:
     results["floor_us_per_step"] = floor * 1e6
     results["closed_loop"] = steps
     say("Robotics Toolbox loop on Frankie ...")
-    results["rtb"] = _rtb_figures(floor, steps)
+    results["rtb"] = rtb_figures(rtb_step(), floor, steps)
 
     say(f"both controllers in-process on a {short:.0f} s session ...")
     start = time.perf_counter()
@@ -200,19 +178,7 @@ def _print_table(r: dict) -> None:
             f"{name} step, Python kinematics / compiled",
             f"{s['python_kinematics_over_compiled']:.2f}x",
         )
-    rtb = r["rtb"]
-    if rtb["unavailable"]:
-        table.add_row(
-            "Robotics Toolbox loop (Frankie)",
-            f"not run: {rtb['unavailable']} (make bench installs {rtb['distribution']})",
-        )
-    else:
-        faster = ", ".join(f"{name} {x:.1f}x faster" for name, x in rtb["over_ours"].items())
-        table.add_row(
-            f"Robotics Toolbox {rtb['version']} loop (Frankie, 9 joints)",
-            f"{rtb['us_per_step']:.1f} us ({rtb['ratio_to_floor']:.2f}x floor; {faster}; "
-            f"load {rtb['load_1min']:.1f})",
-        )
+    table.add_row(*rtb_row(r["rtb"]))
     c = r["controllers_session_s"]
     table.add_row(f"both controllers, {c['session_s']:.0f} s session", f"{c['wall_s']:.2f} s")
     sim = r["simulate"]

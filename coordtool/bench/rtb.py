@@ -15,6 +15,7 @@ the floor ratio.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -22,9 +23,19 @@ from typing import Any, Protocol
 
 import numpy as np
 
-__all__ = ["DISTRIBUTION", "RtbStep", "resolved_rate", "rtb_step"]
+__all__ = [
+    "DISTRIBUTION",
+    "TARGET",
+    "RtbStep",
+    "resolved_rate",
+    "rtb_figures",
+    "rtb_row",
+    "rtb_step",
+]
 
 DISTRIBUTION = "roboticstoolbox-python"
+TARGET = 8.0
+"""Issue 16: each controller's step at least this many times faster than the toolbox's."""
 
 
 class RateRobot(Protocol):
@@ -122,3 +133,48 @@ def rtb_step(steps: int = 3000, repeats: int = 3) -> RtbStep:
         _, error = resolved_rate(robot, method_servo, q0, steps)
         best = min(best, (time.perf_counter() - start) / steps)
     return RtbStep(best, steps, error, version, "")
+
+
+def rtb_figures(
+    rtb: RtbStep, floor_s: float, steps: dict[str, dict[str, float]]
+) -> dict[str, object]:
+    """bench.json's "rtb": the toolbox's step beside the floor and ours, or why none.
+
+    Args:
+        rtb: rtb_step(), measured right after the others.
+        floor_s: the floor's seconds per step.
+        steps: per controller, at least its "us_per_step".
+    """
+    out: dict[str, object] = {
+        "distribution": DISTRIBUTION,
+        "version": rtb.version,
+        "unavailable": rtb.unavailable,
+        "load_1min": os.getloadavg()[0],
+        "target_over_ours": TARGET,
+    }
+    if rtb.s_per_step is not None:
+        us = rtb.s_per_step * 1e6
+        out |= {
+            "us_per_step": us,
+            "steps": rtb.steps,
+            "final_error_m": rtb.final_error_m,
+            "ratio_to_floor": rtb.s_per_step / floor_s,
+            "over_ours": {name: us / s["us_per_step"] for name, s in steps.items()},
+        }
+    return out
+
+
+def rtb_row(fig: dict) -> tuple[str, str]:
+    """The bench table's row of rtb_figures(): the step, its ratios and the load, or why none."""
+    if fig["unavailable"]:
+        return (
+            "Robotics Toolbox loop (Frankie)",
+            f"not run: {fig['unavailable']} (make bench installs {fig['distribution']}); "
+            "the floor ratio stands alone",
+        )
+    faster = ", ".join(f"{name} {x:.1f}x faster" for name, x in fig["over_ours"].items())
+    return (
+        f"Robotics Toolbox {fig['version']} loop (Frankie, 9 joints)",
+        f"{fig['us_per_step']:.1f} us ({fig['ratio_to_floor']:.2f}x floor; {faster}; "
+        f"target {fig['target_over_ours']:.0f}x; load {fig['load_1min']:.1f})",
+    )

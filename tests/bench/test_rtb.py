@@ -6,8 +6,9 @@ import sys
 
 import numpy as np
 import pinocchio as pin
+import pytest
 
-from coordtool.bench.rtb import resolved_rate, rtb_step
+from coordtool.bench.rtb import TARGET, RtbStep, resolved_rate, rtb_figures, rtb_row, rtb_step
 from coordtool.core.kinematics import MobileManipulator
 
 
@@ -68,3 +69,22 @@ def test_the_toolbox_loop_where_it_is_installed_else_the_reason():
     else:
         assert figure.s_per_step is not None and figure.s_per_step > 0
         assert figure.final_error_m < 2e-3 and figure.version
+
+
+def test_the_figures_are_ratios_of_one_run_and_the_row_says_them():
+    steps = {"traditional": {"us_per_step": 20.0}, "perceptive": {"us_per_step": 40.0}}
+    fig = rtb_figures(RtbStep(200e-6, 3000, 1e-4, "1.5.0", ""), 10e-6, steps)
+    assert fig["ratio_to_floor"] == pytest.approx(20.0)
+    assert fig["over_ours"] == pytest.approx({"traditional": 10.0, "perceptive": 5.0})
+    assert fig["target_over_ours"] == TARGET and fig["load_1min"] >= 0
+    name, value = rtb_row(fig)
+    assert "1.5.0" in name and "traditional 10.0x faster, perceptive 5.0x faster" in value
+    assert "20.00x floor" in value and "load" in value
+
+
+def test_without_the_toolbox_the_row_gives_the_reason_and_keeps_the_floor(monkeypatch):
+    monkeypatch.setitem(sys.modules, "roboticstoolbox", None)
+    fig = rtb_figures(rtb_step(steps=5, repeats=1), 10e-6, {"traditional": {"us_per_step": 1.0}})
+    assert "us_per_step" not in fig and "over_ours" not in fig
+    _, value = rtb_row(fig)
+    assert value.startswith("not run: ") and "roboticstoolbox-python" in value
