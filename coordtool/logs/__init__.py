@@ -13,13 +13,8 @@ if TYPE_CHECKING:
     from coordtool.logs.decoders import JoyScale
     from coordtool.logs.info import LogSummary, TopicSummary, describe_log
     from coordtool.logs.mcap_writer import write_trace_log
-    from coordtool.logs.reader import (
-        DEFAULT_ARM_JOINTS,
-        DEFAULT_WHEEL_JOINTS,
-        ReadOptions,
-        read_joint_states,
-        read_recording,
-    )
+    from coordtool.logs.options import DEFAULT_ARM_JOINTS, DEFAULT_WHEEL_JOINTS, ReadOptions
+    from coordtool.logs.reader import read_joint_states, read_recording
     from coordtool.logs.series import (
         BasePoseSeries,
         JointSeries,
@@ -38,9 +33,9 @@ _MODULES: dict[str, str] = {
     "TopicSummary": "coordtool.logs.info",
     "describe_log": "coordtool.logs.info",
     "write_trace_log": "coordtool.logs.mcap_writer",
-    "DEFAULT_ARM_JOINTS": "coordtool.logs.reader",
-    "DEFAULT_WHEEL_JOINTS": "coordtool.logs.reader",
-    "ReadOptions": "coordtool.logs.reader",
+    "DEFAULT_ARM_JOINTS": "coordtool.logs.options",
+    "DEFAULT_WHEEL_JOINTS": "coordtool.logs.options",
+    "ReadOptions": "coordtool.logs.options",
     "read_joint_states": "coordtool.logs.reader",
     "read_recording": "coordtool.logs.reader",
     "BasePoseSeries": "coordtool.logs.series",
