@@ -296,7 +296,11 @@ def record(
     ] = None,
     duration: Annotated[float | None, typer.Option(help="Stop after S seconds.")] = None,
     controller: Annotated[
-        str | None, typer.Option(help="traditional, perceptive (default) or both.")
+        str | None,
+        typer.Option(
+            help="A controller (built-in, entry point or module:Class; default perceptive) "
+            "or both (the paper's two)."
+        ),
     ] = None,
     config: Annotated[
         Path | None,

@@ -17,7 +17,7 @@ from coordtool.live.protocol import (
 from coordtool.live.record import RecordOptions, record_to_mcap, socket_path
 from coordtool.live.recording import ControllerStatus, JoySample, LiveRecording, LiveStatus
 from coordtool.live.session import RecordSession, StopReason
-from coordtool.live.settings import RecordSettings, load_record_settings, resolve_controllers
+from coordtool.live.settings import RecordSettings, load_record_settings, record_controllers
 from coordtool.live.timing import TimingStats
 
 __all__ = [
@@ -47,8 +47,8 @@ __all__ = [
     "encode_event",
     "load_record_settings",
     "normalised_axes",
+    "record_controllers",
     "record_to_mcap",
-    "resolve_controllers",
     "socket_path",
     "status_line",
     "summary_lines",

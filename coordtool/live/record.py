@@ -12,13 +12,14 @@ from collections.abc import Callable, Iterator, Mapping
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
+from coordtool.core.run_limits import check_run_size
 from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.live.clock import Clock
 from coordtool.live.display import block_text
 from coordtool.live.protocol import DEFAULT_SOCKET, SpacenavClient
 from coordtool.live.recording import LiveRecording, LiveStatus
 from coordtool.live.session import RecordSession
-from coordtool.live.settings import RecordSettings, load_record_settings, resolve_controllers
+from coordtool.live.settings import RecordSettings, load_record_settings, record_controllers
 from coordtool.logs.mcap_writer import JoyMessage, write_trace_log
 from coordtool.settings.robot import load_robot
 
@@ -43,7 +44,8 @@ class RecordOptions:
     Attributes:
         socket: spacenavd's socket; None = $SPNAV_SOCKET, else /var/run/spnav.sock.
         duration_s: session length [s]; None = until Ctrl-C or the daemon goes away.
-        controller: a controller name or "both"; None = the record TOML's (perceptive).
+        controller: a controller's name (built-in, entry point or module:Class) or "both";
+            None = the record TOML's (perceptive).
         config: a record TOML (docs/record.md); None = defaults.
         robot: robot TOML; None = the shipped msu robot.
     """
@@ -95,7 +97,7 @@ def stop_on_signals(stop: threading.Event) -> Iterator[None]:
 def _metadata(recording: LiveRecording, settings: RecordSettings) -> dict[str, str]:
     """How the session ran, for whoever replays it (all strings, as MCAP wants)."""
     return {
-        "controllers": ",".join(settings.controllers),
+        "controllers": ",".join(t.controller for t in recording.traces),
         "rate_hz": repr(settings.rate_hz),
         "seed": str(settings.seed),
         "blocks": " ".join(block_text(e) for e in recording.blocks()),
@@ -144,7 +146,11 @@ def record_to_mcap(
     out = Path(out)
     settings = load_record_settings(options.config)
     if options.controller is not None:
-        settings = replace(settings, controllers=resolve_controllers(options.controller))
+        settings = replace(
+            settings, controllers=record_controllers(options.controller, "--controller")
+        )
+    if options.duration_s is not None:  # before connecting: the session would refuse it
+        check_run_size(options.duration_s, settings.rate_hz, "--duration")
     robot = load_robot(options.robot)
     stop = stop if stop is not None else threading.Event()
     # The handlers stay while the file is written: a Ctrl-C too many must not lose it.

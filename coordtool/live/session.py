@@ -14,6 +14,7 @@ import numpy as np
 from coordtool.core.commands import InitialState
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import ClosedLoop
+from coordtool.core.run_limits import MAX_DURATION_S, check_run_size
 from coordtool.core.trace import ROW
 from coordtool.errors import BadConfigError
 from coordtool.live.buttons import BlockButtons
@@ -24,6 +25,7 @@ from coordtool.live.recording import ControllerStatus, JoySample, LiveRecording,
 from coordtool.live.settings import RecordSettings
 from coordtool.live.timing import TimingRecorder
 from coordtool.logs.buffers import RowBuffer
+from coordtool.settings.controllers import resolve_controllers
 
 __all__ = ["RecordSession", "StopReason"]
 
@@ -37,6 +39,7 @@ class StopReason(StrEnum):
     INTERRUPTED = "interrupted"
     DAEMON_LOST = "spacenavd went away"
     BAD_EVENT = "spacenavd sent an event of unknown type"
+    LIMIT = f"the longest session reached ({MAX_DURATION_S:g} s)"
 
 
 class RecordSession:
@@ -71,14 +74,15 @@ class RecordSession:
             stop: set it (e.g. from a SIGINT handler) to end the recording cleanly.
             on_status: told the live status every settings.status_every_s.
         """
-        if duration_s is not None and not (math.isfinite(duration_s) and duration_s > 0):
-            raise BadConfigError(f"--duration {duration_s}: expected a positive number of seconds")
+        if duration_s is not None:
+            check_run_size(duration_s, settings.rate_hz, "duration_s")
         q0 = robot.home if settings.initial_q is None else np.asarray(settings.initial_q, float)
         if q0.size != robot.n_joints:
             raise BadConfigError(
                 f"initial q has {q0.size} values; the robot has {robot.n_joints} joints"
             )
         self.client, self.robot, self.settings = client, robot, settings
+        self.controllers = resolve_controllers(settings.controllers, "controllers")
         self.duration_s = duration_s
         self.clock = clock if clock is not None else MonotonicClock()
         self.stop = stop if stop is not None else threading.Event()
@@ -95,11 +99,14 @@ class RecordSession:
         """
         s = self.settings
         dt = s.dt_s
-        n_max = None if self.duration_s is None else max(1, math.ceil(self.duration_s / dt - 1e-9))
-        cap = 4096 if n_max is None else n_max + 1
+        # without a duration the session still ends at the longest run coordtool takes:
+        # every step of it is held until it is written
+        length_s = MAX_DURATION_S if self.duration_s is None else self.duration_s
+        n_max = max(1, math.ceil(length_s / dt - 1e-9))
+        cap = 4096 if self.duration_s is None else n_max + 1
         loops = [
-            ClosedLoop(name, self.robot, s.plant, s.control, self.initial, 0.0, dt, s.seed, cap)
-            for name in s.controllers
+            ClosedLoop(c, self.robot, s.plant, s.control, self.initial, 0.0, dt, s.seed, cap)
+            for c in self.controllers
         ]
         twists = RowBuffer(6, cap)  # "time" is the step index; no object per step
         joy: list[JoySample] = []
@@ -111,10 +118,10 @@ class RecordSession:
         wall_t0_ns = time.time_ns()
         start = self.clock.now_s()
         deadline = start
-        reason = StopReason.DURATION
+        reason = StopReason.DURATION if self.duration_s is not None else StopReason.LIMIT
         k = 0
         try:
-            while n_max is None or k < n_max:
+            while k < n_max:
                 self.clock.sleep_until(deadline)
                 woke = self.clock.now_s()
                 late = woke - deadline

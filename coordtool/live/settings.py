@@ -6,11 +6,12 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from coordtool.core.control import CONTROLLERS, DEFAULT_CONTROLLERS, PERCEPTIVE
+from coordtool.core.control import DEFAULT_CONTROLLERS, PERCEPTIVE
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError
 from coordtool.live.buttons import ButtonSettings
 from coordtool.live.mapping import SpacenavMapping
+from coordtool.settings.controllers import resolve_controller
 from coordtool.settings.tables import (
     initial_table,
     integer,
@@ -19,7 +20,7 @@ from coordtool.settings.tables import (
     table_number,
 )
 
-__all__ = ["BOTH", "RecordSettings", "load_record_settings", "resolve_controllers"]
+__all__ = ["BOTH", "RecordSettings", "load_record_settings", "record_controllers"]
 
 BOTH = "both"
 _KEYS = (
@@ -42,7 +43,8 @@ class RecordSettings:
 
     Attributes:
         rate_hz: control rate [Hz]; the simulated robot is stepped this often in real time.
-        controllers: names of the controllers driven side by side.
+        controllers: names of the controllers driven side by side: built-ins, entry points
+            or module:Class (settings.controllers; record_controllers checks them).
         seed: seed of the plant's noise.
         max_catch_up_s: when the loop falls this far behind real time (a stall), it
             restarts its schedule from now instead of running the missed steps at once.
@@ -71,12 +73,6 @@ class RecordSettings:
             raise BadConfigError(f"rate_hz = {self.rate_hz}: expected 1..2000 Hz")
         if not self.controllers:
             raise BadConfigError("controller: expected at least one controller")
-        for name in self.controllers:
-            if name not in CONTROLLERS:
-                raise BadConfigError(
-                    f"controller {name!r}: unknown; expected one of "
-                    f"{', '.join(CONTROLLERS)} or {BOTH}"
-                )
         if self.seed < 0:
             raise BadConfigError(f"seed = {self.seed}: expected a non-negative integer")
         for name in ("max_catch_up_s", "status_every_s"):
@@ -90,14 +86,18 @@ class RecordSettings:
         return 1.0 / self.rate_hz
 
 
-def resolve_controllers(name: str) -> tuple[str, ...]:
-    """`--controller NAME|both` as controller names (both = the paper's two, the defaults)."""
+def record_controllers(name: str, where: str) -> tuple[str, ...]:
+    """A controller's name, or both (the paper's two, the defaults), as controller names.
+
+    A name is anything settings.controllers.resolve_controller takes: a built-in, an
+    entry point or module:Class; it is checked here, where it is given.
+
+    Raises:
+        BadConfigError: one line naming ``where`` and the name.
+    """
     if name == BOTH:
         return DEFAULT_CONTROLLERS
-    if name not in CONTROLLERS:
-        raise BadConfigError(
-            f"--controller {name!r}: unknown; expected one of {', '.join(CONTROLLERS)} or {BOTH}"
-        )
+    resolve_controller(name, where)
     return (name,)
 
 
@@ -125,11 +125,10 @@ def load_record_settings(path: Path | None) -> RecordSettings:
         )
     seed = integer(data.get("seed", 0), f"{where} seed")
     initial = initial_table(data, where)
-    try:
-        listed = (names,) if isinstance(names, str) else names
-        controllers = tuple(dict.fromkeys(c for n in listed for c in resolve_controllers(n)))
-    except BadConfigError as err:
-        raise BadConfigError(f"{where}: {str(err).replace('--controller', 'controllers')}") from err
+    listed = (names,) if isinstance(names, str) else names
+    controllers = tuple(
+        dict.fromkeys(c for n in listed for c in record_controllers(n, f"{where}: controllers"))
+    )
     return RecordSettings(
         rate_hz=table_number(data, "rate_hz", 100.0, where),
         controllers=controllers,

@@ -23,6 +23,7 @@ from coordtool.live.session import RecordSession
 from coordtool.logs import read_recording
 from tests.live.fake_spacenavd import FakeSpacenavd, LockstepClock, Scripted
 from tests.live.mcap_check import ROBOT_TOPICS, metadata, read_all, twist_rows
+from tests.support.plugin_controller import StiffTracker
 
 A = MotionEvent(x=-100, y=50, z=256, rx=20, ry=-40, rz=128, period_ms=8)
 B = MotionEvent(x=300, y=0, z=-50, rx=0, ry=200, rz=0, period_ms=8)
@@ -221,3 +222,54 @@ def test_unknown_event_type_ends_the_recording_cleanly(sock_dir) -> None:
     np.testing.assert_allclose(rec.twist[-1], TWIST_B)
     msgs = read_all(out)
     assert len(msgs["/perceptive/joint_states"]) == 23
+
+
+def test_a_plugin_controller_is_recorded_beside_a_built_in(sock_dir, robot) -> None:
+    """--controller takes what simulate's --controllers takes: here module:Class."""
+    d = FakeSpacenavd(sock_dir / "p.sock", [Scripted(0.005, A)], die=False)
+    out = sock_dir / "plugin.mcap"
+    options = RecordOptions(socket=d.path, controller=f"{StiffTracker.__module__}:StiffTracker")
+    try:
+        rec = record_to_mcap(options, out, clock=LockstepClock(d))
+        with SpacenavClient(d.path) as client:  # and beside a built-in, from the settings
+            settings = RecordSettings(controllers=("traditional", options.controller))
+            both = RecordSession(client, robot, settings, duration_s=0.3, clock=LockstepClock(d))
+            pair = both.run()
+    finally:
+        d.close()
+    assert [t.controller for t in rec.traces] == ["stiff_tracker"]
+    assert metadata(out)["coordtool.record"]["controllers"] == "stiff_tracker"
+    msgs = read_all(out)
+    for topic in ROBOT_TOPICS:
+        assert len(msgs[f"/stiff_tracker/{topic}"]) == rec.steps
+    assert [t.controller for t in pair.traces] == ["traditional", "stiff_tracker"]
+    # the plug-in is the traditional law with a stiffer gain: same start, then apart
+    trad, stiff = pair.traces
+    np.testing.assert_array_equal(trad.pose[0], stiff.pose[0])
+    assert not np.allclose(trad.u[5:], stiff.u[5:])
+
+
+def test_a_bad_plugin_name_fails_before_connecting(sock_dir) -> None:
+    absent = sock_dir / "absent.sock"
+    name = f"{StiffTracker.__module__}:Nope"
+    with pytest.raises(BadConfigError, match=f"--controller '{name}': module .* has no 'Nope'"):
+        record_to_mcap(RecordOptions(socket=absent, controller=name), sock_dir / "x.mcap")
+    assert not (sock_dir / "x.mcap").exists()
+
+
+def test_a_session_without_duration_ends_at_the_longest_run(sock_dir, robot, monkeypatch):
+    """Until Ctrl-C, but not past core.run_limits.MAX_DURATION_S (every step is held)."""
+    monkeypatch.setattr("coordtool.live.session.MAX_DURATION_S", 0.3)
+    d = FakeSpacenavd(sock_dir / "l.sock", [Scripted(0.005, A)], die=False)
+    try:
+        with SpacenavClient(d.path) as client:
+            rec = RecordSession(client, robot, RecordSettings(), clock=LockstepClock(d)).run()
+    finally:
+        d.close()
+    assert rec.stop_reason == StopReason.LIMIT and rec.steps == 30
+
+
+def test_a_duration_over_the_longest_run_is_refused_before_connecting(sock_dir) -> None:
+    absent = sock_dir / "absent.sock"
+    with pytest.raises(BadConfigError, match=r"--duration: duration 1e\+06 s: .* at most 3600"):
+        record_to_mcap(RecordOptions(socket=absent, duration_s=1e6), sock_dir / "x.mcap")
