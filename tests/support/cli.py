@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import signal
 import subprocess
 import sys
 from collections.abc import Iterator, Mapping
@@ -36,7 +37,12 @@ def _env(env: Mapping[str, str] | None) -> dict[str, str]:
 def start_cli(
     *args: str | Path, env: Mapping[str, str] | None = None, cwd: Path | None = None
 ) -> subprocess.Popen[str]:
-    """`coordtool ARGS...` started as its own process (stdout and stderr piped, not a TTY)."""
+    """`coordtool ARGS...` started as its own process (stdout and stderr piped, not a TTY).
+
+    Its SIGINT is as a terminal's: a shell that ran the tests in the background (`make
+    test &`) ignores SIGINT, every child inherits that, and Python then leaves Ctrl-C
+    ignored, which the tests that send SIGINT would take for the command's doing.
+    """
     return subprocess.Popen(
         [str(COORDTOOL), *(str(a) for a in args)],
         stdout=subprocess.PIPE,
@@ -44,7 +50,12 @@ def start_cli(
         text=True,
         env=_env(env),
         cwd=cwd,
+        preexec_fn=_default_sigint,
     )
+
+
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def run_cli(
