@@ -5,7 +5,6 @@ from __future__ import annotations
 import contextlib
 import io
 import os
-import signal
 import subprocess
 import sys
 from collections.abc import Iterator, Mapping
@@ -39,9 +38,7 @@ def start_cli(
 ) -> subprocess.Popen[str]:
     """`coordtool ARGS...` started as its own process (stdout and stderr piped, not a TTY).
 
-    Its SIGINT is as a terminal's: a shell that ran the tests in the background (`make
-    test &`) ignores SIGINT, every child inherits that, and Python then leaves Ctrl-C
-    ignored, which the tests that send SIGINT would take for the command's doing.
+    Its SIGINT is as a terminal's (tests/conftest.py undoes an inherited SIG_IGN).
     """
     return subprocess.Popen(
         [str(COORDTOOL), *(str(a) for a in args)],
@@ -50,12 +47,7 @@ def start_cli(
         text=True,
         env=_env(env),
         cwd=cwd,
-        preexec_fn=_default_sigint,
     )
-
-
-def _default_sigint() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def run_cli(
