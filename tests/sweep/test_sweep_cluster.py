@@ -83,7 +83,7 @@ def test_resume_skips_done_runs(
     done = sweep_to_dir(SweepOptions(first, out, options))
     assert (done.runs, done.ran, done.failed) == (4, 4, 0)
     before = read_sweep_table(out).to_pandas().set_index(["run_id", "controller"])
-    with pytest.raises(Exception, match="--resume"):
+    with pytest.raises(Exception, match="pass resume to continue"):  # the field, not the flag
         sweep_to_dir(SweepOptions(full, out, options))
     again = sweep_to_dir(SweepOptions(full, out, options, resume=True))
     assert (again.runs, again.skipped, again.ran) == (16, 4, 12)

@@ -102,13 +102,14 @@ def test_plan_size_limit_is_one_line(write_plan: Callable[..., Path], tmp_path: 
     assert plan_size(plan) == 2 * 1000 * 51 > MAX_RUNS
     with pytest.raises(BadConfigError) as err:
         expand(plan)
-    assert str(err.value) == (
+    line = (
         f"{plan_path}: 102000 runs (2 sources x 1000 seed x 51 k_b); expected at most "
-        f"{MAX_RUNS}: split the sweep into several files, or raise the limit with --max-runs"
+        f"{MAX_RUNS}: split the sweep into several files, or raise the limit with "
     )
+    assert str(err.value) == line + "max_runs"  # the library names the argument
     proc = run_cli("sweep", plan_path, "--out", tmp_path / "o")
     assert proc.returncode == 1
-    assert proc.stderr.splitlines() == [f"error: {err.value}"]
+    assert proc.stderr.splitlines() == [f"error: {line}--max-runs"]  # the command its flag
     assert not (tmp_path / "o").exists()
     assert len(expand(plan, max_runs=plan_size(plan))) == plan_size(plan)
 
