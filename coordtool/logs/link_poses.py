@@ -3,9 +3,16 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+
+from coordtool.logs.quaternions import (
+    quaternion_products,
+    quaternions_from_matrices,
+    shepperd_signed,
+)
 
 __all__ = ["LinkPoses"]
 
@@ -20,6 +27,46 @@ def _rotations(axis: int, angle: np.ndarray) -> np.ndarray:
     out[:, axis, axis] = out[:, 3, 3] = 1.0
     out[:, j, j], out[:, k, k], out[:, j, k], out[:, k, j] = c, c, -s, s
     return out
+
+
+@dataclass(frozen=True, slots=True)
+class _Linear:
+    """Every pair's pose as linear forms in its joint's angle theta (a constant: no joint).
+
+    T_parent_child = A R_axis(theta) B for constants A, B, so its translation is
+    p0 + cos(theta) u + sin(theta) v and its quaternion cos(theta/2) Q0 + sin(theta/2) Q1
+    (q_A q_B and q_A e q_B, e the axis as a pure quaternion).
+
+    Attributes:
+        joint: (L,) index of each pair's angle in q, -1 for a constant pair.
+        p0, u, v: (L, 3) translation terms [m]; Q0, Q1: (L, 4) quaternion terms.
+    """
+
+    joint: np.ndarray
+    p0: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    Q0: np.ndarray
+    Q1: np.ndarray
+
+
+def _linear_form(A: np.ndarray, axis: int, B: np.ndarray) -> tuple[np.ndarray, ...]:
+    """p0, u, v (3,) and Q0, Q1 (4,) of A R_axis(theta) B, A and B (4, 4) rigid transforms.
+
+    R_axis(theta) = e e^T + cos(theta) (I - e e^T) + sin(theta) [e]x, e the unit axis.
+    """
+    e = np.eye(3)[axis]
+    Ra, pa, pb = A[:3, :3], A[:3, 3], B[:3, 3]
+    along = e * (e @ pb)
+    qa, qb = quaternions_from_matrices(np.stack([Ra, B[:3, :3]]))
+    qe = quaternion_products(qa, np.append(e, 0.0))
+    return (
+        pa + Ra @ along,
+        Ra @ (pb - along),
+        Ra @ np.cross(e, pb),
+        quaternion_products(qa, qb),
+        quaternion_products(qe, qb),
+    )
 
 
 def _rigid_inverse(T: np.ndarray) -> np.ndarray:
@@ -53,6 +100,50 @@ class LinkPoses:
         joints = list(model.joints)[1:]
         self._axes = [_AXIS.get(j.shortname(), -1) for j in joints]
         self._batched = all(a >= 0 for a in self._axes) and model.nq == len(joints)
+        self._linear = self._linear_forms() if self._batched else None
+
+    def _linear_forms(self) -> _Linear | None:
+        """The pairs as linear forms, if each is within one joint or across one (else None)."""
+        model = self._model
+        terms: list[tuple[int, *tuple[np.ndarray, ...]]] = []
+        for a, b in self._ids:
+            fa, fb = model.frames[a], model.frames[b]
+            inv_a = _rigid_inverse(fa.placement.homogeneous)
+            if fa.parentJoint == fb.parentJoint:
+                T = inv_a @ fb.placement.homogeneous
+                quat = quaternions_from_matrices(T[None, :3, :3])[0]
+                terms.append((-1, T[:3, 3], np.zeros(3), np.zeros(3), quat, np.zeros(4)))
+            elif model.parents[fb.parentJoint] == fa.parentJoint:
+                j = fb.parentJoint
+                A = inv_a @ model.jointPlacements[j].homogeneous
+                form = _linear_form(A, self._axes[j - 1], fb.placement.homogeneous)
+                terms.append((model.joints[j].idx_q, *form))
+            else:
+                return None
+        if not terms:
+            return None
+        cols = list(zip(*terms, strict=True))
+        return _Linear(np.array(cols[0]), *(np.array(c, dtype=float) for c in cols[1:]))
+
+    def vectors(self, q: np.ndarray) -> np.ndarray:
+        """(K, L, 7) x y z [m] and quaternion x y z w of every pair's T_parent_child.
+
+        The quaternions are signed as logs.quaternions.quaternions_from_matrices signs
+        those of the matrices of __call__ (which this equals to rounding).
+        """
+        lin = self._linear
+        if lin is None:
+            T = self(q)
+            k, n = T.shape[:2]
+            quat = quaternions_from_matrices(T.reshape(-1, 4, 4)[:, :3, :3]).reshape(k, n, 4)
+            return np.concatenate([T[:, :, :3, 3], quat], axis=2)
+        half = np.where(lin.joint >= 0, q[:, np.maximum(lin.joint, 0)] / 2, 0.0)[..., None]
+        ch, sh = np.cos(half), np.sin(half)
+        out = np.empty((q.shape[0], lin.joint.size, 7))
+        # cos(theta) = 1 - 2 sin^2(theta / 2), sin(theta) = 2 sin(theta / 2) cos(theta / 2)
+        out[..., :3] = lin.p0 + (1.0 - 2.0 * sh * sh) * lin.u + (2.0 * sh * ch) * lin.v
+        out[..., 3:] = shepperd_signed(ch * lin.Q0 + sh * lin.Q1)
+        return out
 
     def __call__(self, q: np.ndarray) -> np.ndarray:
         """(K, L, 4, 4) T_parent_child of every pair, for joints q (K, n) [rad]."""

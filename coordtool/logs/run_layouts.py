@@ -1,10 +1,8 @@
-"""CDR layouts of the messages a run log holds, and vectorized pose and quaternion helpers."""
+"""CDR layouts of the messages a run log holds."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-
-import numpy as np
 
 from coordtool.logs.cdr import CdrLayout, LayoutBuilder
 
@@ -12,8 +10,6 @@ __all__ = [
     "joint_state_layout",
     "odometry_layout",
     "pose_stamped_layout",
-    "quaternions_from_matrices",
-    "quaternions_from_rpy",
     "string_message",
     "tf_layout",
     "twist_layout",
@@ -78,49 +74,3 @@ def string_message(text: str) -> bytes:
     b = LayoutBuilder()
     b.string(text)
     return bytes(b.buf)
-
-
-def quaternions_from_rpy(rpy: np.ndarray) -> np.ndarray:
-    """(K, 4) x, y, z, w of R = Rz(yaw) Ry(pitch) Rx(roll), from (K, 3) roll, pitch, yaw [rad]."""
-    half = rpy / 2
-    cr, cp, cy = np.cos(half).T
-    sr, sp, sy = np.sin(half).T
-    return np.column_stack([
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-        cr * cp * cy + sr * sp * sy,
-    ])  # fmt: skip
-
-
-def quaternions_from_matrices(R: np.ndarray) -> np.ndarray:
-    """(K, 4) x, y, z, w of (K, 3, 3) rotations (Shepperd's method, as rosmsg's one-at-a-time)."""
-    out = np.empty((R.shape[0], 4))
-    tr = np.trace(R, axis1=1, axis2=2)
-    pos = tr > 0
-    if pos.any():
-        Rp = R[pos]
-        s = 2.0 * np.sqrt(tr[pos] + 1.0)
-        out[pos] = np.column_stack(
-            [
-                (Rp[:, 2, 1] - Rp[:, 1, 2]) / s,
-                (Rp[:, 0, 2] - Rp[:, 2, 0]) / s,
-                (Rp[:, 1, 0] - Rp[:, 0, 1]) / s,
-                s / 4,
-            ]
-        )
-    diag = np.argmax(np.diagonal(R, axis1=1, axis2=2), axis=1)
-    for i in range(3):
-        sel = ~pos & (diag == i)
-        if not sel.any():
-            continue
-        j, k = (i + 1) % 3, (i + 2) % 3
-        Rs = R[sel]
-        s = 2.0 * np.sqrt(1.0 + Rs[:, i, i] - Rs[:, j, j] - Rs[:, k, k])
-        v = np.empty((Rs.shape[0], 4))
-        v[:, i] = s / 4
-        v[:, j] = (Rs[:, j, i] + Rs[:, i, j]) / s
-        v[:, k] = (Rs[:, k, i] + Rs[:, i, k]) / s
-        v[:, 3] = (Rs[:, k, j] - Rs[:, j, k]) / s
-        out[sel] = v
-    return out

@@ -10,12 +10,15 @@ import numpy as np
 from coordtool.errors import BadResultError
 from coordtool.logs.link_poses import LinkPoses
 from coordtool.logs.mcap_records import message_records
+from coordtool.logs.quaternions import (
+    quaternions_from_matrices,
+    quaternions_from_rpy,
+    shepperd_signed,
+)
 from coordtool.logs.run_layouts import (
     joint_state_layout,
     odometry_layout,
     pose_stamped_layout,
-    quaternions_from_matrices,
-    quaternions_from_rpy,
     tf_layout,
 )
 from coordtool.logs.run_topics import CONTROLLER_TOPICS, TF_TOPIC, controller_topic
@@ -201,6 +204,8 @@ class RunPacker:
         root = links[0][1] if links and links[0][0] == "arm_root" else "arm_base_link"
         self.links = [(a, b) for a, b, _ in links if a != "arm_root"]
         self._link_poses = LinkPoses(robot.model, self.links, robot.joints.configuration)
+        T_ba = robot.T_base_arm
+        self._root = np.concatenate([T_ba[:3, 3], quaternions_from_matrices(T_ba[None, :3, :3])[0]])
         frames = [(WORLD_FRAME, p + "base_link"), (p + "base_link", p + root)]
         frames += [(p + a, p + b) for a, b in self.links]
         self.layouts = {
@@ -315,21 +320,16 @@ class RunPacker:
     def _tf(self, base: np.ndarray, q: np.ndarray, stamp: dict[str, np.ndarray]) -> np.ndarray:
         """world -> base_link -> arm root -> every arm link, all prefixed, of base (k, 3), q."""
         k = base.shape[0]
-        x, y, th = base.T
-        c, s = np.cos(th), np.sin(th)
-        R = np.zeros((k, 3, 3))
-        R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1.0
+        T = np.empty((k, 2 + len(self.links), 7))  # x y z, quaternion x y z w of each frame
+        T[:, 0, :2] = base[:, :2]
+        T[:, 0, 2:5] = 0.0
+        half = base[:, 2] / 2
+        T[:, 0, 5], T[:, 0, 6] = np.sin(half), np.cos(half)  # about z by theta
+        T[:, 0, 3:] = shepperd_signed(T[:, 0, 3:])
+        T[:, 1] = self._root
+        T[:, 2:] = self._link_poses.vectors(q)
         cols: dict[str, np.ndarray] = {}
-        cols["T0"] = np.column_stack([x, y, np.zeros(k), quaternions_from_matrices(R)])
-        T_ba = self.robot.T_base_arm
-        cols["T1"] = np.tile(
-            np.concatenate([T_ba[:3, 3], quaternions_from_matrices(T_ba[None, :3, :3])[0]]), (k, 1)
-        )
-        T_pc = self._link_poses(q)  # (k, L, 4, 4)
-        flat = T_pc.reshape(-1, 4, 4)
-        quat = quaternions_from_matrices(flat[:, :3, :3]).reshape(k, -1, 4)
-        for j in range(T_pc.shape[1]):
-            cols[f"T{j + 2}"] = np.column_stack([T_pc[:, j, :3, 3], quat[:, j]])
-        for i in range(2 + T_pc.shape[1]):
+        for i in range(T.shape[1]):
+            cols[f"T{i}"] = T[:, i]
             cols[f"s{i}_sec"], cols[f"s{i}_nsec"] = stamp["stamp_sec"], stamp["stamp_nsec"]
         return self.layouts["tf"].pack(cols)

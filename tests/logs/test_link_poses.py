@@ -6,6 +6,7 @@ import numpy as np
 import pinocchio as pin
 
 from coordtool.logs.link_poses import LinkPoses
+from coordtool.logs.quaternions import quaternions_from_matrices
 
 
 def test_batched_equals_pinocchio_per_step(robot) -> None:
@@ -42,3 +43,50 @@ def test_other_joints_fall_back_to_pinocchio() -> None:
         root, a, b = (data.oMf[i] for i in ids)
         np.testing.assert_allclose(got[k, 0], (root.inverse() * a).homogeneous, atol=1e-14)
         np.testing.assert_allclose(got[k, 1], (a.inverse() * b).homogeneous, atol=1e-14)
+
+
+def _same_rotation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|a . b| of unit quaternions: 1 where they are one rotation (q or -q)."""
+    return np.abs(np.sum(a * b, axis=-1))
+
+
+def test_vectors_equal_the_matrices_translation_and_quaternion(robot) -> None:
+    pairs = [(a, b) for a, b, _ in robot.arm_link_poses(robot.home) if a != "arm_root"]
+    poses = LinkPoses(robot.model, pairs)
+    assert poses._linear is not None  # the msu arm: one axis-aligned joint per pair
+    q = robot.home + np.random.default_rng(2).uniform(-3, 3, (500, robot.n_joints))
+    got = poses.vectors(q)
+    T = poses(q)
+    expected = quaternions_from_matrices(T.reshape(-1, 4, 4)[:, :3, :3]).reshape(500, -1, 4)
+    np.testing.assert_allclose(got[..., :3], T[..., :3, 3], atol=1e-14)
+    np.testing.assert_allclose(_same_rotation(got[..., 3:], expected), 1.0, atol=1e-14)
+    # Shepperd's sign, but where two of its choices tie (|y| == |z| for some of this arm's
+    # links) rounding may pick either
+    v2 = np.sort(expected[..., :3] ** 2, axis=-1)
+    tie = (np.abs(3 * expected[..., 3] ** 2 - v2.sum(axis=-1)) < 1e-9) | (
+        v2[..., 2] - v2[..., 1] < 1e-9
+    )
+    np.testing.assert_allclose(got[..., 3:][~tie], expected[~tie], atol=1e-14)
+    for k in (0, 99, 499):
+        links = [T_k for a, _, T_k in robot.arm_link_poses(q[k]) if a != "arm_root"]
+        np.testing.assert_allclose(got[k, :, :3], np.array(links)[:, :3, 3], atol=1e-14)
+
+
+def test_vectors_of_other_joints_fall_back_to_the_matrices() -> None:
+    model = pin.buildModelFromXML(_UNALIGNED)
+    poses = LinkPoses(model, [("root", "a"), ("a", "b")])
+    assert poses._linear is None
+    q = np.random.default_rng(3).uniform(-2, 2, (5, 2))
+    T = poses(q)
+    got = poses.vectors(q)
+    quat = quaternions_from_matrices(T.reshape(-1, 4, 4)[:, :3, :3]).reshape(5, 2, 4)
+    np.testing.assert_array_equal(got, np.concatenate([T[..., :3, 3], quat], axis=-1))
+
+
+def test_vectors_of_pairs_across_two_joints_fall_back_to_the_matrices(robot) -> None:
+    pairs = [("arm_link_1", "arm_link_3"), ("arm_link_7", "ee_link")]
+    poses = LinkPoses(robot.model, pairs)
+    assert poses._linear is None
+    q = robot.home + np.random.default_rng(4).uniform(-1, 1, (7, robot.n_joints))
+    T = poses(q)
+    np.testing.assert_allclose(poses.vectors(q)[..., :3], T[..., :3, 3], atol=0)

@@ -7,6 +7,7 @@ import tracemalloc
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
@@ -104,6 +105,47 @@ def test_own_reader_round_trip(run_log: Path, robot, run_data) -> None:
     k = 17
     T = robot.fk(perc[["base_x", "base_y", "base_theta"]].to_numpy()[k], rec.arm.q[k])
     np.testing.assert_allclose(rec.ee_pose.T[k], T, atol=1e-9)
+
+
+def _transform(tf) -> np.ndarray:
+    """The 4x4 of a geometry_msgs/TransformStamped."""
+    r, p = tf.transform.rotation, tf.transform.translation
+    T = np.eye(4)
+    T[:3, :3] = pin.Quaternion(r.w, r.x, r.y, r.z).matrix()
+    T[:3, 3] = p.x, p.y, p.z
+    return T
+
+
+def test_tf_is_the_robots_link_poses_step_by_step(run_log: Path, robot, run_data) -> None:
+    """Every /tf of a controller, against the per-step kinematics (arm_link_poses, fk)."""
+    timeseries, _ = run_data
+    perc = timeseries[timeseries["controller"] == "perceptive"]
+    base = np.ascontiguousarray(perc[["base_x", "base_y", "base_theta"]].to_numpy())
+    q = np.ascontiguousarray(perc[[f"q_{i}" for i in range(1, 8)]].to_numpy())
+    with run_log.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        messages = [
+            msg.transforms
+            for _, channel, _, msg in reader.iter_decoded_messages(topics=["/tf"])
+            if msg.transforms[0].child_frame_id == "perceptive/base_link"
+        ]
+    assert len(messages) == len(perc)
+    for k in range(0, len(perc), 7):
+        chain = np.eye(4)
+        for tf in messages[k]:
+            quat = tf.transform.rotation
+            assert np.hypot.reduce([quat.x, quat.y, quat.z, quat.w]) == pytest.approx(1, abs=1e-15)
+            chain = chain @ _transform(tf)
+        np.testing.assert_allclose(chain, robot.fk(base[k], q[k]), atol=1e-12)
+        links = robot.arm_link_poses(q[k])[1:]  # arm_root -> arm_base_link is T_base_arm
+        assert len(messages[k]) == 2 + len(links)
+        np.testing.assert_allclose(_transform(messages[k][1]), robot.T_base_arm, atol=1e-15)
+        for tf, (parent, child, T) in zip(messages[k][2:], links, strict=True):
+            assert (tf.header.frame_id, tf.child_frame_id) == (
+                f"perceptive/{parent}",
+                f"perceptive/{child}",
+            )
+            np.testing.assert_allclose(_transform(tf), T, atol=1e-14)
 
 
 def test_other_controller_by_override(run_log: Path) -> None:
