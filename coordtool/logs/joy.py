@@ -9,7 +9,8 @@ import numpy as np
 
 from coordtool.logs.cdr import CdrLayout, LayoutBuilder
 from coordtool.logs.mcap_records import message_records
-from coordtool.logs.run_packer import NS, StepRecords
+from coordtool.logs.run_packer import NS
+from coordtool.logs.step_records import StepRecords
 
 __all__ = ["JoyMessage", "JoyPacker"]
 

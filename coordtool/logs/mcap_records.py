@@ -144,7 +144,7 @@ class BulkMcapWriter:
 
     def write_chunk(
         self,
-        payload: bytes | memoryview,
+        payload: bytes | memoryview | np.ndarray,
         channel_ids: np.ndarray,
         log_times: np.ndarray,
         offsets: np.ndarray,
@@ -163,7 +163,7 @@ class BulkMcapWriter:
         """
         if not len(offsets):
             return
-        data = memoryview(payload).cast("B")
+        data = (payload.data if isinstance(payload, np.ndarray) else memoryview(payload)).cast("B")
         if self._pending:  # the first chunk starts with the schemas and channels, as mcap's
             offsets = offsets + len(self._pending)
             data = memoryview(self._pending + data)
@@ -222,16 +222,19 @@ class BulkMcapWriter:
         starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
         ends = np.r_[starts[1:], ids.size]
         index_offsets: dict[int, int] = {}
-        begin = self._pos
+        begin = at = self._pos
+        pieces = []  # written at once
         for a, b in zip(starts.tolist(), ends.tolist(), strict=True):
             channel = int(ids[a])
             body = entries[a:b].tobytes()
-            index_offsets[channel] = self._pos
-            self._write(
-                struct.pack("<BQHI", Opcode.MESSAGE_INDEX, 6 + len(body), channel, len(body))
-            )
-            self._write(body)
+            index_offsets[channel] = at
+            pieces += [
+                struct.pack("<BQHI", Opcode.MESSAGE_INDEX, 6 + len(body), channel, len(body)),
+                body,
+            ]
+            at += 15 + len(body)
             self._counts[channel] = self._counts.get(channel, 0) + (b - a)
+        self._write(b"".join(pieces))
         return index_offsets, self._pos - begin
 
     def __enter__(self) -> BulkMcapWriter:

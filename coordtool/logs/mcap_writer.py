@@ -12,27 +12,21 @@ from typing import IO, TYPE_CHECKING, Protocol
 
 import numpy as np
 from mcap_ros2 import __version__ as mcap_ros2_version
+from numpy.lib.stride_tricks import as_strided
 
 from coordtool.atomic import atomic_open
 from coordtool.logs.joy import JoyMessage, JoyPacker
 from coordtool.logs.mcap_records import BulkMcapWriter, message_records
 from coordtool.logs.rosmsg import WRITTEN_TYPES, message_definition
 from coordtool.logs.run_layouts import string_message, twist_layout
-from coordtool.logs.run_packer import (
-    NS,
-    WORLD_FRAME,
-    RunPacker,
-    RunSteps,
-    RunWindows,
-    StepRecords,
-    step_records,
-)
+from coordtool.logs.run_packer import NS, WORLD_FRAME, RunPacker, RunSteps, RunWindows
 from coordtool.logs.run_topics import (
     JOY_TOPIC,
     ROBOT_DESCRIPTION_TOPIC,
     TWIST_TOPIC,
     run_topics,
 )
+from coordtool.logs.step_records import StepRecords, step_records
 
 if TYPE_CHECKING:
     from coordtool.core.commands import CommandStream
@@ -56,7 +50,7 @@ class _CommandPacker:
     def t_ns(self, a: int, b: int) -> np.ndarray:
         """(b - a,) log times of samples a..b [ns]."""
         t = self.commands.t_s[a:b]
-        if b > self.commands.t_s.size:
+        if b > max(a, self.commands.t_s.size):
             t = np.append(t, self.commands.t_end_s)
         return self.t0_ns + np.round(t * NS).astype(np.int64)
 
@@ -70,9 +64,34 @@ class _CommandPacker:
         return step_records(t, [self.channel], [message_records(self.channel, t, data)], [None])
 
 
+def _place(payload: np.ndarray, blob: np.ndarray, sizes: np.ndarray, placed: np.ndarray) -> None:
+    """Copy K steps of blob (back to back, sizes (K,)) to payload at offsets placed (K,).
+
+    Steps are copied in runs of equal size placed at a constant stride, one strided copy
+    per run: a source whose steps alternate with other sources' is a few runs per chunk.
+    """
+    k = sizes.size
+    starts = np.cumsum(sizes) - sizes
+    cut = np.zeros(k, dtype=bool)
+    cut[0] = True
+    cut[1:] |= sizes[1:] != sizes[:-1]
+    stride = np.diff(placed)
+    cut[2:] |= stride[1:] != stride[:-1]
+    firsts = np.flatnonzero(cut)
+    ends = np.append(firsts[1:], k)
+    for a, b in zip(firsts.tolist(), ends.tolist(), strict=True):
+        n, width, at, src = b - a, int(sizes[a]), int(placed[a]), int(starts[a])
+        if n == 1:
+            payload[at : at + width] = blob[src : src + width]
+            continue
+        step = int(stride[a])
+        rows = as_strided(payload[at:], shape=(n, width), strides=(step, 1), writeable=True)
+        rows[:] = blob[src : src + n * width].reshape(n, width)
+
+
 def _merge(
     parts: Sequence[tuple[int, StepRecords]],
-) -> tuple[bytes, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """One chunk's payload: the steps of every part by log time (ties: lower source first).
 
     Source 0 (the robot description) comes first whatever its time.
@@ -83,18 +102,15 @@ def _merge(
     t = np.concatenate([p.t_ns for _, p in parts])
     src = np.concatenate([np.full(p.t_ns.size, s) for s, p in parts])
     order = np.lexsort((src, t, src > 0))  # stable: steps of a source stay in order
-    which = np.concatenate([np.full(p.t_ns.size, i) for i, (_, p) in enumerate(parts)])
-    starts = np.concatenate([np.cumsum(p.step_bytes) - p.step_bytes for _, p in parts])
     sizes = np.concatenate([p.step_bytes for _, p in parts])
-    blobs = [p.blob.data for _, p in parts]
-    pieces = zip(which[order].tolist(), starts[order].tolist(), sizes[order].tolist(), strict=True)
-    payload = b"".join([blobs[i][a : a + n] for i, a, n in pieces])
-    placed = np.empty_like(starts)
+    placed = np.empty_like(sizes)
     placed[order] = np.cumsum(sizes[order]) - sizes[order]
+    payload = np.empty(int(sizes.sum()), dtype=np.uint8)
     ids, times, offsets = [], [], []
     u0 = 0
     for _, p in parts:
         k = p.t_ns.size
+        _place(payload, p.blob, p.step_bytes, placed[u0 : u0 + k])
         at = placed[u0 : u0 + k, None] + p.offsets
         ids.append(np.broadcast_to(p.channel_ids, at.shape)[p.present])
         times.append(np.broadcast_to(p.t_ns[:, None], at.shape)[p.present])
@@ -127,9 +143,25 @@ def _window_ends(sources: Sequence[_Source], cursors: list[int], window_steps: i
     limits = [_time_at(s, c + window_steps) for s, c in left if c + window_steps < s.steps]
     end = max(min(limits, default=_NEVER), first + 1)
     return [
-        bisect.bisect_left(range(s.steps), end, lo=c, key=partial(_time_at, s))
-        for s, c in zip(sources, cursors, strict=True)
+        _first_at(s, c, end, 2 * window_steps + 1) for s, c in zip(sources, cursors, strict=True)
     ]
+
+
+def _first_at(source: _Source, c: int, end: int, span: int) -> int:
+    """The first step from c on whose time is end or later (steps: if none).
+
+    The next span steps' times are searched at once, the rest (if needed) by bisection.
+    """
+    hi = min(c + span, source.steps)
+    if c >= hi:
+        return c
+    t = source.t_ns(c, hi)
+    i = int(np.searchsorted(t, end, side="left"))
+    if t[0] < end:
+        i = max(i, 1)  # progress even where times decrease (RunPacker refuses those)
+    if i < t.size or hi == source.steps:
+        return c + i
+    return bisect.bisect_left(range(source.steps), end, lo=hi, key=partial(_time_at, source))
 
 
 @dataclass(frozen=True, slots=True)

@@ -9,7 +9,6 @@ import numpy as np
 
 from coordtool.errors import BadResultError
 from coordtool.logs.link_poses import LinkPoses
-from coordtool.logs.mcap_records import message_records
 from coordtool.logs.quaternions import (
     quaternions_from_matrices,
     quaternions_from_rpy,
@@ -22,6 +21,7 @@ from coordtool.logs.run_layouts import (
     tf_layout,
 )
 from coordtool.logs.run_topics import CONTROLLER_TOPICS, TF_TOPIC, controller_topic
+from coordtool.logs.step_records import StepRecords, step_layout, steps_records
 
 if TYPE_CHECKING:
     from coordtool.core.kinematics import MobileManipulator
@@ -32,8 +32,6 @@ __all__ = [
     "RunPacker",
     "RunSteps",
     "RunWindows",
-    "StepRecords",
-    "step_records",
 ]
 
 WORLD_FRAME = "world"
@@ -116,55 +114,6 @@ class _Whole:
         )  # fmt: skip
 
 
-@dataclass(frozen=True, slots=True)
-class StepRecords:
-    """The message records of K consecutive steps of one source, step after step.
-
-    Attributes:
-        blob: (B,) uint8 every written record, steps in order, each step's in channel order.
-        step_bytes: (K,) bytes of each step's records in blob.
-        t_ns: (K,) log time of each step [ns].
-        channel_ids: (C,) channel of each of a step's C messages.
-        present: (K, C) whether each message is written.
-        offsets: (K, C) offset of each message from the start of its step's records.
-    """
-
-    blob: np.ndarray
-    step_bytes: np.ndarray
-    t_ns: np.ndarray
-    channel_ids: np.ndarray
-    present: np.ndarray
-    offsets: np.ndarray
-
-
-def step_records(
-    t_ns: np.ndarray,
-    channel_ids: list[int],
-    records: list[np.ndarray],
-    present: list[np.ndarray | None],
-) -> StepRecords:
-    """Lay out K steps of C messages each (dropping the absent ones) as StepRecords.
-
-    Args:
-        t_ns: (K,) log times [ns].
-        channel_ids: the C channels.
-        records: C arrays (K, R_c) uint8 of Message records.
-        present: C masks (K,), None for all present.
-    """
-    k = t_ns.size
-    widths = np.array([r.shape[1] for r in records])
-    full = np.concatenate(records, axis=1) if len(records) > 1 else records[0]
-    mask = np.column_stack([np.ones(k, bool) if p is None else p for p in present])
-    if mask.all():
-        blob, step_bytes = full.reshape(-1), np.full(k, full.shape[1])
-    else:
-        blob = full[np.repeat(mask, widths, axis=1)]
-        step_bytes = mask @ widths
-    sizes = mask * widths
-    offsets = np.cumsum(sizes, axis=1) - sizes
-    return StepRecords(blob, step_bytes, t_ns, np.array(channel_ids), mask, offsets)
-
-
 def _unwrapped(theta: np.ndarray, correction: float) -> tuple[np.ndarray, np.ndarray]:
     """np.unwrap(theta) continued from a running correction, and the corrections (K,).
 
@@ -208,16 +157,19 @@ class RunPacker:
         self._root = np.concatenate([T_ba[:3, 3], quaternions_from_matrices(T_ba[None, :3, :3])[0]])
         frames = [(WORLD_FRAME, p + "base_link"), (p + "base_link", p + root)]
         frames += [(p + a, p + b) for a, b in self.links]
-        self.layouts = {
-            "js": joint_state_layout(names),
-            "odom": odometry_layout(WORLD_FRAME, p + "base_link"),
-            "pose": pose_stamped_layout(WORLD_FRAME),
-            "tf": tf_layout(frames),
-        }
         self.channels = [
             *(channels[controller_topic(run.controller, leaf)] for leaf, _ in CONTROLLER_TOPICS),
             channels[TF_TOPIC],
         ]
+        pose = pose_stamped_layout(WORLD_FRAME)
+        layouts = [
+            joint_state_layout(names),
+            odometry_layout(WORLD_FRAME, p + "base_link"),
+            pose,
+            pose,
+            tf_layout(frames),
+        ]
+        self.layout = step_layout(list(zip(self.channels, layouts, strict=True)))
         self.steps = int(run.t_s.size)
         self._next = 0  # first step of the next window
         self._wheels = np.zeros(2)  # wheel angles at step _next - 1
@@ -235,7 +187,7 @@ class RunPacker:
         """
         if a != self._next or not a < b <= self.steps:
             raise ValueError(f"window {a}..{b} after {self._next} of {self.steps} steps")
-        lay, n = self.layouts, self.robot.n_joints
+        n = self.robot.n_joints
         lo = max(a - 1, 0)  # one step back, for the differences
         hi = max(b, min(2, self.steps))  # one step on for the first: its speed is the second's
         t = self.t_ns(lo, hi)
@@ -244,38 +196,32 @@ class RunPacker:
         w = self.run.window(lo, hi)  # steps lo..hi; steps a..b are win
         win = slice(a - lo, b - lo)
         t_win = t[win]
-        stamp = {"stamp_sec": t_win // NS, "stamp_nsec": t_win % NS}
-        js = lay["js"].pack(
-            {
-                **stamp,
-                "position": np.hstack([w.q[win], self._wheel_angles(a, b, t, w.u)]),
-                "velocity": np.hstack([w.u[win, 2 : 2 + n], w.u[win, :2]]),
-            }
-        )
-        x, y, th = w.base[win].T
-        zeros = np.zeros_like(x)
-        yaw = quaternions_from_rpy(np.column_stack([zeros, zeros, th]))
-        tw = self._body_twist(a, b, w.base, t)
-        odom = lay["odom"].pack(
-            {
-                **stamp,
-                "pose": np.column_stack([x, y, zeros, yaw]),
-                "twist": np.column_stack([tw[:, 0], zeros, zeros, zeros, zeros, tw[:, 1]]),
-            }
-        )
-        ch = self.channels
-        records = [message_records(ch[0], t_win, js), message_records(ch[1], t_win, odom)]
+        out = self.layout.empty(b - a, t_win)  # fields "{message}.{slot}"
+        sec, nsec = t_win // NS, t_win % NS
+        for i in range(4):
+            out[f"{i}.stamp_sec"], out[f"{i}.stamp_nsec"] = sec, nsec
+        position, velocity = out["0.position"], out["0.velocity"]
+        position[:, :n], position[:, n:] = w.q[win], self._wheel_angles(a, b, t, w.u)
+        velocity[:, :n], velocity[:, n:] = w.u[win, 2 : 2 + n], w.u[win, :2]
+        base = w.base[win]
+        zeros = np.zeros(b - a)
+        odom, twist = out["1.pose"], out["1.twist"]
+        odom[:, :2], odom[:, 2] = base[:, :2], 0.0
+        odom[:, 3:] = quaternions_from_rpy(np.column_stack([zeros, zeros, base[:, 2]]))
+        twist[:] = 0.0
+        twist[:, [0, 5]] = self._body_twist(a, b, w.base, t)
         present: list[np.ndarray | None] = [None, None]
-        for c, rows in zip(ch[2:4], (w.pose[win], w.pose_ref[win]), strict=True):
+        for i, rows in ((2, w.pose[win]), (3, w.pose_ref[win])):
             clean = np.nan_to_num(rows)
-            pose = np.hstack([clean[:, :3], quaternions_from_rpy(clean[:, 3:])])
-            records.append(message_records(c, t_win, lay["pose"].pack({**stamp, "pose": pose})))
+            pose = out[f"{i}.pose"]
+            pose[:, :3], pose[:, 3:] = clean[:, :3], quaternions_from_rpy(clean[:, 3:])
             ok = np.all(np.isfinite(rows), axis=1)  # a reference may be undefined before it starts
             present.append(None if ok.all() else ok)
-        records.append(message_records(ch[4], t_win, self._tf(w.base[win], w.q[win], stamp)))
+        self._tf(out, base, w.q[win], sec, nsec)
         present.append(None)
         self._next = b
-        return step_records(t_win, ch, records, present)
+        lay = self.layout
+        return steps_records(t_win, lay.channel_ids, lay.bytes_of(out), lay.sizes, present)
 
     def _wheel_angles(self, a: int, b: int, t: np.ndarray, u: np.ndarray) -> np.ndarray:
         """(b - a, 2) wheel angles [rad]: the commanded speeds integrated, each held over its step.
@@ -317,8 +263,13 @@ class RunPacker:
             return np.zeros((b, 2))
         return np.vstack([rows[:1], rows])[:b]
 
-    def _tf(self, base: np.ndarray, q: np.ndarray, stamp: dict[str, np.ndarray]) -> np.ndarray:
-        """world -> base_link -> arm root -> every arm link, all prefixed, of base (k, 3), q."""
+    def _tf(
+        self, out: np.ndarray, base: np.ndarray, q: np.ndarray, sec: np.ndarray, nsec: np.ndarray
+    ) -> None:
+        """Fill out's /tf (message 4) of base (k, 3), q (k, n) and stamps (k,).
+
+        world -> base_link -> arm root -> every arm link, all prefixed.
+        """
         k = base.shape[0]
         T = np.empty((k, 2 + len(self.links), 7))  # x y z, quaternion x y z w of each frame
         T[:, 0, :2] = base[:, :2]
@@ -328,8 +279,6 @@ class RunPacker:
         T[:, 0, 3:] = shepperd_signed(T[:, 0, 3:])
         T[:, 1] = self._root
         T[:, 2:] = self._link_poses.vectors(q)
-        cols: dict[str, np.ndarray] = {}
         for i in range(T.shape[1]):
-            cols[f"T{i}"] = T[:, i]
-            cols[f"s{i}_sec"], cols[f"s{i}_nsec"] = stamp["stamp_sec"], stamp["stamp_nsec"]
-        return self.layouts["tf"].pack(cols)
+            out[f"4.T{i}"] = T[:, i]
+            out[f"4.s{i}_sec"], out[f"4.s{i}_nsec"] = sec, nsec

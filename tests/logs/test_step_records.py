@@ -1,0 +1,47 @@
+"""A step's records as one structured type, against the records packed message by message."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from coordtool.logs.mcap_records import message_records
+from coordtool.logs.run_layouts import joint_state_layout, pose_stamped_layout, tf_layout
+from coordtool.logs.step_records import step_layout, step_records, steps_records
+
+
+def _columns(layout, k: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
+    cols = {}
+    for name, (_, kind, count) in layout.slots.items():
+        if kind == "<f8":
+            cols[name] = rng.normal(size=(k, count))
+        else:
+            cols[name] = rng.integers(0, 2**31 - 1, size=(k, count))
+    return cols
+
+
+def test_a_step_is_its_messages_records_back_to_back() -> None:
+    rng = np.random.default_rng(0)
+    layouts = [
+        joint_state_layout(["a", "bb", "ccc"]),
+        pose_stamped_layout("world"),
+        tf_layout([("world", "x/base"), ("x/base", "x/arm")]),
+    ]
+    channels = [3, 7, 12]
+    k = 9
+    t = rng.integers(0, 2**62, size=k)
+    step = step_layout(list(zip(channels, layouts, strict=True)))
+    out = step.empty(k, t)
+    expected = []
+    for i, (ch, layout) in enumerate(zip(channels, layouts, strict=True)):
+        cols = _columns(layout, k, rng)
+        for name, values in cols.items():
+            out[f"{i}.{name}"] = values.reshape(k, -1) if values.shape[1] > 1 else values[:, 0]
+        expected.append(message_records(ch, t, layout.pack(cols)))
+    np.testing.assert_array_equal(step.bytes_of(out), np.concatenate(expected, axis=1))
+    assert step.sizes.tolist() == [r.shape[1] for r in expected]
+    assert step.channel_ids.tolist() == channels
+    present = [None, rng.random(k) < 0.5, None]
+    got = steps_records(t, step.channel_ids, step.bytes_of(out), step.sizes, present)
+    want = step_records(t, channels, expected, present)
+    for field in ("blob", "step_bytes", "t_ns", "channel_ids", "present", "offsets"):
+        np.testing.assert_array_equal(getattr(got, field), getattr(want, field))
