@@ -86,9 +86,10 @@ def robot_from_data(data: Mapping[str, Any], source: Path) -> MobileManipulator:
     config, arm, text = _from_data({"home": [], **data}, source, source.parent)
     if "home" not in data:
         joints = ArmJoints.of_model(arm.model, config.joint_limits, str(source))
-        mid = np.where(
-            np.isfinite(joints.q_max - joints.q_min), 0.5 * (joints.q_min + joints.q_max), 0.0
-        )
+        bounded = np.isfinite(joints.q_max - joints.q_min)
+        # continuous joints (+-inf limits) start at 0, with no inf - inf computed for them
+        mid = np.zeros(bounded.size)
+        mid[bounded] = 0.5 * (joints.q_min[bounded] + joints.q_max[bounded])
         config = replace(config, home=tuple(float(v) for v in mid))
     return MobileManipulator(config, arm.model, text)
 

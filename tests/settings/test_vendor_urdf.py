@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import warnings
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -12,7 +13,7 @@ import pytest
 from coordtool.core.plant import Plant
 from coordtool.core.settings import PlantSettings
 from coordtool.errors import BadConfigError
-from coordtool.settings.robot import load_robot
+from coordtool.settings.robot import load_robot, robot_from_data
 from tests.support.vendor import KINOVA, PANDA, TIAGO, UR5, write_robot
 
 TIAGO_TOML = f"""
@@ -231,3 +232,22 @@ def test_differential_base_turns_exactly_and_efficiency_one_is_accepted(tmp_path
             plant.step(u, False, False)
         turned.append(plant.base[2])
     assert turned[1] == pytest.approx(0.8 * turned[0], rel=1e-9)
+
+
+def test_without_home_the_arm_starts_mid_range_and_continuous_joints_at_zero(tmp_path):
+    data = {
+        "urdf": str(KINOVA),
+        "ee_frame": "j2s6s200_end_effector",
+        "base": {"wheel_radius_m": 0.1, "track_width_m": 0.5},
+        "mount": {"xyz_m": [0.2, 0.0, 0.4]},
+    }
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no inf - inf for the unbounded joints
+        robot = robot_from_data(data, tmp_path / "robot.toml")
+    bounded = np.isfinite(robot.q_max - robot.q_min)
+    assert list(bounded) == [False, True, True, False, True, False]
+    home = np.asarray(robot.home)
+    assert np.all(home[~bounded] == 0.0)
+    np.testing.assert_array_equal(
+        home[bounded], 0.5 * (robot.q_min[bounded] + robot.q_max[bounded])
+    )
