@@ -8,7 +8,6 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 
@@ -23,11 +22,11 @@ from coordtool.core.loop import run_controller
 from coordtool.scenarios import build_inputs, load_scenario
 from coordtool.settings.robot import load_robot
 
-__all__ = ["floor_step_s", "loop_step_s", "main", "simulate_process"]
+__all__ = ["floor_step_s", "loop_step_s", "main", "simulate_process", "step_figures"]
 
 
 def floor_step_s(robot: MobileManipulator, steps: int = 20_000) -> float:
-    """Seconds per step of the floor: arm FK + frame Jacobian (Pinocchio) + one 6x9 solve."""
+    """CPU seconds per step of the floor: arm FK + frame Jacobian (Pinocchio) + one 6x9 solve."""
     model, data = robot.model, robot.model.createData()
     frame = model.getFrameId(robot.config.ee_frame)
     rng = np.random.default_rng(0)
@@ -35,26 +34,74 @@ def floor_step_s(robot: MobileManipulator, steps: int = 20_000) -> float:
     J = np.empty((6, 9))
     J[:, :2] = 0.3
     rhs = np.ones(6)
-    start = time.perf_counter()
+    start = time.process_time()
     for q in qs:
         # Pinocchio's cheapest route to both: one pass along the frame's support
         J[:, 2:] = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
         data.oMf[frame].homogeneous  # noqa: B018  (the pose, as the loop reads it)
         np.linalg.solve(J @ J.T, rhs)
-    return (time.perf_counter() - start) / steps
+    return (time.process_time() - start) / steps
 
 
-def loop_step_s(robot: MobileManipulator, controller: str, duration_s: float) -> tuple[int, float]:
-    """(steps, seconds per closed-loop step) of one controller on the spaceball scenario.
+def loop_step_s(
+    robot: MobileManipulator, controller: str, duration_s: float, compiled: bool = True
+) -> tuple[int, float]:
+    """(steps, CPU seconds per closed-loop step) of one controller on the spaceball scenario.
 
     A step is everything the loop does per period: the controller (and its plan), the
-    plant, the contour tracker and the recording.
+    plant, the contour tracker and the recording. compiled=False steps the Python
+    ClosedLoop (the reference) instead of the compiled loop.
     """
     scenario = load_scenario("spaceball")
     inputs = build_inputs(scenario, robot, duration_s=duration_s)
-    start = time.perf_counter()
-    trace = run_controller(controller, robot, scenario.plant, scenario.controller, inputs)
-    return trace.steps, (time.perf_counter() - start) / trace.steps
+    start = time.process_time()
+    trace = run_controller(
+        controller, robot, scenario.plant, scenario.controller, inputs, compiled=compiled
+    )
+    return trace.steps, (time.process_time() - start) / trace.steps
+
+
+def step_figures(
+    robot: MobileManipulator, rounds: int = 3, duration_s: float = 60.0
+) -> tuple[float, dict[str, dict[str, float]]]:
+    """The floor and every default controller's step, measured side by side.
+
+    Each round measures the floor, then per controller the compiled loop, the Python
+    ClosedLoop and the Python loop on Pinocchio's Python API, one after the other; each
+    figure is its minimum over the rounds (the least disturbed by the machine's load).
+
+    Returns:
+        (floor [s/step], per controller its figures).
+    """
+    python_kin = MobileManipulator(robot.config, robot.model, robot.urdf_text, compiled=False)
+    floors: list[float] = []
+    runs: dict[str, dict[str, list[float]]] = {
+        name: {"compiled": [], "python": [], "python_kin": []} for name in DEFAULT_CONTROLLERS
+    }
+    steps: dict[str, int] = {}
+    for _ in range(rounds):
+        floors.append(floor_step_s(robot, 5_000))
+        for name, got in runs.items():
+            steps[name], per = loop_step_s(robot, name, duration_s)
+            got["compiled"].append(per)
+            got["python"].append(loop_step_s(robot, name, duration_s, compiled=False)[1])
+            got["python_kin"].append(loop_step_s(python_kin, name, duration_s, False)[1])
+    floor = min(floors)
+    figures = {}
+    for name, got in runs.items():
+        per, per_py, per_kin = (min(got[key]) for key in ("compiled", "python", "python_kin"))
+        figures[name] = {
+            "steps": steps[name],
+            "us_per_step": per * 1e6,
+            "steps_per_s": 1.0 / per,
+            "ratio_to_floor": per / floor,
+            "python_loop_us_per_step": per_py * 1e6,
+            "python_loop_ratio_to_floor": per_py / floor,
+            "python_loop_over_compiled": per_py / per,
+            "python_kinematics_us_per_step": per_kin * 1e6,
+            "python_kinematics_over_python_loop": per_kin / per_py,
+        }
+    return floor, figures
 
 
 def simulate_process(duration_s: float, out_dir: Path) -> ProcessRun:
@@ -62,10 +109,6 @@ def simulate_process(duration_s: float, out_dir: Path) -> ProcessRun:
     return cli_process(
         "simulate", "--scenario", "spaceball", "--duration", str(duration_s), "--out", str(out_dir)
     )
-
-
-def _best(fn: Callable[[], float], repeats: int) -> float:
-    return min(fn() for _ in range(repeats))
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -83,23 +126,8 @@ def main(argv: list[str] | None = None) -> None:
     def say(text: str) -> None:
         print(text, file=sys.stderr, flush=True)
 
-    say("floor and controller steps ...")
-    floor = _best(lambda: floor_step_s(robot), 3)
-    # the same robot with Pinocchio's Python API in the loop: the compiled kinematics' gain
-    python_kin = MobileManipulator(robot.config, robot.model, robot.urdf_text, compiled=False)
-    steps: dict[str, dict[str, float]] = {}
-    for name in DEFAULT_CONTROLLERS:
-        n, per = min((loop_step_s(robot, name, 60.0) for _ in range(2)), key=lambda r: r[1])
-        _, per_py = min((loop_step_s(python_kin, name, 60.0) for _ in range(2)),
-                        key=lambda r: r[1])  # fmt: skip
-        steps[name] = {
-            "steps": n,
-            "us_per_step": per * 1e6,
-            "steps_per_s": 1.0 / per,
-            "ratio_to_floor": per / floor,
-            "python_kinematics_us_per_step": per_py * 1e6,
-            "python_kinematics_over_compiled": per_py / per,
-        }
+    say("floor and controller steps, side by side ...")
+    floor, steps = step_figures(robot)
     results["floor_us_per_step"] = floor * 1e6
     results["closed_loop"] = steps
     say("Robotics Toolbox loop on Frankie ...")
@@ -167,16 +195,16 @@ def _print_table(r: dict) -> None:
     table.add_column("figure")
     table.add_column("value", justify="right")
     table.add_row("load average (1 min) at the start", f"{r['machine']['load_1min']:.2f}")
-    table.add_row("floor: FK + Jacobian + 6x9 solve", f"{r['floor_us_per_step']:.1f} us/step")
+    table.add_row("floor: FK + Jacobian + 6x9 solve", f"{r['floor_us_per_step']:.1f} us/step CPU")
     for name, s in r["closed_loop"].items():
         table.add_row(
-            f"{name} closed-loop step",
-            f"{s['us_per_step']:.1f} us "
-            f"({s['steps_per_s']:.0f}/s, {s['ratio_to_floor']:.2f}x floor)",
+            f"{name} step: compiled loop | Python loop",
+            f"{s['us_per_step']:.1f} us ({s['ratio_to_floor']:.2f}x floor) | "
+            f"{s['python_loop_us_per_step']:.1f} us ({s['python_loop_ratio_to_floor']:.2f}x)",
         )
         table.add_row(
-            f"{name} step, Python kinematics / compiled",
-            f"{s['python_kinematics_over_compiled']:.2f}x",
+            f"{name} Python loop, Python kinematics / compiled",
+            f"{s['python_kinematics_over_python_loop']:.2f}x",
         )
     table.add_row(*rtb_row(r["rtb"]))
     c = r["controllers_session_s"]

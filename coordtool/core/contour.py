@@ -61,6 +61,11 @@ class PathTracker:
         return path.distance_to(proj.k, proj.alpha, p), proj.s, lag
 
     @property
+    def w_rot(self) -> float:
+        """The rotation's weight in the pose metric (rho_m^2)."""
+        return self._w_rot
+
+    @property
     def k(self) -> int:
         """Segment of the last projection (global index)."""
         return self._k

@@ -7,7 +7,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from coordtool.core.compiled_arm import compiled_arm
+from coordtool.core.compiled_arm import PinocchioArm, compiled_arm
 from coordtool.core.joints import ArmJoints
 from coordtool.core.settings import RobotConfig
 from coordtool.errors import BadConfigError
@@ -103,6 +103,11 @@ class MobileManipulator:
         self.J_bu_inv = np.linalg.inv(self.J_bu)
         self.half_r, self.r_over_w = r / 2, r / W  # the closed-form base columns of J_m
         self._compiled = compiled_arm(self.model, self._ee_id) if compiled else None
+
+    @property
+    def compiled(self) -> PinocchioArm | None:
+        """The arm's compiled model (``arm`` runs in it), or None (Pinocchio's Python API)."""
+        return self._compiled
 
     @property
     def n_u(self) -> int:

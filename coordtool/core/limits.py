@@ -39,6 +39,12 @@ class LimitGuard:
         # off (a no-op, bit for bit) with gain 0
         self.active = bool(bounded.any()) and gain > 0.0
 
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(zone_lo, zone_hi, stop_lo, stop_hi) (n,): where the zones and the buffers begin
+        (infinite for an unbounded joint), for a compiled loop's copy of push and damp."""
+        return self._zone_lo, self._zone_hi, self._stop_lo, self._stop_hi
+
     def push(self, q: np.ndarray) -> np.ndarray:
         """(n,) u0 = -gain grad H: out of the zones, zero in the middle of every range."""
         if not self.active:

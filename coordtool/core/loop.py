@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from coordtool.core.commands import BlockEvent, BlockTarget, CommandStream, InitialState
+from coordtool.core.compiled_loop import loop_kernel, run_kernel
 from coordtool.core.contour import PathTracker
 from coordtool.core.control import DEFAULT_CONTROLLERS, NamedController, named
 from coordtool.core.control.base import RELEASE_BEHIND
@@ -16,8 +17,10 @@ from coordtool.core.control.reference import DesiredPath
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.plant import Plant
 from coordtool.core.settings import ControllerSettings, PlantSettings
+from coordtool.core.state import Measurement
 from coordtool.core.trace import BLOCK_ROWS, ControllerTrace, StreamedRun, TraceRecorder, TraceSink
 from coordtool.errors import BadConfigError
+from coordtool.kernels.loop import LoopKernel
 
 __all__ = [
     "COMPLETE_FRACTION",
@@ -80,13 +83,13 @@ def _command_steps(inputs: SimInputs) -> int:
     return max(1, math.ceil((t1 - t0) * inputs.rate_hz - 1e-9))
 
 
-def _blocked(events: Sequence[BlockEvent], target: BlockTarget, t_s: np.ndarray) -> list[bool]:
-    """Whether the target is blocked at each of the instants t_s (N,)."""
+def _blocked(events: Sequence[BlockEvent], target: BlockTarget, t_s: np.ndarray) -> np.ndarray:
+    """(N,) bool: whether the target is blocked at each of the instants t_s (N,)."""
     flags = np.zeros(t_s.size, dtype=bool)
     for e in events:
         if e.target is target:
             flags |= e.active_at(t_s)
-    return flags.tolist()
+    return flags
 
 
 class ClosedLoop:
@@ -162,6 +165,21 @@ class ClosedLoop:
         self.k += 1
         return row
 
+    def kernel(self) -> LoopKernel | None:
+        """This loop in compiled code (core.compiled_loop), before its first step, or None."""
+        if self.k != 0:
+            return None
+        done_rule = (COMPLETE_FRACTION, REST_SPEED_MPS)
+        return loop_kernel(self.robot, self.plant, self.controller, self._tracker, self.meas,
+                           self.t0_s, self.dt_s, done_rule)  # fmt: skip
+
+    def synced(self, kernel: LoopKernel) -> None:
+        """Take the steps, progress and measurement of the kernel that ran this loop."""
+        base, d_b, q = kernel.measurement
+        self.meas = Measurement(base=np.array(base), d_b=d_b, q=np.array(q))
+        self.k, self.progress = kernel.k, kernel.progress
+        self._p[:] = np.reshape(kernel.last_positions, (2, 3))
+
     def _true_pose(self) -> np.ndarray:
         return self.robot.fk(self.plant.base, self.plant.q)
 
@@ -192,20 +210,12 @@ class ClosedLoop:
         return self._rec.close(tail_s)
 
 
-def _run(
-    loop: ClosedLoop,
-    plant_settings: PlantSettings,
-    inputs: SimInputs,
-    n_max: int,
-    on_step: Callable[[int], None] | None,
-) -> float | None:
-    """Step the loop over the session and its tail; the tail's length [s] or None.
-
-    The twists and obstacle flags are taken BLOCK_ROWS instants at a time, so nothing
-    per step of the whole run is held.
-    """
+def _instants(
+    loop: ClosedLoop, plant_settings: PlantSettings, inputs: SimInputs, n_max: int
+) -> Iterator[tuple[int, np.ndarray, np.ndarray]]:
+    """(first step, twists (N, 6), blocked (N, 2): base, arm) BLOCK_ROWS instants at a time."""
     n_cmd = _command_steps(inputs)
-    t0, t_end = inputs.window_s
+    t0 = inputs.window_s[0]
     events = () if plant_settings.ideal else inputs.events
     for a in range(0, n_max, BLOCK_ROWS):
         k_all = np.arange(a, min(a + BLOCK_ROWS, n_max))
@@ -213,14 +223,42 @@ def _run(
         t_cmd = t0 + k_all[k_all < n_cmd] * inputs.dt_s  # the command grid's instants
         twists = np.zeros((k_all.size, 6))
         twists[: t_cmd.size] = inputs.commands.sample(t_cmd)
-        blocked_base = _blocked(events, BlockTarget.BASE, t_all)
-        blocked_arm = _blocked(events, BlockTarget.ARM, t_all)
-        for i, k in enumerate(k_all.tolist()):
+        blocked = np.empty((k_all.size, 2), dtype=bool)
+        blocked[:, 0] = _blocked(events, BlockTarget.BASE, t_all)
+        blocked[:, 1] = _blocked(events, BlockTarget.ARM, t_all)
+        yield a, twists, blocked
+
+
+def _run(
+    loop: ClosedLoop,
+    plant_settings: PlantSettings,
+    inputs: SimInputs,
+    n_max: int,
+    on_step: Callable[[int], None] | None,
+    compiled: bool = True,
+) -> float | None:
+    """Step the loop over the session and its tail; the tail's length [s] or None.
+
+    The twists and obstacle flags are taken BLOCK_ROWS instants at a time, so nothing
+    per step of the whole run is held. With `compiled`, a built-in controller on an arm
+    with a compiled model runs in the compiled loop (core.compiled_loop): the same rows.
+    """
+    n_cmd = _command_steps(inputs)
+    t_end = inputs.window_s[1]
+    blocks = _instants(loop, plant_settings, inputs, n_max)
+    kernel = loop.kernel() if compiled else None
+    if kernel is not None:
+        k_done = run_kernel(kernel, loop.plant, loop._rec, blocks, n_cmd, on_step)
+        loop.synced(kernel)
+        return None if k_done is None else loop.t0_s + k_done * loop.dt_s - t_end
+    for a, twists, blocked in blocks:
+        flags = blocked.tolist()
+        for i in range(twists.shape[0]):
             t = loop.t_s
-            loop.step(twists[i], blocked_base[i], blocked_arm[i])
+            loop.step(twists[i], flags[i][0], flags[i][1])
             if on_step is not None:
                 on_step(1)
-            if k >= n_cmd and loop.done():
+            if a + i >= n_cmd and loop.done():
                 return t - t_end
     return None
 
@@ -253,16 +291,18 @@ def run_controller(
     control: ControllerSettings,
     inputs: SimInputs,
     on_step: Callable[[int], None] | None = None,
+    compiled: bool = True,
 ) -> ControllerTrace:
     """Run one controller in closed loop with the plant over the session and its tail.
 
     After the last command the run goes on until the end-effector has reached
     COMPLETE_FRACTION of the desired path and is at rest (< REST_SPEED_MPS), or
-    inputs.tail_max_s has passed.
+    inputs.tail_max_s has passed. compiled=False steps every controller in Python
+    (ClosedLoop.step, the reference the compiled loop is tested against).
     """
     n_max = max_steps(inputs)
     loop = _loop(controller, robot, plant_settings, control, inputs, n_max, None)
-    tail_s = _run(loop, plant_settings, inputs, n_max, on_step)
+    tail_s = _run(loop, plant_settings, inputs, n_max, on_step, compiled)
     return loop.trace(tail_s=tail_s)
 
 
@@ -275,6 +315,7 @@ def stream_controller(
     sink: TraceSink,
     on_step: Callable[[int], None] | None = None,
     block_rows: int = BLOCK_ROWS,
+    compiled: bool = True,
 ) -> StreamedRun:
     """run_controller, its rows handed to sink in blocks of block_rows instead of kept.
 
@@ -283,7 +324,7 @@ def stream_controller(
     """
     n_max = max_steps(inputs)
     loop = _loop(controller, robot, plant_settings, control, inputs, block_rows, sink)
-    tail_s = _run(loop, plant_settings, inputs, n_max, on_step)
+    tail_s = _run(loop, plant_settings, inputs, n_max, on_step, compiled)
     return loop.close(tail_s)
 
 
@@ -294,9 +335,11 @@ def simulate(
     inputs: SimInputs,
     controllers: Sequence[str | NamedController] = DEFAULT_CONTROLLERS,
     on_step: Callable[[int], None] | None = None,
+    compiled: bool = True,
 ) -> tuple[ControllerTrace, ...]:
     """Run every controller (a built-in's name or a NamedController) on the same inputs
-    and plant (same noise seed), in the order given."""
+    and plant (same noise seed), in the order given (compiled: see run_controller)."""
     return tuple(
-        run_controller(c, robot, plant_settings, control, inputs, on_step) for c in controllers
+        run_controller(c, robot, plant_settings, control, inputs, on_step, compiled)
+        for c in controllers
     )

@@ -131,6 +131,25 @@ class Plant:
             q=self.q + noise[3:] * s.joint_noise_rad,
         )
 
+    @property
+    def draws_per_step(self) -> int:
+        """Normal draws a step and its measurement take: the slip's 2, then 3 + n."""
+        return (2 if self._slip else 0) + (3 + self.q.size if self._noisy else 0)
+
+    def draws(self, steps: int) -> np.ndarray:
+        """The draws of the next `steps` steps and measurements, in the order step() and
+        measure() take them (a view, valid until the next call): a compiled loop's."""
+        return self._normal.take(steps * self.draws_per_step)
+
+    def kernel_state(self) -> tuple[BaseLag, ArmLag, tuple[float, ...]]:
+        """What a compiled loop (kernels/loop.pyx) steps in place: the lag kernels (on
+        base, wheel, q, qd) and (slip, slip_v_std, slip_omega_std, noisy, base_noise_m,
+        base_noise_rad, joint_noise_rad)."""
+        s = self.settings
+        noise = (self._slip, *self._slip_std, self._noisy, s.base_noise_m, s.base_noise_rad,
+                 s.joint_noise_rad)  # fmt: skip
+        return self._base_lag, self._arm, noise
+
     def step(self, u_cmd: np.ndarray, blocked_base: bool, blocked_arm: bool) -> None:
         """Advance one control period under command u_cmd (2+n,)."""
         v_scale = w_scale = 1.0

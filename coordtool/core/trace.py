@@ -168,6 +168,13 @@ class TraceRecorder:
                 self._flush()
         return self.f[self.n]
 
+    def free_rows(self) -> int:
+        """Rows the buffers take before they are full (at least 1: full ones are handed
+        to the sink or grown first), for a compiled loop writing rows n.. itself."""
+        if self.n == self.f.shape[0]:
+            self.next_row()
+        return self.f.shape[0] - self.n
+
     def record_pose(
         self,
         t_s: float,

@@ -80,3 +80,11 @@ cdef class PinocchioArm:
         with nogil:
             for i in range(N):
                 self.model.kinematics(&q[i, 0], T, &J_out[i, 0, 0])
+
+cdef void arm_kinematics(object arm, const double* q, double* T, double* J) noexcept:
+    """PinocchioArm.kinematics at pointers, for the compiled loop (kernels/loop.pyx).
+
+    arm: a complete PinocchioArm (the caller checks, once per run); q (n); T (16) and J
+    (6 n) row-major, as kinematics writes them.
+    """
+    (<PinocchioArm>arm).model.kinematics(q, T, J)

@@ -1,49 +1,37 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
-"""Task-space control laws (eq. 11-12, 16), manipulability gradient and pose errors."""
+"""Task-space control laws (eq. 11-12, 16), manipulability gradient and pose errors.
 
-from libc.math cimport cos, fmod, sin, sqrt
+The checked entry points that core calls step by step: each checks its arrays' extents,
+copies them into row-major buffers and runs the law of laws.pyx (the compiled loop,
+loop.pyx, runs the same functions).
+"""
 
 from coordtool.kernels.path cimport DesiredPath
-from coordtool.kernels.plan cimport _P_A, _R_A, _TWIST, _U_A, _VEL, PlanTable
-from coordtool.kernels.dense cimport cholesky, cholesky_solve, psd_solve
-from coordtool.kernels.so3 cimport log3, mat3_mul, mat3_mul_t, mat3_t_mul, rpy
-from coordtool.kernels.checks cimport MAX_U, need_columns, need_index, need_shape, need_size
+from coordtool.kernels.plan cimport PlanTable
+from coordtool.kernels.laws cimport (
+    compose, manipulability_gradient, perceptive_ptr, record_row_ptr, resolve, task_space_ptr,
+    world_arm,
+)
+from coordtool.kernels.checks cimport MAX_U, need_columns, need_shape, need_size
 
 MAX_JOINTS = MAX_U - 2
 TRACE_ROW = 22  # the floats of record_row
 
 
-cdef inline void copy_rotation(const double[:, :] T, double* R) noexcept:
+cdef inline void load_pose(const double[:, :] T, double* out) noexcept:
+    """out (16) = the (4, 4) T, row-major."""
     cdef int i, j
-    for i in range(3):
-        for j in range(3):
-            R[3 * i + j] = T[i, j]
+    for i in range(4):
+        for j in range(4):
+            out[4 * i + j] = T[i, j]
 
 
-cdef void world_arm(const double[::1] base, const double[:, ::1] T_base_arm, double* R,
-                    double* p) noexcept:
-    """T_world_arm = T_world_base(base) T_base_arm as R (3x3) and p (3)."""
-    cdef double c = cos(base[2]), s = sin(base[2])
-    cdef int j
-    for j in range(3):
-        R[j] = c * T_base_arm[0, j] - s * T_base_arm[1, j]
-        R[3 + j] = s * T_base_arm[0, j] + c * T_base_arm[1, j]
-        R[6 + j] = T_base_arm[2, j]
-    p[0] = c * T_base_arm[0, 3] - s * T_base_arm[1, 3] + base[0]
-    p[1] = s * T_base_arm[0, 3] + c * T_base_arm[1, 3] + base[1]
-    p[2] = T_base_arm[2, 3]
-
-
-cdef void compose(const double* R, const double* p, const double[:, :] T_arm_ee,
-                  double* R_out, double* p_out) noexcept:
-    """(R_out, p_out) = (R, p) T_arm_ee."""
-    cdef double Ra[9]
-    cdef int i
-    copy_rotation(T_arm_ee, Ra)
-    mat3_mul(R, Ra, R_out)
-    for i in range(3):
-        p_out[i] = (R[3 * i] * T_arm_ee[0, 3] + R[3 * i + 1] * T_arm_ee[1, 3]
-                    + R[3 * i + 2] * T_arm_ee[2, 3] + p[i])
+cdef inline void load_matrix(const double[:, :] A, double* out) noexcept:
+    """out = A (rows x cols), row-major."""
+    cdef Py_ssize_t i, j, c = A.shape[1]
+    for i in range(A.shape[0]):
+        for j in range(c):
+            out[i * c + j] = A[i, j]
 
 
 cdef inline void store_pose(const double* R, const double* p, double[:, ::1] T) noexcept:
@@ -55,7 +43,6 @@ cdef inline void store_pose(const double* R, const double* p, double[:, ::1] T) 
         T[3, i] = 0.0
     T[3, 3] = 1.0
 
-
 def world_ee(double[:, ::1] T_out, const double[::1] base, const double[:, ::1] T_base_arm,
              const double[:, :] T_arm_ee):
     """T_world_ee = T_world_base(base) T_base_arm T_arm_ee, written into T_out (4, 4).
@@ -66,124 +53,17 @@ def world_ee(double[:, ::1] T_out, const double[::1] base, const double[:, ::1] 
     cdef double p[3]
     cdef double Re[9]
     cdef double pe[3]
+    cdef double Tb[16]
+    cdef double Ta[16]
     need_shape(T_out.shape[0], T_out.shape[1], 4, 4, "world_ee", "T_out")
     need_size(base.shape[0], 3, "world_ee", "base")
     need_shape(T_base_arm.shape[0], T_base_arm.shape[1], 4, 4, "world_ee", "T_base_arm")
     need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "world_ee", "T_arm_ee")
-    world_arm(base, T_base_arm, R, p)
-    compose(R, p, T_arm_ee, Re, pe)
+    load_pose(T_base_arm, Tb)
+    load_pose(T_arm_ee, Ta)
+    world_arm(&base[0], Tb, R, p)
+    compose(R, p, Ta, Re, pe)
     store_pose(Re, pe, T_out)
-
-
-cdef double manipulability_gradient(const double* Ja, int n, double* grad) noexcept:
-    """w = sqrt(det(J J^T)) and grad (n) = dw/dq for the (6, n) row-major Ja.
-
-    With G = (J J^T)^-1 J: dw/dq_k = w (z_k . sum_{i>k} C_i + Jv_k . sum_{i<=k} D_i),
-    C_i = Jv_i x Gv_i + Jw_i x Gw_i, D_i = Gv_i x Jw_i (see kinematics). At a
-    singularity w and grad are 0.
-    """
-    cdef double A[36]
-    cdef double G[6 * MAX_U]
-    cdef double C[3 * MAX_U]
-    cdef double D[3 * MAX_U]
-    cdef double col[6]
-    cdef double w = 1.0, acc0, acc1, acc2
-    cdef int i, j, k
-    for i in range(6):
-        for j in range(6):
-            acc0 = 0.0
-            for k in range(n):
-                acc0 += Ja[i * n + k] * Ja[j * n + k]
-            A[i * 6 + j] = acc0
-    if not cholesky(A, 6):
-        for k in range(n):
-            grad[k] = 0.0
-        return 0.0
-    for i in range(6):
-        w *= A[i * 6 + i]  # sqrt(det) = product of the factor's diagonal
-    for k in range(n):
-        for i in range(6):
-            col[i] = Ja[i * n + k]
-        cholesky_solve(A, 6, col)
-        for i in range(6):
-            G[i * n + k] = col[i]
-    for k in range(n):
-        # Jv = rows 0-2, Jw = rows 3-5 (the same split for G)
-        C[3 * k] = (Ja[n + k] * G[2 * n + k] - Ja[2 * n + k] * G[n + k]
-                    + Ja[4 * n + k] * G[5 * n + k] - Ja[5 * n + k] * G[4 * n + k])
-        C[3 * k + 1] = (Ja[2 * n + k] * G[k] - Ja[k] * G[2 * n + k]
-                        + Ja[5 * n + k] * G[3 * n + k] - Ja[3 * n + k] * G[5 * n + k])
-        C[3 * k + 2] = (Ja[k] * G[n + k] - Ja[n + k] * G[k]
-                        + Ja[3 * n + k] * G[4 * n + k] - Ja[4 * n + k] * G[3 * n + k])
-        D[3 * k] = G[n + k] * Ja[5 * n + k] - G[2 * n + k] * Ja[4 * n + k]
-        D[3 * k + 1] = G[2 * n + k] * Ja[3 * n + k] - G[k] * Ja[5 * n + k]
-        D[3 * k + 2] = G[k] * Ja[4 * n + k] - G[n + k] * Ja[3 * n + k]
-    acc0 = acc1 = acc2 = 0.0  # suffix sum of C over i > k
-    for k in range(n - 1, -1, -1):
-        grad[k] = Ja[3 * n + k] * acc0 + Ja[4 * n + k] * acc1 + Ja[5 * n + k] * acc2
-        acc0 += C[3 * k]
-        acc1 += C[3 * k + 1]
-        acc2 += C[3 * k + 2]
-    acc0 = acc1 = acc2 = 0.0  # prefix sum of D over i <= k
-    for k in range(n):
-        acc0 += D[3 * k]
-        acc1 += D[3 * k + 1]
-        acc2 += D[3 * k + 2]
-        grad[k] = w * (grad[k] + Ja[k] * acc0 + Ja[n + k] * acc1 + Ja[2 * n + k] * acc2)
-    return w
-
-
-cdef void resolve(const double* J, int m, const double* xdot, double* u,
-                  double damping) noexcept:
-    """u = u + J^+ (xdot - J u) with J^+ = J^T (J J^T + damping^2 I)^+ (eq. 11).
-
-    J is (6, m) row-major and u holds u0 on entry. A damping that is negligible against
-    J J^T (zero, as in the paper's eq. 11) takes the pseudo-inverse through an
-    eigen-decomposition, as numpy's lstsq would, so a singular J stays finite.
-    """
-    cdef double A[36]
-    cdef double y[6]
-    cdef double acc, diag_max = 0.0
-    cdef int i, j, k
-    for i in range(6):
-        for j in range(i + 1):
-            acc = 0.0
-            for k in range(m):
-                acc += J[i * m + k] * J[j * m + k]
-            A[i * 6 + j] = acc
-            A[j * 6 + i] = acc
-        if A[i * 6 + i] > diag_max:
-            diag_max = A[i * 6 + i]
-        A[i * 6 + i] += damping * damping
-        acc = xdot[i]
-        for k in range(m):
-            acc -= J[i * m + k] * u[k]
-        y[i] = acc
-    # the damping makes J J^T + damping^2 I definite only when it is not lost to rounding
-    psd_solve(A, 6, y, damping * damping > 1e-12 * diag_max)
-    for k in range(m):
-        acc = 0.0
-        for i in range(6):
-            acc += J[i * m + k] * y[i]
-        u[k] += acc
-
-
-cdef void weighted_resolve(double* J, int m, const double* xdot, double* u, double damping,
-                           const double* scale) noexcept:
-    """resolve in the metric of W = diag(scale)^-2: u = u0 + J_W^+ (xdot - J u0).
-
-    J_W^+ = W^-1 J^T (J W^-1 J^T + damping^2 I)^+, by resolving J S (S = diag(scale)) for
-    S^-1 u and multiplying back; with every scale 1 this is resolve, bit for bit.
-    J (6, m) is scaled in place; u holds u0 on entry.
-    """
-    cdef int i, k
-    for k in range(m):
-        for i in range(6):
-            J[i * m + k] *= scale[k]
-        u[k] /= scale[k]
-    resolve(J, m, xdot, u, damping)
-    for k in range(m):
-        u[k] *= scale[k]
 
 
 def resolve_task(double[::1] u, const double[:, :] J, const double[::1] xdot,
@@ -208,20 +88,6 @@ def resolve_task(double[::1] u, const double[:, :] J, const double[::1] xdot,
         u[k] = v[k]
 
 
-cdef inline void pose_error(const double* p_d, const double* R_d, const double* p,
-                            const double* R, double gain, const double* ff,
-                            double ff_scale, double* xdot) noexcept:
-    """xdot = ff_scale ff + gain [p_d - p; log(R_d R^T)] (world-aligned, eq. 12)."""
-    cdef double E[9]
-    cdef double w[3]
-    cdef int i
-    mat3_mul_t(R_d, R, E)
-    log3(E, w)
-    for i in range(3):
-        xdot[i] = ff_scale * ff[i] + gain * (p_d[i] - p[i])
-        xdot[3 + i] = ff_scale * ff[3 + i] + gain * w[i]
-
-
 def task_space_command(double[::1] u, double[:, ::1] T_out, const double[:, :] J_a,
                        const double[:, :] T_arm_ee, const double[::1] base,
                        const double[:, ::1] T_base_arm, const double[::1] p_d,
@@ -242,17 +108,13 @@ def task_space_command(double[::1] u, double[:, ::1] T_out, const double[:, :] J
         scale: (2+n,) W^-1/2 of the weighted pseudo-inverse.
     """
     need_columns(J_a.shape[0], J_a.shape[1], 6, MAX_U - 2, "task_space_command", "J_a")
-    cdef int n = J_a.shape[1], m = n + 2, i, k
-    cdef double Rw[9]
-    cdef double pw[3]
+    cdef int n = J_a.shape[1], m = n + 2
     cdef double R[9]
     cdef double p[3]
     cdef double Rd[9]
-    cdef double J[6 * MAX_U]
     cdef double Ja[6 * MAX_U]
-    cdef double x[6]
-    cdef double u0[MAX_U]
-    cdef double c, s, dx, dy
+    cdef double Ta[16]
+    cdef double Tb[16]
     need_size(u.shape[0], m, "task_space_command", "u")
     need_shape(T_out.shape[0], T_out.shape[1], 4, 4, "task_space_command", "T_out")
     need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "task_space_command", "T_arm_ee")
@@ -264,41 +126,13 @@ def task_space_command(double[::1] u, double[:, ::1] T_out, const double[:, :] J
     need_size(twist.shape[0], 6, "task_space_command", "twist")
     need_size(u0_arm.shape[0], n, "task_space_command", "u0_arm")
     need_size(scale.shape[0], m, "task_space_command", "scale")
-    c, s = cos(base[2]), sin(base[2])
-    world_arm(base, T_base_arm, Rw, pw)
-    compose(Rw, pw, T_arm_ee, R, p)
+    load_matrix(J_a, Ja)
+    load_pose(T_arm_ee, Ta)
+    load_pose(T_base_arm, Tb)
+    load_matrix(R_d, Rd)
+    task_space_ptr(&u[0], R, p, Ja, Ta, &base[0], Tb, &p_d[0], Rd, &twist[0], k_r, k_null,
+                   damping, half_r, r_over_w, &u0_arm[0], &scale[0], n)
     store_pose(R, p, T_out)
-    dx, dy = p[0] - base[0], p[1] - base[1]
-    for i in range(6):
-        for k in range(n):
-            Ja[i * n + k] = J_a[i, k]
-    # base columns of J_b J_b^adm J_b^u in closed form (eq. 3, 7, 9); arm columns R J_a
-    for i in range(6):
-        J[i * m] = 0.0
-        J[i * m + 1] = 0.0
-    J[0], J[1] = half_r * c + r_over_w * dy, half_r * c - r_over_w * dy
-    J[m], J[m + 1] = half_r * s - r_over_w * dx, half_r * s + r_over_w * dx
-    J[5 * m], J[5 * m + 1] = -r_over_w, r_over_w
-    for k in range(n):
-        for i in range(3):
-            J[i * m + 2 + k] = (Rw[3 * i] * Ja[k] + Rw[3 * i + 1] * Ja[n + k]
-                                + Rw[3 * i + 2] * Ja[2 * n + k])
-            J[(3 + i) * m + 2 + k] = (Rw[3 * i] * Ja[3 * n + k] + Rw[3 * i + 1] * Ja[4 * n + k]
-                                      + Rw[3 * i + 2] * Ja[5 * n + k])
-    for i in range(3):
-        Rd[3 * i], Rd[3 * i + 1], Rd[3 * i + 2] = R_d[i, 0], R_d[i, 1], R_d[i, 2]
-    pose_error(&p_d[0], Rd, p, R, k_r, &twist[0], 1.0, x)
-    u0[0] = u0[1] = 0.0
-    if k_null > 0.0:
-        manipulability_gradient(Ja, n, &u0[2])
-        for k in range(n):
-            u0[2 + k] = u0[2 + k] * k_null + u0_arm[k]
-    else:
-        for k in range(n):
-            u0[2 + k] = u0_arm[k]
-    weighted_resolve(J, m, x, u0, damping, &scale[0])
-    for k in range(m):
-        u[k] = u0[k]
 
 
 def manipulability_gradient_of(const double[:, :] J_a, double[::1] grad):
@@ -343,26 +177,17 @@ def perceptive_command(double[::1] u, double[:, ::1] T_world_ee, double[::1] p_r
         base: (3,) measured base pose; d_b: its travelled distance.
         J_bu_inv: (2, 2) [v, omega] -> wheel speeds.
     """
-    cdef Py_ssize_t n = plan.n_joints, k, i, j
-    cdef double row[_U_A + 2 * MAX_U + 1]
-    cdef double Pr[3]
-    cdef double Rr[9]
-    cdef double Rw[9]
-    cdef double pw[3]
-    cdef double pa_w[3]
-    cdef double Ra_w[9]
+    cdef Py_ssize_t n = plan.n_joints
     cdef double Re[9]
     cdef double pe[3]
+    cdef double Pr[3]
+    cdef double Rr[9]
     cdef double Ja[6 * MAX_U]
-    cdef double Rm[9]
-    cdef double pm[3]
-    cdef double x[6]
-    cdef double ua[MAX_U]
-    cdef double* p_a = &row[_P_A]
-    cdef double* R_a = &row[_R_A]
-    cdef double alpha, sigma = 0.0, sdot, ff_b, ff_a, v, w, d
-    cdef double s_star = s_b if s_b < s_a else s_a
-    cdef double lead = s_star + lead_tol_m
+    cdef double Ta[16]
+    cdef double Tb[16]
+    cdef double Jb[4]
+    cdef double s_star
+    cdef int i, j
     cdef str where = "perceptive_command"
     need_size(u.shape[0], n + 2, where, "u")
     need_shape(T_world_ee.shape[0], T_world_ee.shape[1], 4, 4, where, "T_world_ee")
@@ -376,45 +201,17 @@ def perceptive_command(double[::1] u, double[:, ::1] T_world_ee, double[::1] p_r
     need_shape(J_bu_inv.shape[0], J_bu_inv.shape[1], 2, 2, where, "J_bu_inv")
     need_size(u0_arm.shape[0], n, where, "u0_arm")
     need_size(scale_arm.shape[0], n, where, "scale_arm")
-    k = plan.interpolate(s_star, row, &alpha)
-    # the desired path is the plan's (node k of one is node k of the other)
-    need_index(k, desired._nodes.start, desired._nodes.n, where, "the plan's node")
-    sdot = row[_U_A + n]
-    if sdot > 0.0:
-        sigma = min(1.0, max(0.0, (s_star - s_star_prev) / (dt * sdot)))
-    ff_b = sigma if s_b > lead else 1.0
-    ff_a = sigma if s_a > lead else 1.0
-    desired.pose_ptr(k, alpha, Pr, Rr)
+    load_matrix(J_a, Ja)
+    load_pose(T_a, Ta)
+    load_pose(T_base_arm, Tb)
+    load_matrix(J_bu_inv, Jb)
+    s_star = perceptive_ptr(&u[0], Re, pe, Pr, Rr, plan, desired, s_b, s_a, s_star_prev, dt,
+                            Ja, Ta, &q[0], &base[0], d_b, Tb, Jb, k_b, k_a, k_posture, damping,
+                            lead_tol_m, world_reference, &u0_arm[0], &scale_arm[0])
     for i in range(3):
         p_ref[i] = Pr[i]
         for j in range(3):
             R_ref[i, j] = Rr[3 * i + j]
-    world_arm(base, T_base_arm, Rw, pw)
-    if world_reference:
-        for i in range(3):
-            d = 0.0
-            for j in range(3):
-                d += Rw[3 * j + i] * (Pr[j] - pw[j])
-            pa_w[i] = d
-        mat3_t_mul(Rw, Rr, Ra_w)
-        p_a, R_a = pa_w, Ra_w
-    v = ff_b * row[_VEL] + k_b * (row[0] - d_b)
-    w = ff_b * row[_VEL + 1] + k_b * (row[1] - base[2])
-    u[0] = J_bu_inv[0, 0] * v + J_bu_inv[0, 1] * w
-    u[1] = J_bu_inv[1, 0] * v + J_bu_inv[1, 1] * w
-    for i in range(6):
-        for j in range(n):
-            Ja[i * n + j] = J_a[i, j]
-    copy_rotation(T_a, Rm)
-    for i in range(3):
-        pm[i] = T_a[i, 3]
-    pose_error(p_a, R_a, pm, Rm, k_a, &row[_TWIST], ff_a, x)
-    for j in range(n):
-        ua[j] = ff_a * row[_U_A + j] + k_posture * (row[_U_A + n + 1 + j] - q[j]) + u0_arm[j]
-    weighted_resolve(Ja, n, x, ua, damping, &scale_arm[0])
-    for j in range(n):
-        u[2 + j] = ua[j]
-    compose(Rw, pw, T_a, Re, pe)
     store_pose(Re, pe, T_world_ee)
     return s_star
 
@@ -428,34 +225,19 @@ def record_row(double[::1] row, double t_s, const double[:, ::1] T, const double
     Poses are x y z roll pitch yaw with the angles of Pinocchio's matrixToRpy; e_yaw is
     wrapped to [-pi, pi) and e_rot is |log(R_ref R^T)|.
     """
-    cdef double pi = 3.14159265358979323846
     cdef double R[9]
+    cdef double p[3]
+    cdef double Pr[3]
     cdef double Rr[9]
-    cdef double E[9]
-    cdef double w[3]
-    cdef double d, e2 = 0.0
     cdef int i, j
     need_size(row.shape[0], TRACE_ROW, "record_row", "row")
     need_shape(T.shape[0], T.shape[1], 4, 4, "record_row", "T")
     need_size(p_ref.shape[0], 3, "record_row", "p_ref")
     need_shape(R_ref.shape[0], R_ref.shape[1], 3, 3, "record_row", "R_ref")
-    row[0] = t_s
     for i in range(3):
-        row[1 + i] = T[i, 3]
-        row[7 + i] = p_ref[i]
-        d = p_ref[i] - T[i, 3]
-        e2 += d * d
+        p[i] = T[i, 3]
+        Pr[i] = p_ref[i]
         for j in range(3):
             R[3 * i + j] = T[i, j]
             Rr[3 * i + j] = R_ref[i, j]
-    rpy(R, &row[4])
-    rpy(Rr, &row[10])
-    row[13] = sqrt(e2)
-    d = fmod(row[12] - row[6] + pi, 2.0 * pi)  # Python's %: the result takes the divisor's sign
-    if d < 0.0:
-        d += 2.0 * pi
-    row[14] = d - pi
-    mat3_mul_t(Rr, R, E)
-    row[15] = log3(E, w)
-    row[16], row[17], row[18] = e_contour, lag, s_d
-    row[19], row[20], row[21] = s_star, s_a, s_b
+    record_row_ptr(&row[0], t_s, R, p, Pr, Rr, e_contour, lag, s_d, s_star, s_a, s_b)

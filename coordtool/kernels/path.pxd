@@ -15,6 +15,7 @@ cdef class DesiredPath:
     cdef void _append_node(self) except *
     cdef int _need_node(self, Py_ssize_t k, str where) except -1
     cpdef bint advance(self, const double[::1] twist, double dt) except -1
+    cdef bint advance_ptr(self, const double* twist, double dt) except -1
     cdef void pose_ptr(self, Py_ssize_t k, double alpha, double* p, double* R) noexcept
     cdef void position_ptr(self, Py_ssize_t k, double alpha, double* P) noexcept
     cpdef double distance_to(self, Py_ssize_t k, double alpha, const double[:] p)

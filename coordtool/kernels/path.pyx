@@ -58,6 +58,10 @@ cdef class DesiredPath:
     cpdef bint advance(self, const double[::1] twist, double dt) except -1:
         """Integrate one step of the held twist (6,); True when a new node was added."""
         need_size(twist.shape[0], 6, "DesiredPath.advance", "twist")
+        return self.advance_ptr(&twist[0], dt)
+
+    cdef bint advance_ptr(self, const double* twist, double dt) except -1:
+        """advance() of the twist (6) at a pointer."""
         cdef double v2 = twist[0] * twist[0] + twist[1] * twist[1] + twist[2] * twist[2]
         cdef double w2 = twist[3] * twist[3] + twist[4] * twist[4] + twist[5] * twist[5]
         cdef double ds = sqrt(v2 + self.rho_m * self.rho_m * w2) * dt

@@ -1,6 +1,6 @@
 # cython: language_level=3
 
-from coordtool.kernels.polyline cimport Polyline
+from coordtool.kernels.polyline cimport Polyline, ProjC
 from coordtool.kernels.rows cimport RowTable
 
 cdef enum:
@@ -26,5 +26,12 @@ cdef class PlanTable:
     cdef double[::1] _qd_max, _q_min, _q_max
 
     cdef int _need_nodes(self, str where) except -1
+    cdef int append_node_ptr(self, double s, double d_b, double theta_b, const double* T_arm_ee,
+                             const double* q) except -1
+    cdef int set_last_motion_ptr(self, const double* u, const double* J_a, double* q, double dt,
+                                 double sdot, double* v, double* omega) except -1
+    cdef int project_base_c(self, double d_b, double theta_b, Py_ssize_t k_prev,
+                            ProjC* out) except -1
+    cdef int project_arm_c(self, const double* T_arm_ee, Py_ssize_t k_prev, ProjC* out) except -1
     cdef Py_ssize_t interpolate(self, double s, double* out, double* alpha) except -1
     cpdef void release_before(self, Py_ssize_t k)

@@ -5,7 +5,7 @@ import numpy as np
 
 from libc.math cimport fabs, sqrt
 
-from coordtool.kernels.polyline cimport Polyline, Projection, embed_pose
+from coordtool.kernels.polyline cimport Polyline, ProjC, Projection, embed_pose
 from coordtool.kernels.rows cimport RowTable
 from coordtool.kernels.so3 cimport slerp
 from coordtool.kernels.checks cimport MAX_U, need_shape, need_size
@@ -63,16 +63,26 @@ cdef class PlanTable:
     def append_node(self, double s, double d_b, double theta_b, const double[:, :] T_arm_ee,
                     const double[::1] q):
         """A node at progress s: base r_b = [d_b, theta_b], arm pose (4, 4) at joints q, at rest."""
+        cdef double T[16]
+        cdef int i, j
+        need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "PlanTable.append_node", "T_arm_ee")
+        need_size(q.shape[0], self.n_joints, "PlanTable.append_node", "q")
+        for i in range(4):
+            for j in range(4):
+                T[4 * i + j] = T_arm_ee[i, j]
+        self.append_node_ptr(s, d_b, theta_b, T, &q[0])
+
+    cdef int append_node_ptr(self, double s, double d_b, double theta_b, const double* T_arm_ee,
+                             const double* q) except -1:
+        """append_node() of a row-major (4, 4) pose and n joints at pointers."""
         cdef Py_ssize_t i, j, n = self.n_joints
         cdef double y[12]
-        need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "PlanTable.append_node", "T_arm_ee")
-        need_size(q.shape[0], n, "PlanTable.append_node", "q")
         cdef double* row = self._nodes.append_row()
         row[0], row[1] = d_b, theta_b
         for i in range(3):
-            row[_P_A + i] = T_arm_ee[i, 3]
+            row[_P_A + i] = T_arm_ee[4 * i + 3]
             for j in range(3):
-                row[_R_A + 3 * i + j] = T_arm_ee[i, j]
+                row[_R_A + 3 * i + j] = T_arm_ee[4 * i + j]
         for i in range(_VEL, _U_A + n + 1):
             row[i] = 0.0
         for i in range(n):
@@ -81,6 +91,7 @@ cdef class PlanTable:
         self.base_line.append_ptr(s, y)
         embed_pose(&row[_P_A], &row[_R_A], self._w_pos, self._w_rot, y)
         self.arm_line.append_ptr(s, y)
+        return 0
 
     def set_last_motion(self, const double[::1] u, const double[:, :] J_a, double[::1] q,
                         double dt, double sdot):
@@ -97,10 +108,23 @@ cdef class PlanTable:
         """
         cdef Py_ssize_t n = self.n_joints, i, k
         cdef str where = "PlanTable.set_last_motion"
+        cdef double Ja[6 * MAX_U]
+        cdef double v, omega
         self._need_nodes(where)
         need_size(u.shape[0], n + 2, where, "u")
         need_shape(J_a.shape[0], J_a.shape[1], 6, n, where, "J_a")
         need_size(q.shape[0], n, where, "q")
+        for i in range(6):
+            for k in range(n):
+                Ja[i * n + k] = J_a[i, k]
+        self.set_last_motion_ptr(&u[0], Ja, &q[0], dt, sdot, &v, &omega)
+        return v, omega
+
+    cdef int set_last_motion_ptr(self, const double* u, const double* J_a, double* q, double dt,
+                                 double sdot, double* v, double* omega) except -1:
+        """set_last_motion() at pointers: J_a row-major (6, n); sets v and omega."""
+        cdef Py_ssize_t n = self.n_joints, i, k
+        self._need_nodes("PlanTable.set_last_motion")
         cdef double* row = self._nodes.at(self._nodes.n - 1)
         cdef double acc, ratio, ul = u[0], ur = u[1], qk
         cdef double[:, ::1] J_bu = self._J_bu
@@ -126,32 +150,50 @@ cdef class PlanTable:
         for i in range(6):
             acc = 0.0
             for k in range(n):
-                acc += J_a[i, k] * row[_U_A + k]
+                acc += J_a[i * n + k] * row[_U_A + k]
             row[_TWIST + i] = acc
         row[_U_A + n] = sdot
-        return row[_VEL], row[_VEL + 1]
+        v[0], omega[0] = row[_VEL], row[_VEL + 1]
+        return 0
 
     def project_base(self, double d_b, double theta_b, Py_ssize_t k_prev):
         """s_b = argmin_s (r_b^d(s) - r_b)^T W_b (r_b^d(s) - r_b), windowed."""
+        cdef ProjC c
+        self.project_base_c(d_b, theta_b, k_prev, &c)
+        return Projection(c.k, c.alpha, c.s, c.dist2)
+
+    cdef int project_base_c(self, double d_b, double theta_b, Py_ssize_t k_prev,
+                            ProjC* out) except -1:
         cdef double y[2]
         self._need_nodes("PlanTable.project_base")
         y[0], y[1] = self._sqrt_wb0 * d_b, self._sqrt_wb1 * theta_b
-        return self.base_line.project_ptr(y, k_prev, 1e-12)
+        return self.base_line.project_c(y, k_prev, 1e-12, out)
 
     def project_arm(self, const double[:, :] T_arm_ee, Py_ssize_t k_prev):
         """s_a = argmin_s (r_a^d(s) - r_a)^T W_a (r_a^d(s) - r_a), windowed."""
+        cdef double T[16]
+        cdef ProjC c
+        cdef int i, j
+        need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "PlanTable.project_arm", "T_arm_ee")
+        for i in range(4):
+            for j in range(4):
+                T[4 * i + j] = T_arm_ee[i, j]
+        self.project_arm_c(T, k_prev, &c)
+        return Projection(c.k, c.alpha, c.s, c.dist2)
+
+    cdef int project_arm_c(self, const double* T_arm_ee, Py_ssize_t k_prev, ProjC* out) except -1:
+        """project_arm() of a row-major (4, 4) pose."""
         cdef double p[3]
         cdef double R[9]
         cdef double y[12]
         cdef int i, j
         self._need_nodes("PlanTable.project_arm")
-        need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "PlanTable.project_arm", "T_arm_ee")
         for i in range(3):
-            p[i] = T_arm_ee[i, 3]
+            p[i] = T_arm_ee[4 * i + 3]
             for j in range(3):
-                R[3 * i + j] = T_arm_ee[i, j]
+                R[3 * i + j] = T_arm_ee[4 * i + j]
         embed_pose(p, R, self._w_pos, self._w_rot, y)
-        return self.arm_line.project_ptr(y, k_prev, 1e-12)
+        return self.arm_line.project_c(y, k_prev, 1e-12, out)
 
     cpdef void release_before(self, Py_ssize_t k):
         """Nodes before k will not be asked for again (their memory may be reused)."""
@@ -173,7 +215,7 @@ cdef class PlanTable:
         cdef Py_ssize_t k, n = self.n_joints, i
         cdef double a
         self._need_nodes("PlanTable.interpolate")
-        k, a = self.base_line.locate(s)
+        k = self.base_line.locate_c(s, &a)
         # a point within rounding of the segment's end is at the next node, whose
         # feed-forward (zero at the plan's end) applies, not the segment's
         if a >= 1.0 or (

@@ -1,24 +1,9 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
 """The plant's per-step integration: base sub-steps along exact arcs, the arm's lag."""
 
-from libc.math cimport cos, fabs, sin
+from libc.math cimport fabs
 
 from coordtool.kernels.checks cimport need_size
-
-
-cdef inline void arc(double* x, double* y, double* th, double v, double omega,
-                     double dt) noexcept nogil:
-    """Exact unicycle motion over dt with v and omega held (integrate_arc)."""
-    cdef double dth = omega * dt, radius, mid
-    if fabs(dth) > 1e-9:
-        radius = v / omega
-        x[0] = x[0] + radius * (sin(th[0] + dth) - sin(th[0]))
-        y[0] = y[0] - radius * (cos(th[0] + dth) - cos(th[0]))
-    else:  # second-order expansion of the arc: exact to rounding for tiny turns
-        mid = th[0] + 0.5 * dth
-        x[0] = x[0] + v * dt * cos(mid)
-        y[0] = y[0] + v * dt * sin(mid)
-    th[0] = th[0] + dth
 
 
 cdef class BaseLag:
@@ -37,11 +22,6 @@ cdef class BaseLag:
         dt: control period; ideal: no lag.
     """
 
-    cdef double[::1] base, wheel
-    cdef double wheel_limit, half_r, turn, mean_b, decay_b, h, dt
-    cdef int n_sub
-    cdef bint ideal
-
     def __init__(self, double[::1] base, double[::1] wheel, double wheel_limit, double half_r,
                  double turn, double mean_b, double decay_b, double h, int n_sub, double dt,
                  bint ideal):
@@ -58,6 +38,11 @@ cdef class BaseLag:
         """One period under the wheel command u_cmd[0:2] and slip factors; returns d_b."""
         if u_cmd.shape[0] < 2:
             raise ValueError(f"BaseLag.step: u_cmd has {u_cmd.shape[0]} values; expected >= 2")
+        return self.step_ptr(&u_cmd[0], v_scale, w_scale, d_b)
+
+    cdef double step_ptr(self, const double* u_cmd, double v_scale, double w_scale,
+                         double d_b) noexcept:
+        """step() of the wheel command at u_cmd[0:2]."""
         cdef double ul = u_cmd[0], ur = u_cmd[1]
         cdef double ratio = max(fabs(ul), fabs(ur)) / self.wheel_limit
         cdef double x = self.base[0], y = self.base[1], th = self.base[2]
@@ -102,11 +87,6 @@ cdef class ArmLag:
         ideal: the joints follow the command at once.
     """
 
-    cdef double[::1] q, qd
-    cdef const double[::1] qd_max, q_min, q_max
-    cdef double dt, gain, decay
-    cdef bint ideal
-
     def __init__(self, double[::1] q, double[::1] qd, const double[::1] qd_max,
                  const double[::1] q_min, const double[::1] q_max, double dt, double gain,
                  double decay, bint ideal):
@@ -124,19 +104,24 @@ cdef class ArmLag:
         The command is scaled down uniformly to the velocity limits; the joints stop at
         their position limits.
         """
-        cdef Py_ssize_t n = self.q.shape[0], i
-        cdef double ratio = 0.0, r, u, qi
+        cdef Py_ssize_t n = self.q.shape[0]
         if offset < 0 or u_cmd.shape[0] != offset + n:
             raise ValueError(
                 f"ArmLag.step: u_cmd has {u_cmd.shape[0]} values and offset {offset}; "
                 f"expected offset >= 0 and {n} joint commands after it"
             )
+        self.step_ptr(&u_cmd[offset])
+
+    cdef void step_ptr(self, const double* u_cmd) noexcept:
+        """step() of the n joint commands at u_cmd."""
+        cdef Py_ssize_t n = self.q.shape[0], i
+        cdef double ratio = 0.0, r, u, qi
         for i in range(n):
-            r = fabs(u_cmd[offset + i]) / self.qd_max[i]
+            r = fabs(u_cmd[i]) / self.qd_max[i]
             if r > ratio:
                 ratio = r
         for i in range(n):
-            u = u_cmd[offset + i] / ratio if ratio > 1.0 else u_cmd[offset + i]
+            u = u_cmd[i] / ratio if ratio > 1.0 else u_cmd[i]
             if self.ideal:
                 qi = self.q[i] + u * self.dt
                 self.qd[i] = u

@@ -5,7 +5,7 @@ import numpy as np
 
 from libc.math cimport sqrt
 
-from coordtool.kernels.rows cimport RowTable
+from coordtool.kernels.rows cimport BLOCK_SHIFT, RowTable
 from coordtool.kernels.checks cimport need_index, need_shape, need_size
 
 
@@ -40,8 +40,6 @@ cdef class Polyline:
         self._y = RowTable(width)
         self._d = RowTable(width)
         self._dd = RowTable(2)  # |d_i|^2 and 1 / |d_i|^2 (0 for a zero-length segment)
-        self._dist = np.empty(window_back + window_ahead + 1)
-        self._alpha = np.empty(window_back + window_ahead + 1)
 
     cdef void append_ptr(self, double s, const double* y) except *:
         cdef Py_ssize_t j, k = self._s.n
@@ -101,8 +99,15 @@ cdef class Polyline:
         return self._y.view
 
     cdef Projection project_ptr(self, const double* y, Py_ssize_t k_prev, double tie_tol):
-        cdef Py_ssize_t n_seg = self._s.n - 1, lo, hi, i, j, w = self.width, best
-        cdef double num, rr, a, e, d2, lowest
+        cdef ProjC c
+        self.project_c(y, k_prev, tie_tol, &c)
+        return Projection(c.k, c.alpha, c.s, c.dist2)
+
+    cdef int project_c(self, const double* y, Py_ssize_t k_prev, double tie_tol,
+                       ProjC* out) except -1:
+        """project() into a struct (no Python object): the compiled loop's route."""
+        cdef Py_ssize_t n_seg = self._s.n - 1, lo, hi, i, j, w = self.width, best, end
+        cdef double num, rr, a, e, d2, lowest, best_a = 0.0, best_d2 = 0.0
         cdef double* yi
         cdef double* di
         cdef double* ddi
@@ -114,7 +119,8 @@ cdef class Polyline:
             for j in range(w):
                 e = yi[j] - y[j]
                 d2 += e * e
-            return Projection(0, 0.0, self._s.at(0)[0], d2)
+            out.k, out.alpha, out.s, out.dist2 = 0, 0.0, self._s.at(0)[0], d2
+            return 0
         # a previous projection is a segment: a window beyond the last would read past it
         need_index(k_prev, 0, n_seg, "Polyline.project", "k_prev")
         # released nodes are not searched: a window that would start before them starts
@@ -122,33 +128,47 @@ cdef class Polyline:
         lo = max(self._s.start, k_prev - self.window_back)
         hi = max(lo + 1, min(n_seg, k_prev + self.window_ahead + 1))
         lowest = 1e300
-        for i in range(lo, hi):
+        best = i = lo
+        while i < hi:  # the window's rows block by block: contiguous within a block
+            end = min(hi, ((i >> BLOCK_SHIFT) + 1) << BLOCK_SHIFT)
             yi, di, ddi = self._y.at(i), self._d.at(i), self._dd.at(i)
-            if w == 12:  # poses: a fixed width the compiler unrolls
-                _terms12(y, yi, di, &num, &rr)
-            else:
-                num = 0.0
-                rr = 0.0
-                for j in range(w):
-                    e = y[j] - yi[j]
-                    num += e * di[j]
+            while i < end:
+                if w == 12:  # poses
+                    terms12(y, yi, di, &num, &rr)
+                elif w == 2:  # the base's r_b
+                    num = 0.0
+                    rr = 0.0
+                    e = y[0] - yi[0]
+                    num += e * di[0]
                     rr += e * e
-            a = num * ddi[1]
-            a = 0.0 if a < 0.0 else (1.0 if a > 1.0 else a)
-            # |rel - alpha d|^2 without forming the difference
-            d2 = rr - a * (2.0 * num - a * ddi[0])
-            self._dist[i - lo] = d2
-            self._alpha[i - lo] = a
-            if d2 < lowest:
-                lowest = d2
-        best = lo
-        for i in range(hi - 1, lo - 1, -1):
-            if self._dist[i - lo] <= lowest + tie_tol:
-                best = i
-                break
-        a = self._alpha[best - lo]
+                    e = y[1] - yi[1]
+                    num += e * di[1]
+                    rr += e * e
+                else:
+                    num = 0.0
+                    rr = 0.0
+                    for j in range(w):
+                        e = y[j] - yi[j]
+                        num += e * di[j]
+                        rr += e * e
+                a = num * ddi[1]
+                a = 0.0 if a < 0.0 else (1.0 if a > 1.0 else a)
+                # |rel - alpha d|^2 without forming the difference
+                d2 = rr - a * (2.0 * num - a * ddi[0])
+                # the furthest point within tie_tol of the lowest: best is at or after the
+                # lowest's first index, so the candidates before a new lowest drop out
+                if d2 < lowest:
+                    lowest = d2
+                    best, best_a, best_d2 = i, a, d2
+                elif d2 <= lowest + tie_tol or i == lo:  # lo: a window of NaNs gives lo
+                    best, best_a, best_d2 = i, a, d2
+                yi += w
+                di += w
+                ddi += 2
+                i += 1
         cdef double s0 = self._s.at(best)[0], s1 = self._s.at(best + 1)[0]
-        return Projection(best, a, s0 + a * (s1 - s0), self._dist[best - lo])
+        out.k, out.alpha, out.s, out.dist2 = best, best_a, s0 + best_a * (s1 - s0), best_d2
+        return 0
 
     def project(self, const double[::1] y, Py_ssize_t k_prev, double tie_tol=1e-12):
         """Closest point to y on segments [k_prev - back, k_prev + ahead] (global indices).
@@ -180,28 +200,40 @@ cdef class Polyline:
         cdef double buf[12]
         cdef double P[3]
         cdef double M[9]
-        cdef double e, d2 = 0.0
-        cdef Py_ssize_t j
         _pose_arrays(p, R, P, M, self.width, "Polyline.node_dist2")
         need_index(k, self._y.start, self._y.n, "Polyline.node_dist2", "k")
-        cdef double* yk = self._y.at(k)
         embed_pose(P, M, w_pos, w_rot, buf)
+        return self.node_dist2_ptr(buf, k)
+
+    cdef double node_dist2_ptr(self, const double* y, Py_ssize_t k) noexcept:
+        """Squared distance of y (width) to node k (kept: the caller checks)."""
+        cdef double* yk = self._y.at(k)
+        cdef double e, d2 = 0.0
+        cdef Py_ssize_t j
         for j in range(self.width):
-            e = buf[j] - yk[j]
+            e = y[j] - yk[j]
             d2 += e * e
         return d2
 
     cpdef tuple locate(self, double s):
         """Segment k (global) and fraction alpha at progress s (clamped to the kept ends)."""
+        cdef double alpha
+        cdef Py_ssize_t k = self.locate_c(s, &alpha)
+        return k, alpha
+
+    cdef Py_ssize_t locate_c(self, double s, double* alpha) except -1:
+        """locate() without a tuple: returns k, sets alpha."""
         cdef RowTable S = self._s
         cdef Py_ssize_t first = S.start, last = S.n - 1, lo, hi, mid, k
         cdef double span, s_k
         if last < 0:
             raise ValueError("Polyline.locate: the polyline has no node")
         if last == first or s <= S.at(first)[0]:
-            return first, 0.0
+            alpha[0] = 0.0
+            return first
         if s >= S.at(last)[0]:
-            return last - 1, 1.0
+            alpha[0] = 1.0
+            return last - 1
         lo, hi = first, last + 1  # first index with S > s (searchsorted, side="right")
         while lo < hi:
             mid = (lo + hi) // 2
@@ -212,7 +244,8 @@ cdef class Polyline:
         k = min(lo - 1, last - 1)
         s_k = S.at(k)[0]
         span = S.at(k + 1)[0] - s_k
-        return k, ((s - s_k) / span if span > 0.0 else 0.0)
+        alpha[0] = (s - s_k) / span if span > 0.0 else 0.0
+        return k
 
     cpdef double s_at(self, Py_ssize_t k):
         """Progress of node k (global index)."""
@@ -220,28 +253,49 @@ cdef class Polyline:
         return self._s.at(k)[0]
 
 
-cdef inline void _terms12(const double* y, const double* yi, const double* di, double* num,
-                          double* rr) noexcept nogil:
-    """(y - y_i) . d_i and |y - y_i|^2 for width 12.
-
-    Summed as four interleaved partial sums (j mod 4), which the compiler can keep in
-    vector registers: a strict left-to-right sum cannot be vectorised.
+cdef extern from *:
     """
-    cdef double e0, e1, e2, e3
-    cdef double a0 = 0.0, a1 = 0.0, a2 = 0.0, a3 = 0.0
-    cdef double b0 = 0.0, b1 = 0.0, b2 = 0.0, b3 = 0.0
-    cdef int j
-    for j in range(0, 12, 4):
-        e0, e1, e2, e3 = y[j] - yi[j], y[j + 1] - yi[j + 1], y[j + 2] - yi[j + 2], y[j + 3] - yi[j + 3]
-        a0 += e0 * di[j]
-        a1 += e1 * di[j + 1]
-        a2 += e2 * di[j + 2]
-        a3 += e3 * di[j + 3]
-        b0 += e0 * e0
-        b1 += e1 * e1
-        b2 += e2 * e2
-        b3 += e3 * e3
-    num[0], rr[0] = (a0 + a1) + (a2 + a3), (b0 + b1) + (b2 + b3)
+    /* (y - y_i) . d_i and |y - y_i|^2 for width 12, as four interleaved partial sums
+       (j mod 4) added pairwise at the end: two SSE2 lanes each hold two of them, so
+       both forms add the same numbers in the same order (the same result, bit for bit). */
+    #if defined(__SSE2__)
+    #include <emmintrin.h>
+    static inline void coordtool_terms12(const double* y, const double* yi, const double* di,
+                                         double* num, double* rr) {
+        __m128d a01 = _mm_setzero_pd(), a23 = _mm_setzero_pd();
+        __m128d b01 = _mm_setzero_pd(), b23 = _mm_setzero_pd();
+        double a[4], b[4];
+        for (int j = 0; j < 12; j += 4) {
+            __m128d e01 = _mm_sub_pd(_mm_loadu_pd(y + j), _mm_loadu_pd(yi + j));
+            __m128d e23 = _mm_sub_pd(_mm_loadu_pd(y + j + 2), _mm_loadu_pd(yi + j + 2));
+            a01 = _mm_add_pd(a01, _mm_mul_pd(e01, _mm_loadu_pd(di + j)));
+            a23 = _mm_add_pd(a23, _mm_mul_pd(e23, _mm_loadu_pd(di + j + 2)));
+            b01 = _mm_add_pd(b01, _mm_mul_pd(e01, e01));
+            b23 = _mm_add_pd(b23, _mm_mul_pd(e23, e23));
+        }
+        _mm_storeu_pd(a, a01); _mm_storeu_pd(a + 2, a23);
+        _mm_storeu_pd(b, b01); _mm_storeu_pd(b + 2, b23);
+        *num = (a[0] + a[1]) + (a[2] + a[3]);
+        *rr = (b[0] + b[1]) + (b[2] + b[3]);
+    }
+    #else
+    static inline void coordtool_terms12(const double* y, const double* yi, const double* di,
+                                         double* num, double* rr) {
+        double a[4] = {0.0, 0.0, 0.0, 0.0}, b[4] = {0.0, 0.0, 0.0, 0.0};
+        for (int j = 0; j < 12; j += 4) {
+            for (int l = 0; l < 4; ++l) {
+                double e = y[j + l] - yi[j + l];
+                a[l] += e * di[j + l];
+                b[l] += e * e;
+            }
+        }
+        *num = (a[0] + a[1]) + (a[2] + a[3]);
+        *rr = (b[0] + b[1]) + (b[2] + b[3]);
+    }
+    #endif
+    """
+    void terms12 "coordtool_terms12" (const double* y, const double* yi, const double* di,
+                                      double* num, double* rr) noexcept nogil
 
 
 cdef inline int _pose_arrays(const double[:] p, const double[:, :] R, double* P, double* M,

@@ -1,0 +1,14 @@
+# cython: language_level=3
+
+from coordtool.kernels.path cimport DesiredPath
+from coordtool.kernels.polyline cimport Polyline
+
+
+cdef class Tracker:
+    cdef DesiredPath path
+    cdef Polyline line
+    cdef double w_rot, lag_tol
+    cdef Py_ssize_t k, k_front
+
+    cdef int update(self, const double* p, const double* R, double t, double* contour,
+                    double* s_ee, double* lag) except -1
