@@ -26,7 +26,7 @@ __all__ = ["floor_step_s", "loop_step_s", "main", "simulate_process", "step_figu
 
 
 def floor_step_s(robot: MobileManipulator, steps: int = 20_000) -> float:
-    """CPU seconds per step of the floor: arm FK + frame Jacobian (Pinocchio) + one 6x9 solve."""
+    """Seconds per step of the floor: arm FK + frame Jacobian (Pinocchio) + one 6x9 solve."""
     model, data = robot.model, robot.model.createData()
     frame = model.getFrameId(robot.config.ee_frame)
     rng = np.random.default_rng(0)
@@ -34,19 +34,19 @@ def floor_step_s(robot: MobileManipulator, steps: int = 20_000) -> float:
     J = np.empty((6, 9))
     J[:, :2] = 0.3
     rhs = np.ones(6)
-    start = time.process_time()
+    start = time.perf_counter()
     for q in qs:
         # Pinocchio's cheapest route to both: one pass along the frame's support
         J[:, 2:] = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
         data.oMf[frame].homogeneous  # noqa: B018  (the pose, as the loop reads it)
         np.linalg.solve(J @ J.T, rhs)
-    return (time.process_time() - start) / steps
+    return (time.perf_counter() - start) / steps
 
 
 def loop_step_s(
     robot: MobileManipulator, controller: str, duration_s: float, compiled: bool = True
 ) -> tuple[int, float]:
-    """(steps, CPU seconds per closed-loop step) of one controller on the spaceball scenario.
+    """(steps, seconds per closed-loop step) of one controller on the spaceball scenario.
 
     A step is everything the loop does per period: the controller (and its plan), the
     plant, the contour tracker and the recording. compiled=False steps the Python
@@ -54,11 +54,11 @@ def loop_step_s(
     """
     scenario = load_scenario("spaceball")
     inputs = build_inputs(scenario, robot, duration_s=duration_s)
-    start = time.process_time()
+    start = time.perf_counter()
     trace = run_controller(
         controller, robot, scenario.plant, scenario.controller, inputs, compiled=compiled
     )
-    return trace.steps, (time.process_time() - start) / trace.steps
+    return trace.steps, (time.perf_counter() - start) / trace.steps
 
 
 def step_figures(
@@ -195,7 +195,7 @@ def _print_table(r: dict) -> None:
     table.add_column("figure")
     table.add_column("value", justify="right")
     table.add_row("load average (1 min) at the start", f"{r['machine']['load_1min']:.2f}")
-    table.add_row("floor: FK + Jacobian + 6x9 solve", f"{r['floor_us_per_step']:.1f} us/step CPU")
+    table.add_row("floor: FK + Jacobian + 6x9 solve", f"{r['floor_us_per_step']:.1f} us/step")
     for name, s in r["closed_loop"].items():
         table.add_row(
             f"{name} step: compiled loop | Python loop",

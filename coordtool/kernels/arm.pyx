@@ -81,6 +81,7 @@ cdef class PinocchioArm:
             for i in range(N):
                 self.model.kinematics(&q[i, 0], T, &J_out[i, 0, 0])
 
+
 cdef void arm_kinematics(object arm, const double* q, double* T, double* J) noexcept:
     """PinocchioArm.kinematics at pointers, for the compiled loop (kernels/loop.pyx).
 
