@@ -37,7 +37,7 @@ def loop_kernel(
     meas: Measurement,
     t0_s: float,
     dt_s: float,
-    done_rule: tuple[float, float],
+    rules: tuple[float, float, int, int],
 ) -> LoopKernel | None:
     """The compiled loop of a ClosedLoop that has taken no step yet, or None.
 
@@ -45,7 +45,9 @@ def loop_kernel(
     change any step) or the arm has no compiled model.
 
     Args:
-        meas: the loop's first measurement; done_rule: (COMPLETE_FRACTION, REST_SPEED_MPS).
+        meas: the loop's first measurement.
+        rules: (COMPLETE_FRACTION, REST_SPEED_MPS, the steps between releases of path
+            nodes, RELEASE_BEHIND): core.loop's.
     """
     law = _LAWS.get(type(controller))
     arm = robot.compiled
@@ -58,14 +60,15 @@ def loop_kernel(
     perceptive = (s.k_b, s.k_a, s.k_posture, s.lead_tol_m, s.arm_reference == "world",
                   robot.J_bu_inv)  # fmt: skip
     table = controller.plan.table if isinstance(controller, PerceptiveController) else None
+    limits = (guard.active, guard.gain, guard.damper_rate, *guard.bounds)
     base_lag, arm_lag, noise = plant.kernel_state()
     return LoopKernel(
         law, arm, robot.T_base_arm, robot.half_r, robot.r_over_w, t0_s, dt_s,
-        (s.k_r, s.k_null, s.damping), perceptive, (guard.active, guard.gain, *guard.bounds),
+        (s.k_r, s.k_null, s.damping), perceptive, limits,
         scale, base_lag, arm_lag, plant.base, plant.wheel, plant.q, plant.qd, plant.d_b,
         noise, controller.desired, tracker.w_rot, tracker.lag_tol_m, table,
         np.ascontiguousarray(meas.base, float), float(meas.d_b),
-        np.ascontiguousarray(meas.q, float), done_rule,
+        np.ascontiguousarray(meas.q, float), rules,
     )  # fmt: skip
 
 

@@ -40,6 +40,11 @@ class LimitGuard:
         self.active = bool(bounded.any()) and gain > 0.0
 
     @property
+    def damper_rate(self) -> float:
+        """[1/s]: a joint's speed towards a limit is at most this times the distance left."""
+        return _DAMPER_RATE
+
+    @property
     def bounds(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(zone_lo, zone_hi, stop_lo, stop_hi) (n,): where the zones and the buffers begin
         (infinite for an unbounded joint), for a compiled loop's copy of push and damp."""

@@ -169,9 +169,9 @@ class ClosedLoop:
         """This loop in compiled code (core.compiled_loop), before its first step, or None."""
         if self.k != 0:
             return None
-        done_rule = (COMPLETE_FRACTION, REST_SPEED_MPS)
+        rules = (COMPLETE_FRACTION, REST_SPEED_MPS, _RELEASE_EVERY, RELEASE_BEHIND)
         return loop_kernel(self.robot, self.plant, self.controller, self._tracker, self.meas,
-                           self.t0_s, self.dt_s, done_rule)  # fmt: skip
+                           self.t0_s, self.dt_s, rules)  # fmt: skip
 
     def synced(self, kernel: LoopKernel) -> None:
         """Take the steps, progress and measurement of the kernel that ran this loop."""

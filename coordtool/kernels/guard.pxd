@@ -18,7 +18,7 @@ cdef inline void limit_push(Py_ssize_t n, bint active, double gain, const double
         u0[j] = -gain * (below + above)
 
 
-cdef inline void limit_damp(Py_ssize_t n, bint active, const double* stop_lo,
+cdef inline void limit_damp(Py_ssize_t n, bint active, double rate, const double* stop_lo,
                             const double* stop_hi, double* u_arm,
                             const double* q) noexcept:
     """LimitGuard.damp: each joint's speed towards a limit bounded, in place."""
@@ -27,8 +27,8 @@ cdef inline void limit_damp(Py_ssize_t n, bint active, const double* stop_lo,
     if not active:
         return
     for j in range(n):
-        top = 10.0 * (stop_hi[j] - q[j])  # core.limits' _DAMPER_RATE
-        bottom = 10.0 * (stop_lo[j] - q[j])
+        top = rate * (stop_hi[j] - q[j])
+        bottom = rate * (stop_lo[j] - q[j])
         if u_arm[j] < bottom:
             u_arm[j] = bottom
         if u_arm[j] > top:

@@ -26,7 +26,7 @@ class LoopKernel:
         dt: float,
         gains: tuple[float, float, float],
         perceptive: tuple[float, float, float, float, bool, np.ndarray],
-        guard: tuple[bool, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+        guard: tuple[bool, float, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
         scale: np.ndarray,
         base_lag: BaseLag,
         arm_lag: ArmLag,
@@ -43,7 +43,7 @@ class LoopKernel:
         m_base: np.ndarray,
         m_d_b: float,
         m_q: np.ndarray,
-        done_rule: tuple[float, float],
+        rules: tuple[float, float, int, int],
     ) -> None: ...
     @property
     def draws_per_step(self) -> int: ...

@@ -28,9 +28,7 @@ from coordtool.kernels.polyline cimport ProjC
 from coordtool.kernels.tracking cimport Tracker
 
 cdef enum:
-    _RELEASE_EVERY = 64  # core.loop's
-    _RELEASE_BEHIND = 1024  # core.control.base's
-    _ROW = 22  # core.trace.ROW_WIDTH
+    _ROW = 22  # the floats of a trace row (laws.record_row_ptr; core.trace.ROW_WIDTH)
 
 TRADITIONAL_LAW = 0
 PERCEPTIVE_LAW = 1
@@ -53,7 +51,8 @@ cdef class LoopKernel:
     cdef double k_b, k_a, k_posture, lead_tol
     cdef double J_bu_inv[4]
     cdef bint world_reference, guard_active, slip, noisy
-    cdef double gain, slip_v, slip_w, noise_m, noise_rad, noise_q
+    cdef double gain, damper_rate, slip_v, slip_w, noise_m, noise_rad, noise_q
+    cdef Py_ssize_t release_every, release_behind
     cdef double[::1] zone_lo, zone_hi, stop_lo, stop_hi, scale
     cdef BaseLag base_lag
     cdef ArmLag arm_lag
@@ -84,7 +83,7 @@ cdef class LoopKernel:
                  double[::1] base, double[::1] wheel, double[::1] q, double[::1] qd,
                  double d_b, tuple noise, DesiredPath path, double w_rot, double lag_tol,
                  PlanTable table, const double[::1] m_base, double m_d_b,
-                 const double[::1] m_q, tuple done_rule):
+                 const double[::1] m_q, tuple rules):
         """A kernel for a loop that has taken no step yet (core/compiled_loop.py makes it).
 
         Args:
@@ -93,15 +92,16 @@ cdef class LoopKernel:
             t0, dt: the first instant and the control period [s].
             gains: (k_r, k_null, damping); perceptive: (k_b, k_a, k_posture, lead_tol_m,
                 world_reference, J_bu_inv (2, 2)).
-            guard: (active, gain, zone_lo, zone_hi, stop_lo, stop_hi) of core.limits'
-                LimitGuard; scale: (2+n,) W^-1/2 of the pseudo-inverse.
+            guard: (active, gain, damper_rate, zone_lo, zone_hi, stop_lo, stop_hi) of
+                core.limits' LimitGuard; scale: (2+n,) W^-1/2 of the pseudo-inverse.
             base_lag, arm_lag, base, wheel, q, qd, d_b: the Plant's kernels and state.
             noise: (slip, slip_v_std, slip_omega_std, noisy, base_noise_m, base_noise_rad,
                 joint_noise_rad).
             path: the controller's desired path; w_rot, lag_tol: the PathTracker's.
             table: the plan (perceptive) or None.
             m_base, m_d_b, m_q: the loop's first measurement.
-            done_rule: (COMPLETE_FRACTION, REST_SPEED_MPS).
+            rules: core.loop's (COMPLETE_FRACTION, REST_SPEED_MPS, steps between releases of
+                path nodes, RELEASE_BEHIND).
         """
         cdef int i, j
         self.n = q.shape[0]
@@ -131,8 +131,8 @@ cdef class LoopKernel:
         need_shape(Jv.shape[0], Jv.shape[1], 2, 2, "LoopKernel", "J_bu_inv")
         self.J_bu_inv[0], self.J_bu_inv[1] = Jv[0, 0], Jv[0, 1]
         self.J_bu_inv[2], self.J_bu_inv[3] = Jv[1, 0], Jv[1, 1]
-        self.guard_active, self.gain = guard[0], guard[1]
-        self.zone_lo, self.zone_hi, self.stop_lo, self.stop_hi = guard[2:]
+        self.guard_active, self.gain, self.damper_rate = guard[:3]
+        self.zone_lo, self.zone_hi, self.stop_lo, self.stop_hi = guard[3:]
         need_size(self.zone_lo.shape[0], self.n, "LoopKernel", "zone_lo")
         need_size(self.zone_hi.shape[0], self.n, "LoopKernel", "zone_hi")
         need_size(self.stop_lo.shape[0], self.n, "LoopKernel", "stop_lo")
@@ -144,7 +144,9 @@ cdef class LoopKernel:
          self.noise_q) = noise
         self.path, self.table = path, table
         self.tracker = Tracker(path, w_rot, lag_tol)
-        self.complete, self.rest = done_rule
+        self.complete, self.rest, self.release_every, self.release_behind = rules
+        if self.release_every < 1:
+            raise ValueError(f"LoopKernel: release_every {self.release_every}; expected >= 1")
         self.k_b_seg = self.k_a_seg = self.k = 0
         self.s_star = 0.0
         self.progress = 0.0
@@ -247,12 +249,12 @@ cdef class LoopKernel:
             world_arm(&self.base[0], self.T_base_arm, Rw, pw)
             compose(Rw, pw, Ta, R, p)
         self.tracker.update(p, R, t, &contour, &s_ee, &lag)
-        if self.k % _RELEASE_EVERY == 0:  # the path far behind the tracker is not used again
-            mark = self.tracker.k - _RELEASE_BEHIND
+        if self.k % self.release_every == 0:  # the path far behind the tracker is not used again
+            mark = self.tracker.k - self.release_behind
             if self.law == TRADITIONAL_LAW:
                 self.path.release_before(mark)
             else:
-                i = min(self.k_b_seg, self.k_a_seg) - _RELEASE_BEHIND
+                i = min(self.k_b_seg, self.k_a_seg) - self.release_behind
                 mark = min(mark, i)
                 self.table.release_before(mark)
                 self.path.release_before(mark)
@@ -290,7 +292,7 @@ cdef class LoopKernel:
         task_space_ptr(u, R, p, Ja, Ta, self.m_base, self.T_base_arm, p_ref, R_ref, twist,
                        self.k_r, self.k_null, self.damping, self.half_r, self.r_over_w, u0,
                        &self.scale[0], self.n)
-        limit_damp(self.n, self.guard_active, &self.stop_lo[0], &self.stop_hi[0], &u[2], self.m_q)
+        limit_damp(self.n, self.guard_active, self.damper_rate, &self.stop_lo[0], &self.stop_hi[0], &u[2], self.m_q)
         self.path.advance_ptr(twist, self.dt)
         return 0
 
@@ -316,7 +318,7 @@ cdef class LoopKernel:
         task_space_ptr(un, R, p, self.n_J, self.n_T, self.n_base, self.T_base_arm, p_d, R_d,
                        twist, self.k_r, self.k_null, self.damping, self.half_r,
                        self.r_over_w, u0, &self.scale[0], self.n)
-        limit_damp(self.n, self.guard_active, &self.stop_lo[0], &self.stop_hi[0], &un[2], self.n_q)
+        limit_damp(self.n, self.guard_active, self.damper_rate, &self.stop_lo[0], &self.stop_hi[0], &un[2], self.n_q)
         sdot = (self.path.s - s_before) / self.dt
         for i in range(self.n):
             qn[i] = self.n_q[i]
@@ -350,7 +352,7 @@ cdef class LoopKernel:
             Ja, Ta, self.m_q, self.m_base, self.m_d_b, self.T_base_arm, self.J_bu_inv,
             self.k_b, self.k_a, self.k_posture, self.damping, self.lead_tol,
             self.world_reference, u0, &self.scale[2])
-        limit_damp(self.n, self.guard_active, &self.stop_lo[0], &self.stop_hi[0], &u[2], self.m_q)
+        limit_damp(self.n, self.guard_active, self.damper_rate, &self.stop_lo[0], &self.stop_hi[0], &u[2], self.m_q)
         s_b[0], s_a[0] = pb.s, pa.s
         return 0
 
