@@ -19,6 +19,8 @@ from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import ClosedLoop, run_controller, stream_controller
 from coordtool.core.trace import ROW_FIELDS, ControllerTrace
 from coordtool.scenarios import build_inputs, load_scenario
+from coordtool.settings.robot import load_robot
+from tests.support.vendor import KINOVA, write_robot
 
 NOISY = {"base_noise_m": 0.002, "base_noise_rad": 0.003, "joint_noise_rad": 0.001}
 BLOCKS = (BlockEvent(BlockTarget.BASE, 3.0, 4.5), BlockEvent(BlockTarget.ARM, 6.0, 7.25))
@@ -197,3 +199,28 @@ def test_loop_kernel_refuses_wrong_arrays(robot):
         with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
             kernel.run(**(good | change))
     assert kernel.run(**good) == 4
+
+
+VENDOR_TOML = f"""
+urdf = "{KINOVA}"
+ee_frame = "j2s6s200_end_effector"
+home = [3.0, 3.0, 1.5, 7.0, 2.0, -4.0]
+[base]
+wheel_radius_m = 0.1
+track_width_m = 0.5
+[mount]
+xyz_m = [0.2, 0.0, 0.4]
+"""
+
+
+@pytest.mark.parametrize("controller", COMPILED)
+def test_an_arm_with_continuous_joints_runs_compiled_with_the_same_rows(controller, tmp_path):
+    """Kinova j2s6s200: six joints, three continuous (no limit: the guard's infinite zones)."""
+    robot = load_robot(write_robot(tmp_path, VENDOR_TOML))
+    assert robot.joints.kinds.count("continuous") == 3 and robot.compiled is not None
+    sc, inputs = _inputs(robot, "spaceball", seed=6, duration_s=4.0)
+    plant = replace(sc.plant, **NOISY)
+    assert isinstance(_loop(robot, controller, sc, inputs).kernel(), LoopKernel)
+    a = run_controller(controller, robot, plant, sc.controller, inputs)
+    b = run_controller(controller, robot, plant, sc.controller, inputs, compiled=False)
+    _same(a, b)
