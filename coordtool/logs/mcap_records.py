@@ -14,7 +14,6 @@ from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
 from mcap.records import (
     Channel,
-    Chunk,
     ChunkIndex,
     DataEnd,
     Footer,
@@ -30,7 +29,8 @@ __all__ = ["MESSAGE_HEADER_BYTES", "BulkMcapWriter", "message_records"]
 
 MAGIC = b"\x89MCAP0\r\n"
 MESSAGE_HEADER_BYTES = 31  # opcode 1, length 8, channel 2, sequence 4, log and publish time 8 + 8
-_ZSTD_LEVEL = 3  # zstandard.compress's, as mcap's own Writer uses
+_COMPRESSION = b"zstd"
+_ZSTD_LEVEL = 1  # zstd's fastest standard level (docs/formats.md: level 3 costs 1.5x the CPU)
 
 
 def message_records(channel_id: int, log_time_ns: np.ndarray, data: np.ndarray) -> np.ndarray:
@@ -179,17 +179,20 @@ class BulkMcapWriter:
         c, self._inflight = self._inflight, None
         compressed, crc = c.job.result()
         start, end = int(c.log_times.min()), int(c.log_times.max())
-        Chunk(
-            compression="zstd",
-            data=compressed,
-            message_start_time=start,
-            message_end_time=end,
-            uncompressed_crc=crc,
-            uncompressed_size=c.size,
-        ).write(self._builder)
-        record = self._builder.end()
+        head = struct.pack(
+            "<BQQQQII",
+            Opcode.CHUNK,
+            8 + 8 + 8 + 4 + 4 + len(_COMPRESSION) + 8 + len(compressed),
+            start,
+            end,
+            c.size,
+            crc,
+            len(_COMPRESSION),
+        )
+        head += _COMPRESSION + struct.pack("<Q", len(compressed))  # then the data: no copy
         chunk_offset = self._pos
-        self._write(record)
+        self._write(head)
+        self._write(compressed)
         index_offsets, index_bytes = self._write_message_indexes(
             c.channel_ids, c.log_times, c.offsets
         )
@@ -198,10 +201,10 @@ class BulkMcapWriter:
                 message_start_time=start,
                 message_end_time=end,
                 chunk_start_offset=chunk_offset,
-                chunk_length=len(record),
+                chunk_length=len(head) + len(compressed),
                 message_index_offsets=index_offsets,
                 message_index_length=index_bytes,
-                compression="zstd",
+                compression=_COMPRESSION.decode(),
                 compressed_size=len(compressed),
                 uncompressed_size=c.size,
             )

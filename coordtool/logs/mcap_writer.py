@@ -34,7 +34,7 @@ if TYPE_CHECKING:
 
 __all__ = ["WINDOW_STEPS", "WORLD_FRAME", "JoyMessage", "write_trace_log"]
 
-WINDOW_STEPS = 256  # steps of each source per chunk: ~0.7 MB of messages per controller
+WINDOW_STEPS = 512  # steps of each source per chunk: ~1.4 MB of messages per controller
 _NEVER = 2**63
 _LIBRARY = f"coordtool (hand-packed CDR; mcap-ros2-support/{mcap_ros2_version} schemas)"
 
@@ -206,8 +206,10 @@ def _write(
             for i, (s, a, b) in enumerate(zip(sources, cursors, ends, strict=True)):
                 if b > a:
                     parts.append((i + 1, s.pack(a, b)))
-            writer.write_chunk(*_merge(parts))
-            parts, cursors = [], ends
+            chunk = _merge(parts)
+            parts, cursors = [], ends  # the parts' records are in chunk: not held twice
+            writer.write_chunk(*chunk)
+            del chunk  # its payload is held until compressed, not until the next is merged
         for name, values in extras.metadata.items():
             writer.add_metadata(name, {str(k): str(v) for k, v in values.items()})
         writer.finish()
