@@ -30,7 +30,7 @@ __all__ = ["MESSAGE_HEADER_BYTES", "BulkMcapWriter", "message_records"]
 MAGIC = b"\x89MCAP0\r\n"
 MESSAGE_HEADER_BYTES = 31  # opcode 1, length 8, channel 2, sequence 4, log and publish time 8 + 8
 _COMPRESSION = b"zstd"
-_ZSTD_LEVEL = 1  # zstd's fastest standard level (docs/formats.md: level 3 costs 1.5x the CPU)
+_ZSTD_LEVEL = -1  # a fast level: 4.7 % more file than 3 at 0.43x its CPU (docs/formats.md)
 
 
 def message_records(channel_id: int, log_time_ns: np.ndarray, data: np.ndarray) -> np.ndarray:
