@@ -364,12 +364,14 @@ def sweep(
     ] = MAX_RUNS,
 ) -> None:
     """Run a parameter sweep on Dask; write DIR/sweep.parquet (docs/sweep.md)."""
-    from coordtool.sweep import ClusterOptions, SweepOptions, sweep_to_dir
+    from coordtool.sweep import ClusterOptions, SweepOptions, start_worker_server, sweep_to_dir
 
     check_out(out, "--out", OutKind.FOLDER, "sweeps/first")
 
     cluster = ClusterOptions(workers=workers, scheduler=scheduler, labels=CLUSTER_FLAGS)
     options = SweepOptions(Path(plan), out, cluster, resume, max_runs, labels=SWEEP_FLAGS)
+    if scheduler is None:  # before the progress bar's thread: the local workers' server is
+        start_worker_server()  # then a fork of this process, with everything imported
     try:
         if progress_enabled():
             bar, on_total, on_run = sweep_progress()

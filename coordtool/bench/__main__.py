@@ -236,12 +236,21 @@ def _print_table(r: dict) -> None:
     table.add_row("report of two 30 s runs", f"{r['report']['seconds']:.2f} s")
     sw = r["sweep"]
     table.add_row(
-        "sweep scaling 2 vs 1 workers",
-        f"{sw['scaling_ratio']:.2f}x (engine {sw['engine_scaling']:.2f}x, a run "
-        f"{sw['run_slowdown']:.2f}x slower beside another; load {sw['load_avg_1min']:.1f})",
+        "sweep 2 vs 1 workers: ours (engine / CPU per run)",
+        f"{sw['controlled_scaling']:.2f}x (target {sw['scaling_target']:.1f}x; engine "
+        f"{sw['engine_scaling']:.2f}x, a run's CPU {sw['run_cpu_ratio']:.2f}x beside another)",
+    )
+    table.add_row(
+        "sweep 2 vs 1 workers: whole (machine's share)",
+        f"{sw['scaling_ratio']:.2f}x (runs {sw['stretch_ratio']:.2f}x more stretched beside "
+        f"another, {sw['run_slowdown']:.2f}x slower; load {sw['load_avg_start']:.1f}-"
+        f"{sw['load_avg_1min']:.1f})",
     )
     table.add_row("sweep engine overhead per run", f"{sw['overhead_per_run_s'] * 1e3:.1f} ms")
-    table.add_row("sweep cluster start (warm workers)", f"{sw['cluster_start_s']:.2f} s")
+    table.add_row(
+        "sweep cluster start (warm workers)",
+        f"{sw['cluster_start_s']:.2f} s (workers' server {sw['server_start']})",
+    )
     table.add_row(
         f"sweep plan of {sw['plan_runs']} runs (expand, check, batch)",
         f"{sw['plan_s_per_run'] * 1e6:.0f} us per run",

@@ -17,13 +17,18 @@ from coordtool.core.commands import BlockTarget
 from coordtool.sweep.batch import plan_batches
 from coordtool.sweep.engine import ClusterOptions, local_cluster, run_specs
 from coordtool.sweep.expand import expand
+from coordtool.sweep.forkserver import start_worker_server
 from coordtool.sweep.resolve import check_plan
 from coordtool.sweep.runner import run_one
 from coordtool.sweep.spec import GridAxis, RunSpec, Setting, SourceKind, SourceRef, SweepPlan
 from coordtool.sweep.store import SweepStore, read_sweep_table
 from coordtool.sweep.workers import prepare_workers
 
-__all__ = ["SweepBench", "WorkerThroughput", "bench_specs", "measure_sweep"]
+__all__ = ["SCALING_TARGET", "SweepBench", "WorkerThroughput", "bench_specs", "measure_sweep"]
+
+
+SCALING_TARGET = 2 * 0.9
+"""Issue 16: 2 workers at least 1.8x the speed of 1, judged by ``controlled_scaling``."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -31,11 +36,19 @@ class WorkerThroughput:
     """One timed sweep through the engine on a local cluster of ``workers`` processes.
 
     Attributes:
-        cluster_start_s: starting the cluster until every worker is warm (imports, robot).
+        cluster_start_s: starting the cluster until every worker is warm (imports, robot);
+            the process's first cluster also starts the workers' server.
         wall_s: the timed sweep (submit, run, store rows, compact).
         task_run_s: mean time of ``run_one`` inside the workers (from the rows' wall_s).
         busy_fraction: the workers' time spent in runs over ``workers * wall_s`` (1.0: no
             worker ever waited for the engine: scheduling, transfers, the client, the end).
+        run_cpu_s: the workers' CPU time during the sweep per run (the run's own work, and
+            the little the worker spends around it): what our code costs, whatever the load.
+        run_stretch: ``task_run_s / run_cpu_s``: how much longer than its CPU time a run took
+            (1.0 with a core of its own; more when other processes held the cores).
+        load_avg_1min: the machine's load average when the sweep ended.
+        server_start: how the workers' server was found or started (``ServerStart``):
+            forked from this process, a new interpreter (another thread ran), or running.
     """
 
     workers: int
@@ -45,6 +58,10 @@ class WorkerThroughput:
     cluster_start_s: float
     task_run_s: float
     busy_fraction: float
+    run_cpu_s: float
+    run_stretch: float
+    load_avg_1min: float
+    server_start: str
 
 
 @dataclass(frozen=True, slots=True)
@@ -54,12 +71,19 @@ class SweepBench:
     Attributes:
         long_runs, long_duration_s: spaceball runs timed on 1 and 2 workers.
         long: the engine on 1 and 2 workers on those runs.
-        scaling_ratio: runs/s on 2 workers over runs/s on 1 (2.0 is perfect); it is
-            ``engine_scaling / run_slowdown``:
-        engine_scaling: 2 x busy fraction on 2 workers over that on 1: the speed-up if a
-            run took as long beside another as alone (what the engine decides).
-        run_slowdown: a run's time on 2 workers over its time on 1 (1.0 on two free cores;
-            about 2 when other processes hold the cores: what the machine decides).
+        scaling_ratio: runs/s on 2 workers over runs/s on 1, the whole ratio (2.0 is
+            perfect); it is ``engine_scaling / run_cpu_ratio / stretch_ratio`` exactly:
+        engine_scaling: the engine's share: work done in parallel over wall time on 2
+            workers (2 x busy fraction) over that on 1: the speed-up if a run took as long
+            beside another as alone (scheduling, transfers, the client, the end of the sweep).
+        run_cpu_ratio: CPU time per run on 2 workers over that on 1 (1.0 if a run costs the
+            same beside another; more from shared caches and memory bandwidth).
+        controlled_scaling: ``engine_scaling / run_cpu_ratio``: the speed-up when each run
+            gets the core it asks for: the figure judged against ``scaling_target``.
+        stretch_ratio: ``run_stretch`` on 2 workers over that on 1: the environment's share
+            (other processes taking the cores), not the code's.
+        run_slowdown: a run's time on 2 workers over its time on 1 (``run_cpu_ratio x
+            stretch_ratio``): 1.0 on two free cores, about 2 when other processes hold them.
         short_runs, short_duration_s, short_rate_hz: straight-line runs for the overhead.
         direct_run_s: mean time of ``run_one`` called in this process (no engine).
         short: the engine on 1 worker on the short runs.
@@ -69,9 +93,11 @@ class SweepBench:
         overhead_vs_direct_s: 1-worker wall time per short run minus ``direct_run_s``
             (includes any difference in load between the two measurements).
         cluster_start_s: the longest start (cluster until every worker is warm).
+        server_start: how the first cluster's workers' server was started (``ServerStart``).
         plan_runs, plan_s_per_run: a plan of ``plan_runs`` runs expanded, checked and
             batched on the client before anything is submitted: the time per run.
-        cpu_count, load_avg_1min: the machine, for reading the figures.
+        cpu_count, load_avg_start, load_avg_1min: the machine and its load average before
+            and after the figures, for reading them.
     """
 
     long_runs: int
@@ -79,6 +105,10 @@ class SweepBench:
     long: tuple[WorkerThroughput, ...]
     scaling_ratio: float
     engine_scaling: float
+    run_cpu_ratio: float
+    controlled_scaling: float
+    scaling_target: float
+    stretch_ratio: float
     run_slowdown: float
     short_runs: int
     short_duration_s: float
@@ -88,9 +118,11 @@ class SweepBench:
     overhead_per_run_s: float
     overhead_vs_direct_s: float
     cluster_start_s: float
+    server_start: str
     plan_runs: int
     plan_s_per_run: float
     cpu_count: int
+    load_avg_start: float
     load_avg_1min: float
 
     def to_json(self) -> dict[str, object]:
@@ -117,27 +149,37 @@ def bench_specs(
     return expand(plan)
 
 
-def _timed_sweep(client: Client, specs: Sequence[RunSpec]) -> tuple[float, float, float]:
-    """Wall time of one sweep through the engine, and the mean and total run time inside
-    the workers."""
+def _workers_cpu_s(client: Client) -> float:
+    """The CPU time of every worker process so far (all its threads) [s]."""
+    return float(sum(client.run(time.process_time).values()))
+
+
+def _timed_sweep(client: Client, specs: Sequence[RunSpec]) -> tuple[float, float, float, float]:
+    """Wall time of one sweep through the engine, the mean and total run time inside the
+    workers, and the workers' CPU time meanwhile."""
     with tempfile.TemporaryDirectory(prefix="coordtool-bench-") as tmp:
         store = SweepStore(Path(tmp))
+        cpu0 = _workers_cpu_s(client)
         t0 = time.perf_counter()
         run_specs(specs, store, ClusterOptions(), client=client)
         wall = time.perf_counter() - t0
+        cpu = _workers_cpu_s(client) - cpu0
         per_run = read_sweep_table(store.out_dir).to_pandas().groupby("run_id")["wall_s"].first()
-        return wall, float(per_run.mean()), float(per_run.sum())
+        return wall, float(per_run.mean()), float(per_run.sum()), cpu
 
 
 def _throughput(workers: int, specs: Sequence[RunSpec]) -> WorkerThroughput:
     """A new cluster (its start timed until the workers are warm), then one timed sweep."""
     start = time.perf_counter()
+    server = start_worker_server()  # as local_cluster does; the first cluster starts it
     with local_cluster(workers) as cluster, Client(cluster) as client:
         prepare_workers(client, specs[:1])
         started = time.perf_counter() - start
-        wall, task_run, busy = _timed_sweep(client, specs)
+        wall, task_run, busy, cpu = _timed_sweep(client, specs)
+    run_cpu = cpu / len(specs)
     return WorkerThroughput(workers, len(specs), wall, len(specs) / wall, started, task_run,
-                            busy / (workers * wall))  # fmt: skip
+                            busy / (workers * wall), run_cpu, task_run / run_cpu,
+                            os.getloadavg()[0], str(server))  # fmt: skip
 
 
 def _plan_time(runs: int) -> float:
@@ -173,6 +215,7 @@ def measure_sweep(
             overhead (each a few milliseconds long, so the engine's cost shows).
         plan_runs: the size of the plan whose expansion, check and batching is timed.
     """
+    load_start = os.getloadavg()[0]
     long_specs = bench_specs(long_runs, long_duration_s, 100.0, scenario="spaceball")
     short_specs = bench_specs(short_runs, short_duration_s, short_rate_hz, first_seed=1000)
     run_one(short_specs[0])  # imports and the robot, in this process
@@ -182,13 +225,20 @@ def measure_sweep(
     direct = (time.perf_counter() - t0) / len(short_specs)
     short = _throughput(1, short_specs)
     long = tuple(_throughput(n, long_specs) for n in (1, 2))
+    one, two = long
+    engine = 2 * two.busy_fraction / one.busy_fraction
+    cpu_ratio = two.run_cpu_s / one.run_cpu_s
     return SweepBench(
         long_runs=long_runs,
         long_duration_s=long_duration_s,
         long=long,
-        scaling_ratio=long[1].runs_per_s / long[0].runs_per_s,
-        engine_scaling=2 * long[1].busy_fraction / long[0].busy_fraction,
-        run_slowdown=long[1].task_run_s / long[0].task_run_s,
+        scaling_ratio=two.runs_per_s / one.runs_per_s,
+        engine_scaling=engine,
+        run_cpu_ratio=cpu_ratio,
+        controlled_scaling=engine / cpu_ratio,
+        scaling_target=SCALING_TARGET,
+        stretch_ratio=two.run_stretch / one.run_stretch,
+        run_slowdown=two.task_run_s / one.task_run_s,
         short_runs=short_runs,
         short_duration_s=short_duration_s,
         short_rate_hz=short_rate_hz,
@@ -197,9 +247,11 @@ def measure_sweep(
         overhead_per_run_s=short.wall_s / short.runs - short.task_run_s,
         overhead_vs_direct_s=short.wall_s / short.runs - direct,
         cluster_start_s=max(t.cluster_start_s for t in (short, *long)),
+        server_start=short.server_start,
         plan_runs=plan_runs,
         plan_s_per_run=_plan_time(plan_runs),
         cpu_count=os.cpu_count() or 1,
+        load_avg_start=load_start,
         load_avg_1min=os.getloadavg()[0],
     )
 

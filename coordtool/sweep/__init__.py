@@ -17,6 +17,7 @@ from coordtool.sweep.expand import expand, run_id
 if TYPE_CHECKING:
     from coordtool.sweep.engine import ClusterOptions, RunProgress, open_client, run_specs
     from coordtool.sweep.figures import SweepFigure, metric_figure, sweep_figures
+    from coordtool.sweep.forkserver import start_worker_server
     from coordtool.sweep.job import SweepOptions, SweepOutcome, sweep_to_dir
     from coordtool.sweep.page import build_sweep_page, write_sweep_report
     from coordtool.sweep.params import PARAMS, Param, ParamTarget, RunSettings
@@ -75,6 +76,7 @@ __all__ = [
     "run_id",
     "run_one",
     "run_specs",
+    "start_worker_server",
     "sweep_figures",
     "sweep_to_dir",
     "write_sweep_report",
@@ -117,6 +119,7 @@ _LAZY = {
     "metric_figure": "coordtool.sweep.figures",
     "open_client": "coordtool.sweep.engine",
     "run_specs": "coordtool.sweep.engine",
+    "start_worker_server": "coordtool.sweep.forkserver",
     "sweep_figures": "coordtool.sweep.figures",
     "sweep_to_dir": "coordtool.sweep.job",
     "write_sweep_report": "coordtool.sweep.page",

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import logging
 import math
-import multiprocessing
 import os
 import signal
 import threading
@@ -16,10 +15,10 @@ from dataclasses import dataclass
 
 import dask.config
 from dask.distributed import Client, LocalCluster, as_completed
-from distributed.utils import get_mp_context
 
 from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.sweep.batch import Batch, plan_batches, run_batch
+from coordtool.sweep.forkserver import start_worker_server
 from coordtool.sweep.labels import Labels, check_labels, label_of
 from coordtool.sweep.rows import RunStatus, SweepRow, failed_row
 from coordtool.sweep.runner import error_text
@@ -137,34 +136,26 @@ def _children_ignore_ctrl_c() -> Iterator[None]:
         signal.signal(signal.SIGINT, previous)
 
 
-_PRELOAD = ("distributed", "coordtool.sweep.batch", "coordtool.sweep.workers")
-"""Imported once by the forkserver that forks the local workers: a worker starts warm."""
-
-
-def _forkserver_context() -> None:
-    """Local workers fork from one server that has imported what a run needs.
-
-    Dask sets its own preload list on the first call of ``get_mp_context``; ours replaces
-    it (and has no effect once the server runs, e.g. for a second cluster in a process).
-    """
-    get_mp_context()
-    multiprocessing.get_context("forkserver").set_forkserver_preload(list(_PRELOAD))
-
-
-def local_cluster(n_workers: int) -> LocalCluster:
+@contextmanager
+def local_cluster(n_workers: int) -> Iterator[LocalCluster]:
     """A LocalCluster for sweeps: worker processes with one thread each, quiet, no dashboard.
 
-    The workers fork from a server that imported coordtool's runner once (about 1.5 s
-    saved per worker against starting each as a new interpreter). The scheduler's HTTP
-    server (health, metrics) takes a free port, not 8787.
+    The workers fork from a server that has coordtool's runner imported: a fork of this
+    process where that is safe (``start_worker_server``; call it before any thread starts),
+    else a new interpreter that imports it once. A worker restarted after a crash forks from
+    it too (the start method holds while the cluster lives). The scheduler's HTTP server
+    (health, metrics) takes a free port, not 8787. Closed on exit.
     """
-    with _children_ignore_ctrl_c(), dask.config.set({_MP_METHOD: "forkserver"}):
-        _forkserver_context()
-        return LocalCluster(
-            n_workers=n_workers, threads_per_worker=1, processes=True,
-            dashboard_address=None, scheduler_kwargs={"dashboard_address": ":0"},
-            silence_logs=logging.ERROR,
-        )  # fmt: skip
+    start_worker_server()
+    with dask.config.set({_MP_METHOD: "forkserver"}):
+        with _children_ignore_ctrl_c():
+            cluster = LocalCluster(
+                n_workers=n_workers, threads_per_worker=1, processes=True,
+                dashboard_address=None, scheduler_kwargs={"dashboard_address": ":0"},
+                silence_logs=logging.ERROR,
+            )  # fmt: skip
+        with cluster:
+            yield cluster
 
 
 class _Buffer:
