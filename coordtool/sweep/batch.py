@@ -13,6 +13,7 @@ from coordtool.sweep.runner import run_one
 from coordtool.sweep.spec import RunSpec, SourceKind
 
 __all__ = [
+    "PYTHON_STEP_COST_S",
     "RUN_COST_S",
     "STEP_COST_S",
     "TASK_TARGET_S",
@@ -22,12 +23,19 @@ __all__ = [
     "run_batch",
 ]
 
-STEP_COST_S = 80e-6
-"""A rough cost of one control step of both controllers [s]: only sizes the batches."""
+STEP_COST_S = 7e-6
+"""A rough cost of one control step of a built-in traditional or perceptive controller,
+stepped in the compiled loop [s] (CPU time: 84 ms for both on 6000 steps of spaceball,
+25 ms on 2000 of straight-line): only sizes the batches."""
 
-RUN_COST_S = 4e-3
-"""A rough fixed cost of a run besides its steps (inputs, plan, metrics) [s]: measured as
-about 50 steps' worth, at any load (a 5-step run takes a quarter of a 100-step one)."""
+PYTHON_STEP_COST_S = 100e-6
+"""The same for any other controller (compensated, plug-ins), stepped in Python [s]."""
+
+RUN_COST_S = 1e-3
+"""A rough fixed cost of a run besides its steps (inputs, plan, metrics) [s]: a 5-step run
+of both controllers takes 0.9 ms of CPU, a 100-step one 2.1 ms."""
+
+_COMPILED = frozenset(("traditional", "perceptive"))  # stepped in kernels/loop.pyx
 
 TASK_TARGET_S = 0.25
 """About how long a task of several short runs should take [s]: Dask's few milliseconds
@@ -51,7 +59,7 @@ class Batch:
 
 
 def estimated_run_s(spec: RunSpec) -> float:
-    """A rough duration of a run (both controllers) from its steps; inf when unknown (logs).
+    """A rough duration of a run (its controllers) from its steps; inf when unknown (logs).
 
     Only the batching uses it: a wrong estimate changes how runs are grouped, never a row.
     """
@@ -66,7 +74,9 @@ def estimated_run_s(spec: RunSpec) -> float:
     rate_hz = base.rate_hz if rate_hz is None else rate_hz
     if duration_s is None or rate_hz is None:
         return math.inf
-    return RUN_COST_S + duration_s * rate_hz * STEP_COST_S
+    step_s = sum(STEP_COST_S if name in _COMPILED else PYTHON_STEP_COST_S
+                 for name in spec.controllers)  # fmt: skip
+    return RUN_COST_S + duration_s * rate_hz * step_s
 
 
 def plan_batches(specs: Sequence[RunSpec], workers: int) -> tuple[Batch, ...]:

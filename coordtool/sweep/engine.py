@@ -136,6 +136,16 @@ def _children_ignore_ctrl_c() -> Iterator[None]:
         signal.signal(signal.SIGINT, previous)
 
 
+def _keep_our_preload() -> None:
+    """Dask's ``get_mp_context``, the first time it gives the forkserver method, imports
+    numpy, pandas and lz4 here to name them in the server's preload list (pandas alone is
+    about 0.3 s of CPU, on the cluster's start); our server runs with its own list already."""
+    import distributed.utils as dask_utils
+
+    if getattr(dask_utils, "_forkserver_preload_set", None) is False:
+        dask_utils._forkserver_preload_set = True
+
+
 @contextmanager
 def local_cluster(n_workers: int) -> Iterator[LocalCluster]:
     """A LocalCluster for sweeps: worker processes with one thread each, quiet, no dashboard.
@@ -147,6 +157,7 @@ def local_cluster(n_workers: int) -> Iterator[LocalCluster]:
     (health, metrics) takes a free port, not 8787. Closed on exit.
     """
     start_worker_server()
+    _keep_our_preload()
     with dask.config.set({_MP_METHOD: "forkserver"}):
         with _children_ignore_ctrl_c():
             cluster = LocalCluster(

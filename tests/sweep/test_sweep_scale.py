@@ -32,6 +32,7 @@ from coordtool.sweep import (
     run_specs,
 )
 from coordtool.sweep.batch import (
+    PYTHON_STEP_COST_S,
     RUN_COST_S,
     STEP_COST_S,
     TASK_TARGET_S,
@@ -53,7 +54,7 @@ DOCS = Path(__file__).resolve().parents[2] / "docs"
 
 def test_short_runs_share_tasks_long_runs_do_not():
     short = bench_specs(64, 2.0, 50.0)  # 100 steps: a few milliseconds each
-    long = bench_specs(6, 60.0, 100.0, first_seed=100)  # 6000 steps: a task each
+    long = bench_specs(6, 600.0, 100.0, first_seed=100)  # 60,000 steps: a task each
     assert estimated_run_s(short[0]) < TASK_TARGET_S <= estimated_run_s(long[0])
     batches = plan_batches((*short, *long), workers=2)
     flat = [spec for batch in batches for spec in batch.specs]
@@ -73,7 +74,12 @@ def test_estimate_follows_the_steps_and_is_unknown_for_logs(tmp_path: Path):
     a, b = bench_specs(1, 2.0, 50.0)[0], bench_specs(1, 4.0, 50.0)[0]
     # a fixed cost per run, plus a cost per step
     assert estimated_run_s(b) - RUN_COST_S == pytest.approx(2 * (estimated_run_s(a) - RUN_COST_S))
-    assert estimated_run_s(a) == pytest.approx(RUN_COST_S + 100 * STEP_COST_S)
+    assert estimated_run_s(a) == pytest.approx(RUN_COST_S + 100 * 2 * STEP_COST_S)
+    # a controller stepped in Python costs more than the compiled built-ins
+    slow = replace(a, controllers=("traditional", "compensated"))
+    assert estimated_run_s(slow) == pytest.approx(
+        RUN_COST_S + 100 * (STEP_COST_S + PYTHON_STEP_COST_S)
+    )
     settings = settings_of(a)
     assert (settings.duration_s, settings.rate_hz) == (2.0, 50.0)
     log = tmp_path / "x.mcap"
