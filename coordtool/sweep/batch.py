@@ -79,37 +79,42 @@ def estimated_run_s(spec: RunSpec) -> float:
     return RUN_COST_S + duration_s * rate_hz * step_s
 
 
+def _group(specs: Sequence[RunSpec], target_s: float, cap: int) -> list[Batch]:
+    """Consecutive runs in tasks of about ``target_s`` of estimated work, at most ``cap``."""
+    batches: list[Batch] = []
+    group: list[RunSpec] = []
+    cost = 0.0
+    for spec in specs:
+        run_s = estimated_run_s(spec)
+        if group and (cost + run_s > target_s or len(group) >= cap):
+            batches.append(Batch(f"coordtool-sweep-{group[0].run_id}-{len(group)}", tuple(group)))
+            group, cost = [], 0.0
+        group.append(spec)
+        cost += run_s
+    if group:
+        batches.append(Batch(f"coordtool-sweep-{group[0].run_id}-{len(group)}", tuple(group)))
+    return batches
+
+
 def plan_batches(specs: Sequence[RunSpec], workers: int) -> tuple[Batch, ...]:
     """Group consecutive runs into tasks of about TASK_TARGET_S each.
 
     A run estimated at TASK_TARGET_S or more is a task of its own; no task holds more than
     1 / _TASKS_PER_WORKER of a worker's share of the runs, so every worker gets several
-    tasks and the sweep ends evenly.
+    tasks. The runs of the last ``workers`` tasks are regrouped into tasks of a quarter of
+    that (a run each when runs are long), so that the sweep ends evenly: a worker that is
+    done waits for the others' last small task, not a whole one.
 
     Args:
         specs: the runs, in sweep order.
         workers: workers of the cluster (>= 1).
     """
-    cap = max(1, len(specs) // (max(1, workers) * _TASKS_PER_WORKER))
-    batches: list[Batch] = []
-    group: list[RunSpec] = []
-    cost = 0.0
-
-    def close() -> None:
-        nonlocal cost
-        if group:
-            batches.append(Batch(f"coordtool-sweep-{group[0].run_id}-{len(group)}", tuple(group)))
-            group.clear()
-        cost = 0.0
-
-    for spec in specs:
-        run_s = estimated_run_s(spec)
-        if group and (cost + run_s > TASK_TARGET_S or len(group) >= cap):
-            close()
-        group.append(spec)
-        cost += run_s
-    close()
-    return tuple(batches)
+    workers = max(1, workers)
+    cap = max(1, len(specs) // (workers * _TASKS_PER_WORKER))
+    batches = _group(specs, TASK_TARGET_S, cap)
+    split = max(0, len(batches) - workers)
+    tail = [spec for batch in batches[split:] for spec in batch.specs]
+    return (*batches[:split], *_group(tail, TASK_TARGET_S / _TASKS_PER_WORKER, cap))
 
 
 def run_batch(specs: Sequence[RunSpec]) -> tuple[tuple[SweepRow, ...], ...]:

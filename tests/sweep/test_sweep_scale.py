@@ -70,6 +70,18 @@ def test_short_runs_share_tasks_long_runs_do_not():
     assert [len(b.specs) for b in plan_batches(short[:3], workers=8)] == [1, 1, 1]
 
 
+def test_the_last_tasks_are_small_so_that_the_sweep_ends_evenly():
+    runs = bench_specs(24, 60.0, 100.0, scenario="spaceball")  # about 2 runs a task
+    for workers in (1, 2, 4):
+        batches = plan_batches(runs, workers)
+        assert [s for b in batches for s in b.specs] == list(runs)  # each once, in order
+        assert len({b.key for b in batches}) == len(batches)
+        sizes = [len(b.specs) for b in batches]
+        assert max(sizes) <= 2 and sizes[-workers:] == [1] * workers  # the last: one run each
+    short = bench_specs(200, 2.0, 50.0)  # short runs: the tail in a few tasks, not 50
+    assert [len(b.specs) for b in plan_batches(short, 1)] == [50, 50, 50, 26, 24]
+
+
 def test_estimate_follows_the_steps_and_is_unknown_for_logs(tmp_path: Path):
     a, b = bench_specs(1, 2.0, 50.0)[0], bench_specs(1, 4.0, 50.0)[0]
     # a fixed cost per run, plus a cost per step
