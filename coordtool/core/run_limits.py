@@ -1,4 +1,4 @@
-"""The largest run coordtool accepts: every step of every controller is kept in memory."""
+"""The largest run coordtool accepts, and the largest magnitudes its inputs may hold."""
 
 from __future__ import annotations
 
@@ -6,13 +6,25 @@ import math
 
 from coordtool.errors import BadConfigError
 
-__all__ = ["MAX_DURATION_S", "MAX_RATE_HZ", "MAX_STEPS", "check_run_size"]
+__all__ = [
+    "MAX_DURATION_S",
+    "MAX_POSITION",
+    "MAX_RATE_HZ",
+    "MAX_SPEED",
+    "MAX_STEPS",
+    "check_run_size",
+]
 
 # A run holds each controller's trace (a row of about 60 float64 per step) and the
 # operator's commands in memory: 2 million steps are about 2 GB across two controllers.
 MAX_DURATION_S = 3600.0  # one hour of operator session
 MAX_RATE_HZ = 10_000.0  # well above any control loop of a mobile manipulator
 MAX_STEPS = 2_000_000  # steps of a controller: e.g. 3600 s at 500 Hz, 200 s at 10 kHz
+
+# Magnitudes beyond these are absurd, not data (SI units): no robot log or start pose
+# holds them (logs/ and the [initial] tables refuse them).
+MAX_SPEED = 1e3  # twists [m/s, rad/s], joint and wheel velocities [rad/s or m/s]
+MAX_POSITION = 1e8  # positions [m] (UTM coordinates are ~1e7), joint angles [rad]
 
 
 def check_run_size(duration_s: float, rate_hz: float, where: str) -> None:

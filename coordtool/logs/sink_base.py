@@ -7,6 +7,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from coordtool.core.run_limits import MAX_POSITION, MAX_SPEED
 from coordtool.logs.buffers import RowBuffer
 from coordtool.logs.timing import TimeRule, TopicTime, sample_times
 from coordtool.logs.validate import check_stamps, check_times
@@ -17,10 +18,6 @@ __all__ = ["MAX_POSITION", "MAX_SPEED", "Msg", "Sink", "header_stamp", "timed_ro
 # else: every sink turns them into numpy rows at once.
 Msg = Any
 _NS = 1_000_000_000
-
-# Magnitudes beyond these are absurd, not data (SI units): a robot log never holds them.
-MAX_SPEED = 1e3  # twists [m/s, rad/s], joint and wheel velocities [rad/s or m/s]
-MAX_POSITION = 1e8  # positions [m] (UTM coordinates are ~1e7), joint angles [rad]
 
 
 class Sink(Protocol):

@@ -10,6 +10,7 @@ from dataclasses import MISSING, dataclass, fields
 from pathlib import Path
 from typing import Any, TypeVar
 
+from coordtool.core.run_limits import MAX_POSITION
 from coordtool.errors import BadConfigError
 
 __all__ = [
@@ -132,11 +133,23 @@ def initial_table(data: Mapping[str, Any], where: str) -> InitialTable:
     initial = data.get("initial", {})
     if not isinstance(initial, Mapping) or set(initial) - {"base", "q"}:
         raise BadConfigError(f"{where} [initial]: expected keys 'base' and/or 'q'")
-    x, y, theta = number_list(initial.get("base", [0.0, 0.0, 0.0]), 3, f"{where} [initial] base")
+    at = f"{where} [initial] base"
+    base = _bounded(number_list(initial.get("base", [0.0, 0.0, 0.0]), 3, at), at)
     q = initial.get("q")
-    return InitialTable(
-        (x, y, theta), None if q is None else number_list(q, None, f"{where} [initial] q")
-    )
+    if q is not None:
+        q = _bounded(number_list(q, None, f"{where} [initial] q"), f"{where} [initial] q")
+    return InitialTable((base[0], base[1], base[2]), q)
+
+
+def _bounded(values: tuple[float, ...], where: str) -> tuple[float, ...]:
+    """The values, each at most MAX_POSITION in magnitude (metres or radians)."""
+    for v in values:
+        if abs(v) > MAX_POSITION:
+            raise BadConfigError(
+                f"{where} = {list(values)}: {v:g} is beyond {MAX_POSITION:g}; expected a "
+                "position [m] or angle [rad] of a robot"
+            )
+    return values
 
 
 def _coerce(value: Any, default: Any, where: str) -> Any:

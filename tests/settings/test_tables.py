@@ -63,6 +63,14 @@ def test_the_initial_table() -> None:
         initial_table({"initial": {"pose": [0, 0, 0]}}, "f.toml")
     with pytest.raises(BadConfigError, match=r"f\.toml \[initial\] base = .*3 numbers"):
         initial_table({"initial": {"base": [0, 0]}}, "f.toml")
+    # beyond any robot's pose: refused at the edge
+    assert initial_table({"initial": {"base": [1e8, -1e8, 0]}}, "f").base == (1e8, -1e8, 0)
+    with pytest.raises(
+        BadConfigError, match=r"f\.toml \[initial\] base = .*1e\+300 is beyond 1e\+08"
+    ):
+        initial_table({"initial": {"base": [1e300, 0, 0]}}, "f.toml")
+    with pytest.raises(BadConfigError, match=r"f\.toml \[initial\] q = .*-2e\+09 is beyond"):
+        initial_table({"initial": {"q": [0.1, -2e9]}}, "f.toml")
 
 
 def _write(tmp_path: Path, name: str, text: str) -> Path:
