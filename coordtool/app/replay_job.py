@@ -2,21 +2,31 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
 
 from coordtool.app.flags import OPTION_FLAGS, REPLAY_FLAGS, ROLE_FLAGS
 from coordtool.app.jobs import EventOptions, _check, _positive, resolve_events, writing
+from coordtool.core.control import NamedController
+from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.run_limits import check_run_size
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import MissingTopicError
-from coordtool.logs import BaseFrom, ReadOptions, TimeSource, describe_log, read_recording
+from coordtool.logs import BaseFrom, ReadOptions, Recording, TimeSource, describe_log
 from coordtool.logs.digest import log_sha256
+from coordtool.logs.streamed import open_recording
 from coordtool.replay.base_pose import resolve_base
 from coordtool.replay.identify import IdentifiedPlant
-from coordtool.replay.inputs import CommandFrame, ReplaySettings, identify_recording, replay_inputs
+from coordtool.replay.inputs import (
+    CommandFrame,
+    ReplayInputs,
+    ReplaySettings,
+    identify_recording,
+    replay_inputs,
+)
+from coordtool.replay.streamed import needs_whole, streamed_inputs
 from coordtool.results.stream import RunSummary, run_to_dir
 from coordtool.settings.controllers import resolve_controllers
 from coordtool.settings.robot import load_robot
@@ -113,7 +123,41 @@ def _replay(
         option_labels=OPTION_FLAGS,
     )
     plant, control = PlantSettings(), ControllerSettings()
-    recording = read_recording(log_path, read)
+    with open_recording(log_path, read) as streamed:
+        settings = ReplaySettings(
+            options.command_frame,
+            options.scale,
+            100.0 if ev.rate_hz is None else ev.rate_hz,
+            options.seed,
+            labels=REPLAY_FLAGS,
+        )
+        # identification and the base pose from the wheels take every sample at once
+        whole = (options.identify and not ev.ideal) or options.base_from is BaseFrom.WHEELS
+        if not needs_whole(streamed, robot, options.command_frame, whole):
+            replay = streamed_inputs(streamed, robot, settings, resolve_events(ev, ()))
+            del streamed  # its commands: the run needs replay's command stream only
+            return _run(options, log_path, out_dir, on_step, on_total, replay, controllers,
+                        robot, plant, control, None)  # fmt: skip
+        recording = streamed.load()
+    return _replay_whole(options, log_path, out_dir, on_step, on_total, recording, controllers,
+                         robot, read, settings)  # fmt: skip
+
+
+def _replay_whole(
+    options: ReplayOptions,
+    log_path: Path,
+    out_dir: Path,
+    on_step: Callable[[int], None] | None,
+    on_total: Callable[[int], None] | None,
+    recording: Recording,
+    controllers: Sequence[NamedController],
+    robot: MobileManipulator,
+    read: ReadOptions,
+    settings: ReplaySettings,
+) -> ReplayOutcome:
+    """The replay of a Recording held whole (identification, the base from the wheels)."""
+    ev = options.events
+    plant, control = PlantSettings(), ControllerSettings()
     recording = resolve_base(
         recording,
         robot,
@@ -126,18 +170,31 @@ def _replay(
         raise MissingTopicError(
             f"{recording.path}: cannot replay, it holds no measured state of the robot: {missing}"
         )
-    settings = ReplaySettings(
-        options.command_frame,
-        options.scale,
-        100.0 if ev.rate_hz is None else ev.rate_hz,
-        options.seed,
-        labels=REPLAY_FLAGS,
-    )
     identified = identify_recording(recording, robot) if options.identify and not ev.ideal else None
     default_events = () if identified is None else identified.blocks
     if identified is not None:
         plant = identified.apply(plant)
     replay = replay_inputs(recording, robot, settings, resolve_events(ev, default_events))
+    del recording
+    return _run(options, log_path, out_dir, on_step, on_total, replay, controllers, robot,
+                plant, control, identified)  # fmt: skip
+
+
+def _run(
+    options: ReplayOptions,
+    log_path: Path,
+    out_dir: Path,
+    on_step: Callable[[int], None] | None,
+    on_total: Callable[[int], None] | None,
+    replay: ReplayInputs,
+    controllers: Sequence[NamedController],
+    robot: MobileManipulator,
+    plant: PlantSettings,
+    control: ControllerSettings,
+    identified: IdentifiedPlant | None,
+) -> ReplayOutcome:
+    """The controllers and the recorded entry on the replay's inputs, into out_dir."""
+    ev = options.events
     window = replay.inputs.window_s
     check_run_size(window[1] - window[0], replay.inputs.rate_hz, f"{log_path} at --rate")
     plant = plant.as_ideal() if ev.ideal else plant

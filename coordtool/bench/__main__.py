@@ -149,14 +149,12 @@ def main(argv: list[str] | None = None) -> None:
             "long_over_short": b.wall_s / a.wall_s,
             "long_over_short_peak_rss": b.peak_rss_mib / a.peak_rss_mib,
         }
-        from coordtool.bench.memory import writing_share
+        from coordtool.bench.memory import replay_pair, writing_share
 
-        say(f"writing's share of a {short:.0f} s run, and a replay of the {long:.0f} s log ...")
+        say(f"writing's share of a {short:.0f} s run, replays of both logs ...")
         share = writing_share(robot, short, Path(tmp) / "share")
         results["writing_share"] = asdict(share)
-        replay = cli_process("replay", str(Path(tmp) / "long" / "log.mcap"), "--out",
-                             str(Path(tmp) / "replay"))  # fmt: skip
-        results["replay_long"] = {"session_s": long, **asdict(replay)}
+        results["replay"] = replay_pair(Path(tmp), short, long)
         say("log reading ...")
         from coordtool.bench.logs import make_joint_state_log, measure_joint_state_read_rate
 
@@ -224,10 +222,15 @@ def _print_table(r: dict) -> None:
         f"writing's share of a {w['session_s']:.0f} s run (CPU)",
         f"{100 * w['share']:.0f} % ({w['with_files_s']:.1f} s vs {w['metrics_only_s']:.1f} s)",
     )
-    rp = r["replay_long"]
+    rp = r["replay"]
+    for key in ("short", "long"):
+        table.add_row(
+            f"replay of the {rp[key]['session_s']:.0f} s log",
+            f"{rp[key]['wall_s']:.1f} s, {rp[key]['peak_rss_mib']:.0f} MiB peak",
+        )
     table.add_row(
-        f"replay of the {rp['session_s']:.0f} s log",
-        f"{rp['wall_s']:.1f} s, {rp['peak_rss_mib']:.0f} MiB peak",
+        "replay long / short",
+        f"{rp['long_over_short']:.2f}x time, {rp['long_over_short_peak_rss']:.2f}x peak",
     )
     j = r["joint_state_read"]
     table.add_row(

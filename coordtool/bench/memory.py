@@ -1,4 +1,4 @@
-"""Bench: what writing costs of a streamed run, and an hour-long replay's time and memory."""
+"""Bench: what writing costs of a streamed run, and a long replay's time and memory."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from coordtool.core.control import DEFAULT_CONTROLLERS
@@ -18,7 +18,7 @@ from coordtool.core.trace import ControllerTrace
 from coordtool.results.stream import run_to_dir
 from coordtool.scenarios import build_inputs, load_scenario
 
-__all__ = ["ProcessRun", "WritingShare", "cli_process", "writing_share"]
+__all__ = ["ProcessRun", "WritingShare", "cli_process", "replay_pair", "writing_share"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,3 +93,24 @@ def writing_share(robot: MobileManipulator, session_s: float, out_dir: Path) -> 
     run_to_dir(robot, plant, control, inputs, out_dir)
     full = time.process_time() - start
     return WritingShare(session_s, full, bare, (full - bare) / full)
+
+
+def replay_pair(folder: Path, short_s: float, long_s: float) -> dict[str, object]:
+    """`coordtool replay` of folder/short/log.mcap and folder/long/log.mcap, one after the
+    other, each its own process: wall time and peak RSS of each, and their ratios.
+
+    The logs are those simulate wrote of sessions of short_s and long_s seconds.
+    """
+    runs = {
+        key: cli_process(
+            "replay", str(folder / key / "log.mcap"), "--out", str(folder / f"replay-{key}")
+        )
+        for key in ("short", "long")
+    }
+    short, long = runs["short"], runs["long"]
+    return {
+        "short": {"session_s": short_s, **asdict(short)},
+        "long": {"session_s": long_s, **asdict(long)},
+        "long_over_short": long.wall_s / short.wall_s,
+        "long_over_short_peak_rss": long.peak_rss_mib / short.peak_rss_mib,
+    }

@@ -20,7 +20,7 @@ from coordtool.logs.source import LogSource
 from coordtool.logs.timing import TIME_OPTION, TopicTime, align_clocks, clock_offset_ns, decide_time
 from coordtool.logs.topics import Role
 
-__all__ = ["assemble_recording", "lacking_joints", "topic_times"]
+__all__ = ["assemble_recording", "joint_notes", "lacking_joints", "topic_times"]
 
 
 def topic_times(
@@ -44,9 +44,7 @@ def topic_times(
     return {role: aligned.get(sink.topic, times[sink.topic]) for role, sink in sinks.items()}
 
 
-def _joint_notes(
-    sink: JointSink, options: ReadOptions, wheels: bool, arm: bool = True
-) -> list[str]:
+def joint_notes(sink: JointSink, options: ReadOptions, wheels: bool, arm: bool = True) -> list[str]:
     notes = [
         n
         for n in (skipped_note(sink, 0) if arm else None, skipped_note(sink, 1) if wheels else None)
@@ -97,12 +95,12 @@ def assemble_recording(
     wheel_sink = sinks.get(Role.WHEELS, joints)
     if isinstance(joints, JointSink):
         arm = joints.arrays("arm", times[Role.JOINTS])
-        notes += _joint_notes(joints, options, wheel_sink is joints)
+        notes += joint_notes(joints, options, wheel_sink is joints)
     if isinstance(wheel_sink, JointSink):
         role = Role.WHEELS if Role.WHEELS in sinks else Role.JOINTS
         wheels = wheel_sink.arrays("wheels", times[role])
         if wheel_sink is not joints:
-            notes += _joint_notes(wheel_sink, options, True, arm=False)
+            notes += joint_notes(wheel_sink, options, True, arm=False)
     if isinstance(joints, JointSink) or isinstance(wheel_sink, JointSink):
         timed += [a[0] for a in (arm, wheels) if a is not None]
     base_sink = sinks.get(Role.BASE)

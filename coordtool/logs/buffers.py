@@ -13,10 +13,13 @@ class RowBuffer:
     Memory is bounded by the rows kept, not by the size of the log.
     """
 
-    __slots__ = ("_n", "log_ns", "rows", "t_ns")
+    __slots__ = ("_expect", "_n", "log_ns", "rows", "t_ns")
 
-    def __init__(self, width: int, capacity: int = 1024) -> None:
+    def __init__(self, width: int, capacity: int = 1024, expect: int = 0) -> None:
+        """``expect``: the rows an index announces, a hint: a full buffer grows to it (at
+        most doubling) while it is more, so an honest hint leaves no unused rows."""
         capacity = max(int(capacity), 16)
+        self._expect = int(expect)
         self.t_ns = np.empty(capacity, dtype=np.int64)
         self.log_ns = np.empty(capacity, dtype=np.int64)
         self.rows = np.empty((capacity, width), dtype=np.float64)
@@ -34,9 +37,10 @@ class RowBuffer:
         """
         n = self._n
         if n == self.t_ns.size:
-            self.t_ns = np.resize(self.t_ns, 2 * n)
-            self.log_ns = np.resize(self.log_ns, 2 * n)
-            self.rows = np.resize(self.rows, (2 * n, self.rows.shape[1]))
+            size = min(2 * n, self._expect) if self._expect > n else 2 * n
+            self.t_ns = np.resize(self.t_ns, size)
+            self.log_ns = np.resize(self.log_ns, size)
+            self.rows = np.resize(self.rows, (size, self.rows.shape[1]))
         self.t_ns[n] = t_ns
         self.log_ns[n] = t_ns if log_ns is None else log_ns
         self._n = n + 1

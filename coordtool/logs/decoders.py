@@ -15,6 +15,7 @@ import numpy as np
 from coordtool.errors import BadLogError
 from coordtool.logs.buffers import RowBuffer
 from coordtool.logs.joint_sink import JointSink, skipped_note
+from coordtool.logs.row_files import rows_buffer
 from coordtool.logs.sink_base import MAX_POSITION, MAX_SPEED, Msg, Sink, header_stamp, timed_rows
 from coordtool.logs.timing import TopicTime
 from coordtool.logs.topics import (
@@ -95,10 +96,11 @@ class TwistSink:
         msgtype: str,
         joy_scale: JoyScale,
         capacity: int,
+        expect: int = 0,
     ) -> None:
         self.source, self.topic = source, topic
         self.stamped = msgtype != TWIST
-        self.buffer = RowBuffer(6, capacity)
+        self.buffer = RowBuffer(6, capacity, expect)
         self.frame_id = ""
         self._scale = np.repeat([joy_scale.linear_mps, joy_scale.angular_rad_s], 3)
         self._decode = _TWIST_DECODERS[msgtype]
@@ -168,11 +170,13 @@ class BaseSink:
         msgtype: str,
         base_frame: str,
         capacity: int,
+        spill: Path | None = None,
+        expect: int = 0,
     ) -> None:
         self.source, self.topic, self.stamped = source, topic, True
         self.base_frame = base_frame.lstrip("/")
         # Columns: x, y, yaw, v, omega, and the norm the quaternion had (checked in arrays).
-        self.buffer = RowBuffer(6, capacity)
+        self.buffer = rows_buffer(spill, "base", 6, capacity, expect)
         self.frame_id = ""
         self.child_frame_id = ""
         self.child_frames: set[str] = set()
@@ -185,6 +189,11 @@ class BaseSink:
     def push(self, msg: Msg, log_ns: int) -> None:
         self._decode(self, msg, log_ns)
         self.messages += 1
+
+    @property
+    def from_tf(self) -> bool:
+        """Whether the poses come from /tf, which carries no velocities (NaN columns)."""
+        return self._decode is BaseSink._tf
 
     def _odometry(self, msg: Msg, log_ns: int) -> None:
         if not self.frame_id:
@@ -234,7 +243,7 @@ class BaseSink:
         check_quaternions(self.source, self.topic, rows[:, 5])
         rows = rows[:, :5].copy()
         allow = np.zeros(rows.shape, dtype=bool)
-        allow[:, 3:] = self._decode is BaseSink._tf  # /tf carries no velocities
+        allow[:, 3:] = self.from_tf  # /tf carries no velocities
         bound = (MAX_POSITION, MAX_POSITION, np.inf, MAX_SPEED, MAX_SPEED)
         check_finite(self.source, self.topic, rows, _BASE_FIELDS, allow_nan=allow, bound=bound)
         rows[:, 2] = np.unwrap(rows[:, 2])
@@ -251,9 +260,12 @@ _BASE_DECODERS: Mapping[str, Callable[[BaseSink, Msg, int], None]] = {
 class PoseSink:
     """Measured poses from geometry_msgs/PoseStamped."""
 
-    def __init__(self, source: Path, topic: str, capacity: int) -> None:
+    def __init__(
+        self, source: Path, topic: str, capacity: int, spill: Path | None = None, expect: int = 0
+    ) -> None:
         self.source, self.topic, self.stamped = source, topic, True
-        self.buffer = RowBuffer(17, capacity)  # T row by row, the quaternion's norm
+        # T row by row, the quaternion's norm
+        self.buffer = rows_buffer(spill, "pose", 17, capacity, expect)
         self.frame_id = ""
         self.messages = 0
 

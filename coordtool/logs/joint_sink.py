@@ -10,6 +10,7 @@ import numpy as np
 from coordtool.errors import BadLogError
 from coordtool.logs.buffers import RowBuffer
 from coordtool.logs.rawjoints import decode_names, parse_cdr, parse_ros1
+from coordtool.logs.row_files import rows_buffer
 from coordtool.logs.sink_base import MAX_POSITION, MAX_SPEED, Msg, header_stamp, timed_rows
 from coordtool.logs.timing import TopicTime
 from coordtool.logs.validate import check_finite
@@ -52,13 +53,15 @@ class JointSink:
         renames: Mapping[str, str] | None = None,
         cdr: bool = True,
         deserialize: Callable[[bytes | memoryview], Msg] | None = None,
+        spill: Path | None = None,
+        expect: int = 0,
     ) -> None:
         self.source, self.topic, self.stamped = source, topic, True
         self.arm_names, self.wheel_names = tuple(arm_names), tuple(wheel_names)
         # Columns: q then qd, so one row write per message; qd is NaN when absent.
-        self.arm = RowBuffer(2 * len(arm_names), capacity)
-        self.wheels = RowBuffer(2 * len(wheel_names), capacity if wheel_names else 16)
-        self.received = RowBuffer(0, capacity)  # stamp and log time of every message
+        self.arm = rows_buffer(spill, "arm", 2 * len(arm_names), capacity, expect)
+        self.wheels = rows_buffer(spill, "wheels", 2 * len(wheel_names), capacity, expect)
+        self.received = RowBuffer(0, capacity, expect)  # stamp and log time of every message
         self.first_names: tuple[str, ...] | None = None
         self.seen_names: dict[str, None] = {}  # every name met, in order (log names)
         self._renames = dict(renames or {})

@@ -35,6 +35,7 @@ __all__ = [
     "initial_capacity",
     "lacking_joints",
     "make_sinks",
+    "no_commands",
     "read_joint_states",
     "read_recording",
     "topic_times",
@@ -67,7 +68,8 @@ def choose_topics(log: LogSource, options: ReadOptions) -> dict[Role, TopicChoic
     )
 
 
-def _no_commands(source: Path, choice: TopicChoice, label: str) -> MissingTopicError:
+def no_commands(source: Path, choice: TopicChoice, label: str) -> MissingTopicError:
+    """The error of a log without (or with an ambiguous choice of) the operator's commands."""
     if choice.ambiguous:
         return MissingTopicError(f"{source}: commands: {choice.reason}")
     types = ", ".join(ROLE_TYPES[Role.COMMANDS])
@@ -78,15 +80,24 @@ def _no_commands(source: Path, choice: TopicChoice, label: str) -> MissingTopicE
 
 
 def make_sinks(
-    log: LogSource, choices: dict[Role, TopicChoice], options: ReadOptions
+    log: LogSource,
+    choices: dict[Role, TopicChoice],
+    options: ReadOptions,
+    spill: Path | None = None,
 ) -> dict[Role, Sink]:
-    """One sink per role whose topic is chosen, sized by the topic's message count."""
+    """One sink per role whose topic is chosen, sized by the topic's message count.
+
+    With ``spill`` (a folder), the rows of joints, base and end-effector poses go to files
+    there as they arrive (row_files.SpillBuffer); the commands stay in memory.
+    """
     counts = {t.name: t.count for t in log.topics}
     sinks: dict[Role, Sink] = {}
     for role, choice in choices.items():
         if choice.topic is None or choice.msgtype is None:
             continue
-        topic, msgtype, cap = choice.topic, choice.msgtype, initial_capacity(counts[choice.topic])
+        topic, msgtype = choice.topic, choice.msgtype
+        expect = max(int(counts[topic]), 0)  # a hint: buffers grow to it as messages come
+        cap = initial_capacity(expect)
         src = log.path
         if role is Role.COMMANDS:
             sinks[role] = TwistSink(
@@ -95,6 +106,7 @@ def make_sinks(
                 msgtype=msgtype,
                 joy_scale=options.joy_scale,
                 capacity=cap,
+                expect=expect,
             )
         elif role in (Role.JOINTS, Role.WHEELS):
             if role is Role.WHEELS and topic == choices[Role.JOINTS].topic:
@@ -108,6 +120,8 @@ def make_sinks(
                 capacity=cap,
                 cdr=log.is_cdr,
                 deserialize=log.deserializer(msgtype),
+                spill=None if spill is None else spill / role.name.lower(),
+                expect=expect,
             )
         elif role is Role.BASE:
             sinks[role] = BaseSink(
@@ -116,9 +130,11 @@ def make_sinks(
                 msgtype=msgtype,
                 base_frame=options.base_frame,
                 capacity=cap,
+                spill=spill,
+                expect=expect,
             )
         else:
-            sinks[role] = PoseSink(src, topic, cap)
+            sinks[role] = PoseSink(src, topic, cap, spill, expect)
     return sinks
 
 
@@ -166,7 +182,7 @@ def read_recording(path: str | Path, options: ReadOptions | None = None) -> Reco
             raise BadLogError(f"{log.path}: the log holds no messages; expected a recording")
         choices = choose_topics(log, options)
         if choices[Role.COMMANDS].topic is None:
-            raise _no_commands(log.path, choices[Role.COMMANDS], options.label(Role.COMMANDS))
+            raise no_commands(log.path, choices[Role.COMMANDS], options.label(Role.COMMANDS))
         for role in (Role.JOINTS, Role.WHEELS, Role.BASE):
             if choices[role].ambiguous:
                 choices[role].require(log.path)

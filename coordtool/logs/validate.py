@@ -19,6 +19,9 @@ __all__ = [
     "check_quaternions",
     "check_stamps",
     "check_times",
+    "first_bad_quaternion",
+    "first_beyond",
+    "first_nonfinite",
     "unit_quaternion",
 ]
 
@@ -41,6 +44,21 @@ def unit_quaternion(
     return x / norm, y / norm, z / norm, w / norm, norm
 
 
+def first_bad_quaternion(norms: np.ndarray) -> int | None:
+    """Index of the first norm (unit_quaternion's) off 1 by more than the tolerance, or None."""
+    bad = np.flatnonzero(~(np.abs(norms - 1.0) <= QUATERNION_TOLERANCE))
+    return int(bad[0]) if bad.size else None
+
+
+def quaternion_error(source: Path, topic: str, i: int, norm: float) -> BadLogError:
+    """The error of sample i, whose quaternion had the norm given."""
+    what = "is all zero" if norm == 0 else f"has norm {norm:.6g}"
+    return BadLogError(
+        f"{source}: {topic}: sample {i}: the orientation quaternion {what}; expected a "
+        f"unit quaternion (norm within {QUATERNION_TOLERANCE:g} of 1)"
+    )
+
+
 def check_quaternions(source: Path, topic: str, norms: np.ndarray) -> None:
     """Raise BadLogError at the first sample whose quaternion was not a unit one.
 
@@ -48,14 +66,9 @@ def check_quaternions(source: Path, topic: str, norms: np.ndarray) -> None:
         source, topic: named in the error.
         norms: (N,) the norm each sample's quaternion had (unit_quaternion).
     """
-    bad = np.flatnonzero(~(np.abs(norms - 1.0) <= QUATERNION_TOLERANCE))
-    if bad.size:
-        i = int(bad[0])
-        what = "is all zero" if norms[i] == 0 else f"has norm {norms[i]:.6g}"
-        raise BadLogError(
-            f"{source}: {topic}: sample {i}: the orientation quaternion {what}; expected a "
-            f"unit quaternion (norm within {QUATERNION_TOLERANCE:g} of 1)"
-        )
+    i = first_bad_quaternion(norms)
+    if i is not None:
+        raise quaternion_error(source, topic, i, float(norms[i]))
 
 
 def check_stamps(source: Path, topic: str, t_ns: np.ndarray, hint: str = _LOG_TIMES) -> None:
@@ -94,6 +107,49 @@ def check_times(source: Path, topic: str, t_ns: np.ndarray, hint: str = _LOG_TIM
         )
 
 
+def first_nonfinite(
+    values: np.ndarray, allow_nan: np.ndarray | None = None
+) -> tuple[int, int] | None:
+    """(row, column) of the first NaN or infinite value (row-major) not allowed, or None."""
+    bad = ~np.isfinite(values)
+    if allow_nan is not None:
+        bad &= ~(allow_nan & np.isnan(values))
+    if not bad.any():
+        return None
+    i, j = (int(v) for v in np.argwhere(bad)[0])
+    return i, j
+
+
+def first_beyond(values: np.ndarray, bound: float | Sequence[float]) -> tuple[int, int] | None:
+    """(row, column) of the first value (row-major) beyond its column's bound, or None."""
+    big = np.abs(values) > _limit(values, bound)
+    if not big.any():
+        return None
+    i, j = (int(v) for v in np.argwhere(big)[0])
+    return i, j
+
+
+def _limit(values: np.ndarray, bound: float | Sequence[float]) -> np.ndarray:
+    return np.broadcast_to(np.asarray(bound, dtype=float), values.shape[1:])
+
+
+def nonfinite_error(source: Path, topic: str, i: int, field: str, value: float) -> BadLogError:
+    """The error of sample i, whose field holds a NaN or infinite value."""
+    return BadLogError(
+        f"{source}: {topic}: sample {i} has {field} = {value}; expected a finite number"
+    )
+
+
+def beyond_error(
+    source: Path, topic: str, i: int, field: str, value: float, limit: float
+) -> BadLogError:
+    """The error of sample i, whose field is beyond the magnitude limit."""
+    return BadLogError(
+        f"{source}: {topic}: sample {i} has {field} = {value:g}; "
+        f"expected a magnitude of at most {limit:g} (SI units)"
+    )
+
+
 def check_finite(
     source: Path,
     topic: str,
@@ -104,6 +160,8 @@ def check_finite(
 ) -> None:
     """Raise BadLogError at the first NaN or infinite value, or one beyond its bound.
 
+    A NaN or infinite value anywhere is reported before a value beyond its bound.
+
     Args:
         source: the log, named in the error.
         topic: the topic, named in the error.
@@ -113,21 +171,13 @@ def check_finite(
         bound: the largest magnitude a value may have (one per column, or one for all):
             beyond it a value is absurd (a position of 1e300 m, a twist of 1e12 m/s).
     """
-    bad = ~np.isfinite(values)
-    if allow_nan is not None:
-        bad &= ~(allow_nan & np.isnan(values))
-    if bound is not None and not bad.any():
-        limit = np.broadcast_to(np.asarray(bound, dtype=float), values.shape[1:])
-        big = np.abs(values) > limit
-        if big.any():
-            i, j = (int(v) for v in np.argwhere(big)[0])
-            raise BadLogError(
-                f"{source}: {topic}: sample {i} has {fields[j]} = {values[i, j]:g}; "
-                f"expected a magnitude of at most {limit[j]:g} (SI units)"
-            )
-    if bad.any():
-        i, j = (int(v) for v in np.argwhere(bad)[0])
-        raise BadLogError(
-            f"{source}: {topic}: sample {i} has {fields[j]} = {values[i, j]}; "
-            "expected a finite number"
-        )
+    bad = first_nonfinite(values, allow_nan)
+    if bad is None and bound is not None:
+        big = first_beyond(values, bound)
+        if big is not None:
+            i, j = big
+            limit = float(_limit(values, bound)[j])
+            raise beyond_error(source, topic, i, fields[j], float(values[i, j]), limit)
+    if bad is not None:
+        i, j = bad
+        raise nonfinite_error(source, topic, i, fields[j], values[i, j])

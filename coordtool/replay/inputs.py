@@ -7,6 +7,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from enum import StrEnum
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,10 +17,18 @@ from coordtool.core.loop import SimInputs
 from coordtool.core.settings import ControllerSettings
 from coordtool.core.trace import ControllerTrace, StreamedRun, TraceSink
 from coordtool.errors import BadConfigError, BadLogError, MissingTopicError
-from coordtool.logs import Recording
+from coordtool.logs import BasePoseSeries, JointSeries, Recording
 from coordtool.replay.base_pose import WHEEL_FRAME
 from coordtool.replay.identify import ArmSamples, BaseSamples, IdentifiedPlant, identify_plant
-from coordtool.replay.recorded import MeasuredMotion, recorded_trace, stream_recorded
+from coordtool.replay.recorded import (
+    MeasuredMotion,
+    MotionSource,
+    recorded_trace,
+    stream_recorded,
+)
+
+if TYPE_CHECKING:
+    from coordtool.logs.streamed import StreamedRecording
 
 __all__ = [
     "TIME_TOLERANCE_S",
@@ -27,12 +36,16 @@ __all__ = [
     "ReplayInputs",
     "ReplaySettings",
     "command_stream",
+    "finish_inputs",
     "hold",
     "identify_recording",
     "initial_state",
     "measured_motion",
+    "motion_of",
     "replay_inputs",
+    "rotated",
     "world_twists",
+    "yaw_rotations",
 ]
 
 BASE_FRAME = "base_link"  # the base frame named in logs (REP 105)
@@ -109,7 +122,7 @@ class ReplayInputs:
     """
 
     inputs: SimInputs
-    motion: MeasuredMotion | None
+    motion: MotionSource | None
     notes: tuple[str, ...]
 
     def recorded(
@@ -140,7 +153,7 @@ def hold(t_samples_s: np.ndarray, t_query_s: np.ndarray) -> np.ndarray:
     return np.clip(idx, 0, None)
 
 
-def _yaw_rotations(theta_rad: np.ndarray) -> np.ndarray:
+def yaw_rotations(theta_rad: np.ndarray) -> np.ndarray:
     """(N, 3, 3) rotations about world z."""
     c, s = np.cos(theta_rad), np.sin(theta_rad)
     R = np.zeros((theta_rad.size, 3, 3))
@@ -158,7 +171,7 @@ def _base_rotations(
             f"or /tf to base_link (choose a topic with {odom})"
         )
     del robot
-    return _yaw_rotations(rec.base.theta_rad[hold(rec.base.t_s, t_s)])
+    return yaw_rotations(rec.base.theta_rad[hold(rec.base.t_s, t_s)])
 
 
 def _tool_rotations(
@@ -183,7 +196,9 @@ _ROTATIONS: Mapping[
 ] = MappingProxyType({CommandFrame.BASE: _base_rotations, CommandFrame.TOOL: _tool_rotations})
 
 
-def command_frame(rec: Recording, robot: MobileManipulator, frame: CommandFrame) -> CommandFrame:
+def command_frame(
+    rec: Recording | StreamedRecording, robot: MobileManipulator, frame: CommandFrame
+) -> CommandFrame:
     """The frame of the logged twists: the given one, or (AUTO) their header frame's."""
     if frame is not CommandFrame.AUTO:
         return frame
@@ -207,7 +222,11 @@ def world_twists(
     twist = rec.commands.twist * scale
     if frame is CommandFrame.WORLD:
         return twist
-    R = _ROTATIONS[frame](rec, robot, rec.commands.t_s, labels)
+    return rotated(_ROTATIONS[frame](rec, robot, rec.commands.t_s, labels), twist)
+
+
+def rotated(R: np.ndarray, twist: np.ndarray) -> np.ndarray:
+    """(N, 6) twists (N, 6) with both halves rotated by R (N, 3, 3)."""
     return np.concatenate(
         [np.einsum("nij,nj->ni", R, twist[:, :3]), np.einsum("nij,nj->ni", R, twist[:, 3:])],
         axis=1,
@@ -215,7 +234,7 @@ def world_twists(
 
 
 def command_stream(
-    rec: Recording, t_s: np.ndarray, twist: np.ndarray, rate_hz: float
+    rec: Recording | StreamedRecording, t_s: np.ndarray, twist: np.ndarray, rate_hz: float
 ) -> CommandStream:
     """The commands zero-order held onto the control grid t0 + k / rate_hz.
 
@@ -236,23 +255,32 @@ def command_stream(
         )
     n = max(1, math.ceil((t1 - t0) * rate_hz - 1e-9))
     grid = t0 + np.arange(n) * (1.0 / rate_hz)
-    return CommandStream(grid, twist[hold(t_s, grid)].copy(), t_end_s=t1)
+    return CommandStream(grid, twist[hold(t_s, grid)], t_end_s=t1)  # indexing copies
 
 
 def measured_motion(rec: Recording) -> MeasuredMotion | None:
     """Measured arm joints and base pose on the joint states' times, when the log has both."""
     if rec.arm is None or rec.base is None or not rec.arm.t_s.size or not rec.base.t_s.size:
         return None
-    t = rec.arm.t_s
-    base = np.column_stack(
-        [np.interp(t, rec.base.t_s, v) for v in (rec.base.x_m, rec.base.y_m, rec.base.theta_rad)]
-    )
-    u = np.zeros((t.size, 2 + rec.arm.q.shape[1]))
-    u[:, 2:] = rec.arm.qd
-    if rec.wheels is not None and rec.wheels.t_s.size:
+    return motion_of(rec.arm, rec.base, rec.wheels)
+
+
+def motion_of(
+    arm: JointSeries, base_pose: BasePoseSeries, wheels: JointSeries | None
+) -> MeasuredMotion:
+    """The arm's samples with the base pose and wheel speeds interpolated at their times.
+
+    Each value depends only on the samples around its time, so a window of the series
+    (replay.streamed) gives the numbers the whole series give.
+    """
+    t, b = arm.t_s, base_pose
+    base = np.column_stack([np.interp(t, b.t_s, v) for v in (b.x_m, b.y_m, b.theta_rad)])
+    u = np.zeros((t.size, 2 + arm.q.shape[1]))
+    u[:, 2:] = arm.qd
+    if wheels is not None and wheels.t_s.size:
         for j in range(2):
-            u[:, j] = np.interp(t, rec.wheels.t_s, rec.wheels.qd[:, j])
-    return MeasuredMotion(t_s=t, q=rec.arm.q, base=base, u=np.nan_to_num(u))
+            u[:, j] = np.interp(t, wheels.t_s, wheels.qd[:, j])
+    return MeasuredMotion(t_s=t, q=arm.q, base=base, u=np.nan_to_num(u))
 
 
 def initial_state(
@@ -295,6 +323,23 @@ def replay_inputs(
     twist = world_twists(rec, robot, settings.command_frame, settings.scale, labels)
     commands = command_stream(rec, rec.commands.t_s, twist, settings.rate_hz)
     initial, notes = initial_state(rec, robot, commands.t_start_s)
+    return finish_inputs(
+        rec, robot, settings, events, commands, initial, notes, measured_motion(rec)
+    )
+
+
+def finish_inputs(
+    rec: Recording | StreamedRecording,
+    robot: MobileManipulator,
+    settings: ReplaySettings,
+    events: tuple[BlockEvent, ...],
+    commands: CommandStream,
+    initial: InitialState,
+    notes: tuple[str, ...],
+    motion: MotionSource | None,
+) -> ReplayInputs:
+    """replay_inputs from its parts: the notes on the command frame and the recorded entry."""
+    labels = dict(settings.labels)
     frame = command_frame(rec, robot, settings.command_frame)
     if settings.command_frame is CommandFrame.AUTO:
         said = f"frame_id {rec.commands.frame_id!r}" if rec.commands.frame_id else "no frame_id"
@@ -302,7 +347,6 @@ def replay_inputs(
             f"commands: in the {frame.value} frame ({said} on {rec.commands.topic}; "
             f"choose with {labels.get('command_frame', 'command_frame')})",
         )
-    motion = measured_motion(rec)
     if motion is None:
         lacks = [
             what

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from coordtool.core.commands import BlockTarget
 from coordtool.core.contour import PathTracker
 from coordtool.core.control import RECORDED
+from coordtool.core.control.base import RELEASE_BEHIND
 from coordtool.core.control.reference import DesiredPath
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import COMPLETE_FRACTION, REST_SPEED_MPS, SimInputs
@@ -22,7 +24,9 @@ from coordtool.core.trace import (
     TraceSink,
 )
 
-__all__ = ["RECORDED", "MeasuredMotion", "recorded_trace", "stream_recorded"]
+RELEASE_EVERY = 64  # steps between releases of path nodes no window reaches (as core.loop)
+
+__all__ = ["RECORDED", "MeasuredMotion", "MotionSource", "recorded_trace", "stream_recorded"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,13 +46,34 @@ class MeasuredMotion:
     base: np.ndarray
     u: np.ndarray
 
+    def around(self, t_lo_s: float, t_hi_s: float) -> MeasuredMotion:
+        """The samples that interpolation at times in [t_lo_s, t_hi_s] uses: all of them."""
+        del t_lo_s, t_hi_s
+        return self
+
+
+class MotionSource(Protocol):
+    """Measured motion given a time window at a time (MeasuredMotion, or one read from files).
+
+    Attributes:
+        t_s: (N,) every sample's time [s], non-decreasing.
+    """
+
+    @property
+    def t_s(self) -> np.ndarray: ...
+
+    def around(self, t_lo_s: float, t_hi_s: float) -> MeasuredMotion:
+        """The samples in [t_lo_s, t_hi_s] and the nearest one beyond each end (if any):
+        interpolated at times in the window, they give what the whole motion gives."""
+        ...
+
 
 def _on_grid(t_s: np.ndarray, values: np.ndarray, grid_s: np.ndarray) -> np.ndarray:
     """(M, k) values (N, k) linearly interpolated at grid_s (M,), held beyond the ends."""
     return np.column_stack([np.interp(grid_s, t_s, values[:, j]) for j in range(values.shape[1])])
 
 
-def _grid_steps(inputs: SimInputs, motion: MeasuredMotion) -> int:
+def _grid_steps(inputs: SimInputs, motion: MotionSource) -> int:
     """Control steps of the recorded entry: to the end of the measurements or of the tail."""
     t_last = min(float(motion.t_s[-1]), inputs.window_s[1] + inputs.tail_max_s)
     return max(1, math.floor((t_last - inputs.window_s[0]) * inputs.rate_hz + 1e-9) + 1)
@@ -58,7 +83,7 @@ def _record(
     robot: MobileManipulator,
     control: ControllerSettings,
     inputs: SimInputs,
-    motion: MeasuredMotion,
+    motion: MotionSource,
     rec: TraceRecorder,
 ) -> float | None:
     """Record the measured robot's rows into rec, BLOCK_ROWS instants at a time; tail_s."""
@@ -70,9 +95,10 @@ def _record(
     p_prev: np.ndarray | None = None
     for a in range(0, n, BLOCK_ROWS):
         grid = t0 + np.arange(a, min(a + BLOCK_ROWS, n)) * dt
-        q = _on_grid(motion.t_s, motion.q, grid)
-        base = _on_grid(motion.t_s, motion.base, grid)
-        u = _on_grid(motion.t_s, motion.u, grid)
+        near = motion.around(float(grid[0]), float(grid[-1]))
+        q = _on_grid(near.t_s, near.q, grid)
+        base = _on_grid(near.t_s, near.base, grid)
+        u = _on_grid(near.t_s, near.u, grid)
         twists = inputs.commands.sample(grid)
         if path is None:
             path = DesiredPath(
@@ -89,6 +115,8 @@ def _record(
             T = robot.fk(base[i], q[i])
             p, R = T[:3, 3], T[:3, :3]
             contour, s_ee, lag = tracker.update(p, R, t)
+            if (a + i) % RELEASE_EVERY == 0:  # as ClosedLoop: nodes far behind go unused
+                path.release_before(tracker.k - RELEASE_BEHIND)
             length = path.length
             progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
             rec.record_pose(t, T, p_d, R_d, contour, lag, s_d)
@@ -105,7 +133,7 @@ def recorded_trace(
     robot: MobileManipulator,
     control: ControllerSettings,
     inputs: SimInputs,
-    motion: MeasuredMotion,
+    motion: MotionSource,
 ) -> ControllerTrace:
     """The measured robot on the control grid, with errors as ClosedLoop computes them.
 
@@ -132,7 +160,7 @@ def stream_recorded(
     robot: MobileManipulator,
     control: ControllerSettings,
     inputs: SimInputs,
-    motion: MeasuredMotion,
+    motion: MotionSource,
     sink: TraceSink,
     block_rows: int = BLOCK_ROWS,
 ) -> StreamedRun:

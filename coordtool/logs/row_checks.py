@@ -1,0 +1,196 @@
+"""A spilled sink's rows -> a RowFile of its series, checked block by block as in memory.
+
+The errors are those the sinks' ``arrays`` raise on the whole series (coordtool.logs
+.decoders, joint_sink): the first bad quaternion, else the first NaN or infinite value,
+else the first value beyond its bound, each at its sample's index among the kept ones.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from coordtool.logs.buffers import RowBuffer
+from coordtool.logs.decoders import BaseSink, PoseSink
+from coordtool.logs.joint_sink import JointSink
+from coordtool.logs.row_files import RowFile, RowWriter, SpillBuffer
+from coordtool.logs.sink_base import MAX_POSITION, MAX_SPEED
+from coordtool.logs.timing import TimeRule, TopicTime, sample_times
+from coordtool.logs.validate import (
+    beyond_error,
+    check_stamps,
+    check_times,
+    first_bad_quaternion,
+    first_beyond,
+    first_nonfinite,
+    nonfinite_error,
+    quaternion_error,
+)
+
+__all__ = ["TimedFile", "base_file", "joint_file", "pose_file"]
+
+TimedFile = tuple[np.ndarray, RowFile]
+"""(K,) times [ns] of a series' kept samples, and its (K, width) rows in a file."""
+
+_BASE_FIELDS = (
+    "pose.position.x",
+    "pose.position.y",
+    "orientation (yaw)",
+    "twist.linear.x",
+    "twist.angular.z",
+)
+
+
+class _FirstBad:
+    """The first bad sample of each kind over the blocks of a series; raised in order."""
+
+    def __init__(self, source: Path, topic: str, fields: Sequence[str]) -> None:
+        self.source, self.topic, self.fields = source, topic, fields
+        self.quaternion: tuple[int, float] | None = None
+        self.nonfinite: tuple[int, int, float] | None = None
+        self.beyond: tuple[int, int, float, float] | None = None
+
+    def quaternions(self, norms: np.ndarray, offset: int) -> None:
+        if self.quaternion is None:
+            i = first_bad_quaternion(norms)
+            if i is not None:
+                self.quaternion = (offset + i, float(norms[i]))
+
+    def values(
+        self,
+        rows: np.ndarray,
+        offset: int,
+        bound: float | Sequence[float],
+        allow_nan: np.ndarray | None = None,
+    ) -> None:
+        if self.nonfinite is None:
+            bad = first_nonfinite(rows, allow_nan)
+            if bad is not None:
+                self.nonfinite = (offset + bad[0], bad[1], rows[bad])
+        if self.nonfinite is None and self.beyond is None:
+            big = first_beyond(rows, bound)
+            if big is not None:
+                limit = np.broadcast_to(np.asarray(bound, dtype=float), rows.shape[1:])
+                self.beyond = (offset + big[0], big[1], float(rows[big]), float(limit[big[1]]))
+
+    def raise_first(self) -> None:
+        if self.quaternion is not None:
+            raise quaternion_error(self.source, self.topic, *self.quaternion)
+        if self.nonfinite is not None:
+            i, j, value = self.nonfinite
+            raise nonfinite_error(self.source, self.topic, i, self.fields[j], value)
+        if self.beyond is not None:
+            i, j, value, limit = self.beyond
+            raise beyond_error(self.source, self.topic, i, self.fields[j], value, limit)
+
+
+_Rows = Callable[[np.ndarray, int, _FirstBad, dict[str, float]], np.ndarray]
+"""(kept rows of a block, index of its first among the kept, checks, state) -> its rows."""
+
+
+def _finish(
+    sink: JointSink | BaseSink | PoseSink,
+    buf: RowBuffer,
+    time: TopicTime,
+    out: Path,
+    width: int,
+    fields: Sequence[str],
+    rows_of: _Rows,
+) -> TimedFile:
+    """The kept samples' times (checked as sink_base.timed_rows does) and rows_of's rows."""
+    assert isinstance(buf, SpillBuffer)
+    source, topic = sink.source, sink.topic
+    if time.rule is TimeRule.HEADER:
+        check_stamps(source, topic, buf.times(), time.log_choice)
+    keep, t_ns = sample_times(buf.times(), buf.log_times(), time)
+    check_times(source, topic, t_ns, time.log_choice)
+    checks = _FirstBad(source, topic, fields)
+    writer = RowWriter(out, width)
+    offset = 0
+    state: dict[str, float] = {}
+    for a, raw in buf.blocks():
+        kept = keep[a : a + raw.shape[0]]
+        rows = raw if kept.all() else raw[kept]
+        writer.write(rows_of(rows, offset, checks, state))
+        offset += rows.shape[0]
+    buf.discard()  # its rows are in out now
+    checks.raise_first()
+    return t_ns, writer.finish()
+
+
+def joint_file(sink: JointSink, group: str, time: TopicTime, out: Path) -> TimedFile | None:
+    """JointSink.arrays(group, time) into a file: (t_ns, rows q | qd), or None."""
+    buf, names = (sink.arm, sink.arm_names) if group == "arm" else (sink.wheels, sink.wheel_names)
+    if not len(buf):
+        return None
+    n = len(names)
+    fields = [f"position of {j}" for j in names] + [f"velocity of {j}" for j in names]
+    bound = [MAX_POSITION] * n + [MAX_SPEED] * n
+
+    def rows_of(rows: np.ndarray, offset: int, checks: _FirstBad, _: dict) -> np.ndarray:
+        absent = np.zeros(rows.shape, dtype=bool)
+        absent[:, n:] = np.isnan(rows[:, n:]).all(axis=1, keepdims=True)
+        checks.values(rows, offset, bound, absent)
+        return rows
+
+    t_ns, rows = _finish(sink, buf, time, out, 2 * n, fields, rows_of)
+    return None if not t_ns.size else (t_ns, rows)
+
+
+def _unwrap(theta: np.ndarray, state: dict[str, float]) -> np.ndarray:
+    """np.unwrap of a series given block by block: the same numbers (state carries over).
+
+    np.unwrap adds the running sum of its corrections, summed in order; the sum goes on
+    from the last value of the block before.
+    """
+    if not theta.size:
+        return theta
+    if "last" in state:
+        dd = np.diff(np.concatenate([[state["last"]], theta]))
+        sums = np.add.accumulate(np.concatenate([[state["sum"]], _corrections(dd)]))[1:]
+        out = theta + sums
+    else:
+        sums = np.add.accumulate(np.concatenate([[0.0], _corrections(np.diff(theta))]))
+        out = np.unwrap(theta)
+    state["last"], state["sum"] = float(theta[-1]), float(sums[-1])
+    return out
+
+
+def _corrections(dd: np.ndarray) -> np.ndarray:
+    """np.unwrap's phase corrections of the differences dd (period 2 pi)."""
+    ddmod = np.mod(dd + np.pi, 2 * np.pi) - np.pi
+    ddmod[(ddmod == -np.pi) & (dd > 0)] = np.pi
+    correction = ddmod - dd
+    correction[np.abs(dd) < np.pi] = 0
+    return correction
+
+
+def base_file(sink: BaseSink, time: TopicTime, out: Path) -> TimedFile:
+    """BaseSink.arrays(time) into a file: (t_ns, rows x, y, yaw unwrapped, v, omega)."""
+    tf = sink.from_tf
+    bound = (MAX_POSITION, MAX_POSITION, np.inf, MAX_SPEED, MAX_SPEED)
+
+    def rows_of(rows: np.ndarray, offset: int, checks: _FirstBad, state: dict) -> np.ndarray:
+        checks.quaternions(rows[:, 5], offset)
+        rows = rows[:, :5].copy()
+        allow = np.zeros(rows.shape, dtype=bool)
+        allow[:, 3:] = tf
+        checks.values(rows, offset, bound, allow)
+        rows[:, 2] = _unwrap(rows[:, 2], state)
+        return rows
+
+    return _finish(sink, sink.buffer, time, out, 5, _BASE_FIELDS, rows_of)
+
+
+def pose_file(sink: PoseSink, time: TopicTime, out: Path) -> TimedFile:
+    """PoseSink.arrays(time) into a file: (t_ns, rows of T row by row)."""
+    fields = [f"pose element T[{i // 4},{i % 4}]" for i in range(16)]
+
+    def rows_of(rows: np.ndarray, offset: int, checks: _FirstBad, _: dict) -> np.ndarray:
+        checks.quaternions(rows[:, 16], offset)
+        checks.values(rows[:, :16], offset, MAX_POSITION)
+        return rows[:, :16]
+
+    return _finish(sink, sink.buffer, time, out, 16, fields, rows_of)

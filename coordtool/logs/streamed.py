@@ -1,0 +1,260 @@
+"""Read a log in bounded memory: the series' rows in files, given back block by block.
+
+``open_recording`` reads the log once, as ``read_recording`` does (the same topics, time
+rules, checks, errors and notes), but the rows of the joint states, base and end-effector
+poses go to files of a temporary folder while the log streams past; in memory stay the
+operator's commands (seven floats a message: the command stream needs them whole) and
+every series' sample times (one float a sample, to find a block by time).
+"""
+
+from __future__ import annotations
+
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from coordtool.errors import BadLogError, MissingTopicError
+from coordtool.logs.assemble import joint_notes, topic_times
+from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink
+from coordtool.logs.mcap_scan import McapScan, open_readable
+from coordtool.logs.options import ReadOptions
+from coordtool.logs.reader import choose_topics, handlers, make_sinks, no_commands
+from coordtool.logs.row_checks import TimedFile, base_file, joint_file, pose_file
+from coordtool.logs.row_files import RowFile
+from coordtool.logs.series import (
+    BasePoseSeries,
+    JointSeries,
+    LogFormat,
+    PoseSeries,
+    Recording,
+    TwistSeries,
+)
+from coordtool.logs.source import LogSource
+from coordtool.logs.timing import TIME_OPTION
+from coordtool.logs.topics import Role
+
+__all__ = ["BaseFile", "JointFile", "PoseFile", "StreamedRecording", "open_recording"]
+
+
+@dataclass(frozen=True, slots=True)
+class JointFile:
+    """A JointSeries whose rows (q | qd) are in a file; t_s in memory."""
+
+    topic: str
+    names: tuple[str, ...]
+    t_s: np.ndarray
+    rows: RowFile
+
+    def block(self, a: int, b: int) -> JointSeries:
+        """Samples a..b as a JointSeries."""
+        rows, n = self.rows.read(a, b), len(self.names)
+        return JointSeries(self.topic, self.t_s[a:b], self.names, rows[:, :n], rows[:, n:])
+
+    def load(self) -> JointSeries:
+        """The whole series in memory."""
+        return self.block(0, self.t_s.size)
+
+
+@dataclass(frozen=True, slots=True)
+class BaseFile:
+    """A BasePoseSeries whose rows (x, y, theta, v, omega) are in a file; t_s in memory."""
+
+    topic: str
+    frame_id: str
+    child_frame_id: str
+    t_s: np.ndarray
+    rows: RowFile
+
+    def block(self, a: int, b: int) -> BasePoseSeries:
+        """Samples a..b as a BasePoseSeries."""
+        r = self.rows.read(a, b)
+        columns = (r[:, j].copy() for j in range(5))
+        return BasePoseSeries(
+            self.topic, self.frame_id, self.child_frame_id, self.t_s[a:b], *columns
+        )
+
+    def load(self) -> BasePoseSeries:
+        """The whole series in memory."""
+        return self.block(0, self.t_s.size)
+
+
+@dataclass(frozen=True, slots=True)
+class PoseFile:
+    """A PoseSeries whose rows (T row by row) are in a file; t_s in memory."""
+
+    topic: str
+    frame_id: str
+    t_s: np.ndarray
+    rows: RowFile
+
+    def block(self, a: int, b: int) -> PoseSeries:
+        """Samples a..b as a PoseSeries."""
+        return PoseSeries(
+            self.topic, self.frame_id, self.t_s[a:b], self.rows.read(a, b).reshape(-1, 4, 4)
+        )
+
+    def load(self) -> PoseSeries:
+        """The whole series in memory."""
+        return self.block(0, self.t_s.size)
+
+
+@dataclass(frozen=True, slots=True)
+class StreamedRecording:
+    """A Recording whose joint states and poses are read back from files, block by block.
+
+    Attributes: those of Recording; arm, wheels, base and ee_pose in files (valid while
+    the ``open_recording`` block that made it runs).
+    """
+
+    path: Path
+    format: LogFormat
+    t0_ns: int
+    commands: TwistSeries
+    arm: JointFile | None
+    wheels: JointFile | None
+    base: BaseFile | None
+    ee_pose: PoseFile | None
+    notes: tuple[str, ...]
+
+    def load(self) -> Recording:
+        """The Recording read_recording gives: every series in memory."""
+        return Recording(
+            self.path,
+            self.format,
+            self.t0_ns,
+            self.commands,
+            None if self.arm is None else self.arm.load(),
+            None if self.wheels is None else self.wheels.load(),
+            None if self.base is None else self.base.load(),
+            None if self.ee_pose is None else self.ee_pose.load(),
+            self.notes,
+        )
+
+
+@contextmanager
+def open_recording(
+    path: str | Path, options: ReadOptions | None = None, spill_dir: Path | None = None
+) -> Iterator[StreamedRecording]:
+    """Read a log once, its rows into files; the recording while the block runs.
+
+    Args:
+        path: an ``.mcap`` file, a ROS 1 ``.bag`` or a ROS 2 bag folder.
+        options: as read_recording's.
+        spill_dir: where the temporary folder of the rows goes (the system's by default);
+            it is removed when the block ends.
+
+    Raises:
+        BadLogError, MissingTopicError: as read_recording.
+    """
+    options = options or ReadOptions()
+    path = Path(path)
+    with tempfile.TemporaryDirectory(prefix="coordtool-rows-", dir=spill_dir) as tmp:
+        yield _read(path, options, Path(tmp))
+
+
+def _read(path: Path, options: ReadOptions, spill: Path) -> StreamedRecording:
+    opened = open_readable(path)
+    if isinstance(opened, McapScan):
+        raise BadLogError(f"{path}: cannot replay it: {'; '.join(opened.lacking)}")
+    with opened as log:
+        if log.message_count == 0:
+            raise BadLogError(f"{log.path}: the log holds no messages; expected a recording")
+        choices = choose_topics(log, options)
+        if choices[Role.COMMANDS].topic is None:
+            raise no_commands(log.path, choices[Role.COMMANDS], options.label(Role.COMMANDS))
+        for role in (Role.JOINTS, Role.WHEELS, Role.BASE):
+            if choices[role].ambiguous:
+                choices[role].require(log.path)
+        notes = [c.note for c in choices.values()]
+        if choices[Role.EE_POSE].ambiguous:
+            choices.pop(Role.EE_POSE)
+        sinks = make_sinks(log, choices, options, spill)
+        log.feed(handlers(log, sinks))
+        return _assemble(log, sinks, options, notes, spill)
+
+
+def _assemble(
+    log: LogSource, sinks: dict[Role, Sink], options: ReadOptions, notes: list[str], spill: Path
+) -> StreamedRecording:
+    """assemble.assemble_recording, the rows of joints and poses into files."""
+    cmd = sinks[Role.COMMANDS]
+    assert isinstance(cmd, TwistSink)
+    if not len(cmd):
+        raise MissingTopicError(
+            f"{log.path}: {cmd.topic}: the spaceball topic holds no messages; "
+            "expected the operator's commands"
+        )
+    times = topic_times(sinks, options.time_source, options.option_label(TIME_OPTION))
+    notes += [t.note for t in times.values()]
+    cmd_t, cmd_twist = cmd.arrays(times[Role.COMMANDS])
+    timed: list[np.ndarray] = [cmd_t]
+    arm = wheels = base = pose = None
+    joints = sinks.get(Role.JOINTS)
+    wheel_sink = sinks.get(Role.WHEELS, joints)
+    if isinstance(joints, JointSink):
+        arm = joint_file(joints, "arm", times[Role.JOINTS], spill / "arm.final")
+        notes += joint_notes(joints, options, wheel_sink is joints)
+    if isinstance(wheel_sink, JointSink):
+        role = Role.WHEELS if Role.WHEELS in sinks else Role.JOINTS
+        wheels = joint_file(wheel_sink, "wheels", times[role], spill / "wheels.final")
+        if wheel_sink is not joints:
+            notes += joint_notes(wheel_sink, options, True, arm=False)
+    timed += [a[0] for a in (arm, wheels) if a is not None]
+    base_sink = sinks.get(Role.BASE)
+    if isinstance(base_sink, BaseSink):
+        if len(base_sink):
+            base = base_file(base_sink, times[Role.BASE], spill / "base.final")
+            timed.append(base[0])
+            if base_sink.frame_id and base_sink.child_frame_id:
+                notes.append(
+                    f"base pose: {base_sink.child_frame_id} in {base_sink.frame_id} "
+                    f"from {base_sink.topic}"
+                )
+        else:
+            frames = ", ".join(sorted(base_sink.child_frames)) or "none"
+            notes.append(
+                f"base pose: no transform to {options.base_frame} on {base_sink.topic}; "
+                f"child frames there: {frames}"
+            )
+    pose_sink = sinks.get(Role.EE_POSE)
+    if isinstance(pose_sink, PoseSink) and len(pose_sink):
+        try:
+            pose = pose_file(pose_sink, times[Role.EE_POSE], spill / "pose.final")
+        except BadLogError as err:  # optional: set aside with the reason, not fatal
+            notes.append(f"end-effector pose (optional) not used: {err}")
+        else:
+            timed.append(pose[0])
+    t0 = int(min(int(t[0]) for t in timed if t.size))
+
+    def rel(t_ns: np.ndarray) -> np.ndarray:
+        return (t_ns - t0).astype(np.float64) / 1e9
+
+    def joint(a: TimedFile | None, sink: Sink | None, group: str) -> JointFile | None:
+        if a is None or not isinstance(sink, JointSink):
+            return None
+        names = sink.arm_names if group == "arm" else sink.wheel_names
+        return JointFile(sink.topic, names, rel(a[0]), a[1])
+
+    base_series = None
+    if base is not None and isinstance(base_sink, BaseSink):
+        base_series = BaseFile(
+            base_sink.topic, base_sink.frame_id, base_sink.child_frame_id, rel(base[0]), base[1]
+        )
+    pose_series = None
+    if pose is not None and isinstance(pose_sink, PoseSink):
+        pose_series = PoseFile(pose_sink.topic, pose_sink.frame_id, rel(pose[0]), pose[1])
+    return StreamedRecording(
+        path=log.path,
+        format=log.format,
+        t0_ns=t0,
+        commands=TwistSeries(cmd.topic, cmd.frame_id, rel(cmd_t), cmd_twist.copy()),
+        arm=joint(arm, joints, "arm"),
+        wheels=joint(wheels, wheel_sink, "wheels"),
+        base=base_series,
+        ee_pose=pose_series,
+        notes=tuple(notes),
+    )
