@@ -153,7 +153,12 @@ def main(argv: list[str] | None = None) -> None:
 
         say(f"writing's share of a {short:.0f} s run, replays of both logs ...")
         share = writing_share(robot, short, Path(tmp) / "share")
-        results["writing_share"] = asdict(share)
+        # of the whole command: its CPU, startup included (the simulate process above)
+        results["writing_share"] = {
+            **asdict(share),
+            "of_command": (share.with_files_s - share.metrics_only_s) / a.cpu_s,
+            "command_cpu_s": a.cpu_s,
+        }
         results["replay"] = replay_pair(Path(tmp), short, long)
         say("log reading ...")
         from coordtool.bench.logs import make_joint_state_log, measure_joint_state_read_rate
@@ -220,7 +225,13 @@ def _print_table(r: dict) -> None:
     w = r["writing_share"]
     table.add_row(
         f"writing's share of a {w['session_s']:.0f} s run (CPU)",
-        f"{100 * w['share']:.0f} % ({w['with_files_s']:.1f} s vs {w['metrics_only_s']:.1f} s)",
+        f"{100 * w['share']:.0f} % ({w['with_files_s']:.2f} s vs {w['metrics_only_s']:.2f} s), "
+        f"{w['writing_us_per_step']:.1f} us/step",
+    )
+    table.add_row(
+        f"writing's share of the {w['session_s']:.0f} s simulate command (CPU)",
+        f"{100 * w['of_command']:.0f} % (of {w['command_cpu_s']:.2f} s); "
+        f"log.mcap {w['log_bytes'] / 1e6:.1f} MB",
     )
     rp = r["replay"]
     for key in ("short", "long"):

@@ -15,6 +15,7 @@ from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import stream_controller
 from coordtool.core.metrics import MetricsAccumulator, TimeReferenceStream
 from coordtool.core.trace import ControllerTrace
+from coordtool.results.schema import LOG_FILE
 from coordtool.results.stream import run_to_dir
 from coordtool.scenarios import build_inputs, load_scenario
 
@@ -23,10 +24,11 @@ __all__ = ["ProcessRun", "WritingShare", "cli_process", "replay_pair", "writing_
 
 @dataclass(frozen=True, slots=True)
 class ProcessRun:
-    """Wall time and peak resident memory of one child process."""
+    """Wall time, peak resident memory and CPU time (user + system) of one child process."""
 
     wall_s: float
     peak_rss_mib: float
+    cpu_s: float = 0.0
 
 
 def cli_process(*args: str) -> ProcessRun:
@@ -44,7 +46,7 @@ def cli_process(*args: str) -> ProcessRun:
         if status != 0:
             err.seek(0)
             raise RuntimeError(f"coordtool {' '.join(args)} failed: {err.read()!r}")
-    return ProcessRun(wall, usage.ru_maxrss / 1024.0)
+    return ProcessRun(wall, usage.ru_maxrss / 1024.0, usage.ru_utime + usage.ru_stime)
 
 
 class _MetricsOnly:
@@ -62,37 +64,52 @@ class WritingShare:
     """A streamed run with its files against the same run computing its metrics only.
 
     Both are CPU times of this process (its threads included: zstd compresses in threads),
-    which other processes on the machine change far less than wall time.
+    which other processes on the machine change far less than wall time; the two are run
+    alternately, rounds times each, and the least of each kept.
 
     Attributes:
         session_s: the session; with_files_s: run_to_dir (the three files written);
         metrics_only_s: the same controllers streamed into metrics-only sinks.
         share: (with_files_s - metrics_only_s) / with_files_s, writing's part of the run.
+        steps: control steps of all controllers; writing_us_per_step: writing's CPU per step.
+        log_bytes: size of log.mcap.
     """
 
     session_s: float
     with_files_s: float
     metrics_only_s: float
     share: float
+    steps: int = 0
+    writing_us_per_step: float = 0.0
+    log_bytes: int = 0
 
 
-def writing_share(robot: MobileManipulator, session_s: float, out_dir: Path) -> WritingShare:
+def writing_share(
+    robot: MobileManipulator, session_s: float, out_dir: Path, rounds: int = 2
+) -> WritingShare:
     """Writing's share of a streamed spaceball run, the two runs side by side in this process."""
     scenario = load_scenario("spaceball")
     inputs = build_inputs(scenario, robot, duration_s=session_s)
     plant, control = scenario.plant, scenario.controller
-    start = time.process_time()
-    for name in DEFAULT_CONTROLLERS:
-        acc = MetricsAccumulator(
-            inputs.window_s, TimeReferenceStream(robot, control, inputs), robot
-        )
-        run = stream_controller(name, robot, plant, control, inputs, _MetricsOnly(acc))
-        acc.result(run.tail_s)
-    bare = time.process_time() - start
-    start = time.process_time()
-    run_to_dir(robot, plant, control, inputs, out_dir)
-    full = time.process_time() - start
-    return WritingShare(session_s, full, bare, (full - bare) / full)
+    bare, full, steps = float("inf"), float("inf"), 0
+    for _ in range(rounds):
+        start = time.process_time()
+        for name in DEFAULT_CONTROLLERS:
+            acc = MetricsAccumulator(
+                inputs.window_s, TimeReferenceStream(robot, control, inputs), robot
+            )
+            run = stream_controller(name, robot, plant, control, inputs, _MetricsOnly(acc))
+            acc.result(run.tail_s)
+        bare = min(bare, time.process_time() - start)
+        start = time.process_time()
+        summary = run_to_dir(robot, plant, control, inputs, out_dir)
+        full = min(full, time.process_time() - start)
+        steps = sum(r.steps for r in summary.runs)
+    log_bytes = (out_dir / LOG_FILE).stat().st_size
+    writing = full - bare
+    return WritingShare(
+        session_s, full, bare, writing / full, steps, writing / steps * 1e6, log_bytes
+    )
 
 
 def replay_pair(folder: Path, short_s: float, long_s: float) -> dict[str, object]:

@@ -219,7 +219,7 @@ class BulkMcapWriter:
         self, channel_ids: np.ndarray, log_times: np.ndarray, offsets: np.ndarray
     ) -> tuple[dict[int, int], int]:
         """Message Index records (0x07), one per channel, entries in offset order."""
-        order = np.lexsort((offsets, channel_ids))
+        order = np.lexsort((offsets, channel_ids))  # offsets: increasing per channel
         ids = channel_ids[order]
         entries = np.column_stack([log_times[order], offsets[order]]).astype("<u8")
         starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])

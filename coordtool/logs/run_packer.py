@@ -204,10 +204,10 @@ class RunPacker:
         position[:, :n], position[:, n:] = w.q[win], self._wheel_angles(a, b, t, w.u)
         velocity[:, :n], velocity[:, n:] = w.u[win, 2 : 2 + n], w.u[win, :2]
         base = w.base[win]
-        zeros = np.zeros(b - a)
         odom, twist = out["1.pose"], out["1.twist"]
-        odom[:, :2], odom[:, 2] = base[:, :2], 0.0
-        odom[:, 3:] = quaternions_from_rpy(np.column_stack([zeros, zeros, base[:, 2]]))
+        half = base[:, 2] / 2
+        odom[:, :2], odom[:, 2:5] = base[:, :2], 0.0
+        odom[:, 5], odom[:, 6] = np.sin(half), np.cos(half)  # about z by theta
         twist[:] = 0.0
         twist[:, [0, 5]] = self._body_twist(a, b, w.base, t)
         present: list[np.ndarray | None] = [None, None]
@@ -272,10 +272,7 @@ class RunPacker:
         """
         k = base.shape[0]
         T = np.empty((k, 2 + len(self.links), 7))  # x y z, quaternion x y z w of each frame
-        T[:, 0, :2] = base[:, :2]
-        T[:, 0, 2:5] = 0.0
-        half = base[:, 2] / 2
-        T[:, 0, 5], T[:, 0, 6] = np.sin(half), np.cos(half)  # about z by theta
+        T[:, 0] = out["1.pose"]  # the base's pose, as in odom, signed as Shepperd's
         T[:, 0, 3:] = shepperd_signed(T[:, 0, 3:])
         T[:, 1] = self._root
         T[:, 2:] = self._link_poses.vectors(q)

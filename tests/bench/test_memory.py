@@ -1,0 +1,24 @@
+"""bench.memory: writing's share of a run, and a coordtool process's wall, peak and CPU."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from coordtool.bench.memory import cli_process, writing_share
+from coordtool.results.schema import LOG_FILE
+
+
+def test_writing_share_of_a_short_run(tmp_path: Path, robot) -> None:
+    share = writing_share(robot, 3.0, tmp_path / "out")
+    writing = share.with_files_s - share.metrics_only_s
+    assert share.share == pytest.approx(writing / share.with_files_s)
+    assert share.steps >= 2 * 300  # both controllers, 100 Hz, 3 s and their tails
+    assert share.writing_us_per_step == pytest.approx(writing / share.steps * 1e6)
+    assert share.log_bytes == (tmp_path / "out" / LOG_FILE).stat().st_size > 0
+
+
+def test_a_process_has_its_cpu_time(tmp_path: Path) -> None:
+    run = cli_process("simulate", "--duration", "1", "--out", str(tmp_path / "sim"))
+    assert run.cpu_s > 0 and run.wall_s > 0 and run.peak_rss_mib > 50
