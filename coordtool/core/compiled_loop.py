@@ -24,9 +24,11 @@ from coordtool.core.state import Measurement
 from coordtool.core.trace import TraceRecorder
 from coordtool.kernels.loop import PERCEPTIVE_LAW, TRADITIONAL_LAW, LoopKernel
 
-__all__ = ["LoopKernel", "loop_kernel", "run_kernel"]
+__all__ = ["COMPILED_CONTROLLERS", "LoopKernel", "loop_kernel", "run_kernel"]
 
 _LAWS = {TraditionalController: TRADITIONAL_LAW, PerceptiveController: PERCEPTIVE_LAW}
+COMPILED_CONTROLLERS = frozenset((TraditionalController.name, PerceptiveController.name))
+"""The built-in controllers' names whose steps run compiled (on an arm with a compiled model)."""
 
 
 def loop_kernel(

@@ -6,6 +6,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from coordtool.core.compiled_loop import COMPILED_CONTROLLERS
 from coordtool.errors import CoordtoolError
 from coordtool.sweep.resolve import base_settings
 from coordtool.sweep.rows import SweepRow
@@ -35,7 +36,7 @@ RUN_COST_S = 1e-3
 """A rough fixed cost of a run besides its steps (inputs, plan, metrics) [s]: a 5-step run
 of both controllers takes 0.9 ms of CPU, a 100-step one 2.1 ms."""
 
-_COMPILED = frozenset(("traditional", "perceptive"))  # stepped in kernels/loop.pyx
+_COMPILED = COMPILED_CONTROLLERS  # stepped in kernels/loop.pyx
 
 TASK_TARGET_S = 0.25
 """About how long a task of several short runs should take [s]: Dask's few milliseconds

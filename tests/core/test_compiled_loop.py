@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from coordtool.core.commands import BlockEvent, BlockTarget
-from coordtool.core.compiled_loop import LoopKernel
+from coordtool.core.compiled_loop import COMPILED_CONTROLLERS, LoopKernel
 from coordtool.core.control import NamedController, TraditionalController
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import ClosedLoop, run_controller, stream_controller
@@ -136,6 +136,7 @@ class _OwnTraditional(TraditionalController):
 
 def test_only_the_built_ins_on_a_compiled_arm_run_compiled(robot):
     sc, inputs = _inputs(robot, "straight-line")
+    assert set(COMPILED) == COMPILED_CONTROLLERS
     for name in COMPILED:
         assert isinstance(_loop(robot, name, sc, inputs).kernel(), LoopKernel)
     assert _loop(robot, "compensated", sc, inputs).kernel() is None
