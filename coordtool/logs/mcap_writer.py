@@ -17,7 +17,7 @@ from numpy.lib.stride_tricks import as_strided
 from coordtool.atomic import atomic_open
 from coordtool.logs.joy import JoyMessage, JoyPacker
 from coordtool.logs.mcap_records import BulkMcapWriter, message_records
-from coordtool.logs.rosmsg import WRITTEN_TYPES, message_definition
+from coordtool.logs.msgdefs import MESSAGE_DEFINITIONS
 from coordtool.logs.run_layouts import string_message, twist_layout
 from coordtool.logs.run_packer import NS, WORLD_FRAME, RunPacker, RunSteps, RunWindows
 from coordtool.logs.run_topics import (
@@ -185,8 +185,8 @@ def _write(
     used = {msgtype for _, msgtype in topics}
     with BulkMcapWriter(f, profile="ros2", library=_LIBRARY) as writer:
         schemas = {
-            t: writer.add_schema(t, "ros2msg", message_definition(t).encode())
-            for t in WRITTEN_TYPES
+            t: writer.add_schema(t, "ros2msg", text.encode())
+            for t, text in MESSAGE_DEFINITIONS.items()
             if t in used
         }
         channels = {

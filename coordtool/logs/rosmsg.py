@@ -8,9 +8,10 @@ from functools import cache
 import numpy as np
 from rosbags.typesys import Stores, get_typestore
 
+from coordtool.logs.msgdefs import MESSAGE_DEFINITIONS
+
 # Bags that embed no message definitions (rosbag2 before Iron) are decoded with these, and
-# the messages coordtool writes are defined by them (here, so that writing a run needs no
-# log reader: logs.source imports rosbags' readers).
+# the messages coordtool writes are defined by them (logs.msgdefs holds those as text).
 DEFAULT_TYPESTORE = Stores.ROS2_HUMBLE
 
 __all__ = [
@@ -22,16 +23,9 @@ __all__ = [
     "quaternion_from_rpy",
 ]
 
-# Every type coordtool writes; their definitions are embedded so any viewer decodes them.
-WRITTEN_TYPES = (
-    "geometry_msgs/msg/Twist",
-    "geometry_msgs/msg/PoseStamped",
-    "nav_msgs/msg/Odometry",
-    "sensor_msgs/msg/JointState",
-    "sensor_msgs/msg/Joy",
-    "std_msgs/msg/String",
-    "tf2_msgs/msg/TFMessage",
-)
+# Every type coordtool writes; their definitions are embedded so any viewer decodes them
+# (logs.msgdefs holds their text, so that writing needs no type store).
+WRITTEN_TYPES = tuple(MESSAGE_DEFINITIONS)
 
 _NS = 1_000_000_000
 

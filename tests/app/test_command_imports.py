@@ -9,7 +9,7 @@ NOT_FOR_SIMULATE = (
     "dask",
     "distributed",
     "pandas",
-    "rosbags.highlevel",
+    "rosbags",
     "coordtool.logs.reader",
     "coordtool.logs.source",
     "coordtool.replay",
@@ -19,7 +19,8 @@ NOT_FOR_SIMULATE = (
     "spatialmath",
 )
 """Modules a simulation does not use: the sweep's Dask client, the readers of robot logs
-(the run's log.mcap is written by logs.mcap_writer alone), replay, the report, the Robotics
+and rosbags (the run's log.mcap is written by logs.mcap_writer alone, with the message
+definitions of logs.msgdefs), replay, the report, the Robotics
 Toolbox (the bench's comparison, bench/rtb.py)."""
 
 

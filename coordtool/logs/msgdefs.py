@@ -1,0 +1,162 @@
+"""The ros2msg definitions of the types coordtool writes, as rosbags' ROS 2 store gives them.
+
+Held as text so that writing a run's log imports no type store (rosbags.typesys and its
+store of every ROS 2 type cost a simulation ~50 ms of CPU); tests/logs/test_msgdefs.py
+checks each against rosbags' generate_msgdef.
+"""
+
+from __future__ import annotations
+
+from types import MappingProxyType
+
+__all__ = ["MESSAGE_DEFINITIONS"]
+
+_SEPARATOR = "=" * 80
+
+MESSAGE_DEFINITIONS = MappingProxyType(
+    {
+        "geometry_msgs/msg/Twist": (
+            "geometry_msgs/Vector3 linear\n"
+            "geometry_msgs/Vector3 angular\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/Vector3\n"
+            "float64 x\n"
+            "float64 y\n"
+            "float64 z\n"
+        ),
+        "geometry_msgs/msg/PoseStamped": (
+            "std_msgs/Header header\n"
+            "geometry_msgs/Pose pose\n"
+            f"{_SEPARATOR}\n"
+            "MSG: std_msgs/Header\n"
+            "builtin_interfaces/Time stamp\n"
+            "string frame_id\n"
+            f"{_SEPARATOR}\n"
+            "MSG: builtin_interfaces/Time\n"
+            "int32 sec\n"
+            "uint32 nanosec\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/Pose\n"
+            "geometry_msgs/Point position\n"
+            "geometry_msgs/Quaternion orientation\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/Point\n"
+            "float64 x\n"
+            "float64 y\n"
+            "float64 z\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/Quaternion\n"
+            "float64 x\n"
+            "float64 y\n"
+            "float64 z\n"
+            "float64 w\n"
+        ),
+        "nav_msgs/msg/Odometry": (
+            "std_msgs/Header header\n"
+            "string child_frame_id\n"
+            "geometry_msgs/PoseWithCovariance pose\n"
+            "geometry_msgs/TwistWithCovariance twist\n"
+            f"{_SEPARATOR}\n"
+            "MSG: std_msgs/Header\n"
+            "builtin_interfaces/Time stamp\n"
+            "string frame_id\n"
+            f"{_SEPARATOR}\n"
+            "MSG: builtin_interfaces/Time\n"
+            "int32 sec\n"
+            "uint32 nanosec\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/PoseWithCovariance\n"
+            "geometry_msgs/Pose pose\n"
+            "float64[36] covariance\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/Pose\n"
+            "geometry_msgs/Point position\n"
+            "geometry_msgs/Quaternion orientation\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/Point\n"
+            "float64 x\n"
+            "float64 y\n"
+            "float64 z\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/Quaternion\n"
+            "float64 x\n"
+            "float64 y\n"
+            "float64 z\n"
+            "float64 w\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/TwistWithCovariance\n"
+            "geometry_msgs/Twist twist\n"
+            "float64[36] covariance\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/Twist\n"
+            "geometry_msgs/Vector3 linear\n"
+            "geometry_msgs/Vector3 angular\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/Vector3\n"
+            "float64 x\n"
+            "float64 y\n"
+            "float64 z\n"
+        ),
+        "sensor_msgs/msg/JointState": (
+            "std_msgs/Header header\n"
+            "string[] name\n"
+            "float64[] position\n"
+            "float64[] velocity\n"
+            "float64[] effort\n"
+            f"{_SEPARATOR}\n"
+            "MSG: std_msgs/Header\n"
+            "builtin_interfaces/Time stamp\n"
+            "string frame_id\n"
+            f"{_SEPARATOR}\n"
+            "MSG: builtin_interfaces/Time\n"
+            "int32 sec\n"
+            "uint32 nanosec\n"
+        ),
+        "sensor_msgs/msg/Joy": (
+            "std_msgs/Header header\n"
+            "float32[] axes\n"
+            "int32[] buttons\n"
+            f"{_SEPARATOR}\n"
+            "MSG: std_msgs/Header\n"
+            "builtin_interfaces/Time stamp\n"
+            "string frame_id\n"
+            f"{_SEPARATOR}\n"
+            "MSG: builtin_interfaces/Time\n"
+            "int32 sec\n"
+            "uint32 nanosec\n"
+        ),
+        "std_msgs/msg/String": ("string data\n"),
+        "tf2_msgs/msg/TFMessage": (
+            "geometry_msgs/TransformStamped[] transforms\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/TransformStamped\n"
+            "std_msgs/Header header\n"
+            "string child_frame_id\n"
+            "geometry_msgs/Transform transform\n"
+            f"{_SEPARATOR}\n"
+            "MSG: std_msgs/Header\n"
+            "builtin_interfaces/Time stamp\n"
+            "string frame_id\n"
+            f"{_SEPARATOR}\n"
+            "MSG: builtin_interfaces/Time\n"
+            "int32 sec\n"
+            "uint32 nanosec\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/Transform\n"
+            "geometry_msgs/Vector3 translation\n"
+            "geometry_msgs/Quaternion rotation\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/Vector3\n"
+            "float64 x\n"
+            "float64 y\n"
+            "float64 z\n"
+            f"{_SEPARATOR}\n"
+            "MSG: geometry_msgs/Quaternion\n"
+            "float64 x\n"
+            "float64 y\n"
+            "float64 z\n"
+            "float64 w\n"
+        ),
+    }
+)
+"""Message type (e.g. "nav_msgs/msg/Odometry") -> its ros2msg text, dependencies included."""
