@@ -47,17 +47,17 @@ def temp_sibling(path: Path, *, directory: bool = False) -> Path:
     It is on the same file system as ``path``, so os.replace onto ``path`` is atomic; the
     leading dot keeps it out of globs such as ``part-*.parquet``. Its mode is what a plain
     open (or mkdir) would give under the current umask, not mkstemp's private 0600.
-    Missing folders above ``path`` are made. A folder's name also carries this process's
-    id, ``.<name>.<pid>.<random>.tmp``, so that remove_stale knows a dead writer's.
+    Missing folders above ``path`` are made. The name also carries this process's id,
+    ``.<name>.<pid>.<random>.tmp``, so that remove_stale knows a dead writer's.
 
     Raises:
         OSError: the folder of ``path`` cannot be written.
     """
     path = Path(path)
-    prefix, where = f".{path.name}.", path.parent
+    prefix, where = f".{path.name}.{os.getpid()}.", path.parent
     where.mkdir(parents=True, exist_ok=True)
     if directory:
-        tmp = Path(tempfile.mkdtemp(prefix=f"{prefix}{os.getpid()}.", suffix=".tmp", dir=where))
+        tmp = Path(tempfile.mkdtemp(prefix=prefix, suffix=".tmp", dir=where))
         tmp.chmod(0o777 & ~_umask())
         return tmp
     fd, name = tempfile.mkstemp(prefix=prefix, suffix=".tmp", dir=where)
@@ -85,6 +85,7 @@ def atomic_path(path: Path) -> Iterator[Path]:
         OSError: the file cannot be written or renamed.
     """
     path = Path(path)
+    remove_stale(path)  # a killed writer's file of this path
     tmp = temp_sibling(path)
     try:
         yield tmp
@@ -199,23 +200,33 @@ def _alive(pid: int) -> bool:
 
 
 def remove_stale(path: Path) -> list[Path]:
-    """Remove the temporary folders of ``path`` whose writer is dead (killed mid-write).
+    """Remove the temporary files and folders of ``path`` whose writer is dead.
 
     They are the hidden siblings ``.<name>.<pid>.<random>.tmp`` of temp_sibling, of a pid
-    that no longer runs. Called by folder_lock, so only under the lock.
+    that no longer runs (a writer killed mid-write). A live writer's are never touched, and
+    nothing writes into a dead one's, so no lock is needed; folder_lock and atomic_path
+    call it.
 
     Returns:
-        The folders removed.
+        The files and folders removed.
     """
     path = _key(path)
-    pattern = re.compile(rf"\.{re.escape(path.name)}\.(\d+)\..+\.tmp")
+    prefix = f".{path.name}."
+    pattern = re.compile(rf"{re.escape(prefix)}(\d+)\.[A-Za-z0-9_]+\.tmp")  # no dot: not x.5's
     removed = []
-    with contextlib.suppress(OSError):
-        for entry in path.parent.iterdir():
+    with contextlib.suppress(OSError), os.scandir(path.parent) as entries:
+        for entry in entries:
+            if not entry.name.startswith(prefix):  # cheap for a folder of many files
+                continue
             m = pattern.fullmatch(entry.name)
-            if m and entry.is_dir() and not entry.is_symlink() and not _alive(int(m.group(1))):
-                shutil.rmtree(entry, ignore_errors=True)
-                removed.append(entry)
+            if m is None or entry.is_symlink() or _alive(int(m.group(1))):
+                continue
+            if entry.is_dir():
+                shutil.rmtree(entry.path, ignore_errors=True)
+            else:
+                with contextlib.suppress(OSError):
+                    os.unlink(entry.path)
+            removed.append(Path(entry.path))
     return removed
 
 

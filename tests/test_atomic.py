@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import stat
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -98,3 +99,20 @@ def test_a_failed_atomic_dir_leaves_nothing(tmp_path):
         (tmp / "a.json").write_text("half")
         raise BoomError
     assert not list(tmp_path.iterdir())
+
+
+def test_a_killed_writers_file_is_removed_by_the_next_write(tmp_path):
+    """report --html or robot init killed mid-write leave .<name>.<pid>.<random>.tmp."""
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    target = tmp_path / "report.html"
+    stale = tmp_path / f".report.html.{dead.pid}.k1ll3d_x.tmp"
+    live = tmp_path / f".report.html.{os.getppid()}.w0rk1ng_.tmp"  # a running writer's
+    other = tmp_path / f".report.html.5.{dead.pid}.x.tmp"  # the file 'report.html.5''s
+    for path in (stale, live, other):
+        path.write_text("half")
+    write_atomic(target, b"whole")
+    assert target.read_bytes() == b"whole"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [target.name, live.name, other.name]
+    )
