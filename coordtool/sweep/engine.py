@@ -150,6 +150,9 @@ def _keep_our_preload() -> None:
 def local_cluster(n_workers: int) -> Iterator[LocalCluster]:
     """A LocalCluster for sweeps: worker processes with one thread each, quiet, no dashboard.
 
+    Quiet: Dask's log lines below CRITICAL are not shown (a busy worker closed at Ctrl-C
+    logs a failed heartbeat); what fails reaches the user as failed rows or one error line.
+
     The workers fork from a server that has coordtool's runner imported: a fork of this
     process where that is safe (``start_worker_server``; call it before any thread starts),
     else a new interpreter that imports it once. A worker restarted after a crash forks from
@@ -163,7 +166,7 @@ def local_cluster(n_workers: int) -> Iterator[LocalCluster]:
             cluster = LocalCluster(
                 n_workers=n_workers, threads_per_worker=1, processes=True,
                 dashboard_address=None, scheduler_kwargs={"dashboard_address": ":0"},
-                silence_logs=logging.ERROR,
+                silence_logs=logging.CRITICAL,  # a worker closed mid-heartbeat logs an error
             )  # fmt: skip
         with cluster:
             yield cluster

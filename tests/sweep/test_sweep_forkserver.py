@@ -72,12 +72,14 @@ def test_workers_fork_from_a_copy_of_the_client_when_it_runs_one_thread(threads:
     assert _gone(got["server"]), "the workers' server outlived the client"
 
 
+# 200 runs of about 0.1 s of CPU each: the first rows are stored after 2 s (flush_s), long
+# before the last run, however fast the machine
 PLAN = """
-scenario = "straight-line"
+scenario = "spaceball"
 [fixed]
-duration_s = 20.0
+duration_s = 60.0
 [grid]
-seed = { start = 0, stop = 59, num = 60 }
+seed = { start = 0, stop = 199, num = 200 }
 """
 
 
@@ -109,7 +111,7 @@ def test_ctrl_c_stops_the_sweep_keeps_its_rows_and_leaves_no_process(tmp_path: P
         f"error: interrupted; finished runs are in {out}/sweep.parquet, --resume continues"
     ]
     assert stdout == ""
-    assert 0 < read_sweep_table(out).num_rows < 120  # 60 runs, 2 controllers
+    assert 0 < read_sweep_table(out).num_rows < 400  # 200 runs, 2 controllers
     assert all(_gone(pid) for pid in group if pid != proc.pid)
 
 
