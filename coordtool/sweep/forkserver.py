@@ -3,9 +3,11 @@
 multiprocessing's ``forkserver`` starts a new interpreter that imports its preload list
 (Dask and coordtool's runner: about 0.4 s of CPU, before the first worker can fork). The
 client has imported all of it already, so here the server is a fork of the client, made
-while the client runs one thread: no lock can be held by a thread that does not exist in
-the copy. The server then forks the workers from its own single thread, as the stdlib's
-does. Where that cannot be done safely (another Python thread runs, e.g. a progress bar or
+while the client runs one Python thread: no Python lock can be held by a thread that does
+not exist in the copy (the native threads of OpenBLAS and jemalloc, started by numpy and
+pyarrow at import, take and release their locks around a fork through their own fork
+handlers, as under multiprocessing's "fork" method). The server then forks the workers
+from its own single thread, as the stdlib's does. Where that cannot be done safely (another Python thread runs, e.g. a progress bar or
 a Dask client; a Python whose forkserver differs from the one this was written against),
 the stdlib's server is started instead: same workers, imports paid once more.
 """
