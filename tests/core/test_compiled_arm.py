@@ -14,19 +14,9 @@ from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import run_controller
 from coordtool.scenarios import build_inputs, load_scenario
 from coordtool.settings.robot import load_robot
-from tests.support.vendor import KINOVA, ROBOT_DATA, write_robot
+from tests.support.vendor import KINOVA_TOML, ROBOT_DATA, write_robot
 
 TOL = 1e-12
-KINOVA_TOML = f"""
-urdf = "{KINOVA}"
-ee_frame = "j2s6s200_end_effector"
-home = [3.0, 3.0, 1.5, 7.0, 2.0, -4.0]
-[base]
-wheel_radius_m = 0.1
-track_width_m = 0.5
-[mount]
-xyz_m = [0.2, 0.0, 0.4]
-"""
 
 
 def _configuration(model: pin.Model, q: np.ndarray) -> np.ndarray:

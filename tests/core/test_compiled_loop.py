@@ -20,7 +20,7 @@ from coordtool.core.loop import ClosedLoop, run_controller, stream_controller
 from coordtool.core.trace import ROW_FIELDS, ControllerTrace
 from coordtool.scenarios import build_inputs, load_scenario
 from coordtool.settings.robot import load_robot
-from tests.support.vendor import KINOVA, write_robot
+from tests.support.vendor import KINOVA_TOML, write_robot
 
 NOISY = {"base_noise_m": 0.002, "base_noise_rad": 0.003, "joint_noise_rad": 0.001}
 BLOCKS = (BlockEvent(BlockTarget.BASE, 3.0, 4.5), BlockEvent(BlockTarget.ARM, 6.0, 7.25))
@@ -202,22 +202,10 @@ def test_loop_kernel_refuses_wrong_arrays(robot):
     assert kernel.run(**good) == 4
 
 
-VENDOR_TOML = f"""
-urdf = "{KINOVA}"
-ee_frame = "j2s6s200_end_effector"
-home = [3.0, 3.0, 1.5, 7.0, 2.0, -4.0]
-[base]
-wheel_radius_m = 0.1
-track_width_m = 0.5
-[mount]
-xyz_m = [0.2, 0.0, 0.4]
-"""
-
-
 @pytest.mark.parametrize("controller", COMPILED)
 def test_an_arm_with_continuous_joints_runs_compiled_with_the_same_rows(controller, tmp_path):
     """Kinova j2s6s200: six joints, three continuous (no limit: the guard's infinite zones)."""
-    robot = load_robot(write_robot(tmp_path, VENDOR_TOML))
+    robot = load_robot(write_robot(tmp_path, KINOVA_TOML))
     assert robot.joints.kinds.count("continuous") == 3 and robot.compiled is not None
     sc, inputs = _inputs(robot, "spaceball", seed=6, duration_s=4.0)
     plant = replace(sc.plant, **NOISY)

@@ -14,7 +14,7 @@ from coordtool.core.plant import Plant
 from coordtool.core.settings import PlantSettings
 from coordtool.errors import BadConfigError
 from coordtool.settings.robot import load_robot, robot_from_data
-from tests.support.vendor import KINOVA, PANDA, TIAGO, UR5, write_robot
+from tests.support.vendor import KINOVA, KINOVA_TOML, PANDA, TIAGO, UR5, write_robot
 
 TIAGO_TOML = f"""
 urdf = "{TIAGO}"
@@ -106,17 +106,7 @@ home = [0.1, 1.27, -0.27, -1.73, 1.33, 1.31, -0.77, 0.52]
 
 
 def test_continuous_joints_are_unbounded_angles(tmp_path):
-    text = f"""
-urdf = "{KINOVA}"
-ee_frame = "j2s6s200_end_effector"
-home = [3.0, 3.0, 1.5, 7.0, 2.0, -4.0]
-[base]
-wheel_radius_m = 0.1
-track_width_m = 0.5
-[mount]
-xyz_m = [0.2, 0.0, 0.4]
-"""
-    robot = load_robot(write_robot(tmp_path, text))
+    robot = load_robot(write_robot(tmp_path, KINOVA_TOML))
     assert robot.model.nq == 9 and robot.model.nv == robot.n_joints == 6
     kinds = ("continuous", "revolute", "revolute", "continuous", "revolute", "continuous")
     assert robot.joints.kinds == kinds

@@ -17,6 +17,18 @@ UR5 = ROBOT_DATA / "ur_description" / "urdf" / "ur5_robot.urdf"
 PANDA = ROBOT_DATA / "panda_description" / "urdf" / "panda.urdf"
 KINOVA = ROBOT_DATA / "kinova_description" / "robots" / "kinova.urdf"
 
+# The Kinova j2s6s200 (three continuous joints) on a small differential base
+KINOVA_TOML = f"""
+urdf = "{KINOVA}"
+ee_frame = "j2s6s200_end_effector"
+home = [3.0, 3.0, 1.5, 7.0, 2.0, -4.0]
+[base]
+wheel_radius_m = 0.1
+track_width_m = 0.5
+[mount]
+xyz_m = [0.2, 0.0, 0.4]
+"""
+
 
 def write_robot(tmp_path: Path, text: str, name: str = "robot.toml") -> Path:
     """A robot TOML in tmp_path."""
