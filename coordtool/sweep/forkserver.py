@@ -7,9 +7,10 @@ while the client runs one Python thread: no Python lock can be held by a thread 
 not exist in the copy (the native threads of OpenBLAS and jemalloc, started by numpy and
 pyarrow at import, take and release their locks around a fork through their own fork
 handlers, as under multiprocessing's "fork" method). The server then forks the workers
-from its own single thread, as the stdlib's does. Where that cannot be done safely (another Python thread runs, e.g. a progress bar or
-a Dask client; a Python whose forkserver differs from the one this was written against),
-the stdlib's server is started instead: same workers, imports paid once more.
+from its own single thread, as the stdlib's does. Where that cannot be done safely
+(another Python thread runs, e.g. a progress bar or a Dask client; a Python whose
+forkserver differs from the one this was written against), the stdlib's server is
+started instead: same workers, imports paid once more.
 """
 
 from __future__ import annotations
