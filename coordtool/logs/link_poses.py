@@ -11,7 +11,7 @@ import pinocchio as pin
 from coordtool.logs.quaternions import (
     quaternion_products,
     quaternions_from_matrices,
-    shepperd_signed,
+    shepperd_signs,
 )
 
 __all__ = ["LinkPoses"]
@@ -137,12 +137,17 @@ class LinkPoses:
             k, n = T.shape[:2]
             quat = quaternions_from_matrices(T.reshape(-1, 4, 4)[:, :3, :3]).reshape(k, n, 4)
             return np.concatenate([T[:, :, :3, 3], quat], axis=2)
-        half = np.where(lin.joint >= 0, q[:, np.maximum(lin.joint, 0)] / 2, 0.0)[..., None]
-        ch, sh = np.cos(half), np.sin(half)
+        half = q[:, np.maximum(lin.joint, 0)] * np.where(lin.joint >= 0, 0.5, 0.0)  # (K, L)
+        ch, sh = np.cos(half)[..., None], np.sin(half)[..., None]
         out = np.empty((q.shape[0], lin.joint.size, 7))
+        pos, quat = out[..., :3], out[..., 3:]
         # cos(theta) = 1 - 2 sin^2(theta / 2), sin(theta) = 2 sin(theta / 2) cos(theta / 2)
-        out[..., :3] = lin.p0 + (1.0 - 2.0 * sh * sh) * lin.u + (2.0 * sh * ch) * lin.v
-        out[..., 3:] = shepperd_signed(ch * lin.Q0 + sh * lin.Q1)
+        np.multiply(1.0 - 2.0 * sh * sh, lin.u, out=pos)
+        pos += lin.p0
+        pos += (2.0 * sh * ch) * lin.v
+        np.multiply(ch, lin.Q0, out=quat)
+        quat += sh * lin.Q1
+        quat *= shepperd_signs(quat)
         return out
 
     def __call__(self, q: np.ndarray) -> np.ndarray:

@@ -9,6 +9,7 @@ __all__ = [
     "quaternions_from_matrices",
     "quaternions_from_rpy",
     "shepperd_signed",
+    "shepperd_signs",
 ]
 
 
@@ -85,8 +86,13 @@ def shepperd_signed(q: np.ndarray) -> np.ndarray:
     diagonal element is the largest v_i^2; that component is made positive. (At a tie,
     e.g. a trace of exactly 0, rounding may pick the other of two equally valid signs.)
     """
+    return q * shepperd_signs(q)
+
+
+def shepperd_signs(q: np.ndarray) -> np.ndarray:
+    """(..., 1) the factors 1 or -1 of shepperd_signed(q) = q * shepperd_signs(q)."""
     x, y, z, w = np.moveaxis(q, -1, 0)
     xx, yy, zz = x * x, y * y, z * z
     largest = np.where((xx >= yy) & (xx >= zz), x, np.where(yy >= zz, y, z))  # argmax's first
     key = np.where(3.0 * (w * w) > xx + yy + zz, w, largest)
-    return np.where((key < 0)[..., None], -q, q)
+    return np.where(key < 0, -1.0, 1.0)[..., None]
