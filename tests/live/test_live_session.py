@@ -228,16 +228,17 @@ def test_a_plugin_controller_is_recorded_beside_a_built_in(sock_dir, robot) -> N
     """--controller takes what simulate's --controllers takes: here module:Class."""
     d = FakeSpacenavd(sock_dir / "p.sock", [Scripted(0.005, A)], die=False)
     out = sock_dir / "plugin.mcap"
-    options = RecordOptions(socket=d.path, controller=f"{StiffTracker.__module__}:StiffTracker")
+    plugin = f"{StiffTracker.__module__}:StiffTracker"
+    options = RecordOptions(socket=d.path, duration_s=0.3, controller=plugin)
     try:
         rec = record_to_mcap(options, out, clock=LockstepClock(d))
         with SpacenavClient(d.path) as client:  # and beside a built-in, from the settings
-            settings = RecordSettings(controllers=("traditional", options.controller))
+            settings = RecordSettings(controllers=("traditional", plugin))
             both = RecordSession(client, robot, settings, duration_s=0.3, clock=LockstepClock(d))
             pair = both.run()
     finally:
         d.close()
-    assert [t.controller for t in rec.traces] == ["stiff_tracker"]
+    assert rec.steps == 30 and [t.controller for t in rec.traces] == ["stiff_tracker"]
     assert metadata(out)["coordtool.record"]["controllers"] == "stiff_tracker"
     msgs = read_all(out)
     for topic in ROBOT_TOPICS:
