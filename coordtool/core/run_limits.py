@@ -15,8 +15,9 @@ __all__ = [
     "check_run_size",
 ]
 
-# A run holds each controller's trace (a row of about 60 float64 per step) and the
-# operator's commands in memory: 2 million steps are about 2 GB across two controllers.
+# simulate and replay stream their rows to the outputs, which grow with every step
+# (log.mcap: about 130 kB per second of session at 100 Hz, two controllers); record holds
+# every step in memory until it writes. An hour is the longest session tested.
 MAX_DURATION_S = 3600.0  # one hour of operator session
 MAX_RATE_HZ = 10_000.0  # well above any control loop of a mobile manipulator
 MAX_STEPS = 2_000_000  # steps of a controller: e.g. 3600 s at 500 Hz, 200 s at 10 kHz
@@ -41,16 +42,16 @@ def check_run_size(duration_s: float, rate_hz: float, where: str) -> None:
     if not (math.isfinite(duration_s) and 0 < duration_s <= MAX_DURATION_S):
         raise BadConfigError(
             f"{where}: duration {duration_s:g} s: expected a positive number of seconds, at "
-            f"most {MAX_DURATION_S:g} (every step is kept in memory)"
+            f"most {MAX_DURATION_S:g} (the outputs grow with every step)"
         )
     if not (math.isfinite(rate_hz) and 0 < rate_hz <= MAX_RATE_HZ):
         raise BadConfigError(
             f"{where}: rate {rate_hz:g} Hz: expected a positive number of Hz, at most "
-            f"{MAX_RATE_HZ:g} (every step is kept in memory)"
+            f"{MAX_RATE_HZ:g} (the outputs grow with every step)"
         )
     steps = duration_s * rate_hz
     if steps > MAX_STEPS:
         raise BadConfigError(
             f"{where}: {duration_s:g} s at {rate_hz:g} Hz is {steps:.3g} steps; expected at "
-            f"most {MAX_STEPS:g} (every step is kept in memory): shorten it or lower the rate"
+            f"most {MAX_STEPS:g} (the outputs grow with every step): shorten it or lower the rate"
         )

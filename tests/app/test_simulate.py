@@ -165,6 +165,6 @@ def test_scenario_and_run_size_are_named_by_flag_or_by_name(tmp_path):
     )
     assert line == (
         "error: --duration/--rate: 3600 s at 1000 Hz is 3.6e+06 steps; expected at most 2e+06 "
-        "(every step is kept in memory): shorten it or lower the rate"
+        "(the outputs grow with every step): shorten it or lower the rate"
     )
     assert not out.exists()

@@ -81,7 +81,7 @@ def test_run_size_is_bounded_before_any_work(
 ) -> None:
     result = run_cli("simulate", *args, "--out", tmp_path / "o", in_process=True)
     assert_one_line_error(result, fragment)
-    assert "memory" in result.stderr or "positive" in result.stderr
+    assert "outputs grow" in result.stderr or "positive" in result.stderr
     assert list(tmp_path.iterdir()) == []
 
 
