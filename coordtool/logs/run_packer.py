@@ -196,7 +196,7 @@ class RunPacker:
         w = self.run.window(lo, hi)  # steps lo..hi; steps a..b are win
         win = slice(a - lo, b - lo)
         t_win = t[win]
-        out = self.layout.empty(b - a, t_win)  # fields "{message}.{slot}"
+        out = self.layout.empty(b - a, t_win)  # fields "{message}.{slot}", zero but the times
         sec, nsec = t_win // NS, t_win % NS
         for i in range(4):
             out[f"{i}.stamp_sec"], out[f"{i}.stamp_nsec"] = sec, nsec
@@ -206,10 +206,10 @@ class RunPacker:
         base = w.base[win]
         odom, twist = out["1.pose"], out["1.twist"]
         half = base[:, 2] / 2
-        odom[:, :2], odom[:, 2:5] = base[:, :2], 0.0
+        odom[:, :2] = base[:, :2]  # z and the quaternion's x, y stay 0
         odom[:, 5], odom[:, 6] = np.sin(half), np.cos(half)  # about z by theta
-        twist[:] = 0.0
-        twist[:, [0, 5]] = self._body_twist(a, b, w.base, t)
+        body = self._body_twist(a, b, w.base, t)
+        twist[:, 0], twist[:, 5] = body[:, 0], body[:, 1]  # forward speed, yaw rate; others 0
         present: list[np.ndarray | None] = [None, None]
         for i, rows in ((2, w.pose[win]), (3, w.pose_ref[win])):
             clean = np.nan_to_num(rows)

@@ -53,7 +53,7 @@ class StepLayout:
     sizes: np.ndarray
 
     def empty(self, k: int, t_ns: np.ndarray) -> np.ndarray:
-        """(k,) steps: the template, with every record's times t_ns (k,) [ns]."""
+        """(k,) steps: the template (every other field 0), with every record's times t_ns [ns]."""
         out = np.empty(k, dtype=self.dtype)
         out.view(np.uint8).reshape(k, self.dtype.itemsize)[:] = self.template
         for i in range(self.channel_ids.size):
