@@ -18,6 +18,16 @@ class DesiredPath:
         window_ahead: int = ...,
     ) -> None: ...
     def advance(self, twist: np.ndarray, dt: float) -> bool: ...
+    def advance_rows(
+        self,
+        twists: np.ndarray,
+        dt: float,
+        p: np.ndarray,
+        R: np.ndarray,
+        first_step: int,
+        release_every: int,
+        keep: int,
+    ) -> None: ...
     def release_before(self, k: int) -> None: ...
     def __len__(self) -> int: ...
     @property

@@ -84,6 +84,37 @@ cdef class DesiredPath:
         self._append_node()
         return True
 
+    def advance_rows(self, const double[:, ::1] twists, double dt, double[:, ::1] p,
+                     double[:, :, ::1] R, Py_ssize_t first_step, Py_ssize_t release_every,
+                     Py_ssize_t keep):
+        """Steps first_step.. of the time reference, one per twist: each step's newest
+        pose into p[i] (3,) and R[i] (3, 3), then advance(twists[i] (6,), dt).
+
+        After step k with k % release_every == release_every - 1, the nodes before the
+        last `keep` are released (release_before(len(self) - keep)): what a Python loop of
+        the p and R properties, advance and that rule gives, bit for bit.
+        """
+        cdef Py_ssize_t n = twists.shape[0], i, j, k
+        need_shape(twists.shape[0], twists.shape[1], n, 6, "DesiredPath.advance_rows", "twists")
+        need_shape(p.shape[0], p.shape[1], n, 3, "DesiredPath.advance_rows", "p")
+        need_shape(R.shape[0], R.shape[1], n, 3, "DesiredPath.advance_rows", "R")
+        need_size(R.shape[2], 3, "DesiredPath.advance_rows", "R's rows")
+        if release_every < 1 or keep < 1 or first_step < 0:
+            raise ValueError(
+                f"DesiredPath.advance_rows: first_step = {first_step}, release_every = "
+                f"{release_every}, keep = {keep}; expected >= 0, >= 1 and >= 1"
+            )
+        for i in range(n):
+            for j in range(3):
+                p[i, j] = self._p[j]
+                R[i, j, 0] = self._R[3 * j]
+                R[i, j, 1] = self._R[3 * j + 1]
+                R[i, j, 2] = self._R[3 * j + 2]
+            self.advance_ptr(&twists[i, 0], dt)
+            k = first_step + i
+            if k % release_every == release_every - 1:
+                self.release_before(self._nodes.n - keep)
+
     cpdef void release_before(self, Py_ssize_t k):
         """Nodes before k will not be asked for again (their memory may be reused)."""
         self._nodes.release_before(k)

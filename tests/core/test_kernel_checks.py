@@ -148,6 +148,30 @@ CASES: dict[str, tuple[Callable[..., object], str]] = {
     "desired path depart_time": (lambda r: _path().depart_time(-1, 0.0), "k = -1"),
     "desired path distance_to": (lambda r: _path().distance_to(0, 0.0, np.zeros(2)), "p has 2"),
     "desired path released node": (lambda r: _released_path().pose_at(5, 0.0), "2048 <= k"),
+    "desired path advance_rows p": (
+        lambda r: _path().advance_rows(
+            np.zeros((4, 6)), 0.01, np.empty((3, 3)), np.empty((4, 3, 3)), 0, 4096, 2
+        ),
+        r"p has shape \(3, 3\); expected \(4, 3\)",
+    ),
+    "desired path advance_rows twists": (
+        lambda r: _path().advance_rows(
+            np.zeros((4, 5)), 0.01, np.empty((4, 3)), np.empty((4, 3, 3)), 0, 4096, 2
+        ),
+        r"twists has shape \(4, 5\); expected \(4, 6\)",
+    ),
+    "desired path advance_rows R": (
+        lambda r: _path().advance_rows(
+            np.zeros((4, 6)), 0.01, np.empty((4, 3)), np.empty((4, 3, 2)), 0, 4096, 2
+        ),
+        "R's rows has 2 values",
+    ),
+    "desired path advance_rows rule": (
+        lambda r: _path().advance_rows(
+            np.zeros((4, 6)), 0.01, np.empty((4, 3)), np.empty((4, 3, 3)), 0, 0, 2
+        ),
+        "release_every = 0",
+    ),
     "polyline width": (lambda r: Polyline(0, 5, 5), "width 0"),
     "polyline append": (lambda r: _line().append(9.0, np.zeros(3)), "y has 3 values"),
     "polyline project y": (lambda r: _line().project(np.zeros(3), 0), "y has 3 values"),

@@ -15,6 +15,8 @@ from coordtool.core.state import Measurement
 from coordtool.core.trace import ControllerTrace
 
 __all__ = [
+    "RELEASE_EVERY",
+    "RELEASE_KEEP",
     "ReferenceRows",
     "TimeReference",
     "TimeReferenceStream",
@@ -23,6 +25,9 @@ __all__ = [
     "time_errors",
     "time_reference",
 ]
+
+RELEASE_EVERY = 4096  # steps of r^d(t) between releases of the path's nodes behind it
+RELEASE_KEEP = 2  # nodes kept at a release: the newest pose's (never looked behind)
 
 
 @dataclass(frozen=True, slots=True)
@@ -71,14 +76,11 @@ class TimeReferenceStream:
         """(b - a, 3) p and (b - a, 3, 3) R of steps a..b; a must be the previous call's b."""
         if a != self.k or b < a:
             raise ValueError(f"TimeReferenceStream: steps {a}..{b} asked for after {self.k}")
-        path, dt = self.path, self.dt_s
+        dt = self.dt_s
         twists = self.commands.sample(self.t0_s + np.arange(a, b) * dt)
         p, R = np.empty((b - a, 3)), np.empty((b - a, 3, 3))
-        for i, k in enumerate(range(a, b)):
-            p[i], R[i] = path.p, path.R
-            path.advance(twists[i], dt)
-            if k % 4096 == 4095:  # the nodes behind are never looked at again
-                path.release_before(len(path) - 2)
+        # compiled: per step the newest pose, then advance; the nodes behind are released
+        self.path.advance_rows(twists, dt, p, R, a, RELEASE_EVERY, RELEASE_KEEP)
         self.k = b
         return p, R
 
