@@ -13,7 +13,6 @@ from pathlib import Path
 import numpy as np
 
 from coordtool.errors import BadLogError
-from coordtool.logs.buffers import RowBuffer
 from coordtool.logs.joint_sink import JointSink, skipped_note
 from coordtool.logs.row_files import rows_buffer
 from coordtool.logs.sink_base import MAX_POSITION, MAX_SPEED, Msg, Sink, header_stamp, timed_rows
@@ -35,6 +34,7 @@ from coordtool.logs.validate import (
 __all__ = [
     "MAX_POSITION",
     "MAX_SPEED",
+    "TWIST_FIELDS",
     "BaseSink",
     "JointSink",
     "JoyScale",
@@ -78,7 +78,7 @@ class JoyScale:
     angular_rad_s: float = 0.3
 
 
-_TWIST_FIELDS = ("linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z")
+TWIST_FIELDS = ("linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z")
 
 
 def _twist_row(tw: Msg, row: np.ndarray) -> None:
@@ -97,10 +97,11 @@ class TwistSink:
         joy_scale: JoyScale,
         capacity: int,
         expect: int = 0,
+        spill: Path | None = None,
     ) -> None:
         self.source, self.topic = source, topic
         self.stamped = msgtype != TWIST
-        self.buffer = RowBuffer(6, capacity, expect)
+        self.buffer = rows_buffer(spill, "commands", 6, capacity, expect)
         self.frame_id = ""
         self._scale = np.repeat([joy_scale.linear_mps, joy_scale.angular_rad_s], 3)
         self._decode = _TWIST_DECODERS[msgtype]
@@ -139,7 +140,7 @@ class TwistSink:
     def arrays(self, time: TopicTime) -> tuple[np.ndarray, np.ndarray]:
         """Validated (N,) times [ns] and (N, 6) twists, timed by the topic's rule."""
         t_ns, rows = timed_rows(self.source, self.topic, self.buffer, time)
-        check_finite(self.source, self.topic, rows, _TWIST_FIELDS, bound=MAX_SPEED)
+        check_finite(self.source, self.topic, rows, TWIST_FIELDS, bound=MAX_SPEED)
         return t_ns, rows
 
 

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 
 from coordtool.errors import BadLogError
-from coordtool.logs.buffers import RowBuffer
 from coordtool.logs.rawjoints import decode_names, parse_cdr, parse_ros1
 from coordtool.logs.row_files import rows_buffer
 from coordtool.logs.sink_base import MAX_POSITION, MAX_SPEED, Msg, header_stamp, timed_rows
@@ -61,7 +60,8 @@ class JointSink:
         # Columns: q then qd, so one row write per message; qd is NaN when absent.
         self.arm = rows_buffer(spill, "arm", 2 * len(arm_names), capacity, expect)
         self.wheels = rows_buffer(spill, "wheels", 2 * len(wheel_names), capacity, expect)
-        self.received = RowBuffer(0, capacity, expect)  # stamp and log time of every message
+        # stamp and log time of every message
+        self.received = rows_buffer(spill, "received", 0, capacity, expect)
         self.first_names: tuple[str, ...] | None = None
         self.seen_names: dict[str, None] = {}  # every name met, in order (log names)
         self._renames = dict(renames or {})

@@ -107,6 +107,7 @@ def make_sinks(
                 joy_scale=options.joy_scale,
                 capacity=cap,
                 expect=expect,
+                spill=spill,
             )
         elif role in (Role.JOINTS, Role.WHEELS):
             if role is Role.WHEELS and topic == choices[Role.JOINTS].topic:

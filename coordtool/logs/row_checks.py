@@ -13,23 +13,24 @@ from pathlib import Path
 import numpy as np
 
 from coordtool.logs.buffers import RowBuffer
-from coordtool.logs.decoders import BaseSink, PoseSink
+from coordtool.logs.decoders import TWIST_FIELDS, BaseSink, PoseSink, TwistSink
 from coordtool.logs.joint_sink import JointSink
 from coordtool.logs.row_files import RowFile, RowWriter, SpillBuffer
 from coordtool.logs.sink_base import MAX_POSITION, MAX_SPEED
-from coordtool.logs.timing import TimeRule, TopicTime, sample_times
+from coordtool.logs.stream_times import kept_times, stamp_stats
+from coordtool.logs.timing import TimeRule, TopicTime
 from coordtool.logs.validate import (
+    backwards_error,
     beyond_error,
-    check_stamps,
-    check_times,
     first_bad_quaternion,
     first_beyond,
     first_nonfinite,
+    negative_stamp_error,
     nonfinite_error,
     quaternion_error,
 )
 
-__all__ = ["TimedFile", "base_file", "joint_file", "pose_file"]
+__all__ = ["TimedFile", "base_file", "joint_file", "pose_file", "twist_arrays"]
 
 TimedFile = tuple[np.ndarray, RowFile]
 """(K,) times [ns] of a series' kept samples, and its (K, width) rows in a file."""
@@ -90,34 +91,63 @@ _Rows = Callable[[np.ndarray, int, _FirstBad, dict[str, float]], np.ndarray]
 """(kept rows of a block, index of its first among the kept, checks, state) -> its rows."""
 
 
+class _ArrayWriter:
+    """RowWriter's interface into an (n, width) array in memory."""
+
+    def __init__(self, n: int, width: int) -> None:
+        self.rows, self.n = np.empty((n, width)), 0
+
+    def write(self, rows: np.ndarray) -> None:
+        self.rows[self.n : self.n + rows.shape[0]] = rows
+        self.n += rows.shape[0]
+
+    def finish(self) -> np.ndarray:
+        assert self.n == self.rows.shape[0]
+        return self.rows
+
+
 def _finish(
-    sink: JointSink | BaseSink | PoseSink,
+    sink: TwistSink | JointSink | BaseSink | PoseSink,
     buf: RowBuffer,
     time: TopicTime,
-    out: Path,
+    out: Path | None,
     width: int,
     fields: Sequence[str],
     rows_of: _Rows,
-) -> TimedFile:
-    """The kept samples' times (checked as sink_base.timed_rows does) and rows_of's rows."""
+) -> tuple[np.ndarray, RowFile | np.ndarray]:
+    """The kept samples' times (checked as sink_base.timed_rows does) and rows_of's rows,
+    in a file (out) or in memory (out None)."""
     assert isinstance(buf, SpillBuffer)
-    source, topic = sink.source, sink.topic
-    if time.rule is TimeRule.HEADER:
-        check_stamps(source, topic, buf.times(), time.log_choice)
-    keep, t_ns = sample_times(buf.times(), buf.log_times(), time)
-    check_times(source, topic, t_ns, time.log_choice)
+    source, topic, hint = sink.source, sink.topic, time.log_choice
+    stats = stamp_stats(buf)
+    if time.rule is TimeRule.HEADER and stats.first_negative >= 0:
+        raise negative_stamp_error(source, topic, stats.first_negative, stats.negative, hint)
     checks = _FirstBad(source, topic, fields)
-    writer = RowWriter(out, width)
+    kept = stats.n - (stats.dropped if time.rule is TimeRule.HEADER else 0)
+    writer = RowWriter(out, width) if out is not None else _ArrayWriter(kept, width)
+    t_all = np.empty(kept, dtype=np.int64)
     offset = 0
+    last: int | None = None  # the kept time before the block
+    backwards: tuple[int, int, int] | None = None
     state: dict[str, float] = {}
-    for a, raw in buf.blocks():
-        kept = keep[a : a + raw.shape[0]]
-        rows = raw if kept.all() else raw[kept]
+    for (a, times), (_, raw) in zip(buf.time_blocks(), buf.blocks(), strict=True):
+        keep, t_ns = kept_times(stats, time, a, times)
+        if backwards is None and t_ns.size:
+            t = t_ns if last is None else np.concatenate([[last], t_ns])
+            back = np.flatnonzero(np.diff(t) < 0)
+            if back.size:
+                i = int(back[0]) + 1
+                backwards = (offset + i - (last is not None), int(t[i]), int(t[i - 1]))
+            last = int(t_ns[-1])
+        t_all[offset : offset + t_ns.size] = t_ns
+        rows = raw if keep.all() else raw[keep]
         writer.write(rows_of(rows, offset, checks, state))
         offset += rows.shape[0]
     buf.discard()  # its rows are in out now
+    if backwards is not None:
+        raise backwards_error(source, topic, *backwards, hint)
     checks.raise_first()
-    return t_ns, writer.finish()
+    return t_all, writer.finish()
 
 
 def joint_file(sink: JointSink, group: str, time: TopicTime, out: Path) -> TimedFile | None:
@@ -136,6 +166,7 @@ def joint_file(sink: JointSink, group: str, time: TopicTime, out: Path) -> Timed
         return rows
 
     t_ns, rows = _finish(sink, buf, time, out, 2 * n, fields, rows_of)
+    assert isinstance(rows, RowFile)
     return None if not t_ns.size else (t_ns, rows)
 
 
@@ -181,7 +212,9 @@ def base_file(sink: BaseSink, time: TopicTime, out: Path) -> TimedFile:
         rows[:, 2] = _unwrap(rows[:, 2], state)
         return rows
 
-    return _finish(sink, sink.buffer, time, out, 5, _BASE_FIELDS, rows_of)
+    t_ns, rows = _finish(sink, sink.buffer, time, out, 5, _BASE_FIELDS, rows_of)
+    assert isinstance(rows, RowFile)
+    return t_ns, rows
 
 
 def pose_file(sink: PoseSink, time: TopicTime, out: Path) -> TimedFile:
@@ -193,4 +226,18 @@ def pose_file(sink: PoseSink, time: TopicTime, out: Path) -> TimedFile:
         checks.values(rows[:, :16], offset, MAX_POSITION)
         return rows[:, :16]
 
-    return _finish(sink, sink.buffer, time, out, 16, fields, rows_of)
+    t_ns, rows = _finish(sink, sink.buffer, time, out, 16, fields, rows_of)
+    assert isinstance(rows, RowFile)
+    return t_ns, rows
+
+
+def twist_arrays(sink: TwistSink, time: TopicTime) -> tuple[np.ndarray, np.ndarray]:
+    """TwistSink.arrays(time) of a spilled sink: (N,) times [ns], (N, 6) twists in memory."""
+
+    def rows_of(rows: np.ndarray, offset: int, checks: _FirstBad, _: dict) -> np.ndarray:
+        checks.values(rows, offset, MAX_SPEED)
+        return rows
+
+    t_ns, rows = _finish(sink, sink.buffer, time, None, 6, TWIST_FIELDS, rows_of)
+    assert isinstance(rows, np.ndarray)
+    return t_ns, rows

@@ -43,12 +43,12 @@ class RowWriter:
 
 
 class RowFile:
-    """(n, width) float64 rows in a file, read back by index range."""
+    """(n, width) float64 (or dtype) rows in a file, read back by index range."""
 
-    __slots__ = ("n", "path", "width")
+    __slots__ = ("dtype", "n", "path", "width")
 
-    def __init__(self, path: Path, n: int, width: int) -> None:
-        self.path, self.n, self.width = path, n, width
+    def __init__(self, path: Path, n: int, width: int, dtype: type = np.float64) -> None:
+        self.path, self.n, self.width, self.dtype = path, n, width, dtype
 
     def __len__(self) -> int:
         return self.n
@@ -57,19 +57,20 @@ class RowFile:
         """(b - a, width) rows a..b (clipped to the file's rows)."""
         a, b = max(0, a), min(self.n, b)
         if b <= a:
-            return np.empty((0, self.width))
+            return np.empty((0, self.width), dtype=self.dtype)
         with self.path.open("rb") as f:
             f.seek(a * self.width * 8)
-            out = np.fromfile(f, dtype=np.float64, count=(b - a) * self.width)
+            out: np.ndarray = np.fromfile(f, dtype=self.dtype, count=(b - a) * self.width)
         return out.reshape(b - a, self.width)
 
     def blocks(self, rows: int | None = None) -> Iterator[tuple[int, np.ndarray]]:
-        """(first row, (k, width) rows) of every block of rows (FILE_BLOCK_ROWS) rows, in order."""
+        """(first row, (k, width) rows) of every block of ``rows`` (FILE_BLOCK_ROWS) rows."""
         rows = FILE_BLOCK_ROWS if rows is None else rows
         with self.path.open("rb") as f:
             for a in range(0, self.n, rows):
                 k = min(rows, self.n - a)
-                yield a, np.fromfile(f, dtype=np.float64, count=k * self.width).reshape(k, -1)
+                data: np.ndarray = np.fromfile(f, dtype=self.dtype, count=k * self.width)
+                yield a, data.reshape(k, self.width)
 
     def take(self, index: np.ndarray) -> np.ndarray:
         """(M, width) the rows at index (M,), non-decreasing, read block by block."""
@@ -88,54 +89,84 @@ class RowFile:
 
 
 class SpillBuffer(RowBuffer):
-    """A RowBuffer whose rows go to a file every FILE_BLOCK_ROWS rows; times stay in memory.
+    """A RowBuffer whose rows and times go to files every FILE_BLOCK_ROWS rows.
 
-    ``values`` is not available: the rows are read back with ``blocks``.
+    In memory stays the block being filled; ``times``, ``log_times`` and ``values`` are
+    not available: the rows and times are read back with ``blocks`` (``time_blocks``).
     """
 
-    __slots__ = ("_block", "_file", "_path", "_rows", "_spilled", "_width")
+    __slots__ = ("_block", "_count", "_files", "_path", "_rows", "_spilled", "_times", "_width")
 
     def __init__(self, path: Path, width: int, capacity: int = 1024, expect: int = 0) -> None:
-        super().__init__(0, capacity, expect)
+        super().__init__(0, 16)
+        del capacity, expect  # the block's size is fixed
         self._path, self._width = path, width
         self._rows = FILE_BLOCK_ROWS
         self._block = np.empty((self._rows, width), dtype=np.float64)
-        self._file: BinaryIO | None = None
-        self._spilled = 0  # rows in the file
+        self._times = np.empty((self._rows, 2), dtype=np.int64)  # header stamp, log time
+        self._files: tuple[BinaryIO, BinaryIO] | None = None
+        self._spilled = 0  # rows in the files
+        self._count = 0
+
+    def __len__(self) -> int:
+        return self._count
 
     def next_row(self, t_ns: int, log_ns: int | None = None) -> np.ndarray:
-        n = len(self)
-        super().next_row(t_ns, log_ns)
-        k = n - self._spilled
+        k = self._count - self._spilled
         if k == self._rows:
             self._flush()
             k = 0
+        self._times[k] = t_ns, t_ns if log_ns is None else log_ns
+        self._count += 1
         return self._block[k]
 
     def _flush(self) -> None:
-        if self._file is None:
-            self._file = self._path.open("wb")
-        self._file.write(self._block.tobytes())
+        if self._files is None:
+            self._files = (self._path.open("wb"), self._times_path.open("wb"))
+        self._files[0].write(self._block.tobytes())
+        self._files[1].write(self._times.tobytes())
         self._spilled += self._rows
 
+    @property
+    def _times_path(self) -> Path:
+        return self._path.with_suffix(".times")
+
+    def _close(self) -> None:
+        if self._files is not None:
+            for f in self._files:
+                f.close()
+            self._files = None
+
     def discard(self) -> None:
-        """Remove the file (the rows are read back, e.g. into a RowFile of their own)."""
-        if self._file is not None:
-            self._file.close()
-            self._file = None
+        """Remove the files (the rows are read back, e.g. into a RowFile of their own)."""
+        self._close()
         self._path.unlink(missing_ok=True)
+        self._times_path.unlink(missing_ok=True)
+
+    def times(self) -> np.ndarray:
+        raise TypeError("a SpillBuffer's times are read back with time_blocks()")
+
+    def log_times(self) -> np.ndarray:
+        raise TypeError("a SpillBuffer's times are read back with time_blocks()")
 
     def values(self) -> np.ndarray:
         raise TypeError("a SpillBuffer's rows are read back with blocks()")
 
+    def time_blocks(self) -> Iterator[tuple[int, np.ndarray]]:
+        """(first row, (k, 2) int64 header stamps and log times [ns]) of every block."""
+        self._close()
+        if self._spilled:
+            yield from RowFile(self._times_path, self._spilled, 2, np.int64).blocks(self._rows)
+        rest = self._count - self._spilled
+        if rest:
+            yield self._spilled, self._times[:rest]
+
     def blocks(self) -> Iterator[tuple[int, np.ndarray]]:
         """(first row, (k, width) rows) of every FILE_BLOCK_ROWS rows, in order."""
-        if self._file is not None:
-            self._file.close()
-            self._file = None
+        self._close()
         if self._spilled:
             yield from RowFile(self._path, self._spilled, self._width).blocks(self._rows)
-        rest = len(self) - self._spilled
+        rest = self._count - self._spilled
         if rest:
             yield self._spilled, self._block[:rest]
 
@@ -147,7 +178,7 @@ def rows_buffer(
 
     ``expect``: the rows the log's index announces (RowBuffer's hint).
     """
-    if spill is None or width == 0:
-        return RowBuffer(width, capacity if width else 16, expect if width else 0)
+    if spill is None:
+        return RowBuffer(width, capacity, expect)
     spill.mkdir(parents=True, exist_ok=True)
     return SpillBuffer(spill / f"{name}.rows", width, capacity, expect)

@@ -18,12 +18,12 @@ from pathlib import Path
 import numpy as np
 
 from coordtool.errors import BadLogError, MissingTopicError
-from coordtool.logs.assemble import joint_notes, topic_times
+from coordtool.logs.assemble import joint_notes
 from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink
 from coordtool.logs.mcap_scan import McapScan, open_readable
 from coordtool.logs.options import ReadOptions
 from coordtool.logs.reader import choose_topics, handlers, make_sinks, no_commands
-from coordtool.logs.row_checks import TimedFile, base_file, joint_file, pose_file
+from coordtool.logs.row_checks import TimedFile, base_file, joint_file, pose_file, twist_arrays
 from coordtool.logs.row_files import RowFile
 from coordtool.logs.series import (
     BasePoseSeries,
@@ -34,6 +34,7 @@ from coordtool.logs.series import (
     TwistSeries,
 )
 from coordtool.logs.source import LogSource
+from coordtool.logs.stream_times import spilled_topic_times
 from coordtool.logs.timing import TIME_OPTION
 from coordtool.logs.topics import Role
 
@@ -188,9 +189,9 @@ def _assemble(
             f"{log.path}: {cmd.topic}: the spaceball topic holds no messages; "
             "expected the operator's commands"
         )
-    times = topic_times(sinks, options.time_source, options.option_label(TIME_OPTION))
+    times = spilled_topic_times(sinks, options.time_source, options.option_label(TIME_OPTION))
     notes += [t.note for t in times.values()]
-    cmd_t, cmd_twist = cmd.arrays(times[Role.COMMANDS])
+    cmd_t, cmd_twist = twist_arrays(cmd, times[Role.COMMANDS])
     timed: list[np.ndarray] = [cmd_t]
     arm = wheels = base = pose = None
     joints = sinks.get(Role.JOINTS)
@@ -251,7 +252,7 @@ def _assemble(
         path=log.path,
         format=log.format,
         t0_ns=t0,
-        commands=TwistSeries(cmd.topic, cmd.frame_id, rel(cmd_t), cmd_twist.copy()),
+        commands=TwistSeries(cmd.topic, cmd.frame_id, rel(cmd_t), cmd_twist),
         arm=joint(arm, joints, "arm"),
         wheels=joint(wheels, wheel_sink, "wheels"),
         base=base_series,

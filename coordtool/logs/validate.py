@@ -82,10 +82,15 @@ def check_stamps(source: Path, topic: str, t_ns: np.ndarray, hint: str = _LOG_TI
     neg = np.flatnonzero(t_ns < 0)
     if neg.size:
         i = int(neg[0])
-        raise BadLogError(
-            f"{source}: {topic}: sample {i} has a negative header stamp "
-            f"({t_ns[i] / 1e9:.9f} s); expected a time >= 0 (try {hint})"
-        )
+        raise negative_stamp_error(source, topic, i, int(t_ns[i]), hint)
+
+
+def negative_stamp_error(source: Path, topic: str, i: int, t_ns: int, hint: str) -> BadLogError:
+    """The error of sample i, whose header stamp t_ns is negative."""
+    return BadLogError(
+        f"{source}: {topic}: sample {i} has a negative header stamp "
+        f"({t_ns / 1e9:.9f} s); expected a time >= 0 (try {hint})"
+    )
 
 
 def check_times(source: Path, topic: str, t_ns: np.ndarray, hint: str = _LOG_TIMES) -> None:
@@ -100,11 +105,18 @@ def check_times(source: Path, topic: str, t_ns: np.ndarray, hint: str = _LOG_TIM
     back = np.flatnonzero(np.diff(t_ns) < 0)
     if back.size:
         i = int(back[0]) + 1
-        raise BadLogError(
-            f"{source}: {topic}: time goes backwards at sample {i} "
-            f"({t_ns[i] / 1e9:.9f} s after {t_ns[i - 1] / 1e9:.9f} s); "
-            f"expected non-decreasing stamps (try {hint})"
-        )
+        raise backwards_error(source, topic, i, int(t_ns[i]), int(t_ns[i - 1]), hint)
+
+
+def backwards_error(
+    source: Path, topic: str, i: int, t_ns: int, before_ns: int, hint: str
+) -> BadLogError:
+    """The error of sample i, whose time t_ns is before the sample before's, before_ns."""
+    return BadLogError(
+        f"{source}: {topic}: time goes backwards at sample {i} "
+        f"({t_ns / 1e9:.9f} s after {before_ns / 1e9:.9f} s); "
+        f"expected non-decreasing stamps (try {hint})"
+    )
 
 
 def first_nonfinite(

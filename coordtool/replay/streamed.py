@@ -87,7 +87,7 @@ def _world_twists(
 ) -> np.ndarray:
     """replay.inputs.world_twists for a log with a base pose (and a tool pose if in TOOL)."""
     frame = command_frame(rec, robot, frame)
-    twist = rec.commands.twist * scale
+    twist = rec.commands.twist if scale == 1.0 else rec.commands.twist * scale  # x * 1.0 is x
     t_s = rec.commands.t_s
     if frame is CommandFrame.BASE and rec.base is not None:
         theta = rec.base.rows.take(hold(rec.base.t_s, t_s))[:, 2]

@@ -10,7 +10,7 @@ import pytest
 
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.errors import BadLogError
-from coordtool.logs import read_recording, row_files
+from coordtool.logs import ReadOptions, TimeSource, read_recording, row_files
 from coordtool.logs.row_checks import _unwrap
 from coordtool.logs.row_files import RowWriter
 from coordtool.logs.streamed import open_recording
@@ -153,3 +153,51 @@ def test_take_reads_rows_across_blocks(tmp_path: Path, small_blocks: None) -> No
     np.testing.assert_array_equal(file.take(index), rows[index])
     np.testing.assert_array_equal(file.read(5, 9), rows[5:9])
     np.testing.assert_array_equal(file.read(18, 30), rows[18:])
+
+
+def _stamp(sec: int, nanosec: int = 0):
+    def change(msg: object) -> None:
+        msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec  # type: ignore[attr-defined]
+
+    return change
+
+
+# Stamps a block apart: zeros dropped or kept (a clock starting at 0), a negative one,
+# time going backwards, a topic with zero stamps only beside stamped ones (clocks aligned).
+TIME_EDITS = {
+    "zeros among stamps": [
+        ("/joint_states", 5, _stamp(0)),
+        ("/joint_states", 20, _stamp(0)),
+        ("/odom", 33, _stamp(0)),
+    ],
+    "negative stamp": [("/joint_states", 12, _stamp(-5))],
+    "backwards": [("/odom", 30, _stamp(0, 1000))],
+    "twists unstamped": [("/spacenav/twist", None, _stamp(0))],  # None: every message
+}
+
+
+@pytest.mark.parametrize("case", sorted(TIME_EDITS))
+@pytest.mark.parametrize("source", [TimeSource.HEADER, TimeSource.LOG])
+def test_time_rules_are_read_recordings(
+    tmp_path: Path,
+    session: Session,
+    robot: MobileManipulator,
+    small_blocks: None,
+    case: str,
+    source: TimeSource,
+) -> None:
+    msgs = session_messages(session, robot)
+    for topic, index, change in TIME_EDITS[case]:
+        for i in [index] if index is not None else range(sum(m[1] == topic for m in msgs)):
+            edit(msgs, topic, i, change)
+    log = write_mcap(tmp_path / "times.mcap", msgs)
+    options = ReadOptions(time_source=source)
+    try:
+        whole = read_recording(log, options)
+    except BadLogError as err:
+        with pytest.raises(BadLogError) as streamed, open_recording(log, options):
+            pass
+        assert str(streamed.value) == str(err)
+        return
+    with open_recording(log, options) as rec:
+        _same(whole, rec.load())

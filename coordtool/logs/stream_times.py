@@ -1,0 +1,169 @@
+"""Time rules of spilled topics, from their times read back block by block.
+
+The rules, reasons and dropped counts are timing.decide_time's and the kept samples
+timing.sample_times', computed from a few numbers per topic (StampStats) instead of the
+whole stamp array; the clock offsets (a median) read the stamps whole, only for a log
+that mixes header stamps and log times.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from coordtool.logs.buffers import RowBuffer
+from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink
+from coordtool.logs.row_files import SpillBuffer
+from coordtool.logs.series import TimeSource
+from coordtool.logs.timing import (
+    SIM_START_S,
+    TimeRule,
+    TopicTime,
+    align_clocks,
+    clock_offset_ns,
+    decide_time,
+)
+from coordtool.logs.topics import Role
+
+__all__ = ["StampStats", "kept_times", "spilled_topic_times", "stamp_stats"]
+
+_NS = 1_000_000_000
+
+
+@dataclass(slots=True)
+class StampStats:
+    """What decide_time and sample_times need of a topic's header stamps (in log order).
+
+    Attributes:
+        n: samples; zeros_before, zeros_after: zero stamps before and after the first
+        non-zero one (all zeros are "before" when there is none); first_nonzero: its index
+        (-1: none) and first_value its stamp; minimum: the smallest stamp (0 when none);
+        first_negative: index of the first negative stamp (-1: none), negative its stamp.
+    """
+
+    n: int = 0
+    zeros_before: int = 0
+    zeros_after: int = 0
+    first_nonzero: int = -1
+    first_value: int = 0
+    minimum: int = 0
+    first_negative: int = -1
+    negative: int = 0
+
+    @property
+    def dropped(self) -> int:
+        """timing._zero_dropped(stamps).sum(): zero stamps among non-zero ones."""
+        zeros = self.zeros_before + self.zeros_after
+        if zeros in (0, self.n):
+            return 0
+        if self.first_value < SIM_START_S * _NS:
+            return self.zeros_after
+        return zeros
+
+    def drop(self, a: int, stamps: np.ndarray) -> np.ndarray:
+        """timing._zero_dropped of the samples a.. (stamps (k,)): (k,) bool."""
+        zeros = self.zeros_before + self.zeros_after
+        if zeros in (0, self.n):
+            return np.zeros(stamps.size, dtype=bool)
+        zero = stamps == 0
+        if self.first_value < SIM_START_S * _NS:
+            zero &= np.arange(a, a + stamps.size) > self.first_nonzero
+        return zero
+
+
+def stamp_stats(buf: SpillBuffer) -> StampStats:
+    """The StampStats of a SpillBuffer's header stamps, one pass over its times."""
+    s = StampStats()
+    for a, times in buf.time_blocks():
+        stamps = times[:, 0]
+        zero = stamps == 0
+        if s.first_nonzero < 0:
+            nonzero = np.flatnonzero(~zero)
+            if nonzero.size:
+                i = int(nonzero[0])
+                s.first_nonzero, s.first_value = a + i, int(stamps[i])
+                s.zeros_before += i
+                s.zeros_after += int(zero[i:].sum())
+            else:
+                s.zeros_before += int(zero.sum())
+        else:
+            s.zeros_after += int(zero.sum())
+        if stamps.size:
+            low = int(stamps.min())
+            s.minimum = low if s.n == 0 else min(s.minimum, low)
+        if s.first_negative < 0:
+            neg = np.flatnonzero(stamps < 0)
+            if neg.size:
+                s.first_negative, s.negative = a + int(neg[0]), int(stamps[neg[0]])
+        s.n += stamps.size
+    return s
+
+
+def _decide(topic: str, s: StampStats, stamped: bool, source: TimeSource, label: str) -> TopicTime:
+    """timing.decide_time of one series, from its StampStats."""
+    choice = f"{label} log"
+    if source is TimeSource.LOG:
+        return TopicTime(topic, TimeRule.LOG, f"chosen with {choice}", log_choice=choice)
+    if not stamped:
+        return TopicTime(topic, TimeRule.LOG, "its messages have no header", log_choice=choice)
+    if s.first_nonzero < 0:
+        return TopicTime(topic, TimeRule.LOG, "its header stamps are all zero", log_choice=choice)
+    dropped = s.dropped
+    starts = s.n > 0 and s.minimum == 0 and not dropped
+    reason = "of a clock starting at 0" if starts else "non-zero"
+    return TopicTime(
+        topic, TimeRule.HEADER, f"its header stamps are {reason}", dropped, log_choice=choice
+    )
+
+
+def _messages(sink: Sink) -> RowBuffer:
+    """The buffer of a sink that has a time for every message (its stamps())."""
+    if isinstance(sink, JointSink):
+        return sink.received
+    assert isinstance(sink, TwistSink | BaseSink | PoseSink)
+    return sink.buffer
+
+
+def _whole(buf: RowBuffer) -> tuple[np.ndarray, np.ndarray]:
+    """(stamps, log times) of a buffer, read back whole if it is spilled."""
+    if not isinstance(buf, SpillBuffer):
+        return buf.times(), buf.log_times()
+    times = [t for _, t in buf.time_blocks()]
+    both = np.concatenate(times) if times else np.empty((0, 2), dtype=np.int64)
+    return both[:, 0], both[:, 1]
+
+
+def spilled_topic_times(
+    sinks: dict[Role, Sink], source: TimeSource, label: str
+) -> dict[Role, TopicTime]:
+    """assemble.topic_times of sinks some of whose buffers are spilled: the same rules."""
+    times: dict[str, TopicTime] = {}
+    sampled: list[str] = []
+    for sink in sinks.values():
+        buf = _messages(sink)
+        if isinstance(buf, SpillBuffer):
+            times[sink.topic] = _decide(sink.topic, stamp_stats(buf), sink.stamped, source, label)
+        else:
+            times[sink.topic] = decide_time(sink.topic, sink.stamps(), sink.stamped, source, label)
+        if len(buf):
+            sampled.append(sink.topic)
+    # topics without samples have no clock to align; the offsets matter only when mixed
+    offsets: dict[str, int] = dict.fromkeys(sampled, 0)
+    if {times[t].rule for t in sampled} == {TimeRule.HEADER, TimeRule.LOG}:
+        for sink in sinks.values():
+            if sink.topic in offsets and times[sink.topic].rule is TimeRule.HEADER:
+                offsets[sink.topic] = clock_offset_ns(*_whole(_messages(sink)))
+    aligned = align_clocks({t: times[t] for t in offsets}, offsets)
+    return {role: aligned.get(sink.topic, times[sink.topic]) for role, sink in sinks.items()}
+
+
+def kept_times(
+    stats: StampStats, time: TopicTime, a: int, times: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """timing.sample_times of the samples a.. (times (k, 2)): (kept (k,), their times [ns])."""
+    stamps, logs = times[:, 0], times[:, 1]
+    if time.rule is TimeRule.LOG:
+        return np.ones(logs.size, dtype=bool), logs.copy()
+    keep = ~stats.drop(a, stamps)
+    return keep, stamps[keep] + time.offset_ns
