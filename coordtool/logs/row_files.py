@@ -13,12 +13,33 @@ from typing import BinaryIO
 
 import numpy as np
 
+from coordtool.errors import CoordtoolError
 from coordtool.logs.buffers import RowBuffer
 
-__all__ = ["FILE_BLOCK_ROWS", "RowFile", "RowWriter", "SpillBuffer", "rows_buffer"]
+__all__ = [
+    "FILE_BLOCK_ROWS",
+    "RowFile",
+    "RowWriter",
+    "SpillBuffer",
+    "rows_buffer",
+    "spill_error",
+]
 
 FILE_BLOCK_ROWS = 8192
 """Rows a SpillBuffer fills in memory before they go to its file; rows per block read back."""
+
+
+def spill_error(folder: Path, err: OSError) -> CoordtoolError:
+    """The one line of a temporary folder of rows that cannot be written (full, read-only).
+
+    Raised as a CoordtoolError, not an OSError, so that a log's reader does not take it
+    for a damaged log.
+    """
+    why = err.strerror or type(err).__name__
+    return CoordtoolError(
+        f"{folder}: cannot write the log's rows to this temporary folder ({why}); "
+        "free some space there or set TMPDIR to another folder"
+    )
 
 
 class RowWriter:
@@ -26,12 +47,18 @@ class RowWriter:
 
     def __init__(self, path: Path, width: int) -> None:
         self.path, self.width, self.n = path, width, 0
-        self._f: BinaryIO | None = path.open("wb")
+        try:
+            self._f: BinaryIO | None = path.open("wb")
+        except OSError as err:
+            raise spill_error(path.parent, err) from err
 
     def write(self, rows: np.ndarray) -> None:
         """Append rows (k, width)."""
         assert self._f is not None and rows.shape[1:] == (self.width,)
-        self._f.write(np.ascontiguousarray(rows, dtype=np.float64).tobytes())
+        try:
+            self._f.write(np.ascontiguousarray(rows, dtype=np.float64).tobytes())
+        except OSError as err:
+            raise spill_error(self.path.parent, err) from err
         self.n += rows.shape[0]
 
     def finish(self) -> RowFile:
@@ -121,10 +148,13 @@ class SpillBuffer(RowBuffer):
         return self._block[k]
 
     def _flush(self) -> None:
-        if self._files is None:
-            self._files = (self._path.open("wb"), self._times_path.open("wb"))
-        self._files[0].write(self._block.tobytes())
-        self._files[1].write(self._times.tobytes())
+        try:
+            if self._files is None:
+                self._files = (self._path.open("wb"), self._times_path.open("wb"))
+            self._files[0].write(self._block.tobytes())
+            self._files[1].write(self._times.tobytes())
+        except OSError as err:
+            raise spill_error(self._path.parent, err) from err
         self._spilled += self._rows
 
     @property
@@ -180,5 +210,8 @@ def rows_buffer(
     """
     if spill is None:
         return RowBuffer(width, capacity, expect)
-    spill.mkdir(parents=True, exist_ok=True)
+    try:
+        spill.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise spill_error(spill, err) from err
     return SpillBuffer(spill / f"{name}.rows", width, capacity, expect)

@@ -24,7 +24,7 @@ from coordtool.logs.mcap_scan import McapScan, open_readable
 from coordtool.logs.options import ReadOptions
 from coordtool.logs.reader import choose_topics, handlers, make_sinks, no_commands
 from coordtool.logs.row_checks import TimedFile, base_file, joint_file, pose_file, twist_arrays
-from coordtool.logs.row_files import RowFile
+from coordtool.logs.row_files import RowFile, spill_error
 from coordtool.logs.series import (
     BasePoseSeries,
     JointSeries,
@@ -150,10 +150,15 @@ def open_recording(
 
     Raises:
         BadLogError, MissingTopicError: as read_recording.
+        CoordtoolError: the temporary folder cannot be written (one line naming it).
     """
     options = options or ReadOptions()
     path = Path(path)
-    with tempfile.TemporaryDirectory(prefix="coordtool-rows-", dir=spill_dir) as tmp:
+    try:
+        folder = tempfile.TemporaryDirectory(prefix="coordtool-rows-", dir=spill_dir)
+    except OSError as err:
+        raise spill_error(Path(spill_dir or tempfile.gettempdir()), err) from err
+    with folder as tmp:
         yield _read(path, options, Path(tmp))
 
 

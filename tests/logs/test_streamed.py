@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from coordtool.core.kinematics import MobileManipulator
-from coordtool.errors import BadLogError
+from coordtool.errors import BadLogError, CoordtoolError
 from coordtool.logs import ReadOptions, TimeSource, read_recording, row_files
 from coordtool.logs.row_checks import _unwrap
-from coordtool.logs.row_files import RowWriter
+from coordtool.logs.row_files import RowWriter, SpillBuffer
 from coordtool.logs.streamed import open_recording
 from tests.reliability.logfiles import edit, session_messages, write_mcap
 from tests.support.robotlogs import Session, simulate_session
@@ -201,3 +201,33 @@ def test_time_rules_are_read_recordings(
         return
     with open_recording(log, options) as rec:
         _same(whole, rec.load())
+
+
+def test_an_unwritable_rows_folder_is_one_line(tmp_path: Path) -> None:
+    not_a_folder = tmp_path / "file"
+    not_a_folder.write_text("")
+    log = SAMPLE_LOGS / "spaceball.mcap"
+    with (
+        pytest.raises(CoordtoolError, match="cannot write the log's rows") as err,
+        open_recording(log, spill_dir=not_a_folder),
+    ):
+        pass
+    assert "\n" not in str(err.value) and str(not_a_folder) in str(err.value)
+
+
+def test_a_full_disk_while_spilling_is_one_line_not_a_damaged_log(
+    tmp_path: Path, small_blocks: None
+) -> None:
+    full = Path("/dev/full")
+    buf = SpillBuffer(tmp_path / "a.rows", 3)
+    with full.open("wb", buffering=0) as rows, full.open("wb", buffering=0) as times:
+        buf._files = (rows, times)
+        with pytest.raises(CoordtoolError, match="No space left") as err:
+            for k in range(20_000):
+                buf.next_row(k, k)
+    assert not isinstance(err.value, BadLogError)
+    writer = RowWriter(tmp_path / "b.rows", 3)
+    with full.open("wb", buffering=0) as f:
+        writer._f = f
+        with pytest.raises(CoordtoolError, match="No space left"):
+            writer.write(np.zeros((4000, 3)))
