@@ -38,13 +38,14 @@ pytestmark = pytest.mark.slow  # a local Dask cluster
 
 
 def _check_complete(frame: pd.DataFrame, plan_path: Path) -> None:
-    """Every run of the plan exactly once: two controller rows if ok, one row if failed."""
+    """Every run of the plan exactly once: a row per controller if ok, one row if failed."""
     specs = expand(load_plan(plan_path))
     counts = frame.groupby("run_id").size()
     assert set(counts.index) == {s.run_id for s in specs}
+    controllers = {s.run_id: sorted(s.controllers) for s in specs}
     for run_id, group in frame.groupby("run_id"):
         if (group["status"] == "ok").all():
-            assert sorted(group["controller"]) == ["perceptive", "traditional"], run_id
+            assert sorted(group["controller"]) == controllers[run_id], run_id
         else:
             assert len(group) == 1 and group["status"].iloc[0] == "failed", run_id
 
@@ -178,9 +179,11 @@ def test_interrupt_keeps_finished_rows(
     pd.testing.assert_frame_equal(frame, expected_rows, check_exact=True)
 
 
-KILL_PLAN = SMALL_PLAN.replace("duration_s = 2.0", "duration_s = 4.0").replace(
-    "seed = [0, 1]", "seed = [0, 1, 2]"
-)  # 24 runs, in 8 tasks of 3
+# 24 runs, in 8 tasks of 3; with the compensated controller, whose Python step keeps a run
+# long enough that tasks are in progress when the first rows are stored (WorkerKiller)
+KILL_PLAN = 'controllers = ["traditional", "perceptive", "compensated"]\n' + SMALL_PLAN.replace(
+    "duration_s = 2.0", "duration_s = 4.0"
+).replace("seed = [0, 1]", "seed = [0, 1, 2]")
 
 
 def test_worker_killed_mid_sweep(write_plan: Callable[..., Path], tmp_path: Path):

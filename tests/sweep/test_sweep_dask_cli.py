@@ -37,8 +37,13 @@ from tests.sweep.sweep_helpers import (
 pytestmark = pytest.mark.slow  # a dask-CLI cluster that loses a worker
 
 BIN = Path(sys.executable).parent
+# The compensated controller's step is Python (the others' are compiled: a run of theirs
+# takes about a millisecond), so runs last long enough for tasks to be in progress when
+# the first rows are stored: WorkerKiller's premise. Without it the whole sweep could end
+# on the workers before the client saw its first row.
 PLAN = """
 scenario = ["straight-line", "bad-q.toml"]
+controllers = ["traditional", "perceptive", "compensated"]
 [fixed]
 duration_s = 6.0
 rate_hz = 50.0
