@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from coordtool.core.commands import CommandStream
+from coordtool.core.hand import lagged_twists
 from coordtool.errors import BadConfigError
 
 __all__ = ["GENERATORS", "ConstantCommands", "SpaceballCommands", "generate"]
@@ -73,45 +74,36 @@ def constant(spec: ConstantCommands, duration_s: float, rate_hz: float, seed: in
 def spaceball(
     spec: SpaceballCommands, duration_s: float, rate_hz: float, seed: int
 ) -> CommandStream:
-    """Seeded operator-like 6-D commands sampled at rate_hz over [0, duration_s)."""
+    """Seeded operator-like 6-D commands sampled at rate_hz over [0, duration_s).
+
+    Segment after segment (each from the first sample at or past the previous one's end),
+    a hold or a random target twist; the hand follows it (core.hand.lagged_twists).
+    """
     rng = np.random.default_rng(seed)
     t = _grid(duration_s, rate_hz)
     dt = 1.0 / rate_hz
-    out = np.zeros((t.size, 6))
     smooth = 1.0 - math.exp(-dt / spec.hand_tau_s)
-    target = np.zeros(6)
-    seg_end = 0.0
-    first = True
-    z = tilt_x = tilt_y = 0.0
-    twist = np.zeros(6)
-    for i, ti in enumerate(t):
-        if ti >= seg_end:
-            seg_end = ti + rng.uniform(*spec.segment_s)
-            if not first and rng.random() < spec.hold_probability:
-                target = np.zeros(6)
-            else:
-                direction = rng.normal(size=3) * (1.0, 1.0, 0.4)
-                direction /= np.linalg.norm(direction)
-                target = np.empty(6)
-                target[:3] = direction * spec.max_speed_mps * rng.uniform(0.25, 1.0)
-                target[3:5] = rng.uniform(-1, 1, 2) * spec.max_rate_rad_s / 3.0
-                target[5] = rng.uniform(-1, 1) * spec.max_rate_rad_s
-            first = False
-        # keep the end-effector in its height and tilt bands: turn back at the edges
-        for idx, value, band in (
-            (2, z, spec.max_z_m),
-            (3, tilt_x, spec.max_tilt_rad),
-            (4, tilt_y, spec.max_tilt_rad),
-        ):
-            if abs(value) > band and np.sign(target[idx]) == np.sign(value):
-                target[idx] = -target[idx]
-        twist = twist + (target - twist) * smooth
-        if not target.any() and np.linalg.norm(twist) < spec.deadband:
-            twist = np.zeros(6)
-        out[i] = twist
-        z += twist[2] * dt
-        tilt_x += twist[3] * dt
-        tilt_y += twist[4] * dt
+    starts: list[int] = []
+    targets: list[np.ndarray] = []
+    i = 0
+    while i < t.size:  # the draws of each segment, in the order of a sample loop's
+        seg_end = t[i] + rng.uniform(*spec.segment_s)
+        if starts and rng.random() < spec.hold_probability:
+            target = np.zeros(6)
+        else:
+            direction = rng.normal(size=3) * (1.0, 1.0, 0.4)
+            direction /= np.linalg.norm(direction)
+            target = np.empty(6)
+            target[:3] = direction * spec.max_speed_mps * rng.uniform(0.25, 1.0)
+            target[3:5] = rng.uniform(-1, 1, 2) * spec.max_rate_rad_s / 3.0
+            target[5] = rng.uniform(-1, 1) * spec.max_rate_rad_s
+        starts.append(i)
+        targets.append(target)
+        i = int(np.searchsorted(t, seg_end, side="left"))  # the first sample t >= seg_end
+    bands = (spec.max_z_m, spec.max_tilt_rad, spec.max_tilt_rad)
+    out = lagged_twists(
+        np.array(starts), np.array(targets), t.size, smooth, dt, bands, spec.deadband
+    )
     return CommandStream(t, out, duration_s)
 
 

@@ -16,6 +16,7 @@ from coordtool.core.control.polyline import Polyline, RowTable
 from coordtool.core.control.redundancy import resolve
 from coordtool.core.control.reference import DesiredPath
 from coordtool.core.control.traditional import TraditionalController, task_space_command
+from coordtool.core.hand import lagged_twists
 from coordtool.core.loop import ClosedLoop
 from coordtool.core.plant import Plant
 from coordtool.core.settings import ControllerSettings, PlantSettings
@@ -148,6 +149,18 @@ CASES: dict[str, tuple[Callable[..., object], str]] = {
     "desired path depart_time": (lambda r: _path().depart_time(-1, 0.0), "k = -1"),
     "desired path distance_to": (lambda r: _path().distance_to(0, 0.0, np.zeros(2)), "p has 2"),
     "desired path released node": (lambda r: _released_path().pose_at(5, 0.0), "2048 <= k"),
+    "hand targets": (
+        lambda r: lagged_twists(np.array([0, 2]), np.ones((2, 5)), 4, 0.5, 0.01, (1, 1, 1), 0),
+        r"targets has shape \(2, 5\); expected \(2, 6\)",
+    ),
+    "hand bands": (
+        lambda r: lagged_twists(np.array([0]), np.ones((1, 6)), 4, 0.5, 0.01, (1, 1), 0),
+        "bands has 2 values",
+    ),
+    "hand starts": (
+        lambda r: lagged_twists(np.array([0, 7]), np.ones((2, 6)), 4, 0.5, 0.01, (1, 1, 1), 0),
+        r"starts\[1\] = 7",
+    ),
     "desired path advance_rows p": (
         lambda r: _path().advance_rows(
             np.zeros((4, 6)), 0.01, np.empty((3, 3)), np.empty((4, 3, 3)), 0, 4096, 2
