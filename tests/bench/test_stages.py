@@ -1,0 +1,43 @@
+"""bench.stages: a simulate command's CPU by stage, the stages adding up to the command."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+
+from coordtool.bench.memory import cli_process
+from coordtool.bench.stages import STAGES, StageClock, stage_split
+from coordtool.results.schema import LOG_FILE, METRICS_FILE, TIMESERIES_FILE
+
+
+def _spin(seconds: float) -> None:
+    end = time.process_time() + seconds
+    while time.process_time() < end:
+        pass
+
+
+def test_nested_stages_are_charged_exclusively() -> None:
+    clock = StageClock()
+    outer = clock.wrap("outer", lambda: (_spin(0.02), inner()))
+    inner = clock.wrap("inner", lambda: _spin(0.03))
+    outer()
+    seconds = clock.done()
+    assert 0.02 <= seconds["outer"] < 0.03 + 0.02
+    assert 0.03 <= seconds["inner"] < 0.03 + 0.02
+    assert set(seconds) == {"other", "outer", "inner"}
+
+
+def test_a_commands_stages_add_up_and_its_files_are_a_plain_runs(tmp_path: Path) -> None:
+    split = stage_split(3.0, tmp_path / "staged", rounds=1)
+    assert set(split.seconds) == set(STAGES)
+    assert all(split.seconds[s] > 0 for s in ("imports", "loop", "metrics", "mcap", "parquet"))
+    # the stages are the process's CPU: before its exit, the kernel's count and the clock's
+    assert -0.02 < split.seconds["exit"] < 0.3 * split.total_s
+    assert split.share["loop"] == pytest.approx(split.seconds["loop"] / split.total_s)
+    cli_process(
+        "simulate", "--scenario", "spaceball", "--duration", "3", "--out", str(tmp_path / "p")
+    )
+    for name in (METRICS_FILE, TIMESERIES_FILE, LOG_FILE):
+        assert (tmp_path / "staged" / name).read_bytes() == (tmp_path / "p" / name).read_bytes()
