@@ -16,6 +16,7 @@ import pinocchio as pin
 
 from coordtool.bench.memory import ProcessRun, cli_process
 from coordtool.bench.rtb import rtb_figures, rtb_row, rtb_step
+from coordtool.bench.stages import stage_split, stages_row
 from coordtool.core.control import DEFAULT_CONTROLLERS
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import run_controller
@@ -160,6 +161,9 @@ def main(argv: list[str] | None = None) -> None:
             "command_cpu_s": a.cpu_s,
         }
         results["replay"] = replay_pair(Path(tmp), short, long)
+
+        say(f"simulate's CPU by stage, {short:.0f} s session ...")
+        results["simulate_stages"] = asdict(stage_split(short, Path(tmp) / "stages"))
         say("log reading ...")
         from coordtool.bench.logs import make_joint_state_log, measure_joint_state_read_rate
 
@@ -233,6 +237,7 @@ def _print_table(r: dict) -> None:
         f"{100 * w['of_command']:.0f} % (of {w['command_cpu_s']:.2f} s); "
         f"log.mcap {w['log_bytes'] / 1e6:.1f} MB",
     )
+    table.add_row(*stages_row(r["simulate_stages"]))
     rp = r["replay"]
     for key in ("short", "long"):
         table.add_row(

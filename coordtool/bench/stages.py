@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-__all__ = ["STAGES", "StageClock", "StageSplit", "simulate_stages", "stage_split"]
+__all__ = ["STAGES", "StageClock", "StageSplit", "simulate_stages", "stage_split", "stages_row"]
 
 STAGES = (
     "startup",
@@ -173,6 +173,14 @@ def stage_split(session_s: float, out_dir: Path, rounds: int = 3) -> StageSplit:
         for stage in STAGES:
             best[stage] = min(best.get(stage, float("inf")), seconds.get(stage, 0.0))
     return StageSplit(session_s, rounds, best, total, {k: v / total for k, v in best.items()})
+
+
+def stages_row(split: dict[str, Any]) -> tuple[str, str]:
+    """The bench table's row of a StageSplit (as bench.json holds it)."""
+    return (
+        f"simulate {split['session_s']:.0f} s, CPU by stage (of {split['total_s']:.2f} s)",
+        ", ".join(f"{k} {100 * v:.0f} %" for k, v in split["share"].items()),
+    )
 
 
 def main(argv: list[str] | None = None) -> None:

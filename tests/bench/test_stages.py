@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 import pytest
 
 from coordtool.bench.memory import cli_process
-from coordtool.bench.stages import STAGES, StageClock, stage_split
+from coordtool.bench.stages import STAGES, StageClock, stage_split, stages_row
 from coordtool.results.schema import LOG_FILE, METRICS_FILE, TIMESERIES_FILE
 
 
@@ -36,6 +37,9 @@ def test_a_commands_stages_add_up_and_its_files_are_a_plain_runs(tmp_path: Path)
     # the stages are the process's CPU: before its exit, the kernel's count and the clock's
     assert -0.02 < split.seconds["exit"] < 0.3 * split.total_s
     assert split.share["loop"] == pytest.approx(split.seconds["loop"] / split.total_s)
+    label, value = stages_row(asdict(split))
+    assert label == f"simulate 3 s, CPU by stage (of {split.total_s:.2f} s)"
+    assert value.startswith("startup ") and value.count("%") == len(STAGES)
     cli_process(
         "simulate", "--scenario", "spaceball", "--duration", "3", "--out", str(tmp_path / "p")
     )
