@@ -20,7 +20,7 @@ from coordtool.logs.source import LogSource
 from coordtool.logs.timing import TIME_OPTION, TopicTime, align_clocks, clock_offset_ns, decide_time
 from coordtool.logs.topics import Role
 
-__all__ = ["assemble_recording", "joint_notes", "lacking_joints", "topic_times"]
+__all__ = ["assemble_recording", "base_notes", "joint_notes", "lacking_joints", "topic_times"]
 
 
 def topic_times(
@@ -75,6 +75,19 @@ def lacking_joints(sink: JointSink, wanted: tuple[str, ...], options: ReadOption
     return text
 
 
+def base_notes(sink: BaseSink, options: ReadOptions) -> list[str]:
+    """What the notes say of the base pose's topic: where the pose came from, or why none."""
+    if len(sink):
+        if sink.frame_id and sink.child_frame_id:
+            return [f"base pose: {sink.child_frame_id} in {sink.frame_id} from {sink.topic}"]
+        return []
+    frames = ", ".join(sorted(sink.child_frames)) or "none"
+    return [
+        f"base pose: no transform to {options.base_frame} on {sink.topic}; "
+        f"child frames there: {frames}"
+    ]
+
+
 def assemble_recording(
     log: LogSource, sinks: dict[Role, Sink], options: ReadOptions, notes: list[str]
 ) -> Recording:
@@ -108,17 +121,7 @@ def assemble_recording(
         if len(base_sink):
             base = base_sink.arrays(times[Role.BASE])
             timed.append(base[0])
-            if base_sink.frame_id and base_sink.child_frame_id:
-                notes.append(
-                    f"base pose: {base_sink.child_frame_id} in {base_sink.frame_id} "
-                    f"from {base_sink.topic}"
-                )
-        else:
-            frames = ", ".join(sorted(base_sink.child_frames)) or "none"
-            notes.append(
-                f"base pose: no transform to {options.base_frame} on {base_sink.topic}; "
-                f"child frames there: {frames}"
-            )
+        notes += base_notes(base_sink, options)
     pose_sink = sinks.get(Role.EE_POSE)
     if isinstance(pose_sink, PoseSink) and len(pose_sink):
         try:

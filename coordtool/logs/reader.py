@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
 
 from coordtool.errors import BadLogError, MissingTopicError
 from coordtool.logs.assemble import assemble_recording, lacking_joints, topic_times
@@ -31,6 +32,7 @@ __all__ = [
     "DEFAULT_WHEEL_JOINTS",
     "ReadOptions",
     "choose_topics",
+    "feed_log",
     "handlers",
     "initial_capacity",
     "lacking_joints",
@@ -41,6 +43,7 @@ __all__ = [
     "topic_times",
 ]
 
+T = TypeVar("T")
 _MAX_INITIAL_ROWS = 1 << 14  # rows a buffer starts with at most, whatever the index says
 
 
@@ -173,8 +176,23 @@ def read_recording(path: str | Path, options: ReadOptions | None = None) -> Reco
         BadLogError: the log is damaged, empty or holds invalid values.
         MissingTopicError: there is no spaceball topic, or a role's topic is ambiguous.
     """
-    options = options or ReadOptions()
-    path = Path(path)
+    return feed_log(Path(path), options or ReadOptions(), assemble_recording)
+
+
+def feed_log(
+    path: Path,
+    options: ReadOptions,
+    assemble: Callable[[LogSource, dict[Role, Sink], ReadOptions, list[str]], T],
+    spill: Path | None = None,
+) -> T:
+    """Open a log, choose its topics, feed every message to its role's sink, assemble.
+
+    The one reading pass of read_recording and of streamed.open_recording (``spill``: the
+    folder their sinks write rows to; make_sinks).
+
+    Raises:
+        BadLogError, MissingTopicError: as read_recording.
+    """
     opened = open_readable(path)
     if isinstance(opened, McapScan):
         raise BadLogError(f"{path}: cannot replay it: {'; '.join(opened.lacking)}")
@@ -190,9 +208,9 @@ def read_recording(path: str | Path, options: ReadOptions | None = None) -> Reco
         notes = [c.note for c in choices.values()]
         if choices[Role.EE_POSE].ambiguous:
             choices.pop(Role.EE_POSE)
-        sinks = make_sinks(log, choices, options)
+        sinks = make_sinks(log, choices, options, spill)
         log.feed(handlers(log, sinks))
-        return assemble_recording(log, sinks, options, notes)
+        return assemble(log, sinks, options, notes)
 
 
 def read_joint_states(

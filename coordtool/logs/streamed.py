@@ -13,16 +13,16 @@ import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from coordtool.errors import BadLogError, MissingTopicError
-from coordtool.logs.assemble import joint_notes
+from coordtool.logs.assemble import base_notes, joint_notes
 from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink
-from coordtool.logs.mcap_scan import McapScan, open_readable
 from coordtool.logs.options import ReadOptions
-from coordtool.logs.reader import choose_topics, handlers, make_sinks, no_commands
+from coordtool.logs.reader import feed_log
 from coordtool.logs.row_checks import TimedFile, base_file, joint_file, pose_file, twist_arrays
 from coordtool.logs.row_files import RowFile, spill_error
 from coordtool.logs.series import (
@@ -159,28 +159,9 @@ def open_recording(
     except OSError as err:
         raise spill_error(Path(spill_dir or tempfile.gettempdir()), err) from err
     with folder as tmp:
-        yield _read(path, options, Path(tmp))
-
-
-def _read(path: Path, options: ReadOptions, spill: Path) -> StreamedRecording:
-    opened = open_readable(path)
-    if isinstance(opened, McapScan):
-        raise BadLogError(f"{path}: cannot replay it: {'; '.join(opened.lacking)}")
-    with opened as log:
-        if log.message_count == 0:
-            raise BadLogError(f"{log.path}: the log holds no messages; expected a recording")
-        choices = choose_topics(log, options)
-        if choices[Role.COMMANDS].topic is None:
-            raise no_commands(log.path, choices[Role.COMMANDS], options.label(Role.COMMANDS))
-        for role in (Role.JOINTS, Role.WHEELS, Role.BASE):
-            if choices[role].ambiguous:
-                choices[role].require(log.path)
-        notes = [c.note for c in choices.values()]
-        if choices[Role.EE_POSE].ambiguous:
-            choices.pop(Role.EE_POSE)
-        sinks = make_sinks(log, choices, options, spill)
-        log.feed(handlers(log, sinks))
-        return _assemble(log, sinks, options, notes, spill)
+        spill = Path(tmp)
+        assemble = partial(_assemble, spill=spill)
+        yield feed_log(path, options, assemble, spill)
 
 
 def _assemble(
@@ -215,17 +196,7 @@ def _assemble(
         if len(base_sink):
             base = base_file(base_sink, times[Role.BASE], spill / "base.final")
             timed.append(base[0])
-            if base_sink.frame_id and base_sink.child_frame_id:
-                notes.append(
-                    f"base pose: {base_sink.child_frame_id} in {base_sink.frame_id} "
-                    f"from {base_sink.topic}"
-                )
-        else:
-            frames = ", ".join(sorted(base_sink.child_frames)) or "none"
-            notes.append(
-                f"base pose: no transform to {options.base_frame} on {base_sink.topic}; "
-                f"child frames there: {frames}"
-            )
+        notes += base_notes(base_sink, options)
     pose_sink = sinks.get(Role.EE_POSE)
     if isinstance(pose_sink, PoseSink) and len(pose_sink):
         try:
