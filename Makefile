@@ -41,19 +41,20 @@ lint: $(STAMP)
 fuzz: $(STAMP)
 	$(PY) -m tests.reliability.corpus --size 1500 --seed 15
 
-# the bench extra's requirements alone (roboticstoolbox-python for bench/rtb.py), not a
-# reinstall of coordtool (which would rebuild the kernels)
-BENCH_STAMP := $(VENV)/.bench-installed
-$(BENCH_STAMP): pyproject.toml $(STAMP)
-	$(PY) -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['bench']))" > $(VENV)/bench-requirements.txt
-	$(PY) -m pip install -q -r $(VENV)/bench-requirements.txt
-	touch $(BENCH_STAMP)
+# the Robotics Toolbox (the bench extra) in a venv of its own: in .venv its packages would
+# change the other figures (docs/bench.md)
+RTB_VENV := .venv-rtb
+$(RTB_VENV)/.installed: pyproject.toml
+	test -x $(RTB_VENV)/bin/python || $(PYTHON) -m venv $(RTB_VENV)
+	$(PYTHON) -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['bench']))" > $(RTB_VENV)/requirements.txt
+	$(RTB_VENV)/bin/python -m pip install -q -r $(RTB_VENV)/requirements.txt
+	touch $@
 
-bench: $(BENCH_STAMP)
-	$(PY) -m coordtool.bench --out bench.json
+bench: $(STAMP) $(RTB_VENV)/.installed
+	$(PY) -m coordtool.bench --out bench.json --rtb-python $(RTB_VENV)/bin/python
 
 results: $(STAMP)
 	$(PY) -m coordtool.bench.results --out docs/results.md
 
 clean:
-	rm -rf $(OUT) bench.json .pytest_cache
+	rm -rf $(OUT) bench.json .pytest_cache $(RTB_VENV)

@@ -117,6 +117,10 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", type=Path, default=Path("bench.json"))
     parser.add_argument("--quick", action="store_true", help="short sessions (a smoke run)")
+    parser.add_argument(
+        "--rtb-python",
+        help="the Python of a venv with roboticstoolbox-python (make bench: .venv-rtb)",
+    )
     args = parser.parse_args(argv)
     short, long = (60.0, 300.0) if args.quick else (600.0, 3600.0)
     robot = load_robot()
@@ -132,7 +136,7 @@ def main(argv: list[str] | None = None) -> None:
     results["floor_us_per_step"] = floor * 1e6
     results["closed_loop"] = steps
     say("Robotics Toolbox loop on Frankie ...")
-    results["rtb"] = rtb_figures(rtb_step(), floor, steps)
+    results["rtb"] = rtb_figures(rtb_step(python=args.rtb_python), floor, steps)
 
     say(f"both controllers in-process on a {short:.0f} s session ...")
     start = time.perf_counter()

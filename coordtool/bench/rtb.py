@@ -7,18 +7,24 @@ null space. Everything robot-specific is the Robotics Toolbox's own public API
 (``fkine``, ``p_servo``, ``jacob0``, ``jacobm``) on ``roboticstoolbox.models.ETS.Frankie``
 (a Panda on a base that turns and drives: 9 joints); the loop around it is numpy.
 
-Benchmark only: roboticstoolbox-python is the ``bench`` extra of pyproject.toml, which
-``make bench`` installs. It is imported inside ``rtb_step`` alone, never by the package at
-run time; without it the figure says why (the import's error line) and the bench keeps
-the floor ratio.
+Benchmark only: roboticstoolbox-python (the ``bench`` extra of pyproject.toml) lives in a
+venv of its own, which ``make bench`` makes (``.venv-rtb``) and runs this file in (``python
+rtb.py STEPS REPEATS`` prints the figure as JSON; the file imports numpy alone). In the
+project's venv its packages would change the other figures: with them installed, a 600 s
+simulate peaked at 221 MiB instead of 183 (imports that look for what is installed).
+Without it the figure says why (the error line) and the bench keeps the floor ratio.
 """
 
 from __future__ import annotations
 
+import json
+import math
 import os
+import subprocess
+import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import Any, Protocol
 
 import numpy as np
@@ -107,12 +113,35 @@ def resolved_rate(
     return q, float(np.linalg.norm(Te[:3, 3] - goal[:3, 3]))
 
 
-def rtb_step(steps: int = 3000, repeats: int = 3) -> RtbStep:
+def rtb_step(steps: int = 3000, repeats: int = 3, python: str | None = None) -> RtbStep:
     """The Robotics Toolbox loop's seconds per step on Frankie (best of ``repeats``).
+
+    Args:
+        python: the interpreter of a venv holding the toolbox (make bench's
+            .venv-rtb/bin/python): the loop runs there, as its own process; None: here.
 
     Without the toolbox (or with one that cannot load Frankie): s_per_step None and the
     error line, e.g. "No module named 'roboticstoolbox'".
     """
+    if python is None:
+        return _measure(steps, repeats)
+    try:
+        proc = subprocess.run(
+            [python, __file__, str(steps), str(repeats)],
+            capture_output=True,
+            text=True,
+            timeout=900,
+            check=False,
+        )
+    except (OSError, subprocess.TimeoutExpired) as err:
+        return RtbStep(None, steps, math.nan, "", f"{type(err).__name__}: {python}: {err}")
+    if proc.returncode != 0:
+        last = (proc.stderr.strip().splitlines() or [f"exit status {proc.returncode}"])[-1]
+        return RtbStep(None, steps, math.nan, "", f"{python}: {last}")
+    return RtbStep(**json.loads(proc.stdout))
+
+
+def _measure(steps: int, repeats: int) -> RtbStep:
     try:
         import roboticstoolbox as rtb
 
@@ -122,7 +151,7 @@ def rtb_step(steps: int = 3000, repeats: int = 3) -> RtbStep:
         version = str(getattr(rtb, "__version__", "?"))
     except Exception as err:  # ImportError, or a toolbox that cannot build its robot
         line = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        return RtbStep(None, steps, float("nan"), "", f"{type(err).__name__}: {line}")
+        return RtbStep(None, steps, math.nan, "", f"{type(err).__name__}: {line}")
 
     def method_servo(Te: np.ndarray, goal: np.ndarray, gain: float) -> tuple[np.ndarray, bool]:
         return servo(Te, goal, gain, method="angle-axis")
@@ -178,3 +207,7 @@ def rtb_row(fig: dict) -> tuple[str, str]:
         f"{fig['us_per_step']:.1f} us ({fig['ratio_to_floor']:.2f}x floor; {faster}; "
         f"target {fig['target_over_ours']:.0f}x; load {fig['load_1min']:.1f})",
     )
+
+
+if __name__ == "__main__":  # in the toolbox's own venv: ``python rtb.py STEPS REPEATS``
+    print(json.dumps(asdict(_measure(int(sys.argv[1]), int(sys.argv[2])))))

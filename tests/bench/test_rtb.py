@@ -88,3 +88,17 @@ def test_without_the_toolbox_the_row_gives_the_reason_and_keeps_the_floor(monkey
     assert "us_per_step" not in fig and "over_ours" not in fig
     _, value = rtb_row(fig)
     assert value.startswith("not run: ") and "roboticstoolbox-python" in value
+
+
+def test_in_another_interpreter_the_loop_runs_there_and_reports_back(tmp_path):
+    """make bench runs it in .venv-rtb: here the tests' own Python, without the toolbox,
+    as that separate process, and a missing interpreter: each a one-line reason."""
+    figure = rtb_step(steps=5, repeats=1, python=sys.executable)
+    if figure.unavailable:  # the tests' venv has no toolbox: the child's import error
+        assert figure.unavailable.startswith(("ImportError", "ModuleNotFoundError"))
+        assert "roboticstoolbox" in figure.unavailable and "\n" not in figure.unavailable
+    else:
+        assert figure.s_per_step is not None and figure.final_error_m < 2e-3
+    missing = rtb_step(steps=5, repeats=1, python=str(tmp_path / "no-python"))
+    assert missing.s_per_step is None and "no-python" in missing.unavailable
+    assert "\n" not in missing.unavailable
