@@ -1,0 +1,71 @@
+"""The compiled loop releases the desired path behind the robot: what it holds stays bounded.
+
+A long session must not keep a node per step. The traditional loop holds the nodes within
+RELEASE_BEHIND of the contour tracker; the perceptive one also those from its plan's
+segment (s_star, s_a, s_b) on, which a slower robot leaves behind the operator: the nodes
+between the plan's segment and the newest are the path still to follow, not a leak.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import coordtool.core.loop as core_loop
+from coordtool.core.control.base import RELEASE_BEHIND
+from coordtool.core.trace import ControllerTrace
+from coordtool.scenarios import build_inputs, load_scenario
+
+BLOCK = 1024  # rows the sink is handed at a time: the path is looked at every BLOCK steps
+SLACK = RELEASE_BEHIND + 2 * BLOCK  # released every 64 steps, in blocks of 1024 nodes
+
+
+class _Held:
+    """A sink that notes, at each block, the nodes the loop's desired path holds."""
+
+    def __init__(self, captured: dict[str, object]) -> None:
+        self.captured = captured
+        self.newest: list[int] = []
+        self.held: list[int] = []
+        self.behind_plan: list[int] = []
+        self.plan_start: list[int] = []
+
+    def write(self, block: ControllerTrace) -> None:
+        path = self.captured["controller"].desired  # type: ignore[attr-defined]
+        line = path.polyline
+        self.newest.append(len(path))
+        self.held.append(line.capacity)
+        k_plan = line.start + int(np.searchsorted(line.s, float(block.s_star[-1])))
+        self.behind_plan.append(k_plan - line.start)
+        plan = getattr(self.captured["controller"], "plan", None)
+        if plan is not None:  # the plan's nodes are released with the path's
+            self.plan_start.append(plan.table.arm_line.start - line.start)
+
+
+def _run(robot, monkeypatch, controller: str, duration_s: float) -> _Held:
+    captured: dict[str, object] = {}
+    kernel_of = core_loop.loop_kernel
+
+    def capture(robot, plant, ctrl, *args):  # type: ignore[no-untyped-def]
+        captured["controller"] = ctrl
+        return kernel_of(robot, plant, ctrl, *args)
+
+    monkeypatch.setattr(core_loop, "loop_kernel", capture)
+    sc = load_scenario("spaceball")
+    inputs = build_inputs(sc, robot, duration_s=duration_s)
+    sink = _Held(captured)
+    core_loop.stream_controller(controller, robot, sc.plant, sc.controller, inputs, sink,
+                                block_rows=BLOCK)  # fmt: skip
+    return sink
+
+
+def test_the_traditional_loop_holds_a_bounded_span_of_the_path(robot, monkeypatch):
+    held = _run(robot, monkeypatch, "traditional", 240.0)
+    assert held.newest[-1] > 6 * SLACK  # a node per step would be far more than the bound
+    assert max(held.held) <= SLACK
+
+
+def test_the_perceptive_loop_holds_nothing_behind_its_plan(robot, monkeypatch):
+    held = _run(robot, monkeypatch, "perceptive", 240.0)
+    assert held.newest[-1] > 6 * SLACK
+    assert max(held.behind_plan) <= SLACK
+    assert set(held.plan_start) == {0}
