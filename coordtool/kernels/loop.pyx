@@ -258,6 +258,8 @@ cdef class LoopKernel:
                 mark = min(mark, i)
                 self.table.release_before(mark)
                 self.path.release_before(mark)
+                # only the tracker projects on the path's polyline: as in PerceptiveController
+                self.path.polyline.release_before(self.tracker.k - self.release_behind)
         if self.path.s <= 0.0:
             self.progress = 1.0
         else:

@@ -1,9 +1,10 @@
 """The compiled loop releases the desired path behind the robot: what it holds stays bounded.
 
 A long session must not keep a node per step. The traditional loop holds the nodes within
-RELEASE_BEHIND of the contour tracker; the perceptive one also those from its plan's
-segment (s_star, s_a, s_b) on, which a slower robot leaves behind the operator: the nodes
-between the plan's segment and the newest are the path still to follow, not a leak.
+RELEASE_BEHIND of the contour tracker; the perceptive one also the path's poses and its
+plan from the plan's segment (s_star, s_a, s_b) on, which a slower robot leaves behind the
+operator: the nodes between the plan's segment and the newest are the path still to
+follow, not a leak. The path's polyline, which only the tracker projects on, goes behind it.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ class _Held:
         self.held: list[int] = []
         self.behind_plan: list[int] = []
         self.plan_start: list[int] = []
+        self.behind_tracker: list[int] = []
 
     def write(self, block: ControllerTrace) -> None:
         path = self.captured["controller"].desired  # type: ignore[attr-defined]
@@ -36,8 +38,10 @@ class _Held:
         self.held.append(line.capacity)
         k_plan = line.start + int(np.searchsorted(line.s, float(block.s_star[-1])))
         self.behind_plan.append(k_plan - line.start)
+        s_ee = float(block.progress[-1]) * path.length  # the contour tracker's progress
+        self.behind_tracker.append(int(np.searchsorted(line.s, s_ee)))
         plan = getattr(self.captured["controller"], "plan", None)
-        if plan is not None:  # the plan's nodes are released with the path's
+        if plan is not None:  # the plan's nodes are released from its segment on
             self.plan_start.append(plan.table.arm_line.start - line.start)
 
 
@@ -68,4 +72,6 @@ def test_the_perceptive_loop_holds_nothing_behind_its_plan(robot, monkeypatch):
     held = _run(robot, monkeypatch, "perceptive", 240.0)
     assert held.newest[-1] > 6 * SLACK
     assert max(held.behind_plan) <= SLACK
-    assert set(held.plan_start) == {0}
+    # the path's polyline, which only the tracker projects on, is released behind it
+    assert max(held.behind_tracker) <= SLACK
+    assert max(held.plan_start) <= 0  # the plan is released no further than the polyline
