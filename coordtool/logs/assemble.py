@@ -20,7 +20,14 @@ from coordtool.logs.source import LogSource
 from coordtool.logs.timing import TIME_OPTION, TopicTime, align_clocks, clock_offset_ns, decide_time
 from coordtool.logs.topics import Role
 
-__all__ = ["assemble_recording", "base_notes", "joint_notes", "lacking_joints", "topic_times"]
+__all__ = [
+    "assemble_recording",
+    "base_notes",
+    "commands_sink",
+    "joint_notes",
+    "lacking_joints",
+    "topic_times",
+]
 
 
 def topic_times(
@@ -88,10 +95,12 @@ def base_notes(sink: BaseSink, options: ReadOptions) -> list[str]:
     ]
 
 
-def assemble_recording(
-    log: LogSource, sinks: dict[Role, Sink], options: ReadOptions, notes: list[str]
-) -> Recording:
-    """Validate every sink and turn its buffers into series on one time base."""
+def commands_sink(log: LogSource, sinks: dict[Role, Sink]) -> TwistSink:
+    """The operator's commands' sink, which must hold messages.
+
+    Raises:
+        MissingTopicError: the chosen topic holds none.
+    """
     cmd = sinks[Role.COMMANDS]
     assert isinstance(cmd, TwistSink)
     if not len(cmd):
@@ -99,6 +108,14 @@ def assemble_recording(
             f"{log.path}: {cmd.topic}: the spaceball topic holds no messages; "
             "expected the operator's commands"
         )
+    return cmd
+
+
+def assemble_recording(
+    log: LogSource, sinks: dict[Role, Sink], options: ReadOptions, notes: list[str]
+) -> Recording:
+    """Validate every sink and turn its buffers into series on one time base."""
+    cmd = commands_sink(log, sinks)
     times = topic_times(sinks, options.time_source, options.option_label(TIME_OPTION))
     notes += [t.note for t in times.values()]
     cmd_t, cmd_twist = cmd.arrays(times[Role.COMMANDS])

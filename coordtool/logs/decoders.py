@@ -32,6 +32,7 @@ from coordtool.logs.validate import (
 )
 
 __all__ = [
+    "BASE_FIELDS",
     "MAX_POSITION",
     "MAX_SPEED",
     "TWIST_FIELDS",
@@ -151,13 +152,14 @@ _TWIST_DECODERS: Mapping[str, Callable[[TwistSink, Msg, int], None]] = {
 }
 
 
-_BASE_FIELDS = (
+BASE_FIELDS = (
     "pose.position.x",
     "pose.position.y",
     "orientation (yaw)",
     "twist.linear.x",
     "twist.angular.z",
 )
+"""The fields of a base sample's columns (x, y, yaw, v, omega), as errors name them."""
 
 
 class BaseSink:
@@ -246,7 +248,7 @@ class BaseSink:
         allow = np.zeros(rows.shape, dtype=bool)
         allow[:, 3:] = self.from_tf  # /tf carries no velocities
         bound = (MAX_POSITION, MAX_POSITION, np.inf, MAX_SPEED, MAX_SPEED)
-        check_finite(self.source, self.topic, rows, _BASE_FIELDS, allow_nan=allow, bound=bound)
+        check_finite(self.source, self.topic, rows, BASE_FIELDS, allow_nan=allow, bound=bound)
         rows[:, 2] = np.unwrap(rows[:, 2])
         return t_ns, rows
 

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from coordtool.logs.buffers import RowBuffer
-from coordtool.logs.decoders import TWIST_FIELDS, BaseSink, PoseSink, TwistSink
+from coordtool.logs.decoders import BASE_FIELDS, TWIST_FIELDS, BaseSink, PoseSink, TwistSink
 from coordtool.logs.joint_sink import JointSink
 from coordtool.logs.row_files import RowFile, RowWriter, SpillBuffer
 from coordtool.logs.sink_base import MAX_POSITION, MAX_SPEED
@@ -34,14 +34,6 @@ __all__ = ["TimedFile", "base_file", "joint_file", "pose_file", "twist_arrays"]
 
 TimedFile = tuple[np.ndarray, RowFile]
 """(K,) times [ns] of a series' kept samples, and its (K, width) rows in a file."""
-
-_BASE_FIELDS = (
-    "pose.position.x",
-    "pose.position.y",
-    "orientation (yaw)",
-    "twist.linear.x",
-    "twist.angular.z",
-)
 
 
 class _FirstBad:
@@ -212,7 +204,7 @@ def base_file(sink: BaseSink, time: TopicTime, out: Path) -> TimedFile:
         rows[:, 2] = _unwrap(rows[:, 2], state)
         return rows
 
-    t_ns, rows = _finish(sink, sink.buffer, time, out, 5, _BASE_FIELDS, rows_of)
+    t_ns, rows = _finish(sink, sink.buffer, time, out, 5, BASE_FIELDS, rows_of)
     assert isinstance(rows, RowFile)
     return t_ns, rows
 

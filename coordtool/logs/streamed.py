@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from coordtool.errors import BadLogError, MissingTopicError
-from coordtool.logs.assemble import base_notes, joint_notes
-from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink
+from coordtool.errors import BadLogError
+from coordtool.logs.assemble import base_notes, commands_sink, joint_notes
+from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink
 from coordtool.logs.options import ReadOptions
 from coordtool.logs.reader import feed_log
 from coordtool.logs.row_checks import TimedFile, base_file, joint_file, pose_file, twist_arrays
@@ -168,13 +168,7 @@ def _assemble(
     log: LogSource, sinks: dict[Role, Sink], options: ReadOptions, notes: list[str], spill: Path
 ) -> StreamedRecording:
     """assemble.assemble_recording, the rows of joints and poses into files."""
-    cmd = sinks[Role.COMMANDS]
-    assert isinstance(cmd, TwistSink)
-    if not len(cmd):
-        raise MissingTopicError(
-            f"{log.path}: {cmd.topic}: the spaceball topic holds no messages; "
-            "expected the operator's commands"
-        )
+    cmd = commands_sink(log, sinks)
     times = spilled_topic_times(sinks, options.time_source, options.option_label(TIME_OPTION))
     notes += [t.note for t in times.values()]
     cmd_t, cmd_twist = twist_arrays(cmd, times[Role.COMMANDS])
