@@ -18,7 +18,6 @@ from coordtool.core.contour import PathTracker
 from coordtool.core.control.perceptive import PerceptiveController
 from coordtool.core.control.traditional import TraditionalController
 from coordtool.core.kinematics import MobileManipulator
-from coordtool.core.limits import LimitGuard, pinv_scale
 from coordtool.core.plant import Plant
 from coordtool.core.state import Measurement
 from coordtool.core.trace import TraceRecorder
@@ -57,11 +56,13 @@ def loop_kernel(
         return None
     assert isinstance(controller, TraditionalController | PerceptiveController)
     s = controller.settings
-    guard = LimitGuard(robot.q_min, robot.q_max, s.limit_zone, s.k_limit)
-    scale = pinv_scale(s.w_wheels, s.w_joints, robot.n_joints)
-    perceptive = (s.k_b, s.k_a, s.k_posture, s.lead_tol_m, s.arm_reference == "world",
-                  robot.J_bu_inv)  # fmt: skip
-    table = controller.plan.table if isinstance(controller, PerceptiveController) else None
+    # the controller's own guard, weights and reference, so that both loops run the same
+    if isinstance(controller, PerceptiveController):
+        plan = controller.plan
+        guard, scale, world, table = plan.guard, plan.scale, controller.world_reference, plan.table
+    else:
+        guard, scale, world, table = controller.guard, controller.scale, False, None
+    perceptive = (s.k_b, s.k_a, s.k_posture, s.lead_tol_m, world, robot.J_bu_inv)
     limits = (guard.active, guard.gain, guard.damper_rate, *guard.bounds)
     base_lag, arm_lag, noise = plant.kernel_state()
     return LoopKernel(

@@ -24,6 +24,7 @@ from coordtool.kernels.loop import LoopKernel
 
 __all__ = [
     "COMPLETE_FRACTION",
+    "RELEASE_EVERY",
     "REST_SPEED_MPS",
     "ClosedLoop",
     "SimInputs",
@@ -35,7 +36,7 @@ __all__ = [
 
 COMPLETE_FRACTION = 0.999
 REST_SPEED_MPS = 1e-3
-_RELEASE_EVERY = 64  # steps between releases of path nodes no window reaches
+RELEASE_EVERY = 64  # steps between releases of path nodes no window reaches
 
 
 @dataclass(frozen=True, slots=True)
@@ -150,7 +151,7 @@ class ClosedLoop:
         p, R = T[:3, 3], T[:3, :3]
         tracker = self._tracker
         contour, s_ee, lag = tracker.update(p, R, t)
-        if self.k % _RELEASE_EVERY == 0:  # the path far behind the tracker is not used again
+        if self.k % RELEASE_EVERY == 0:  # the path far behind the tracker is not used again
             self.controller.release_before(tracker.k - RELEASE_BEHIND)
         length = self.path.length
         self.progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
@@ -169,7 +170,7 @@ class ClosedLoop:
         """This loop in compiled code (core.compiled_loop), before its first step, or None."""
         if self.k != 0:
             return None
-        rules = (COMPLETE_FRACTION, REST_SPEED_MPS, _RELEASE_EVERY, RELEASE_BEHIND)
+        rules = (COMPLETE_FRACTION, REST_SPEED_MPS, RELEASE_EVERY, RELEASE_BEHIND)
         return loop_kernel(self.robot, self.plant, self.controller, self._tracker, self.meas,
                            self.t0_s, self.dt_s, rules)  # fmt: skip
 

@@ -189,15 +189,12 @@ cdef void task_space_ptr(double* u, double* R, double* p, const double* J_a,
     cdef double Rw[9]
     cdef double pw[3]
     cdef double J[6 * MAX_U]
-    cdef double Ja[6 * MAX_U]
     cdef double x[6]
     cdef double u0[MAX_U]
     cdef double c = cos(base[2]), s = sin(base[2]), dx, dy
     world_arm(base, T_base_arm, Rw, pw)
     compose(Rw, pw, T_arm_ee, R, p)
     dx, dy = p[0] - base[0], p[1] - base[1]
-    for i in range(6 * n):
-        Ja[i] = J_a[i]
     # base columns of J_b J_b^adm J_b^u in closed form (eq. 3, 7, 9); arm columns R J_a
     for i in range(6):
         J[i * m] = 0.0
@@ -207,14 +204,14 @@ cdef void task_space_ptr(double* u, double* R, double* p, const double* J_a,
     J[5 * m], J[5 * m + 1] = -r_over_w, r_over_w
     for k in range(n):
         for i in range(3):
-            J[i * m + 2 + k] = (Rw[3 * i] * Ja[k] + Rw[3 * i + 1] * Ja[n + k]
-                                + Rw[3 * i + 2] * Ja[2 * n + k])
-            J[(3 + i) * m + 2 + k] = (Rw[3 * i] * Ja[3 * n + k] + Rw[3 * i + 1] * Ja[4 * n + k]
-                                      + Rw[3 * i + 2] * Ja[5 * n + k])
+            J[i * m + 2 + k] = (Rw[3 * i] * J_a[k] + Rw[3 * i + 1] * J_a[n + k]
+                                + Rw[3 * i + 2] * J_a[2 * n + k])
+            J[(3 + i) * m + 2 + k] = (Rw[3 * i] * J_a[3 * n + k] + Rw[3 * i + 1] * J_a[4 * n + k]
+                                      + Rw[3 * i + 2] * J_a[5 * n + k])
     pose_error(p_d, R_d, p, R, k_r, twist, 1.0, x)
     u0[0] = u0[1] = 0.0
     if k_null > 0.0:
-        manipulability_gradient(Ja, n, &u0[2])
+        manipulability_gradient(J_a, n, &u0[2])
         for k in range(n):
             u0[2 + k] = u0[2 + k] * k_null + u0_arm[k]
     else:

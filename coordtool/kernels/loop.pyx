@@ -304,7 +304,6 @@ cdef class LoopKernel:
         cdef double R_d[9]
         cdef double un[MAX_U]
         cdef double u0[MAX_U]
-        cdef double qn[MAX_U]
         cdef double R[9]
         cdef double p[3]
         cdef double s_before = self.path.s, v, omega, sdot
@@ -322,13 +321,9 @@ cdef class LoopKernel:
                        self.r_over_w, u0, &self.scale[0], self.n)
         limit_damp(self.n, self.guard_active, self.damper_rate, &self.stop_lo[0], &self.stop_hi[0], &un[2], self.n_q)
         sdot = (self.path.s - s_before) / self.dt
-        for i in range(self.n):
-            qn[i] = self.n_q[i]
-        self.table.set_last_motion_ptr(un, self.n_J, qn, self.dt, sdot, &v, &omega)
+        self.table.set_last_motion_ptr(un, self.n_J, self.n_q, self.dt, sdot, &v, &omega)
         arc(&self.n_base[0], &self.n_base[1], &self.n_base[2], v, omega, self.dt)
         self.n_d += v * self.dt
-        for i in range(self.n):
-            self.n_q[i] = qn[i]
         arm_kinematics(self.arm, self.n_q, self.n_T, self.n_J)
         self.table.append_node_ptr(self.path.s, self.n_d, self.n_base[2], self.n_T, self.n_q)
         return 0

@@ -53,7 +53,7 @@ class PerceptiveController:
         self._k_b = 0
         self._k_a = 0
         self._s_star = 0.0
-        self._world_reference = settings.arm_reference == "world"
+        self.world_reference = settings.arm_reference == "world"
         self._guard = LimitGuard(robot.q_min, robot.q_max, settings.limit_zone, settings.k_limit)
         self._scale_arm = pinv_scale(settings.w_wheels, settings.w_joints, robot.n_joints)[2:]
         # the arm follows the plan's posture (k_posture), whose nominal robot already
@@ -110,7 +110,7 @@ class PerceptiveController:
             settings.k_posture,
             settings.damping,
             settings.lead_tol_m,
-            self._world_reference,
+            self.world_reference,
             self._no_push,
             self._scale_arm,
         )

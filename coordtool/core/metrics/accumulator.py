@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from coordtool.core.kinematics import MobileManipulator
-from coordtool.core.metrics.limits import AT_LIMIT_FRACTION
+from coordtool.core.metrics.limits import AT_LIMIT_FRACTION, manipulability_min
 from coordtool.core.metrics.model import ControllerMetrics
 from coordtool.core.metrics.reference import ReferenceRows, TimeReference, pose_errors
 from coordtool.core.metrics.stats import ChunkedSum, RunningMaxAbs, RunningRms
@@ -91,7 +91,7 @@ class MetricsAccumulator:
         robot = self.robot
         assert robot is not None
         if q.shape[0]:
-            m = float(robot.manipulabilities(q).min())
+            m = manipulability_min(robot, q)
             if not self._manip_any or m < self._manip:
                 self._manip, self._manip_any = m, True
         if not t_s.size or not self._bounded.any():
