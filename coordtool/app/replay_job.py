@@ -14,7 +14,14 @@ from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.run_limits import check_run_size
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import MissingTopicError
-from coordtool.logs import BaseFrom, ReadOptions, Recording, TimeSource, describe_log
+from coordtool.logs import (
+    BaseFrom,
+    ReadOptions,
+    Recording,
+    TimeSource,
+    describe_log,
+    read_recording,
+)
 from coordtool.logs.digest import log_sha256
 from coordtool.logs.streamed import open_recording
 from coordtool.replay.base_pose import resolve_base
@@ -122,22 +129,25 @@ def _replay(
         labels=ROLE_FLAGS,
         option_labels=OPTION_FLAGS,
     )
-    plant, control = PlantSettings(), ControllerSettings()
+    settings = ReplaySettings(
+        options.command_frame,
+        options.scale,
+        100.0 if ev.rate_hz is None else ev.rate_hz,
+        options.seed,
+        labels=REPLAY_FLAGS,
+    )
+    # identification and the base pose from the wheels take every sample at once: the
+    # log is read whole, not spilled to files first
+    if (options.identify and not ev.ideal) or options.base_from is BaseFrom.WHEELS:
+        return _replay_whole(options, log_path, out_dir, on_step, on_total,
+                             read_recording(log_path, read), controllers, robot, read,
+                             settings)  # fmt: skip
     with open_recording(log_path, read) as streamed:
-        settings = ReplaySettings(
-            options.command_frame,
-            options.scale,
-            100.0 if ev.rate_hz is None else ev.rate_hz,
-            options.seed,
-            labels=REPLAY_FLAGS,
-        )
-        # identification and the base pose from the wheels take every sample at once
-        whole = (options.identify and not ev.ideal) or options.base_from is BaseFrom.WHEELS
-        if not needs_whole(streamed, robot, options.command_frame, whole):
+        if not needs_whole(streamed, robot, options.command_frame):
             replay = streamed_inputs(streamed, robot, settings, resolve_events(ev, ()))
             del streamed  # its commands: the run needs replay's command stream only
             return _run(options, log_path, out_dir, on_step, on_total, replay, controllers,
-                        robot, plant, control, None)  # fmt: skip
+                        robot, PlantSettings(), ControllerSettings(), None)  # fmt: skip
         recording = streamed.load()
     return _replay_whole(options, log_path, out_dir, on_step, on_total, recording, controllers,
                          robot, read, settings)  # fmt: skip

@@ -25,10 +25,21 @@ from mcap.records import (
     SummaryOffset,
 )
 
-__all__ = ["MESSAGE_HEADER_BYTES", "BulkMcapWriter", "message_records"]
+__all__ = ["MESSAGE_HEADER", "MESSAGE_HEADER_BYTES", "BulkMcapWriter", "message_records"]
 
 MAGIC = b"\x89MCAP0\r\n"
-MESSAGE_HEADER_BYTES = 31  # opcode 1, length 8, channel 2, sequence 4, log and publish time 8 + 8
+MESSAGE_HEADER = np.dtype(
+    [
+        ("op", "u1"),
+        ("length", "<u8"),
+        ("channel", "<u2"),
+        ("sequence", "<u4"),
+        ("log", "<u8"),
+        ("publish", "<u8"),
+    ]
+)
+"""A Message record's header (opcode 0x05), packed: the record's data follows it."""
+MESSAGE_HEADER_BYTES = MESSAGE_HEADER.itemsize  # 31
 _COMPRESSION = b"zstd"
 _ZSTD_LEVEL = -1  # a fast level: 4.7 % more file than 3 at 0.43x its CPU (docs/formats.md)
 
@@ -42,17 +53,7 @@ def message_records(channel_id: int, log_time_ns: np.ndarray, data: np.ndarray) 
         data: (K, S) uint8 serialized messages, all S bytes long.
     """
     k, size = data.shape
-    rec = np.dtype(
-        [
-            ("op", "u1"),
-            ("length", "<u8"),
-            ("channel", "<u2"),
-            ("sequence", "<u4"),
-            ("log", "<u8"),
-            ("publish", "<u8"),
-            ("data", "u1", (size,)),
-        ]
-    )
+    rec = np.dtype([*MESSAGE_HEADER.descr, ("data", "u1", (size,))])
     out = np.empty(k, dtype=rec)
     out["op"] = Opcode.MESSAGE
     out["length"] = MESSAGE_HEADER_BYTES - 9 + size

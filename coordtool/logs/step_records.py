@@ -15,22 +15,11 @@ import numpy as np
 from mcap.opcode import Opcode
 
 from coordtool.logs.cdr import CdrLayout
-from coordtool.logs.mcap_records import MESSAGE_HEADER_BYTES
+from coordtool.logs.mcap_records import MESSAGE_HEADER, MESSAGE_HEADER_BYTES
 
 __all__ = ["StepLayout", "StepRecords", "step_layout", "step_records", "steps_records"]
 
-_HEADER = np.dtype(
-    [
-        ("op", "u1"),
-        ("length", "<u8"),
-        ("channel", "<u2"),
-        ("sequence", "<u4"),
-        ("log", "<u8"),
-        ("publish", "<u8"),
-    ]
-)
-"""A Message record's header (MESSAGE_HEADER_BYTES); publish time = log time."""
-_HEADER_FIELDS = dict(_HEADER.fields or {})
+_HEADER_FIELDS = dict(MESSAGE_HEADER.fields or {})
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,7 +132,7 @@ def step_layout(messages: Sequence[tuple[int, CdrLayout]]) -> StepLayout:
     sizes = []
     for i, (channel, layout) in enumerate(messages):
         start = len(template)
-        header = np.zeros(1, dtype=_HEADER)
+        header = np.zeros(1, dtype=MESSAGE_HEADER)
         header["op"], header["channel"] = Opcode.MESSAGE, channel
         header["length"] = MESSAGE_HEADER_BYTES - 9 + layout.size
         template += header.tobytes() + layout.template.tobytes()

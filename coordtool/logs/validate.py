@@ -126,18 +126,19 @@ def first_nonfinite(
     bad = ~np.isfinite(values)
     if allow_nan is not None:
         bad &= ~(allow_nan & np.isnan(values))
-    if not bad.any():
-        return None
-    i, j = (int(v) for v in np.argwhere(bad)[0])
-    return i, j
+    return _first(bad)
 
 
 def first_beyond(values: np.ndarray, bound: float | Sequence[float]) -> tuple[int, int] | None:
     """(row, column) of the first value (row-major) beyond its column's bound, or None."""
-    big = np.abs(values) > _limit(values, bound)
-    if not big.any():
+    return _first(np.abs(values) > _limit(values, bound))
+
+
+def _first(mask: np.ndarray) -> tuple[int, int] | None:
+    """(row, column) of the first True of a (N, k) mask (row-major), or None."""
+    if not mask.any():
         return None
-    i, j = (int(v) for v in np.argwhere(big)[0])
+    i, j = (int(v) for v in np.argwhere(mask)[0])
     return i, j
 
 

@@ -14,7 +14,7 @@ from coordtool.core.control import RECORDED
 from coordtool.core.control.base import RELEASE_BEHIND
 from coordtool.core.control.reference import DesiredPath
 from coordtool.core.kinematics import MobileManipulator
-from coordtool.core.loop import COMPLETE_FRACTION, REST_SPEED_MPS, SimInputs
+from coordtool.core.loop import COMPLETE_FRACTION, RELEASE_EVERY, REST_SPEED_MPS, SimInputs
 from coordtool.core.settings import ControllerSettings
 from coordtool.core.trace import (
     BLOCK_ROWS,
@@ -23,8 +23,6 @@ from coordtool.core.trace import (
     TraceRecorder,
     TraceSink,
 )
-
-RELEASE_EVERY = 64  # steps between releases of path nodes no window reaches (as core.loop)
 
 __all__ = ["RECORDED", "MeasuredMotion", "MotionSource", "recorded_trace", "stream_recorded"]
 

@@ -68,18 +68,16 @@ class StreamedMotion:
         return motion_of(arm, base, wheels)
 
 
-def needs_whole(
-    rec: StreamedRecording, robot: MobileManipulator, frame: CommandFrame, whole: bool
-) -> bool:
+def needs_whole(rec: StreamedRecording, robot: MobileManipulator, frame: CommandFrame) -> bool:
     """Whether the replay takes the whole Recording (rec.load()) rather than streaming.
 
-    ``whole``: the caller needs every sample at once (identification, the base pose from
-    the wheels). Twists in the tool frame without a logged end-effector pose need the
-    forward kinematics of the whole measured motion; a log without a base pose, the
-    wheels or the whole Recording's errors.
+    Twists in the tool frame without a logged end-effector pose need the forward
+    kinematics of the whole measured motion; a log without a base pose, the wheels or the
+    whole Recording's errors. (Identification and the base pose from the wheels are
+    known from the options alone: the caller reads those logs whole at once.)
     """
     tool = command_frame(rec, robot, frame) is CommandFrame.TOOL and rec.ee_pose is None
-    return whole or tool or rec.base is None or not rec.base.t_s.size
+    return tool or rec.base is None or not rec.base.t_s.size
 
 
 def _world_twists(
