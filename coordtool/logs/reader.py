@@ -91,7 +91,8 @@ def make_sinks(
     """One sink per role whose topic is chosen, sized by the topic's message count.
 
     With ``spill`` (a folder), the rows of joints, base and end-effector poses go to files
-    there as they arrive (row_files.SpillBuffer); the commands stay in memory.
+    there as they arrive (row_files.SpillBuffer), and so do the commands' (read back whole
+    afterwards: the command stream needs them all).
     """
     counts = {t.name: t.count for t in log.topics}
     sinks: dict[Role, Sink] = {}

@@ -2,9 +2,10 @@
 
 ``open_recording`` reads the log once, as ``read_recording`` does (the same topics, time
 rules, checks, errors and notes), but the rows of the joint states, base and end-effector
-poses go to files of a temporary folder while the log streams past; in memory stay the
-operator's commands (seven floats a message: the command stream needs them whole) and
-every series' sample times (one float a sample, to find a block by time).
+poses go to files of a temporary folder while the log streams past. So do the operator's
+commands while reading; they are then read back whole (seven floats a message: the command
+stream needs them all). In memory stay every series' sample times (one float a sample, to
+find a block by time).
 """
 
 from __future__ import annotations
