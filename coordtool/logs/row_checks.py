@@ -7,7 +7,7 @@ else the first value beyond its bound, each at its sample's index among the kept
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +17,7 @@ from coordtool.logs.decoders import BASE_FIELDS, TWIST_FIELDS, BaseSink, PoseSin
 from coordtool.logs.joint_sink import JointSink
 from coordtool.logs.row_files import RowFile, RowWriter, SpillBuffer
 from coordtool.logs.sink_base import MAX_POSITION, MAX_SPEED
-from coordtool.logs.stream_times import kept_times, stamp_stats
+from coordtool.logs.stream_times import StampStats, kept_times, stamp_stats
 from coordtool.logs.timing import TimeRule, TopicTime
 from coordtool.logs.validate import (
     backwards_error,
@@ -30,7 +30,7 @@ from coordtool.logs.validate import (
     quaternion_error,
 )
 
-__all__ = ["TimedFile", "base_file", "joint_file", "pose_file", "twist_arrays"]
+__all__ = ["Stats", "TimedFile", "base_file", "joint_file", "pose_file", "twist_arrays"]
 
 TimedFile = tuple[np.ndarray, RowFile]
 """(K,) times [ns] of a series' kept samples, and its (K, width) rows in a file."""
@@ -79,6 +79,9 @@ class _FirstBad:
             raise beyond_error(self.source, self.topic, i, self.fields[j], value, limit)
 
 
+Stats = Mapping[RowBuffer, StampStats]
+"""The StampStats of spilled buffers read already (stream_times.spilled_topic_times)."""
+
 _Rows = Callable[[np.ndarray, int, _FirstBad, dict[str, float]], np.ndarray]
 """(kept rows of a block, index of its first among the kept, checks, state) -> its rows."""
 
@@ -106,16 +109,20 @@ def _finish(
     width: int,
     fields: Sequence[str],
     rows_of: _Rows,
+    known: Stats,
 ) -> tuple[np.ndarray, RowFile | np.ndarray]:
     """The kept samples' times (checked as sink_base.timed_rows does) and rows_of's rows,
-    in a file (out) or in memory (out None)."""
+    in a file (out) or in memory (out None); ``known``: buffers' StampStats read already."""
     assert isinstance(buf, SpillBuffer)
     source, topic, hint = sink.source, sink.topic, time.log_choice
-    stats = stamp_stats(buf)
-    if time.rule is TimeRule.HEADER and stats.first_negative >= 0:
-        raise negative_stamp_error(source, topic, stats.first_negative, stats.negative, hint)
+    stats = None  # log times keep every sample
+    kept = len(buf)
+    if time.rule is TimeRule.HEADER:
+        stats = known.get(buf) or stamp_stats(buf)
+        if stats.first_negative >= 0:
+            raise negative_stamp_error(source, topic, stats.first_negative, stats.negative, hint)
+        kept -= stats.dropped
     checks = _FirstBad(source, topic, fields)
-    kept = stats.n - (stats.dropped if time.rule is TimeRule.HEADER else 0)
     writer = RowWriter(out, width) if out is not None else _ArrayWriter(kept, width)
     t_all = np.empty(kept, dtype=np.int64)
     offset = 0
@@ -142,7 +149,9 @@ def _finish(
     return t_all, writer.finish()
 
 
-def joint_file(sink: JointSink, group: str, time: TopicTime, out: Path) -> TimedFile | None:
+def joint_file(
+    sink: JointSink, group: str, time: TopicTime, out: Path, known: Stats
+) -> TimedFile | None:
     """JointSink.arrays(group, time) into a file: (t_ns, rows q | qd), or None."""
     buf, names = (sink.arm, sink.arm_names) if group == "arm" else (sink.wheels, sink.wheel_names)
     if not len(buf):
@@ -157,7 +166,7 @@ def joint_file(sink: JointSink, group: str, time: TopicTime, out: Path) -> Timed
         checks.values(rows, offset, bound, absent)
         return rows
 
-    t_ns, rows = _finish(sink, buf, time, out, 2 * n, fields, rows_of)
+    t_ns, rows = _finish(sink, buf, time, out, 2 * n, fields, rows_of, known)
     assert isinstance(rows, RowFile)
     return None if not t_ns.size else (t_ns, rows)
 
@@ -190,7 +199,7 @@ def _corrections(dd: np.ndarray) -> np.ndarray:
     return correction
 
 
-def base_file(sink: BaseSink, time: TopicTime, out: Path) -> TimedFile:
+def base_file(sink: BaseSink, time: TopicTime, out: Path, known: Stats) -> TimedFile:
     """BaseSink.arrays(time) into a file: (t_ns, rows x, y, yaw unwrapped, v, omega)."""
     tf = sink.from_tf
     bound = (MAX_POSITION, MAX_POSITION, np.inf, MAX_SPEED, MAX_SPEED)
@@ -204,12 +213,12 @@ def base_file(sink: BaseSink, time: TopicTime, out: Path) -> TimedFile:
         rows[:, 2] = _unwrap(rows[:, 2], state)
         return rows
 
-    t_ns, rows = _finish(sink, sink.buffer, time, out, 5, BASE_FIELDS, rows_of)
+    t_ns, rows = _finish(sink, sink.buffer, time, out, 5, BASE_FIELDS, rows_of, known)
     assert isinstance(rows, RowFile)
     return t_ns, rows
 
 
-def pose_file(sink: PoseSink, time: TopicTime, out: Path) -> TimedFile:
+def pose_file(sink: PoseSink, time: TopicTime, out: Path, known: Stats) -> TimedFile:
     """PoseSink.arrays(time) into a file: (t_ns, rows of T row by row)."""
     fields = [f"pose element T[{i // 4},{i % 4}]" for i in range(16)]
 
@@ -218,18 +227,18 @@ def pose_file(sink: PoseSink, time: TopicTime, out: Path) -> TimedFile:
         checks.values(rows[:, :16], offset, MAX_POSITION)
         return rows[:, :16]
 
-    t_ns, rows = _finish(sink, sink.buffer, time, out, 16, fields, rows_of)
+    t_ns, rows = _finish(sink, sink.buffer, time, out, 16, fields, rows_of, known)
     assert isinstance(rows, RowFile)
     return t_ns, rows
 
 
-def twist_arrays(sink: TwistSink, time: TopicTime) -> tuple[np.ndarray, np.ndarray]:
+def twist_arrays(sink: TwistSink, time: TopicTime, known: Stats) -> tuple[np.ndarray, np.ndarray]:
     """TwistSink.arrays(time) of a spilled sink: (N,) times [ns], (N, 6) twists in memory."""
 
     def rows_of(rows: np.ndarray, offset: int, checks: _FirstBad, _: dict) -> np.ndarray:
         checks.values(rows, offset, MAX_SPEED)
         return rows
 
-    t_ns, rows = _finish(sink, sink.buffer, time, None, 6, TWIST_FIELDS, rows_of)
+    t_ns, rows = _finish(sink, sink.buffer, time, None, 6, TWIST_FIELDS, rows_of, known)
     assert isinstance(rows, np.ndarray)
     return t_ns, rows

@@ -1,9 +1,9 @@
 """Time rules of spilled topics, from their times read back block by block.
 
-The rules, reasons and dropped counts are timing.decide_time's and the kept samples
-timing.sample_times', computed from a few numbers per topic (StampStats) instead of the
-whole stamp array; the clock offsets (a median) read the stamps whole, only for a log
-that mixes header stamps and log times.
+The rules, reasons and dropped counts are timing.decide_rule's and the kept samples
+timing.sample_times', computed from a few numbers per series (StampStats, read once and
+only under header stamps) instead of the whole stamp array; the clock offsets (a median)
+read the stamps whole, only for a log that mixes header stamps and log times.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ from coordtool.logs.timing import (
     TopicTime,
     align_clocks,
     clock_offset_ns,
+    decide_rule,
     decide_time,
 )
 from coordtool.logs.topics import Role
@@ -33,7 +34,7 @@ _NS = 1_000_000_000
 
 @dataclass(slots=True)
 class StampStats:
-    """What decide_time and sample_times need of a topic's header stamps (in log order).
+    """What decide_rule and sample_times need of a topic's header stamps (in log order).
 
     Attributes:
         n: samples; zeros_before, zeros_after: zero stamps before and after the first
@@ -50,6 +51,16 @@ class StampStats:
     minimum: int = 0
     first_negative: int = -1
     negative: int = 0
+
+    @property
+    def nonzero(self) -> bool:
+        """Whether some stamp is not zero (timing.StampSummary)."""
+        return self.first_nonzero >= 0
+
+    @property
+    def zero_minimum(self) -> bool:
+        """Whether the smallest stamp is zero (timing.StampSummary)."""
+        return self.n > 0 and self.minimum == 0
 
     @property
     def dropped(self) -> int:
@@ -100,23 +111,6 @@ def stamp_stats(buf: SpillBuffer) -> StampStats:
     return s
 
 
-def _decide(topic: str, s: StampStats, stamped: bool, source: TimeSource, label: str) -> TopicTime:
-    """timing.decide_time of one series, from its StampStats."""
-    choice = f"{label} log"
-    if source is TimeSource.LOG:
-        return TopicTime(topic, TimeRule.LOG, f"chosen with {choice}", log_choice=choice)
-    if not stamped:
-        return TopicTime(topic, TimeRule.LOG, "its messages have no header", log_choice=choice)
-    if s.first_nonzero < 0:
-        return TopicTime(topic, TimeRule.LOG, "its header stamps are all zero", log_choice=choice)
-    dropped = s.dropped
-    starts = s.n > 0 and s.minimum == 0 and not dropped
-    reason = "of a clock starting at 0" if starts else "non-zero"
-    return TopicTime(
-        topic, TimeRule.HEADER, f"its header stamps are {reason}", dropped, log_choice=choice
-    )
-
-
 def _messages(sink: Sink) -> RowBuffer:
     """The buffer of a sink that has a time for every message (its stamps())."""
     if isinstance(sink, JointSink):
@@ -136,16 +130,25 @@ def _whole(buf: RowBuffer) -> tuple[np.ndarray, np.ndarray]:
 
 def spilled_topic_times(
     sinks: dict[Role, Sink], source: TimeSource, label: str
-) -> dict[Role, TopicTime]:
-    """assemble.topic_times of sinks some of whose buffers are spilled: the same rules."""
+) -> tuple[dict[Role, TopicTime], dict[RowBuffer, StampStats]]:
+    """assemble.topic_times of sinks some of whose buffers are spilled: the same rules.
+
+    Returns:
+        The rule of every role, and the StampStats of the spilled buffers that decided
+        them (of header-stamped topics only; the series' checks take them over).
+    """
     times: dict[str, TopicTime] = {}
+    stats: dict[RowBuffer, StampStats] = {}
     sampled: list[str] = []
     for sink in sinks.values():
         buf = _messages(sink)
-        if isinstance(buf, SpillBuffer):
-            times[sink.topic] = _decide(sink.topic, stamp_stats(buf), sink.stamped, source, label)
-        else:
+        if not isinstance(buf, SpillBuffer):
             times[sink.topic] = decide_time(sink.topic, sink.stamps(), sink.stamped, source, label)
+        elif source is TimeSource.LOG or not sink.stamped:  # decided without the stamps
+            times[sink.topic] = decide_rule(sink.topic, StampStats(), sink.stamped, source, label)
+        else:
+            stats[buf] = stamp_stats(buf)
+            times[sink.topic] = decide_rule(sink.topic, stats[buf], True, source, label)
         if len(buf):
             sampled.append(sink.topic)
     # topics without samples have no clock to align; the offsets matter only when mixed
@@ -155,15 +158,20 @@ def spilled_topic_times(
             if sink.topic in offsets and times[sink.topic].rule is TimeRule.HEADER:
                 offsets[sink.topic] = clock_offset_ns(*_whole(_messages(sink)))
     aligned = align_clocks({t: times[t] for t in offsets}, offsets)
-    return {role: aligned.get(sink.topic, times[sink.topic]) for role, sink in sinks.items()}
+    rules = {role: aligned.get(sink.topic, times[sink.topic]) for role, sink in sinks.items()}
+    return rules, stats
 
 
 def kept_times(
-    stats: StampStats, time: TopicTime, a: int, times: np.ndarray
+    stats: StampStats | None, time: TopicTime, a: int, times: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """timing.sample_times of the samples a.. (times (k, 2)): (kept (k,), their times [ns])."""
+    """timing.sample_times of the samples a.. (times (k, 2)): (kept (k,), their times [ns]).
+
+    ``stats``: the series' StampStats; None under log times, which need none.
+    """
     stamps, logs = times[:, 0], times[:, 1]
     if time.rule is TimeRule.LOG:
         return np.ones(logs.size, dtype=bool), logs.copy()
+    assert stats is not None
     keep = ~stats.drop(a, stamps)
     return keep, stamps[keep] + time.offset_ns

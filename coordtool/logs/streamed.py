@@ -170,32 +170,34 @@ def _assemble(
 ) -> StreamedRecording:
     """assemble.assemble_recording, the rows of joints and poses into files."""
     cmd = commands_sink(log, sinks)
-    times = spilled_topic_times(sinks, options.time_source, options.option_label(TIME_OPTION))
+    times, known = spilled_topic_times(
+        sinks, options.time_source, options.option_label(TIME_OPTION)
+    )
     notes += [t.note for t in times.values()]
-    cmd_t, cmd_twist = twist_arrays(cmd, times[Role.COMMANDS])
+    cmd_t, cmd_twist = twist_arrays(cmd, times[Role.COMMANDS], known)
     timed: list[np.ndarray] = [cmd_t]
     arm = wheels = base = pose = None
     joints = sinks.get(Role.JOINTS)
     wheel_sink = sinks.get(Role.WHEELS, joints)
     if isinstance(joints, JointSink):
-        arm = joint_file(joints, "arm", times[Role.JOINTS], spill / "arm.final")
+        arm = joint_file(joints, "arm", times[Role.JOINTS], spill / "arm.final", known)
         notes += joint_notes(joints, options, wheel_sink is joints)
     if isinstance(wheel_sink, JointSink):
         role = Role.WHEELS if Role.WHEELS in sinks else Role.JOINTS
-        wheels = joint_file(wheel_sink, "wheels", times[role], spill / "wheels.final")
+        wheels = joint_file(wheel_sink, "wheels", times[role], spill / "wheels.final", known)
         if wheel_sink is not joints:
             notes += joint_notes(wheel_sink, options, True, arm=False)
     timed += [a[0] for a in (arm, wheels) if a is not None]
     base_sink = sinks.get(Role.BASE)
     if isinstance(base_sink, BaseSink):
         if len(base_sink):
-            base = base_file(base_sink, times[Role.BASE], spill / "base.final")
+            base = base_file(base_sink, times[Role.BASE], spill / "base.final", known)
             timed.append(base[0])
         notes += base_notes(base_sink, options)
     pose_sink = sinks.get(Role.EE_POSE)
     if isinstance(pose_sink, PoseSink) and len(pose_sink):
         try:
-            pose = pose_file(pose_sink, times[Role.EE_POSE], spill / "pose.final")
+            pose = pose_file(pose_sink, times[Role.EE_POSE], spill / "pose.final", known)
         except BadLogError as err:  # optional: set aside with the reason, not fatal
             notes.append(f"end-effector pose (optional) not used: {err}")
         else:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from enum import StrEnum
+from typing import Protocol
 
 import numpy as np
 
@@ -13,10 +14,12 @@ from coordtool.logs.series import TimeSource
 __all__ = [
     "SIM_START_S",
     "TIME_OPTION",
+    "StampSummary",
     "TimeRule",
     "TopicTime",
     "align_clocks",
     "clock_offset_ns",
+    "decide_rule",
     "decide_time",
     "sample_times",
 ]
@@ -84,6 +87,46 @@ def _zero_dropped(stamp_ns: np.ndarray) -> np.ndarray:
     return zero
 
 
+class StampSummary(Protocol):
+    """What decides a topic's rule, of all its samples' header stamps (decide_rule)."""
+
+    @property
+    def nonzero(self) -> bool:
+        """Whether some stamp is not zero."""
+        ...
+
+    @property
+    def dropped(self) -> int:
+        """Zero stamps among non-zero ones (not those where a clock starts at 0)."""
+        ...
+
+    @property
+    def zero_minimum(self) -> bool:
+        """Whether the smallest stamp of some series is zero."""
+        ...
+
+
+class _Stamps:
+    """The StampSummary of stamp arrays held whole, each figure computed when asked."""
+
+    __slots__ = ("series",)
+
+    def __init__(self, series: Sequence[np.ndarray]) -> None:
+        self.series = series
+
+    @property
+    def nonzero(self) -> bool:
+        return any(s.any() for s in self.series)
+
+    @property
+    def dropped(self) -> int:
+        return sum(int(_zero_dropped(s).sum()) for s in self.series)
+
+    @property
+    def zero_minimum(self) -> bool:
+        return any(s.size and s.min() == 0 for s in self.series)
+
+
 def decide_time(
     topic: str,
     stamps_ns: Sequence[np.ndarray],
@@ -101,15 +144,22 @@ def decide_time(
         source: TimeSource.LOG forces log times; HEADER decides per topic.
         label: what chooses the time source, as messages name it (TIME_OPTION by default).
     """
+    return decide_rule(topic, _Stamps(stamps_ns), stamped, source, label)
+
+
+def decide_rule(
+    topic: str, stamps: StampSummary, stamped: bool, source: TimeSource, label: str
+) -> TopicTime:
+    """decide_time of a summary of the stamps (held whole, or read back block by block)."""
     choice = f"{label} log"
     if source is TimeSource.LOG:
         return TopicTime(topic, TimeRule.LOG, f"chosen with {choice}", log_choice=choice)
     if not stamped:
         return TopicTime(topic, TimeRule.LOG, "its messages have no header", log_choice=choice)
-    if not any(s.any() for s in stamps_ns):
+    if not stamps.nonzero:
         return TopicTime(topic, TimeRule.LOG, "its header stamps are all zero", log_choice=choice)
-    dropped = sum(int(_zero_dropped(s).sum()) for s in stamps_ns)
-    starts = any(s.size and s.min() == 0 for s in stamps_ns) and not dropped
+    dropped = stamps.dropped
+    starts = not dropped and stamps.zero_minimum
     reason = "of a clock starting at 0" if starts else "non-zero"
     return TopicTime(
         topic, TimeRule.HEADER, f"its header stamps are {reason}", dropped, log_choice=choice

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +11,15 @@ import pytest
 
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.errors import BadLogError, CoordtoolError
-from coordtool.logs import ReadOptions, TimeSource, read_recording, row_files
+from coordtool.logs import (
+    ReadOptions,
+    TimeSource,
+    read_recording,
+    row_checks,
+    row_files,
+    stream_times,
+)
+from coordtool.logs.buffers import RowBuffer
 from coordtool.logs.row_checks import _unwrap
 from coordtool.logs.row_files import RowWriter, SpillBuffer
 from coordtool.logs.streamed import open_recording
@@ -201,6 +210,27 @@ def test_time_rules_are_read_recordings(
         return
     with open_recording(log, options) as rec:
         _same(whole, rec.load())
+
+
+@pytest.mark.parametrize("source", [TimeSource.HEADER, TimeSource.LOG])
+def test_a_buffers_stamps_are_summed_up_once_and_only_under_header_stamps(
+    monkeypatch: pytest.MonkeyPatch, small_blocks: None, source: TimeSource
+) -> None:
+    read = stream_times.stamp_stats
+    counts: Counter[RowBuffer] = Counter()
+
+    def counted(buf: row_files.SpillBuffer) -> stream_times.StampStats:
+        counts[buf] += 1
+        return read(buf)
+
+    monkeypatch.setattr(stream_times, "stamp_stats", counted)
+    monkeypatch.setattr(row_checks, "stamp_stats", counted)
+    with open_recording(SAMPLE_LOGS / "spaceball.mcap", ReadOptions(time_source=source)) as rec:
+        assert rec.arm is not None and rec.base is not None
+    if source is TimeSource.LOG:
+        assert counts == {}  # log times need no stamps
+    else:  # the joints' messages, arm, wheels, base, commands: each read once
+        assert len(counts) >= 5 and set(counts.values()) == {1}
 
 
 def test_an_unwritable_rows_folder_is_one_line(tmp_path: Path) -> None:
