@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Protocol, TypeVar
+
 import numpy as np
 
 from coordtool.errors import BadLogError, MissingTopicError
@@ -21,7 +24,10 @@ from coordtool.logs.timing import TIME_OPTION, TopicTime, align_clocks, clock_of
 from coordtool.logs.topics import Role
 
 __all__ = [
+    "Finishers",
+    "Timed",
     "assemble_recording",
+    "assemble_with",
     "base_notes",
     "commands_sink",
     "joint_notes",
@@ -111,77 +117,128 @@ def commands_sink(log: LogSource, sinks: dict[Role, Sink]) -> TwistSink:
     return cmd
 
 
+Timed = tuple[np.ndarray, Callable[[np.ndarray], object]]
+"""(K,) times [ns] of a series' kept samples, and what makes the series of their times
+t_s [s] (counted from the recording's first sample): held whole, or its rows in a file."""
+
+R = TypeVar("R")
+
+
+class Finishers(Protocol):
+    """How validated sinks become series: held whole (assemble_recording) or in files.
+
+    Each method checks its sink's samples as the sink's ``arrays`` does, with its errors.
+    """
+
+    def topic_times(
+        self, sinks: dict[Role, Sink], source: TimeSource, label: str
+    ) -> dict[Role, TopicTime]:
+        """The time rule of every role (topic_times)."""
+        ...
+
+    def commands(self, sink: TwistSink, time: TopicTime) -> Timed:
+        """The operator's twists, a TwistSeries."""
+        ...
+
+    def joints(self, sink: JointSink, group: str, time: TopicTime) -> Timed | None:
+        """The "arm" or "wheels" joint states, or None where there are none."""
+        ...
+
+    def base(self, sink: BaseSink, time: TopicTime) -> Timed:
+        """The base pose (a sink with samples)."""
+        ...
+
+    def pose(self, sink: PoseSink, time: TopicTime) -> Timed:
+        """The end-effector pose (a sink with samples)."""
+        ...
+
+
+class _Whole:
+    """Finishers of sinks held in memory: their own arrays, copied into series."""
+
+    def topic_times(
+        self, sinks: dict[Role, Sink], source: TimeSource, label: str
+    ) -> dict[Role, TopicTime]:
+        return topic_times(sinks, source, label)
+
+    def commands(self, sink: TwistSink, time: TopicTime) -> Timed:
+        t_ns, twist = sink.arrays(time)
+        return t_ns, lambda t_s: TwistSeries(sink.topic, sink.frame_id, t_s, twist.copy())
+
+    def joints(self, sink: JointSink, group: str, time: TopicTime) -> Timed | None:
+        a = sink.arrays(group, time)
+        if a is None:
+            return None
+        t_ns, names, q, qd = a
+        return t_ns, lambda t_s: JointSeries(sink.topic, t_s, names, q.copy(), qd.copy())
+
+    def base(self, sink: BaseSink, time: TopicTime) -> Timed:
+        t_ns, b = sink.arrays(time)
+        frames = sink.frame_id, sink.child_frame_id
+        return t_ns, lambda t_s: BasePoseSeries(
+            sink.topic, *frames, t_s, *(b[:, j].copy() for j in range(5))
+        )
+
+    def pose(self, sink: PoseSink, time: TopicTime) -> Timed:
+        t_ns, T = sink.arrays(time)
+        return t_ns, lambda t_s: PoseSeries(sink.topic, sink.frame_id, t_s, T.copy())
+
+
 def assemble_recording(
     log: LogSource, sinks: dict[Role, Sink], options: ReadOptions, notes: list[str]
 ) -> Recording:
     """Validate every sink and turn its buffers into series on one time base."""
+    return assemble_with(log, sinks, options, notes, _Whole(), Recording)
+
+
+def assemble_with(
+    log: LogSource,
+    sinks: dict[Role, Sink],
+    options: ReadOptions,
+    notes: list[str],
+    finish: Finishers,
+    make: Callable[..., R],
+) -> R:
+    """Validate every sink with ``finish`` and ``make`` the recording of its series.
+
+    ``make`` takes Recording's fields by name (Recording, streamed.StreamedRecording).
+    """
     cmd = commands_sink(log, sinks)
-    times = topic_times(sinks, options.time_source, options.option_label(TIME_OPTION))
+    times = finish.topic_times(sinks, options.time_source, options.option_label(TIME_OPTION))
     notes += [t.note for t in times.values()]
-    cmd_t, cmd_twist = cmd.arrays(times[Role.COMMANDS])
-    timed: list[np.ndarray] = [cmd_t]
-    arm = wheels = base = pose = None
+    series: dict[str, Timed | None] = {"commands": finish.commands(cmd, times[Role.COMMANDS])}
     joints = sinks.get(Role.JOINTS)
     wheel_sink = sinks.get(Role.WHEELS, joints)
     if isinstance(joints, JointSink):
-        arm = joints.arrays("arm", times[Role.JOINTS])
+        series["arm"] = finish.joints(joints, "arm", times[Role.JOINTS])
         notes += joint_notes(joints, options, wheel_sink is joints)
     if isinstance(wheel_sink, JointSink):
         role = Role.WHEELS if Role.WHEELS in sinks else Role.JOINTS
-        wheels = wheel_sink.arrays("wheels", times[role])
+        series["wheels"] = finish.joints(wheel_sink, "wheels", times[role])
         if wheel_sink is not joints:
             notes += joint_notes(wheel_sink, options, True, arm=False)
-    if isinstance(joints, JointSink) or isinstance(wheel_sink, JointSink):
-        timed += [a[0] for a in (arm, wheels) if a is not None]
     base_sink = sinks.get(Role.BASE)
     if isinstance(base_sink, BaseSink):
         if len(base_sink):
-            base = base_sink.arrays(times[Role.BASE])
-            timed.append(base[0])
+            series["base"] = finish.base(base_sink, times[Role.BASE])
         notes += base_notes(base_sink, options)
     pose_sink = sinks.get(Role.EE_POSE)
     if isinstance(pose_sink, PoseSink) and len(pose_sink):
         try:
-            pose = pose_sink.arrays(times[Role.EE_POSE])
+            series["ee_pose"] = finish.pose(pose_sink, times[Role.EE_POSE])
         except BadLogError as err:  # optional: set aside with the reason, not fatal
             notes.append(f"end-effector pose (optional) not used: {err}")
-        else:
-            timed.append(pose[0])
-    t0 = int(min(int(t[0]) for t in timed if t.size))
-
-    def rel(t_ns: np.ndarray) -> np.ndarray:
-        return (t_ns - t0).astype(np.float64) / 1e9
-
-    def joint_series(a: tuple | None, sink: Sink | None) -> JointSeries | None:
-        if a is None or not isinstance(sink, JointSink):
-            return None
-        return JointSeries(sink.topic, rel(a[0]), a[1], a[2].copy(), a[3].copy())
-
-    base_series = None
-    if base is not None and isinstance(base_sink, BaseSink):
-        b = base[1]
-        base_series = BasePoseSeries(
-            base_sink.topic,
-            base_sink.frame_id,
-            base_sink.child_frame_id,
-            rel(base[0]),
-            b[:, 0].copy(),
-            b[:, 1].copy(),
-            b[:, 2].copy(),
-            b[:, 3].copy(),
-            b[:, 4].copy(),
-        )
-    pose_series = None
-    if pose is not None and isinstance(pose_sink, PoseSink):
-        pose_series = PoseSeries(pose_sink.topic, pose_sink.frame_id, rel(pose[0]), pose[1].copy())
-    return Recording(
+    timed = {name: s for name, s in series.items() if s is not None}
+    t0 = int(min(int(t[0]) for t, _ in timed.values() if t.size))
+    fields = {name: of((t_ns - t0).astype(np.float64) / 1e9) for name, (t_ns, of) in timed.items()}
+    return make(
         path=log.path,
         format=log.format,
         t0_ns=t0,
-        commands=TwistSeries(cmd.topic, cmd.frame_id, rel(cmd_t), cmd_twist.copy()),
-        arm=joint_series(arm, joints),
-        wheels=joint_series(wheels, wheel_sink),
-        base=base_series,
-        ee_pose=pose_series,
+        commands=fields["commands"],
+        arm=fields.get("arm"),
+        wheels=fields.get("wheels"),
+        base=fields.get("base"),
+        ee_pose=fields.get("ee_pose"),
         notes=tuple(notes),
     )

@@ -118,7 +118,7 @@ def _finish(
     stats = None  # log times keep every sample
     kept = len(buf)
     if time.rule is TimeRule.HEADER:
-        stats = known.get(buf) or stamp_stats(buf)
+        stats = known[buf] if buf in known else stamp_stats(buf)
         if stats.first_negative >= 0:
             raise negative_stamp_error(source, topic, stats.first_negative, stats.negative, hint)
         kept -= stats.dropped

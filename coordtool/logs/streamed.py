@@ -19,12 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from coordtool.errors import BadLogError
-from coordtool.logs.assemble import base_notes, commands_sink, joint_notes
-from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink
+from coordtool.logs.assemble import Timed, assemble_with
+from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink
 from coordtool.logs.options import ReadOptions
 from coordtool.logs.reader import feed_log
-from coordtool.logs.row_checks import TimedFile, base_file, joint_file, pose_file, twist_arrays
+from coordtool.logs.row_checks import Stats, base_file, joint_file, pose_file, twist_arrays
 from coordtool.logs.row_files import RowFile, spill_error
 from coordtool.logs.series import (
     BasePoseSeries,
@@ -32,11 +31,12 @@ from coordtool.logs.series import (
     LogFormat,
     PoseSeries,
     Recording,
+    TimeSource,
     TwistSeries,
 )
 from coordtool.logs.source import LogSource
 from coordtool.logs.stream_times import spilled_topic_times
-from coordtool.logs.timing import TIME_OPTION
+from coordtool.logs.timing import TopicTime
 from coordtool.logs.topics import Role
 
 __all__ = ["BaseFile", "JointFile", "PoseFile", "StreamedRecording", "open_recording"]
@@ -161,74 +161,45 @@ def open_recording(
         raise spill_error(Path(spill_dir or tempfile.gettempdir()), err) from err
     with folder as tmp:
         spill = Path(tmp)
-        assemble = partial(_assemble, spill=spill)
-        yield feed_log(path, options, assemble, spill)
+        yield feed_log(path, options, partial(_assemble, spill=spill), spill)
+
+
+class _ToFiles:
+    """assemble.Finishers of spilled sinks: each series' rows checked into a file of spill."""
+
+    def __init__(self, spill: Path) -> None:
+        self.spill = spill
+        self.known: Stats = {}  # the StampStats topic_times read, for the series' checks
+
+    def topic_times(
+        self, sinks: dict[Role, Sink], source: TimeSource, label: str
+    ) -> dict[Role, TopicTime]:
+        times, self.known = spilled_topic_times(sinks, source, label)
+        return times
+
+    def commands(self, sink: TwistSink, time: TopicTime) -> Timed:
+        t_ns, twist = twist_arrays(sink, time, self.known)  # read back whole: new arrays
+        return t_ns, lambda t_s: TwistSeries(sink.topic, sink.frame_id, t_s, twist)
+
+    def joints(self, sink: JointSink, group: str, time: TopicTime) -> Timed | None:
+        a = joint_file(sink, group, time, self.spill / f"{group}.final", self.known)
+        if a is None:
+            return None
+        names = sink.arm_names if group == "arm" else sink.wheel_names
+        return a[0], lambda t_s: JointFile(sink.topic, names, t_s, a[1])
+
+    def base(self, sink: BaseSink, time: TopicTime) -> Timed:
+        t_ns, rows = base_file(sink, time, self.spill / "base.final", self.known)
+        frames = sink.frame_id, sink.child_frame_id
+        return t_ns, lambda t_s: BaseFile(sink.topic, *frames, t_s, rows)
+
+    def pose(self, sink: PoseSink, time: TopicTime) -> Timed:
+        t_ns, rows = pose_file(sink, time, self.spill / "pose.final", self.known)
+        return t_ns, lambda t_s: PoseFile(sink.topic, sink.frame_id, t_s, rows)
 
 
 def _assemble(
     log: LogSource, sinks: dict[Role, Sink], options: ReadOptions, notes: list[str], spill: Path
 ) -> StreamedRecording:
     """assemble.assemble_recording, the rows of joints and poses into files."""
-    cmd = commands_sink(log, sinks)
-    times, known = spilled_topic_times(
-        sinks, options.time_source, options.option_label(TIME_OPTION)
-    )
-    notes += [t.note for t in times.values()]
-    cmd_t, cmd_twist = twist_arrays(cmd, times[Role.COMMANDS], known)
-    timed: list[np.ndarray] = [cmd_t]
-    arm = wheels = base = pose = None
-    joints = sinks.get(Role.JOINTS)
-    wheel_sink = sinks.get(Role.WHEELS, joints)
-    if isinstance(joints, JointSink):
-        arm = joint_file(joints, "arm", times[Role.JOINTS], spill / "arm.final", known)
-        notes += joint_notes(joints, options, wheel_sink is joints)
-    if isinstance(wheel_sink, JointSink):
-        role = Role.WHEELS if Role.WHEELS in sinks else Role.JOINTS
-        wheels = joint_file(wheel_sink, "wheels", times[role], spill / "wheels.final", known)
-        if wheel_sink is not joints:
-            notes += joint_notes(wheel_sink, options, True, arm=False)
-    timed += [a[0] for a in (arm, wheels) if a is not None]
-    base_sink = sinks.get(Role.BASE)
-    if isinstance(base_sink, BaseSink):
-        if len(base_sink):
-            base = base_file(base_sink, times[Role.BASE], spill / "base.final", known)
-            timed.append(base[0])
-        notes += base_notes(base_sink, options)
-    pose_sink = sinks.get(Role.EE_POSE)
-    if isinstance(pose_sink, PoseSink) and len(pose_sink):
-        try:
-            pose = pose_file(pose_sink, times[Role.EE_POSE], spill / "pose.final", known)
-        except BadLogError as err:  # optional: set aside with the reason, not fatal
-            notes.append(f"end-effector pose (optional) not used: {err}")
-        else:
-            timed.append(pose[0])
-    t0 = int(min(int(t[0]) for t in timed if t.size))
-
-    def rel(t_ns: np.ndarray) -> np.ndarray:
-        return (t_ns - t0).astype(np.float64) / 1e9
-
-    def joint(a: TimedFile | None, sink: Sink | None, group: str) -> JointFile | None:
-        if a is None or not isinstance(sink, JointSink):
-            return None
-        names = sink.arm_names if group == "arm" else sink.wheel_names
-        return JointFile(sink.topic, names, rel(a[0]), a[1])
-
-    base_series = None
-    if base is not None and isinstance(base_sink, BaseSink):
-        base_series = BaseFile(
-            base_sink.topic, base_sink.frame_id, base_sink.child_frame_id, rel(base[0]), base[1]
-        )
-    pose_series = None
-    if pose is not None and isinstance(pose_sink, PoseSink):
-        pose_series = PoseFile(pose_sink.topic, pose_sink.frame_id, rel(pose[0]), pose[1])
-    return StreamedRecording(
-        path=log.path,
-        format=log.format,
-        t0_ns=t0,
-        commands=TwistSeries(cmd.topic, cmd.frame_id, rel(cmd_t), cmd_twist),
-        arm=joint(arm, joints, "arm"),
-        wheels=joint(wheels, wheel_sink, "wheels"),
-        base=base_series,
-        ee_pose=pose_series,
-        notes=tuple(notes),
-    )
+    return assemble_with(log, sinks, options, notes, _ToFiles(spill), StreamedRecording)
