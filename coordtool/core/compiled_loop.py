@@ -69,7 +69,7 @@ def loop_kernel(
         law, arm, robot.T_base_arm, robot.half_r, robot.r_over_w, t0_s, dt_s,
         (s.k_r, s.k_null, s.damping), perceptive, limits,
         scale, base_lag, arm_lag, plant.base, plant.wheel, plant.q, plant.qd, plant.d_b,
-        noise, controller.desired, tracker.w_rot, tracker.lag_tol_m, table,
+        noise, controller.desired, tracker, table,
         np.ascontiguousarray(meas.base, float), float(meas.d_b),
         np.ascontiguousarray(meas.q, float), rules,
     )  # fmt: skip

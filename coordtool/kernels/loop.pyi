@@ -6,6 +6,7 @@ from coordtool.kernels.arm import PinocchioArm
 from coordtool.kernels.path import DesiredPath
 from coordtool.kernels.plan import PlanTable
 from coordtool.kernels.plant import ArmLag, BaseLag
+from coordtool.kernels.tracking import Tracker
 
 TRADITIONAL_LAW: int
 PERCEPTIVE_LAW: int
@@ -37,8 +38,7 @@ class LoopKernel:
         d_b: float,
         noise: tuple[float, ...],
         path: DesiredPath,
-        w_rot: float,
-        lag_tol: float,
+        tracker: Tracker,
         table: PlanTable | None,
         m_base: np.ndarray,
         m_d_b: float,

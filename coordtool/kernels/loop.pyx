@@ -38,9 +38,10 @@ cdef class LoopKernel:
     """One controller's closed loop from its first step, compiled (see the module).
 
     The plant's state arrays (base, wheel, q, qd) and lag kernels are the Plant's own,
-    updated in place; the desired path and the plan are the controller's. What else the
-    loop keeps (the measurement, the tracker's segments, the plan's nominal robot, s*) is
-    held here from the initial measurement on, as the Python objects hold it.
+    updated in place; the desired path and the plan are the controller's, the contour
+    tracker the ClosedLoop's. What else the loop keeps (the measurement, the plan's
+    segments and nominal robot, s*) is held here from the initial measurement on, as the
+    Python objects hold it.
     """
 
     cdef object arm
@@ -81,9 +82,8 @@ cdef class LoopKernel:
                  double r_over_w, double t0, double dt, tuple gains, tuple perceptive,
                  tuple guard, const double[::1] scale, BaseLag base_lag, ArmLag arm_lag,
                  double[::1] base, double[::1] wheel, double[::1] q, double[::1] qd,
-                 double d_b, tuple noise, DesiredPath path, double w_rot, double lag_tol,
-                 PlanTable table, const double[::1] m_base, double m_d_b,
-                 const double[::1] m_q, tuple rules):
+                 double d_b, tuple noise, DesiredPath path, Tracker tracker, PlanTable table,
+                 const double[::1] m_base, double m_d_b, const double[::1] m_q, tuple rules):
         """A kernel for a loop that has taken no step yet (core/compiled_loop.py makes it).
 
         Args:
@@ -97,7 +97,8 @@ cdef class LoopKernel:
             base_lag, arm_lag, base, wheel, q, qd, d_b: the Plant's kernels and state.
             noise: (slip, slip_v_std, slip_omega_std, noisy, base_noise_m, base_noise_rad,
                 joint_noise_rad).
-            path: the controller's desired path; w_rot, lag_tol: the PathTracker's.
+            path: the controller's desired path; tracker: the loop's PathTracker on it,
+                stepped in place.
             table: the plan (perceptive) or None.
             m_base, m_d_b, m_q: the loop's first measurement.
             rules: core.loop's (COMPLETE_FRACTION, REST_SPEED_MPS, steps between releases of
@@ -142,8 +143,9 @@ cdef class LoopKernel:
         self.base, self.wheel, self.q, self.qd, self.d_b = base, wheel, q, qd, d_b
         (self.slip, self.slip_v, self.slip_w, self.noisy, self.noise_m, self.noise_rad,
          self.noise_q) = noise
-        self.path, self.table = path, table
-        self.tracker = Tracker(path, w_rot, lag_tol)
+        if tracker.path is not path:
+            raise ValueError("LoopKernel: the tracker follows another path")
+        self.path, self.tracker, self.table = path, tracker, table
         self.complete, self.rest, self.release_every, self.release_behind = rules
         if self.release_every < 1:
             raise ValueError(f"LoopKernel: release_every {self.release_every}; expected >= 1")
@@ -248,7 +250,7 @@ cdef class LoopKernel:
             arm_kinematics(self.arm, &self.q[0], Ta, Ja)
             world_arm(&self.base[0], self.T_base_arm, Rw, pw)
             compose(Rw, pw, Ta, R, p)
-        self.tracker.update(p, R, t, &contour, &s_ee, &lag)
+        self.tracker.update_ptr(p, R, t, &contour, &s_ee, &lag)
         if self.k % self.release_every == 0:  # the path far behind the tracker is not used again
             mark = self.tracker.k - self.release_behind
             if self.law == TRADITIONAL_LAW:

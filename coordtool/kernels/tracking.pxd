@@ -5,10 +5,10 @@ from coordtool.kernels.polyline cimport Polyline
 
 
 cdef class Tracker:
-    cdef DesiredPath path
+    cdef readonly DesiredPath path
     cdef Polyline line
-    cdef double w_rot, lag_tol
-    cdef Py_ssize_t k, k_front
+    cdef readonly double w_rot, lag_tol_m
+    cdef readonly Py_ssize_t k, k_front
 
-    cdef int update(self, const double* p, const double* R, double t, double* contour,
-                    double* s_ee, double* lag) except -1
+    cdef int update_ptr(self, const double* p, const double* R, double t, double* contour,
+                        double* s_ee, double* lag) except -1

@@ -1,24 +1,44 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
-"""core.contour.PathTracker's update at pointers, for the compiled loop (loop.pyx)."""
+"""core.contour.PathTracker's arithmetic: the Python loop's update and the compiled loop's."""
 
 from libc.math cimport sqrt
 
+from coordtool.kernels.checks cimport need_index, need_shape, need_size
 from coordtool.kernels.path cimport DesiredPath
 from coordtool.kernels.polyline cimport Polyline, ProjC, embed_pose
 
 
 cdef class Tracker:
-    """PathTracker (core/contour.py tells the windows) from its first update."""
+    """The contour tracker of core.contour.PathTracker (its docstring tells the windows).
 
-    def __init__(self, DesiredPath path, double w_rot, double lag_tol):
-        """path: the desired path; w_rot, lag_tol: the PathTracker's."""
+    The one implementation: PathTracker is this class, and the compiled loop (loop.pyx)
+    steps the ClosedLoop's own tracker through update_ptr.
+    """
+
+    def __init__(self, DesiredPath path, double w_rot, double lag_tol_m):
+        """path: the desired path; w_rot: the rotation's weight (rho^2); lag_tol_m [m]."""
         self.path, self.line = path, path.polyline
-        self.w_rot, self.lag_tol = w_rot, lag_tol
+        self.w_rot, self.lag_tol_m = w_rot, lag_tol_m
         self.k = self.k_front = 0
 
-    cdef int update(self, const double* p, const double* R, double t, double* contour,
-                    double* s_ee, double* lag) except -1:
-        """PathTracker.update: contour error, progress and lag of the pose (p, R) at t."""
+    def update(self, const double[:] p, const double[:, :] R, double t_s):
+        """Contour error [m], progress s [m] and lag [s] of the pose (p (3,), R (3, 3)) at t_s."""
+        cdef double P[3]
+        cdef double M[9]
+        cdef double contour, s_ee, lag
+        cdef int i, j
+        need_size(p.shape[0], 3, "PathTracker.update", "p")
+        need_shape(R.shape[0], R.shape[1], 3, 3, "PathTracker.update", "R")
+        for i in range(3):
+            P[i] = p[i]
+            for j in range(3):
+                M[3 * i + j] = R[i, j]
+        self.update_ptr(P, M, t_s, &contour, &s_ee, &lag)
+        return contour, s_ee, lag
+
+    cdef int update_ptr(self, const double* p, const double* R, double t, double* contour,
+                        double* s_ee, double* lag) except -1:
+        """update() of the pose (p (3), R (9) row-major) into contour, s_ee and lag."""
         cdef Polyline line = self.line
         cdef double y[12]
         cdef double P[3]
@@ -27,8 +47,12 @@ cdef class Tracker:
         cdef Py_ssize_t last = line._s.n - 1, seg, node, k, i
         cdef double alpha, s, d, acc = 0.0
         cdef bint outside
+        # the furthest segment's node is read below: it must not have been released
+        need_index(self.k_front, line._s.start, line._s.n, "PathTracker.update", "k_front")
         embed_pose(p, R, 1.0, self.w_rot, y)
         line.project_c(y, self.k, 1e-12, &proj)
+        # the windows at the furthest segment reached and at the path's end, where the
+        # followed one does not cover them and their own node is nearer than its result
         for i in range(2):
             if i == 0:
                 seg = node = self.k_front
@@ -42,7 +66,9 @@ cdef class Tracker:
         self.k = proj.k
         if proj.k > self.k_front:
             self.k_front = proj.k
-        s = proj.s + self.lag_tol
+        # the lag is read lag_tol_m further along the path: an end-effector a few microns
+        # short of a hold point is at the hold, not one whole hold behind the operator
+        s = proj.s + self.lag_tol_m
         if self.path.s < s:
             s = self.path.s
         k = line.locate_c(s, &alpha)
@@ -57,4 +83,3 @@ cdef class Tracker:
         contour[0] = sqrt(acc)
         s_ee[0] = proj.s
         return 0
-

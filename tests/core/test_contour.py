@@ -1,12 +1,18 @@
-"""The path tracker follows the end-effector, and finds it again beyond its window."""
+"""The path tracker follows the end-effector, and finds it again beyond its window; the
+compiled loop steps the loop's own tracker."""
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
+from coordtool.core.compiled_loop import loop_kernel, run_kernel
 from coordtool.core.contour import PathTracker
 from coordtool.core.control.reference import DesiredPath
+from coordtool.core.loop import ClosedLoop
+from coordtool.scenarios import build_inputs, load_scenario
 
 STEP_M = 1e-3  # one node per millimetre along x
 
@@ -46,3 +52,37 @@ def test_an_end_effector_back_at_the_front_is_found_there():
         _at(tracker, node, 10.0)
     contour, s, _ = _at(tracker, 805.0, 10.0)
     assert contour < 1e-9 and s == pytest.approx(0.805)
+
+
+def test_the_compiled_loop_steps_the_loops_own_tracker(robot):
+    """The kernel takes the ClosedLoop's tracker, not a copy: after a compiled run it holds
+    the segments the Python loop's tracker holds after the same steps."""
+    sc = load_scenario("spaceball")
+    inputs = build_inputs(sc, robot, duration_s=4.0)
+    plant = replace(sc.plant, base_noise_m=0.002, joint_noise_rad=0.001)
+    loops = [
+        ClosedLoop("perceptive", robot, plant, sc.controller, inputs.initial,
+                   inputs.window_s[0], inputs.dt_s, inputs.seed)
+        for _ in range(2)
+    ]  # fmt: skip
+    twists = np.tile([0.05, 0.0, 0.01, 0.0, 0.0, 0.2], (300, 1))
+    blocks = [(0, twists, np.zeros((300, 2), dtype=bool))]
+    kernel = loops[0].kernel()
+    assert kernel is not None
+    run_kernel(kernel, loops[0].plant, loops[0]._rec, blocks, 300, None)
+    for twist in twists:
+        loops[1].step(twist, False, False)
+    compiled, python = (loop._tracker for loop in loops)
+    assert compiled.k > 0 and (compiled.k, compiled.k_front) == (python.k, python.k_front)
+
+
+def test_a_tracker_of_another_path_is_refused(robot):
+    sc = load_scenario("straight-line")
+    inputs = build_inputs(sc, robot)
+    loop = ClosedLoop("traditional", robot, sc.plant, sc.controller, inputs.initial,
+                      inputs.window_s[0], inputs.dt_s, inputs.seed)  # fmt: skip
+    other = PathTracker(_straight_path(3))
+    rules = (0.999, 1e-3, 64, 1024)
+    with pytest.raises(ValueError, match="the tracker follows another path"):
+        loop_kernel(robot, loop.plant, loop.controller, other, loop.meas, loop.t0_s,
+                    loop.dt_s, rules)  # fmt: skip

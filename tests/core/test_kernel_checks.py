@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from coordtool.core.commands import InitialState
+from coordtool.core.contour import PathTracker
 from coordtool.core.control.perceptive import PerceptiveController
 from coordtool.core.control.plan import MotionPlan
 from coordtool.core.control.polyline import Polyline, RowTable
@@ -149,6 +150,18 @@ CASES: dict[str, tuple[Callable[..., object], str]] = {
     "desired path depart_time": (lambda r: _path().depart_time(-1, 0.0), "k = -1"),
     "desired path distance_to": (lambda r: _path().distance_to(0, 0.0, np.zeros(2)), "p has 2"),
     "desired path released node": (lambda r: _released_path().pose_at(5, 0.0), "2048 <= k"),
+    "path tracker p": (
+        lambda r: PathTracker(_path()).update(np.zeros(2), np.eye(3), 0.0),
+        "p has 2 values",
+    ),
+    "path tracker R": (
+        lambda r: PathTracker(_path()).update(np.zeros(3), np.eye(4), 0.0),
+        r"R has shape \(4, 4\)",
+    ),
+    "path tracker released segment": (
+        lambda r: PathTracker(_released_path()).update(np.zeros(3), np.eye(3), 0.0),
+        "k_front = 0; expected 2048 <= k_front",
+    ),
     "hand targets": (
         lambda r: lagged_twists(np.array([0, 2]), np.ones((2, 5)), 4, 0.5, 0.01, (1, 1, 1), 0),
         r"targets has shape \(2, 5\); expected \(2, 6\)",
