@@ -142,7 +142,9 @@ def _replay(
         return _replay_whole(options, log_path, out_dir, on_step, on_total,
                              read_recording(log_path, read), controllers, robot, read,
                              settings)  # fmt: skip
-    with open_recording(log_path, read) as streamed:
+    # the rows' folder beside out_dir: if this run is killed, the next run of out_dir
+    # removes it (writing's folder_lock)
+    with open_recording(log_path, read, beside=out_dir) as streamed:
         if not needs_whole(streamed, robot, options.command_frame):
             replay = streamed_inputs(streamed, robot, settings, resolve_events(ev, ()))
             del streamed  # its commands: the run needs replay's command stream only

@@ -38,7 +38,8 @@ def spill_error(folder: Path, err: OSError) -> CoordtoolError:
     why = err.strerror or type(err).__name__
     return CoordtoolError(
         f"{folder}: cannot write the log's rows to this temporary folder ({why}); "
-        "free some space there or set TMPDIR to another folder"
+        "expected a writable folder with free space (a replay's rows go beside its "
+        "result folder, others' in TMPDIR)"
     )
 
 

@@ -2,7 +2,8 @@
 
 ``open_recording`` reads the log once, as ``read_recording`` does (the same topics, time
 rules, checks, errors and notes), but the rows of the joint states, base and end-effector
-poses go to files of a temporary folder while the log streams past. So do the operator's
+poses go to files of a temporary folder (beside the result folder, for a replay) while
+the log streams past. So do the operator's
 commands while reading; they are then read back whole (seven floats a message: the command
 stream needs them all). In memory stay every series' sample times (one float a sample, to
 find a block by time).
@@ -10,6 +11,7 @@ find a block by time).
 
 from __future__ import annotations
 
+import shutil
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -19,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from coordtool.atomic import temp_sibling
 from coordtool.logs.assemble import Timed, assemble_with
 from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink
 from coordtool.logs.options import ReadOptions
@@ -139,15 +142,18 @@ class StreamedRecording:
 
 @contextmanager
 def open_recording(
-    path: str | Path, options: ReadOptions | None = None, spill_dir: Path | None = None
+    path: str | Path, options: ReadOptions | None = None, beside: Path | None = None
 ) -> Iterator[StreamedRecording]:
     """Read a log once, its rows into files; the recording while the block runs.
 
     Args:
         path: an ``.mcap`` file, a ROS 1 ``.bag`` or a ROS 2 bag folder.
         options: as read_recording's.
-        spill_dir: where the temporary folder of the rows goes (the system's by default);
-            it is removed when the block ends.
+        beside: the temporary folder of the rows goes beside this path (a result folder),
+            named as atomic.temp_sibling names it, so that if this process is killed the
+            next atomic.remove_stale of that path (a writer's folder_lock) removes it; in
+            the system's temporary folder (``coordtool-rows-*``) when None. It is removed
+            when the block ends.
 
     Raises:
         BadLogError, MissingTopicError: as read_recording.
@@ -156,12 +162,17 @@ def open_recording(
     options = options or ReadOptions()
     path = Path(path)
     try:
-        folder = tempfile.TemporaryDirectory(prefix="coordtool-rows-", dir=spill_dir)
+        if beside is None:
+            spill = Path(tempfile.mkdtemp(prefix="coordtool-rows-"))
+        else:
+            spill = temp_sibling(beside, directory=True)
     except OSError as err:
-        raise spill_error(Path(spill_dir or tempfile.gettempdir()), err) from err
-    with folder as tmp:
-        spill = Path(tmp)
+        where = Path(tempfile.gettempdir()) if beside is None else Path(beside).parent
+        raise spill_error(where, err) from err
+    try:
         yield feed_log(path, options, partial(_assemble, spill=spill), spill)
+    finally:
+        shutil.rmtree(spill, ignore_errors=True)
 
 
 class _ToFiles:

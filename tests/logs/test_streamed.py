@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import os
 from collections import Counter
 from pathlib import Path
 
@@ -62,9 +63,13 @@ def test_load_is_read_recording_bit_for_bit(name: str, small_blocks: None) -> No
     np.testing.assert_array_equal(block.q, whole.arm.q[half - 5 : half + 9])
 
 
-def test_the_rows_folder_is_removed_when_the_block_ends(tmp_path: Path) -> None:
-    with open_recording(SAMPLE_LOGS / "spaceball.mcap", spill_dir=tmp_path):
-        assert len(list(tmp_path.iterdir())) == 1
+def test_the_rows_folder_is_beside_the_path_given_and_removed_when_the_block_ends(
+    tmp_path: Path,
+) -> None:
+    with open_recording(SAMPLE_LOGS / "spaceball.mcap", beside=tmp_path / "out"):
+        (folder,) = tmp_path.iterdir()
+        assert folder.name.startswith(f".out.{os.getpid()}.") and folder.name.endswith(".tmp")
+        assert (folder / "arm.final").is_file()
     assert list(tmp_path.iterdir()) == []
 
 
@@ -239,7 +244,7 @@ def test_an_unwritable_rows_folder_is_one_line(tmp_path: Path) -> None:
     log = SAMPLE_LOGS / "spaceball.mcap"
     with (
         pytest.raises(CoordtoolError, match="cannot write the log's rows") as err,
-        open_recording(log, spill_dir=not_a_folder),
+        open_recording(log, beside=not_a_folder / "out"),
     ):
         pass
     assert "\n" not in str(err.value) and str(not_a_folder) in str(err.value)
