@@ -12,8 +12,8 @@ from coordtool.core.trace import ControllerTrace
 
 __all__ = ["SPILLED_FIELDS", "SpilledRun", "TraceSpill"]
 
-SPILLED_FIELDS = ("pose", "pose_ref", "u", "base", "q")
-"""The (K, C) float fields log.mcap needs of a run besides t_s (logs.run_packer.RunSteps)."""
+SPILLED_FIELDS = ("t_s", "pose", "pose_ref", "u", "base", "q")
+"""The fields log.mcap needs of a run (logs.run_packer.RunSteps): (K,) t_s, the rest (K, C)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -29,27 +29,45 @@ class _Rows:
     q: np.ndarray
 
 
+def _read(path: Path, width: int, lo: int, hi: int) -> np.ndarray:
+    """Rows lo..hi (hi - lo, width) of a file of float rows of `width` values."""
+    with path.open("rb") as f:
+        f.seek(lo * width * 8)
+        data = np.fromfile(f, dtype=np.float64, count=(hi - lo) * width)
+    return data.reshape(hi - lo, width)
+
+
 class SpilledRun:
     """A run's fields in files, each step's row after the previous one (a RunWindows).
 
-    Only t_s (8 bytes a step) is in memory; window(lo, hi) reads those steps of the rest.
+    Nothing per step is in memory until the log is written: t_s (8 bytes a step) is read
+    whole when first asked for, window(lo, hi) reads those steps of the rest. So the runs
+    spilled before the last do not add to what the last one holds while it runs.
     """
 
-    def __init__(
-        self, controller: str, t_s: np.ndarray, files: dict[str, tuple[Path, int]]
-    ) -> None:
-        self.controller, self.t_s, self._files = controller, t_s, files
+    def __init__(self, controller: str, steps: int, files: dict[str, tuple[Path, int]]) -> None:
+        self.controller, self.steps, self._files = controller, steps, files
+        self._t_s: np.ndarray | None = None
+
+    @property
+    def t_s(self) -> np.ndarray:
+        """(K,) every step's time [s], read from its file at the first call."""
+        if self._t_s is None:
+            if "t_s" in self._files:
+                self._t_s = _read(*self._files["t_s"], 0, self.steps)[:, 0]
+            else:
+                self._t_s = np.empty(0)
+        return self._t_s
 
     def window(self, lo: int, hi: int) -> _Rows:
         """Steps lo..hi (0 <= lo < hi <= steps), read from the files."""
-        if not 0 <= lo < hi <= self.t_s.size:
-            raise ValueError(f"window {lo}..{hi} of {self.t_s.size} steps")
-        arrays = {}
-        for name, (path, width) in self._files.items():
-            with path.open("rb") as f:
-                f.seek(lo * width * 8)
-                data = np.fromfile(f, dtype=np.float64, count=(hi - lo) * width)
-            arrays[name] = data.reshape(hi - lo, width)
+        if not 0 <= lo < hi <= self.steps:
+            raise ValueError(f"window {lo}..{hi} of {self.steps} steps")
+        arrays = {
+            name: _read(path, width, lo, hi)
+            for name, (path, width) in self._files.items()
+            if name != "t_s"
+        }
         return _Rows(self.controller, self.t_s[lo:hi], **arrays)
 
 
@@ -63,23 +81,23 @@ class TraceSpill:
 
     def __init__(self, folder: Path, stem: str) -> None:
         self.folder, self.stem = folder, stem
-        self._t: list[np.ndarray] = []
+        self.steps = 0
         self._out: dict[str, tuple[Path, int, IO[bytes]]] = {}
 
     def write(self, block: ControllerTrace) -> None:
         """Append the block's rows (a TraceSink)."""
-        self._t.append(block.t_s.copy())
+        self.steps += block.steps
         for name in SPILLED_FIELDS:
             values: np.ndarray = getattr(block, name)
             if name not in self._out:
                 path = self.folder / f"{self.stem}.{name}.f8"
-                self._out[name] = (path, values.shape[1], path.open("wb"))
+                width = 1 if values.ndim == 1 else values.shape[1]
+                self._out[name] = (path, width, path.open("wb"))
             self._out[name][2].write(np.ascontiguousarray(values, dtype=np.float64).data)
 
     def finish(self, controller: str) -> SpilledRun:
         """Close the files: the run (named controller) to read back."""
         for _, _, f in self._out.values():
             f.close()
-        t_s = np.concatenate(self._t) if self._t else np.empty(0)
         files = {name: (path, width) for name, (path, width, _) in self._out.items()}
-        return SpilledRun(controller, t_s, files)
+        return SpilledRun(controller, self.steps, files)

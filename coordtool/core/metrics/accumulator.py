@@ -13,9 +13,12 @@ from coordtool.core.metrics.reference import ReferenceRows, TimeReference, pose_
 from coordtool.core.metrics.stats import ChunkedSum, RunningMaxAbs, RunningRms
 from coordtool.core.trace import ControllerTrace
 
-__all__ = ["MetricsAccumulator", "controller_metrics"]
+__all__ = ["ADD_ROWS", "MetricsAccumulator", "controller_metrics"]
 
 _ERRORS = ("pos", "yaw", "rot", "contour", "lag")
+ADD_ROWS = 2048
+"""Rows a block is taken in at a time: the temporaries of 16,384 (a streamed block: the
+arm's Jacobians for manipulability_min, r^d(t), the errors) were 13 MiB, a long run's peak."""
 
 
 class MetricsAccumulator:
@@ -56,35 +59,40 @@ class MetricsAccumulator:
             self._lo, self._hi, self._near = lo, hi, AT_LIMIT_FRACTION * (hi - lo)
 
     def add(self, block: ControllerTrace) -> None:
-        """The next rows of the run (views are not kept)."""
-        a, k = self.steps, block.steps
+        """The next rows of the run (views are not kept), ADD_ROWS at a time."""
+        for lo in range(0, block.steps, ADD_ROWS):
+            self._add_rows(block, slice(lo, lo + ADD_ROWS))
+
+    def _add_rows(self, block: ControllerTrace, rows: slice) -> None:
+        """The rows of block at rows (a slice of at least one row)."""
+        t_s = block.t_s[rows]
+        a, k = self.steps, t_s.size
         self.steps += k
-        if not k:
-            return
         t0, t1 = self.window_s
-        w = (block.t_s >= t0 - 1e-9) & (block.t_s <= t1 + 1e-9)
+        w = (t_s >= t0 - 1e-9) & (t_s <= t1 + 1e-9)
         for key, values in (
             ("pos", block.e_pos),
             ("yaw", block.e_yaw),
             ("rot", block.e_rot),
             ("contour", block.e_contour),
         ):
-            self._rms[key].add(values[w])
-            self._max[key].add(values[w])
-        self._max["lag"].add(block.lag[w])
+            self._rms[key].add(values[rows][w])
+            self._max[key].add(values[rows][w])
+        self._max["lag"].add(block.lag[rows][w])
         if self.reference is not None:
             p_d, R_d = self.reference.rows(a, a + k)
             n = p_d.shape[0]
             if n:
-                errors = pose_errors(block.pose[:n], p_d, R_d)
+                errors = pose_errors(block.pose[rows][:n], p_d, R_d)
                 for key, e in zip(_ERRORS[:3], errors, strict=True):
                     self._time_rms[key].add(e[w[:n]])
                     self._time_max[key].add(e[w[:n]])
-        self._wheel.add(block.u[:, :2].ravel())
-        self._joint.add(block.u[:, 2:].ravel())
-        self._progress = float(block.progress[-1])
+        u = block.u[rows]
+        self._wheel.add(u[:, :2].ravel())
+        self._joint.add(u[:, 2:].ravel())
+        self._progress = float(block.progress[rows][-1])
         if self.robot is not None:
-            self._add_limits(block.t_s[w], block.q[w])
+            self._add_limits(t_s[w], block.q[rows][w])
 
     def _add_limits(self, t_s: np.ndarray, q: np.ndarray) -> None:
         """limit_time_s and manipulability_min, continued over the window's rows t_s, q."""
