@@ -32,6 +32,7 @@ from coordtool.app.options import (
     OutOpt,
     RateOpt,
     RobotOpt,
+    TfRateOpt,
     TwistTopicOpt,
     WheelsTopicOpt,
     choice,
@@ -42,6 +43,7 @@ from coordtool.app.options import (
 from coordtool.app.outputs import OutKind, check_not_input, check_out
 from coordtool.app.robot_cli import robot_app
 from coordtool.errors import CoordtoolError
+from coordtool.logs.run_topics import DEFAULT_TF_RATE_HZ
 from coordtool.settings.robot import load_robot
 from coordtool.sweep.expand import MAX_RUNS
 from coordtool.sweep.plans import BUILTIN_PLANS
@@ -147,6 +149,7 @@ def simulate(
     ideal: IdealOpt = False,
     rate: RateOpt = None,
     robot: RobotOpt = None,
+    tf_rate: TfRateOpt = DEFAULT_TF_RATE_HZ,
 ) -> None:
     """Simulate the controllers on a scenario; write metrics.json, timeseries.parquet, log.mcap."""
     from coordtool.app.jobs import SimulateOptions, simulate_to_dir
@@ -158,6 +161,7 @@ def simulate(
         duration_s=duration,
         seed=seed,
         events=event_options(controllers, block, no_events, ideal, rate, robot),
+        tf_rate_hz=tf_rate,
     )
     result = with_progress(lambda step, total: simulate_to_dir(options, out, step, total))
     print_metrics(result)
@@ -218,6 +222,7 @@ def replay(
     seed: Annotated[int, typer.Option(help="Seed of the plant noise.")] = 0,
     joint_map: JointMapOpt = None,
     base_from: BaseFromOpt = "auto",
+    tf_rate: TfRateOpt = DEFAULT_TF_RATE_HZ,
 ) -> None:
     """Rerun the controllers on a recorded session; write the same outputs as simulate."""
     from coordtool.app.replay_job import ReplayOptions, replay_to_dir
@@ -241,6 +246,7 @@ def replay(
         seed=seed,
         joint_map=parse_joint_map(joint_map or ()),
         base_from=choice("--base-from", base_from, BaseFrom),
+        tf_rate_hz=tf_rate,
     )
     outcome = with_progress(lambda step, total: replay_to_dir(options, log, out, step, total))
     for line in (
@@ -309,6 +315,7 @@ def record(
     robot: Annotated[
         Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")
     ] = None,
+    tf_rate: TfRateOpt = DEFAULT_TF_RATE_HZ,
 ) -> None:
     """Drive the simulated robot live with a SpaceMouse; log it as MCAP for replay and report."""
     from rich.live import Live
@@ -321,7 +328,12 @@ def record(
     if not spacenav:
         raise typer.BadParameter("give --spacenav (the only input record supports)")
     options = RecordOptions(
-        socket=socket, duration_s=duration, controller=controller, config=config, robot=robot
+        socket=socket,
+        duration_s=duration,
+        controller=controller,
+        config=config,
+        robot=robot,
+        tf_rate_hz=tf_rate,
     )
     if progress_enabled():
         with Live(

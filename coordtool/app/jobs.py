@@ -16,6 +16,7 @@ from coordtool.core.commands import BlockEvent, BlockTarget
 from coordtool.core.control import DEFAULT_CONTROLLERS
 from coordtool.core.run_limits import check_run_size
 from coordtool.errors import BadConfigError, CoordtoolError
+from coordtool.logs.run_topics import DEFAULT_TF_RATE_HZ
 from coordtool.results.stream import RunSummary, run_to_dir
 from coordtool.results.sweep_layout import is_sweep_dir
 from coordtool.scenarios import build_inputs, load_scenario
@@ -28,6 +29,7 @@ if TYPE_CHECKING:
 __all__ = [
     "EventOptions",
     "SimulateOptions",
+    "check_tf_rate",
     "load_robot",
     "parse_block",
     "report_to_file",
@@ -45,6 +47,15 @@ def _check(flag: str, value: float | None, ok: bool, expected: str) -> None:
 
 def _positive(value: float | None) -> bool:
     return value is None or (math.isfinite(value) and value > 0)
+
+
+def check_tf_rate(rate_hz: float) -> None:
+    """--tf-rate's rule: a positive, finite number of Hz.
+
+    Raises:
+        BadConfigError: naming the flag and the value.
+    """
+    _check("--tf-rate", rate_hz, _positive(rate_hz), "a positive number of Hz")
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,14 +87,20 @@ class EventOptions:
 
 @dataclass(frozen=True, slots=True)
 class SimulateOptions:
-    """`coordtool simulate` options."""
+    """`coordtool simulate` options.
+
+    Attributes:
+        tf_rate_hz: the most /tf messages a second per controller in log.mcap.
+    """
 
     scenario: str = "straight-line"
     duration_s: float | None = None
     seed: int | None = None
     events: EventOptions = EventOptions()
+    tf_rate_hz: float = DEFAULT_TF_RATE_HZ
 
     def __post_init__(self) -> None:
+        check_tf_rate(self.tf_rate_hz)
         d = self.duration_s
         _check("--duration", d, _positive(d), "a positive number of seconds")
         if d is not None:
@@ -195,7 +212,7 @@ def _simulate(
         on_total(int(len(controllers) * per * inputs.rate_hz) + len(controllers))
     return run_to_dir(
         robot, plant, scenario.controller, inputs, out_dir, on_step=on_step,
-        controllers=controllers,
+        controllers=controllers, tf_rate_hz=options.tf_rate_hz,
     )  # fmt: skip
 
 

@@ -32,6 +32,7 @@ __all__ = [
     "OutOpt",
     "RateOpt",
     "RobotOpt",
+    "TfRateOpt",
     "TwistTopicOpt",
     "WheelsTopicOpt",
     "choice",
@@ -66,6 +67,14 @@ NoEventsOpt = Annotated[bool, typer.Option("--no-events", help="No obstacles.")]
 IdealOpt = Annotated[bool, typer.Option("--ideal", help="No lag, slip, noise or events.")]
 RateOpt = Annotated[
     float | None, typer.Option(help="Control rate [Hz] (default: the scenario's; replay: 100).")
+]
+TfRateOpt = Annotated[
+    float,
+    typer.Option(
+        "--tf-rate",
+        help="Most /tf messages a second per controller in the log [Hz]; at or above the "
+        "control rate: every step.",
+    ),
 ]
 RobotOpt = Annotated[Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")]
 TwistTopicOpt = Annotated[str | None, typer.Option(help="Spaceball topic.")]

@@ -8,7 +8,14 @@ from functools import partial
 from pathlib import Path
 
 from coordtool.app.flags import OPTION_FLAGS, REPLAY_FLAGS, ROLE_FLAGS
-from coordtool.app.jobs import EventOptions, _check, _positive, resolve_events, writing
+from coordtool.app.jobs import (
+    EventOptions,
+    _check,
+    _positive,
+    check_tf_rate,
+    resolve_events,
+    writing,
+)
 from coordtool.core.control import NamedController
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.run_limits import check_run_size
@@ -23,6 +30,7 @@ from coordtool.logs import (
     read_recording,
 )
 from coordtool.logs.digest import log_sha256
+from coordtool.logs.run_topics import DEFAULT_TF_RATE_HZ
 from coordtool.logs.streamed import open_recording
 from coordtool.replay.base_pose import resolve_base
 from coordtool.replay.identify import IdentifiedPlant
@@ -54,6 +62,7 @@ class ReplayOptions:
         seed: seed of the plant's noise.
         joint_map: (log name, URDF name) pairs, over the robot TOML's [joint_map].
         base_from: odometry, /tf or the wheel joints (AUTO: the first the log has).
+        tf_rate_hz: the most /tf messages a second per controller in log.mcap.
     """
 
     events: EventOptions = EventOptions()  # noqa: RUF009 (frozen, as in app.jobs)
@@ -68,8 +77,10 @@ class ReplayOptions:
     seed: int = 0
     joint_map: tuple[tuple[str, str], ...] = ()
     base_from: BaseFrom = BaseFrom.AUTO
+    tf_rate_hz: float = DEFAULT_TF_RATE_HZ
 
     def __post_init__(self) -> None:
+        check_tf_rate(self.tf_rate_hz)
         _check("--scale", self.scale, _positive(self.scale), "a positive number")
         _check("--seed", self.seed, self.seed >= 0, "a non-negative integer")
 
@@ -224,5 +235,6 @@ def _run(
         recorded=partial(replay.stream_recorded, robot, control),
         source_sha256=log_sha256(log_path),
         controllers=controllers,
+        tf_rate_hz=options.tf_rate_hz,
     )
     return ReplayOutcome(result, identified, replay.notes)

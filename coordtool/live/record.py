@@ -21,6 +21,7 @@ from coordtool.live.recording import LiveRecording, LiveStatus
 from coordtool.live.session import RecordSession
 from coordtool.live.settings import RecordSettings, load_record_settings, record_controllers
 from coordtool.logs.mcap_writer import JoyMessage, write_trace_log
+from coordtool.logs.run_topics import DEFAULT_TF_RATE_HZ
 from coordtool.settings.robot import load_robot
 
 __all__ = [
@@ -48,6 +49,7 @@ class RecordOptions:
             None = the record TOML's (perceptive).
         config: a record TOML (docs/record.md); None = defaults.
         robot: robot TOML; None = the shipped msu robot.
+        tf_rate_hz: the most /tf messages a second per controller in the log.
     """
 
     socket: Path | None = None
@@ -55,11 +57,15 @@ class RecordOptions:
     controller: str | None = None
     config: Path | None = None
     robot: Path | None = None
+    tf_rate_hz: float = DEFAULT_TF_RATE_HZ
 
     def __post_init__(self) -> None:
         d = self.duration_s
         if d is not None and not (math.isfinite(d) and d > 0):
             raise BadConfigError(f"--duration {d}: expected a positive number of seconds")
+        r = self.tf_rate_hz
+        if not (math.isfinite(r) and r > 0):
+            raise BadConfigError(f"--tf-rate {r}: expected a positive number of Hz")
 
 
 def socket_path(option: Path | None, environ: Mapping[str, str] = os.environ) -> Path:
@@ -179,6 +185,7 @@ def record_to_mcap(
                 recording.traces,
                 recording.commands(),
                 t0_ns=t0,
+                tf_rate_hz=options.tf_rate_hz,
                 joy=joy,
                 metadata={RECORD_METADATA: _metadata(recording, settings)},
             )

@@ -14,7 +14,7 @@ from coordtool.logs.quaternions import (
     shepperd_signs,
 )
 
-__all__ = ["LinkPoses"]
+__all__ = ["LinkPoses", "rigid_pairs"]
 
 _AXIS = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
 
@@ -77,6 +77,19 @@ def _rigid_inverse(T: np.ndarray) -> np.ndarray:
     out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3])
     out[..., 3, 3] = 1.0
     return out
+
+
+def rigid_pairs(model: pin.Model, links: Sequence[tuple[str, str]]) -> list[bool]:
+    """Whether each (parent frame, child frame) pair is fixed: both frames on one body.
+
+    A URDF fixed joint joins its links into one Pinocchio body (same parent joint), so a
+    pair across a fixed joint is fixed too; such a T_parent_child never changes.
+    """
+    frames = model.frames
+    return [
+        frames[model.getFrameId(a)].parentJoint == frames[model.getFrameId(b)].parentJoint
+        for a, b in links
+    ]
 
 
 class LinkPoses:

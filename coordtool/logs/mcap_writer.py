@@ -12,7 +12,6 @@ from typing import IO, TYPE_CHECKING, Protocol
 
 import numpy as np
 from mcap_ros2 import __version__ as mcap_ros2_version
-from numpy.lib.stride_tricks import as_strided
 
 from coordtool.atomic import atomic_open
 from coordtool.logs.joy import JoyMessage, JoyPacker
@@ -21,18 +20,22 @@ from coordtool.logs.msgdefs import MESSAGE_DEFINITIONS
 from coordtool.logs.run_layouts import string_message, twist_layout
 from coordtool.logs.run_packer import NS, WORLD_FRAME, RunPacker, RunSteps, RunWindows
 from coordtool.logs.run_topics import (
+    DEFAULT_TF_RATE_HZ,
     JOY_TOPIC,
     ROBOT_DESCRIPTION_TOPIC,
+    TF_STATIC_TOPIC,
+    TF_TOPIC,
     TWIST_TOPIC,
     run_topics,
 )
 from coordtool.logs.step_records import StepRecords, step_records
+from coordtool.logs.tf_packer import TfPacker, static_message
 
 if TYPE_CHECKING:
     from coordtool.core.commands import CommandStream
     from coordtool.core.kinematics import MobileManipulator
 
-__all__ = ["WINDOW_STEPS", "WORLD_FRAME", "JoyMessage", "write_trace_log"]
+__all__ = ["DEFAULT_TF_RATE_HZ", "WINDOW_STEPS", "WORLD_FRAME", "JoyMessage", "write_trace_log"]
 
 WINDOW_STEPS = 512  # steps of each source per chunk: ~1.4 MB of messages per controller
 _NEVER = 2**63
@@ -64,37 +67,15 @@ class _CommandPacker:
         return step_records(t, [self.channel], [message_records(self.channel, t, data)], [None])
 
 
-def _place(payload: np.ndarray, blob: np.ndarray, sizes: np.ndarray, placed: np.ndarray) -> None:
-    """Copy K steps of blob (back to back, sizes (K,)) to payload at offsets placed (K,).
-
-    Steps are copied in runs of equal size placed at a constant stride, one strided copy
-    per run: a source whose steps alternate with other sources' is a few runs per chunk.
-    """
-    k = sizes.size
-    starts = np.cumsum(sizes) - sizes
-    cut = np.zeros(k, dtype=bool)
-    cut[0] = True
-    cut[1:] |= sizes[1:] != sizes[:-1]
-    stride = np.diff(placed)
-    cut[2:] |= stride[1:] != stride[:-1]
-    firsts = np.flatnonzero(cut)
-    ends = np.append(firsts[1:], k)
-    for a, b in zip(firsts.tolist(), ends.tolist(), strict=True):
-        n, width, at, src = b - a, int(sizes[a]), int(placed[a]), int(starts[a])
-        if n == 1:
-            payload[at : at + width] = blob[src : src + width]
-            continue
-        step = int(stride[a])
-        rows = as_strided(payload[at:], shape=(n, width), strides=(step, 1), writeable=True)
-        rows[:] = blob[src : src + n * width].reshape(n, width)
-
-
 def _merge(
     parts: Sequence[tuple[int, StepRecords]],
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[bytes, np.ndarray, np.ndarray, np.ndarray]:
     """One chunk's payload: the steps of every part by log time (ties: lower source first).
 
-    Source 0 (the robot description) comes first whatever its time.
+    Source 0 (the robot description and /tf_static) comes first whatever its time. The
+    steps are joined in that order as slices of the parts' records, one slice a step:
+    sources whose steps interleave unevenly (/tf at a rate among every step's messages)
+    cost no more than even ones.
 
     Returns:
         payload, and (M,) channel ids, log times [ns] and payload offsets of its messages.
@@ -103,14 +84,18 @@ def _merge(
     src = np.concatenate([np.full(p.t_ns.size, s) for s, p in parts])
     order = np.lexsort((src, t, src > 0))  # stable: steps of a source stay in order
     sizes = np.concatenate([p.step_bytes for _, p in parts])
+    sorted_sizes = sizes[order]
     placed = np.empty_like(sizes)
-    placed[order] = np.cumsum(sizes[order]) - sizes[order]
-    payload = np.empty(int(sizes.sum()), dtype=np.uint8)
+    placed[order] = np.cumsum(sorted_sizes) - sorted_sizes
+    blob = np.concatenate([p.blob for _, p in parts]).data
+    starts = (np.cumsum(sizes) - sizes)[order].tolist()
+    payload = b"".join(
+        [blob[a : a + n] for a, n in zip(starts, sorted_sizes.tolist(), strict=True)]
+    )
     ids, times, offsets = [], [], []
     u0 = 0
     for _, p in parts:
         k = p.t_ns.size
-        _place(payload, p.blob, p.step_bytes, placed[u0 : u0 + k])
         at = placed[u0 : u0 + k, None] + p.offsets
         ids.append(np.broadcast_to(p.channel_ids, at.shape)[p.present])
         times.append(np.broadcast_to(p.t_ns[:, None], at.shape)[p.present])
@@ -179,6 +164,7 @@ def _write(
     commands: CommandStream,
     t0_ns: int,
     window_steps: int,
+    tf_rate_hz: float,
     extras: _Extras,
 ) -> None:
     topics = run_topics(tuple(r.controller for r in runs), joy=extras.joy is not None)
@@ -193,13 +179,21 @@ def _write(
             topic: writer.add_channel(topic, "cdr", schemas[msgtype]) for topic, msgtype in topics
         }
         sources: list[_Source] = [_CommandPacker(commands, channels[TWIST_TOPIC], t0_ns)]
-        sources += [RunPacker(robot, r, channels, t0_ns) for r in runs]
+        tf: list[TfPacker] = []
+        for r in runs:  # at one time: a controller's step, then its /tf
+            packer = RunPacker(robot, r, channels, t0_ns)
+            tf.append(TfPacker(robot, packer.run, channels[TF_TOPIC], t0_ns, tf_rate_hz))
+            sources += [packer, tf[-1]]
         first = np.array([min([_time_at(s, 0) for s in sources[1:] if s.steps] + [t0_ns])])
         if extras.joy is not None:
             sources.append(JoyPacker(extras.joy, channels[JOY_TOPIC]))
-        urdf = np.frombuffer(string_message(robot.urdf_text), dtype=np.uint8)[None]
-        ch = channels[ROBOT_DESCRIPTION_TOPIC]
-        parts = [(0, step_records(first, [ch], [message_records(ch, first, urdf)], [None]))]
+        urdf = np.frombuffer(string_message(robot.urdf_text), dtype=np.uint8)
+        once = [
+            (channels[ROBOT_DESCRIPTION_TOPIC], urdf),
+            (channels[TF_STATIC_TOPIC], static_message(tf, int(first[0]))),
+        ]
+        records = [message_records(ch, first, data[None]) for ch, data in once]
+        parts = [(0, step_records(first, [ch for ch, _ in once], records, [None, None]))]
         cursors = [0] * len(sources)
         while any(c < s.steps for s, c in zip(sources, cursors, strict=True)):
             ends = _window_ends(sources, cursors, window_steps)
@@ -223,17 +217,20 @@ def write_trace_log(
     *,
     t0_ns: int = 0,
     window_steps: int = WINDOW_STEPS,
+    tf_rate_hz: float = DEFAULT_TF_RATE_HZ,
     joy: Sequence[JoyMessage] | None = None,
     metadata: Mapping[str, Mapping[str, str]] = MappingProxyType({}),
 ) -> Path:
     """Write a run as a ROS 2 MCAP, atomically (a temp file renamed at the end).
 
-    Topics (logs.run_topics; docs/formats.md): ``/robot_description`` (the URDF, once,
-    first), ``/spacenav/twist``, ``/spacenav/joy`` when joy is given (a live recording),
-    and per controller those of RunPacker: ``/<controller>/joint_states``,
-    ``/<controller>/odom``, ``/<controller>/ee_pose``, ``/<controller>/ee_pose_desired``
-    and ``/tf`` (frames prefixed ``<controller>/``); messages in log-time order (at one
-    time: the twist, then the controllers in order, each step's messages together).
+    Topics (logs.run_topics; docs/formats.md): ``/robot_description`` (the URDF) and
+    ``/tf_static`` (every controller's fixed transforms), once, first; ``/spacenav/twist``,
+    ``/spacenav/joy`` when joy is given (a live recording), and per controller those of
+    RunPacker: ``/<controller>/joint_states``, ``/<controller>/odom``,
+    ``/<controller>/ee_pose``, ``/<controller>/ee_pose_desired``, and its moving
+    transforms on ``/tf`` at most at tf_rate_hz (logs.tf_packer; frames prefixed
+    ``<controller>/``); messages in log-time order (at one time: the twist, then the
+    controllers in order, each step's messages together, its /tf last).
 
     Messages are packed as CDR straight from the arrays into fixed layouts, window_steps
     steps of each source at a time, and each window becomes one zstd chunk laid out in
@@ -248,6 +245,9 @@ def write_trace_log(
             at commands.t_end_s, when the operator lets go.
         t0_ns: time [ns] of t = 0; every log time and stamp is t0_ns + t.
         window_steps: steps of each source per chunk.
+        tf_rate_hz: the most /tf messages a second per controller (> 0, finite): the
+            first step, each step at least 1 / tf_rate_hz after the last published one,
+            and the last (logs.tf_packer.published_steps).
         joy: the device's states, in time order (a live recording), None for none.
         metadata: MCAP metadata records to add, name -> string map.
 
@@ -260,5 +260,5 @@ def write_trace_log(
     """
     path = Path(path)
     with atomic_open(path) as f:
-        _write(f, robot, runs, commands, t0_ns, window_steps, _Extras(joy, metadata))
+        _write(f, robot, runs, commands, t0_ns, window_steps, tf_rate_hz, _Extras(joy, metadata))
     return path

@@ -8,19 +8,13 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 import numpy as np
 
 from coordtool.errors import BadResultError
-from coordtool.logs.link_poses import LinkPoses
-from coordtool.logs.quaternions import (
-    quaternions_from_matrices,
-    quaternions_from_rpy,
-    shepperd_signed,
-)
+from coordtool.logs.quaternions import quaternions_from_rpy
 from coordtool.logs.run_layouts import (
     joint_state_layout,
     odometry_layout,
     pose_stamped_layout,
-    tf_layout,
 )
-from coordtool.logs.run_topics import CONTROLLER_TOPICS, TF_TOPIC, controller_topic
+from coordtool.logs.run_topics import CONTROLLER_TOPICS, controller_topic
 from coordtool.logs.step_records import StepRecords, step_layout, steps_records
 
 if TYPE_CHECKING:
@@ -87,7 +81,7 @@ class RunWindows(Protocol):
 
 @dataclass(frozen=True, slots=True)
 class _Window:
-    """Steps lo..hi of a RunSteps held whole: views."""
+    """Some steps of a RunSteps: views."""
 
     controller: str
     t_s: np.ndarray
@@ -98,6 +92,14 @@ class _Window:
     q: np.ndarray
 
 
+def _rows(r: RunSteps, rows: slice) -> _Window:
+    """Views of rows of r."""
+    return _Window(
+        r.controller, r.t_s[rows], r.pose[rows], r.pose_ref[rows], r.u[rows], r.base[rows],
+        r.q[rows],
+    )  # fmt: skip
+
+
 class _Whole:
     """A RunSteps held whole, read window by window as a RunWindows."""
 
@@ -106,12 +108,28 @@ class _Whole:
         self.controller, self.t_s = run.controller, run.t_s
 
     def window(self, lo: int, hi: int) -> RunSteps:
-        r = self.run
-        rows = slice(lo, hi)
-        return _Window(
-            r.controller, r.t_s[rows], r.pose[rows], r.pose_ref[rows], r.u[rows], r.base[rows],
-            r.q[rows],
-        )  # fmt: skip
+        return _rows(self.run, slice(lo, hi))
+
+
+class _Recent:
+    """A RunWindows that keeps the last window it read, and gives steps within it as views.
+
+    The run's /tf source (logs.tf_packer) reads its steps of a chunk after the run's own
+    window of the same chunk, which holds them: they are read (from a file) once.
+    """
+
+    def __init__(self, run: RunWindows) -> None:
+        self._run = run
+        self.controller, self.t_s = run.controller, run.t_s
+        self._span = (0, 0)
+        self._last: RunSteps | None = None
+
+    def window(self, lo: int, hi: int) -> RunSteps:
+        a, b = self._span
+        if self._last is None or not a <= lo < hi <= b:
+            self._last, self._span = self._run.window(lo, hi), (lo, hi)
+            a = lo
+        return _rows(self._last, slice(lo - a, hi - a))
 
 
 def _unwrapped(theta: np.ndarray, correction: float) -> tuple[np.ndarray, np.ndarray]:
@@ -134,8 +152,7 @@ class RunPacker:
     Messages per step, in order: ``joint_states`` (arm then wheel joints; wheel angles
     integrated from u_l, u_r; velocities are the commands), ``odom`` (twist from the
     measured base motion by backward differences), ``ee_pose`` and ``ee_pose_desired``
-    (left out where NaN) and ``/tf`` (world -> base_link -> arm root -> arm links, frames
-    prefixed ``<controller>/``).
+    (left out where NaN); its transforms are logs.tf_packer's.
     """
 
     def __init__(
@@ -146,20 +163,11 @@ class RunPacker:
         t0_ns: int,
     ) -> None:
         self.robot, self.t0_ns = robot, t0_ns
-        self.run: RunWindows = run if isinstance(run, RunWindows) else _Whole(run)
+        self.run: RunWindows = _Recent(run if isinstance(run, RunWindows) else _Whole(run))
         p = f"{run.controller}/"
         names = [*robot.joint_names, *robot.wheel_joint_names]
-        links = robot.arm_link_poses(robot.home)
-        root = links[0][1] if links and links[0][0] == "arm_root" else "arm_base_link"
-        self.links = [(a, b) for a, b, _ in links if a != "arm_root"]
-        self._link_poses = LinkPoses(robot.model, self.links, robot.joints.configuration)
-        T_ba = robot.T_base_arm
-        self._root = np.concatenate([T_ba[:3, 3], quaternions_from_matrices(T_ba[None, :3, :3])[0]])
-        frames = [(WORLD_FRAME, p + "base_link"), (p + "base_link", p + root)]
-        frames += [(p + a, p + b) for a, b in self.links]
         self.channels = [
-            *(channels[controller_topic(run.controller, leaf)] for leaf, _ in CONTROLLER_TOPICS),
-            channels[TF_TOPIC],
+            channels[controller_topic(run.controller, leaf)] for leaf, _ in CONTROLLER_TOPICS
         ]
         pose = pose_stamped_layout(WORLD_FRAME)
         layouts = [
@@ -167,7 +175,6 @@ class RunPacker:
             odometry_layout(WORLD_FRAME, p + "base_link"),
             pose,
             pose,
-            tf_layout(frames),
         ]
         self.layout = step_layout(list(zip(self.channels, layouts, strict=True)))
         self.steps = int(run.t_s.size)
@@ -217,8 +224,6 @@ class RunPacker:
             pose[:, :3], pose[:, 3:] = clean[:, :3], quaternions_from_rpy(clean[:, 3:])
             ok = np.all(np.isfinite(rows), axis=1)  # a reference may be undefined before it starts
             present.append(None if ok.all() else ok)
-        self._tf(out, base, w.q[win], sec, nsec)
-        present.append(None)
         self._next = b
         lay = self.layout
         return steps_records(t_win, lay.channel_ids, lay.bytes_of(out), lay.sizes, present)
@@ -262,20 +267,3 @@ class RunPacker:
         if not rows.shape[0]:
             return np.zeros((b, 2))
         return np.vstack([rows[:1], rows])[:b]
-
-    def _tf(
-        self, out: np.ndarray, base: np.ndarray, q: np.ndarray, sec: np.ndarray, nsec: np.ndarray
-    ) -> None:
-        """Fill out's /tf (message 4) of base (k, 3), q (k, n) and stamps (k,).
-
-        world -> base_link -> arm root -> every arm link, all prefixed.
-        """
-        k = base.shape[0]
-        T = np.empty((k, 2 + len(self.links), 7))  # x y z, quaternion x y z w of each frame
-        T[:, 0] = out["1.pose"]  # the base's pose, as in odom, signed as Shepperd's
-        T[:, 0, 3:] = shepperd_signed(T[:, 0, 3:])
-        T[:, 1] = self._root
-        T[:, 2:] = self._link_poses.vectors(q)
-        for i in range(T.shape[1]):
-            out[f"4.T{i}"] = T[:, i]
-            out[f"4.s{i}_sec"], out[f"4.s{i}_nsec"] = sec, nsec

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 __all__ = [
     "CONTROLLER_TOPICS",
+    "DEFAULT_TF_RATE_HZ",
     "JOY_TOPIC",
     "ROBOT_DESCRIPTION_TOPIC",
+    "TF_STATIC_TOPIC",
     "TF_TOPIC",
     "TWIST_TOPIC",
     "controller_topic",
@@ -16,6 +18,9 @@ ROBOT_DESCRIPTION_TOPIC = "/robot_description"
 TWIST_TOPIC = "/spacenav/twist"
 JOY_TOPIC = "/spacenav/joy"
 TF_TOPIC = "/tf"
+TF_STATIC_TOPIC = "/tf_static"
+DEFAULT_TF_RATE_HZ = 20.0
+"""The most /tf messages a second per controller: robot_state_publisher's ROS 2 default."""
 
 CONTROLLER_TOPICS: tuple[tuple[str, str], ...] = (
     ("joint_states", "sensor_msgs/msg/JointState"),
@@ -46,4 +51,4 @@ def run_topics(controllers: tuple[str, ...], joy: bool = False) -> list[tuple[st
         out.append((JOY_TOPIC, "sensor_msgs/msg/Joy"))
     for name in controllers:
         out += [(controller_topic(name, leaf), msgtype) for leaf, msgtype in CONTROLLER_TOPICS]
-    return [*out, (TF_TOPIC, "tf2_msgs/msg/TFMessage")]
+    return [*out, (TF_TOPIC, "tf2_msgs/msg/TFMessage"), (TF_STATIC_TOPIC, "tf2_msgs/msg/TFMessage")]

@@ -23,7 +23,7 @@ from coordtool.core.metrics import ControllerMetrics, MetricsAccumulator, TimeRe
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.core.trace import BLOCK_ROWS, ControllerTrace, StreamedRun, TraceSink
 from coordtool.errors import CoordtoolError
-from coordtool.logs.mcap_writer import write_trace_log
+from coordtool.logs.mcap_writer import DEFAULT_TF_RATE_HZ, write_trace_log
 from coordtool.results.metrics_file import write_metrics
 from coordtool.results.schema import LOG_FILE, METRICS_FILE, TIMESERIES_FILE
 from coordtool.results.spill import SpilledRun, TraceSpill
@@ -90,6 +90,7 @@ def _stream(
     on_step: Callable[[int], None] | None,
     recorded: RecordedSource | None,
     block_rows: int,
+    tf_rate_hz: float,
 ) -> tuple[tuple[StreamedRun, ...], dict[str, ControllerMetrics], dict[str, str]]:
     """Run every controller (and the recorded entry) into the files of out."""
     chosen = [named(c) for c in controllers]
@@ -128,7 +129,7 @@ def _stream(
             metrics[streamed.controller] = acc.result(streamed.tail_s)
     finally:
         timeseries.close()
-    write_trace_log(out / LOG_FILE, robot, spilled, inputs.commands)
+    write_trace_log(out / LOG_FILE, robot, spilled, inputs.commands, tf_rate_hz=tf_rate_hz)
     return tuple(runs), metrics, references
 
 
@@ -143,6 +144,7 @@ def run_to_dir(
     source_sha256: str | None = None,
     controllers: Sequence[str | NamedController] = DEFAULT_CONTROLLERS,
     block_rows: int = BLOCK_ROWS,
+    tf_rate_hz: float = DEFAULT_TF_RATE_HZ,
 ) -> RunSummary:
     """results.directory.run and write_result_dir in one pass, in bounded memory.
 
@@ -158,6 +160,7 @@ def run_to_dir(
             blocks of block_rows rows.
         controllers: the controllers to run, in order (built-ins' names or NamedControllers).
         block_rows: rows per block, and per row group of timeseries.parquet.
+        tf_rate_hz: the most /tf messages a second per controller in log.mcap (> 0).
 
     Raises:
         CoordtoolError: out_dir cannot be written.
@@ -169,7 +172,7 @@ def run_to_dir(
         with atomic_dir(out_dir) as tmp:
             runs, metrics, references = _stream(
                 robot, plant, control, inputs, tmp, spill_dir, controllers, on_step, recorded,
-                block_rows,
+                block_rows, tf_rate_hz,
             )  # fmt: skip
             summary = RunSummary(
                 inputs,

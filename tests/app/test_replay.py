@@ -128,6 +128,7 @@ def test_a_log_replay_cannot_use_is_one_line_and_nothing_written(
         (["--joint-map", "arm_1_joint"], ["--joint-map 'arm_1_joint'", "LOG_NAME=URDF_NAME"]),
         (["--joint-map", "j1=arm_joint_9"], ["j1=arm_joint_9", "arm_joint_9 is no joint"]),
         (["--base-from", "gps"], ["--base-from 'gps'", "auto, odom, tf, wheels"]),
+        (["--tf-rate", "0"], ["--tf-rate 0.0", "a positive number of Hz"]),
         (["--base-from", "tf"], ["--base-from tf: base pose: no transform to base_link", "/tf"]),
     ],
 )

@@ -111,6 +111,17 @@ def test_no_daemon_is_one_line_and_exit_1(sock_dir: Path) -> None:
     assert not out.exists()
 
 
+@pytest.mark.parametrize("rate", ["0", "-1", "nan"])
+def test_a_bad_tf_rate_is_one_line_before_connecting(sock_dir: Path, rate: str) -> None:
+    out = sock_dir / "x.mcap"
+    result = run_cli(
+        "record", "--spacenav", "--tf-rate", rate, "--out", out,
+        env={"SPNAV_SOCKET": str(sock_dir / "nobody.sock")}, in_process=True,
+    )  # fmt: skip
+    assert_one_line_error(result, f"--tf-rate {float(rate)}: expected a positive number of Hz")
+    assert not out.exists()
+
+
 @pytest.mark.slow
 def test_daemon_dies_mid_stream_socket_from_environment(sock_dir: Path) -> None:
     script = [*stream(A, 0.05, 0.45), *stream(B, 0.45, 0.65)]

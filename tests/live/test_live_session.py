@@ -94,7 +94,9 @@ def test_recorded_twist_follows_the_scripted_events(daemon, sock_dir, robot) -> 
     for name in ("traditional", "perceptive"):
         for topic in ROBOT_TOPICS:
             assert len(msgs[f"/{name}/{topic}"]) == 62, topic
-    assert len(msgs["/tf"]) == 124 and len(msgs["/robot_description"]) == 1
+    # /tf at 20 Hz of 62 steps at 100 Hz: steps 0, 5, ..., 60 and the last, per controller
+    assert len(msgs["/tf"]) == 2 * (len(range(0, 62, 5)) + 1) == 28
+    assert len(msgs["/tf_static"]) == 1 and len(msgs["/robot_description"]) == 1
 
     assert rec.blocks() == (
         BlockEvent(BlockTarget.BASE, 0.405, 0.605),

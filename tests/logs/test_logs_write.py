@@ -22,6 +22,7 @@ from tests.logs.logdata import CONTROLLERS, traces_from_frame
 EXPECTED_TOPICS = {
     "/spacenav/twist": "geometry_msgs/msg/Twist",
     "/tf": "tf2_msgs/msg/TFMessage",
+    "/tf_static": "tf2_msgs/msg/TFMessage",
     "/robot_description": "std_msgs/msg/String",
 } | {
     f"/{c}/{leaf}": msgtype
@@ -33,6 +34,11 @@ EXPECTED_TOPICS = {
         ("ee_pose_desired", "geometry_msgs/msg/PoseStamped"),
     )
 }
+
+
+def tf_messages(steps: int) -> int:
+    """/tf messages of a 100 Hz run of that many steps at 20 Hz: steps 0, 5, 10 ... and the last."""
+    return len(range(0, steps, 5)) + ((steps - 1) % 5 != 0)
 
 
 def test_mcap_reader_validates_crcs_and_decodes_every_message(run_log: Path, run_data) -> None:
@@ -52,7 +58,9 @@ def test_mcap_reader_validates_crcs_and_decodes_every_message(run_log: Path, run
                 assert "<robot" in decoded.data
     assert counts["/robot_description"] == 1
     assert counts["/spacenav/twist"] == commands.t_s.size + 1  # + the zero at t_end_s
-    assert counts["/tf"] == steps * len(CONTROLLERS)
+    assert steps == 200 and tf_messages(steps) == 41
+    assert counts["/tf"] == tf_messages(steps) * len(CONTROLLERS)
+    assert counts["/tf_static"] == 1
     for c in CONTROLLERS:
         assert counts[f"/{c}/joint_states"] == steps
 
@@ -61,23 +69,28 @@ def test_rosbags_reads_the_log(run_log: Path, robot, run_data) -> None:
     timeseries, _ = run_data
     with AnyReader([run_log]) as reader:
         assert {t: i.msgtype for t, i in reader.topics.items()} == EXPECTED_TOPICS
-        conns = [c for c in reader.connections if c.topic in ("/traditional/joint_states", "/tf")]
-        joints, frames = [], set()
+        topics = ("/traditional/joint_states", "/tf", "/tf_static")
+        conns = [c for c in reader.connections if c.topic in topics]
+        joints, frames = [], {"/tf": set(), "/tf_static": set()}
         for conn, _, raw in reader.messages(connections=conns):
             msg = reader.deserialize(raw, conn.msgtype)
-            if conn.topic == "/tf":
-                frames |= {(tf.header.frame_id, tf.child_frame_id) for tf in msg.transforms}
-            else:
+            if conn.topic == "/traditional/joint_states":
                 joints.append(msg)
+            else:
+                frames[conn.topic] |= {
+                    (t.header.frame_id, t.child_frame_id) for t in msg.transforms
+                }
     assert joints[0].name == [*robot.joint_names, *robot.wheel_joint_names]
     trad = timeseries[timeseries["controller"] == "traditional"]
     q = np.array([m.position[:7] for m in joints])
     np.testing.assert_allclose(q, trad[[f"q_{i}" for i in range(1, 8)]].to_numpy())
     for c in CONTROLLERS:
-        assert ("world", f"{c}/base_link") in frames
-        assert (f"{c}/base_link", f"{c}/arm_base_link") in frames
-        assert (f"{c}/arm_link_7", f"{c}/ee_link") in frames
-    assert len(frames) == len(CONTROLLERS) * 10
+        assert ("world", f"{c}/base_link") in frames["/tf"]
+        assert (f"{c}/arm_link_6", f"{c}/arm_link_7") in frames["/tf"]
+        assert (f"{c}/base_link", f"{c}/arm_base_link") in frames["/tf_static"]
+        assert (f"{c}/arm_link_7", f"{c}/ee_link") in frames["/tf_static"]  # a fixed joint
+    assert len(frames["/tf"]) == len(CONTROLLERS) * 8
+    assert len(frames["/tf_static"]) == len(CONTROLLERS) * 2
 
 
 def test_own_reader_round_trip(run_log: Path, robot, run_data) -> None:
@@ -116,36 +129,79 @@ def _transform(tf) -> np.ndarray:
     return T
 
 
-def test_tf_is_the_robots_link_poses_step_by_step(run_log: Path, robot, run_data) -> None:
-    """Every /tf of a controller, against the per-step kinematics (arm_link_poses, fk)."""
-    timeseries, _ = run_data
-    perc = timeseries[timeseries["controller"] == "perceptive"]
-    base = np.ascontiguousarray(perc[["base_x", "base_y", "base_theta"]].to_numpy())
-    q = np.ascontiguousarray(perc[[f"q_{i}" for i in range(1, 8)]].to_numpy())
+def _in_world(tree: dict[str, tuple[str, np.ndarray]], frame: str) -> np.ndarray:
+    """T_world_frame composed along the tree (child -> (parent, T_parent_child))."""
+    T = np.eye(4)
+    while frame != "world":
+        parent, T_parent_frame = tree[frame]
+        T, frame = T_parent_frame @ T, parent
+    return T
+
+
+def test_tf_static_and_tf_composed_are_pinocchios_forward_kinematics(run_log, robot) -> None:
+    """Every frame at every published step of a controller: /tf_static and /tf composed,
+    against pin.framesForwardKinematics of the logged joint states placed by the logged
+    odometry, and /tf's steps against the rule counted from the joint states' times."""
+    topics = ["/tf", "/tf_static", "/perceptive/joint_states", "/perceptive/odom"]
+    got: dict[str, list[tuple[int, object]]] = {t: [] for t in topics}
+    with run_log.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()], validate_crcs=True)
+        for _, channel, message, msg in reader.iter_decoded_messages(topics=topics):
+            got[channel.topic].append((message.log_time, msg))
+    ((_, static),) = got["/tf_static"]
+    tree = {tf.child_frame_id: (tf.header.frame_id, _transform(tf)) for tf in static.transforms}
+    tf = [(t, m) for t, m in got["/tf"] if m.transforms[0].child_frame_id == "perceptive/base_link"]
+    joint_t = np.array([t for t, _ in got["/perceptive/joint_states"]]) / 1e9
+    kept = [0]  # the rule, step by step: 20 Hz, from the first step, and the last
+    for i in range(1, joint_t.size):
+        if joint_t[i] - joint_t[kept[-1]] >= 1 / 20 - 1e-9:
+            kept.append(i)
+    kept += [] if kept[-1] == joint_t.size - 1 else [joint_t.size - 1]
+    assert [t for t, _ in tf] == [got["/perceptive/joint_states"][i][0] for i in kept]
+    odom = dict(got["/perceptive/odom"])
+    data = robot.model.createData()
+    frames = [f.name for f in robot.model.frames]
+    for t, msg in tf:
+        ((_, joints),) = [m for m in got["/perceptive/joint_states"] if m[0] == t]
+        pin.framesForwardKinematics(
+            robot.model, data, robot.joints.configuration(np.array(joints.position[:7]))
+        )
+        pose = odom[t].pose.pose
+        T_world_base = np.eye(4)
+        T_world_base[:3, :3] = pin.Quaternion(
+            pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z
+        ).matrix()
+        T_world_base[:3, 3] = pose.position.x, pose.position.y, pose.position.z
+        at_t = tree | {m.child_frame_id: (m.header.frame_id, _transform(m)) for m in msg.transforms}
+        children = [c for c in at_t if c.startswith("perceptive/")]
+        assert len(children) == 10
+        for child in children:
+            name = child.removeprefix("perceptive/")
+            expected = T_world_base
+            if name != "base_link":
+                oMf = data.oMf[frames.index(name)].homogeneous
+                expected = T_world_base @ robot.T_base_arm @ oMf
+            np.testing.assert_allclose(_in_world(at_t, child), expected, atol=1e-12, err_msg=child)
+        for m in msg.transforms:
+            q = m.transform.rotation
+            assert np.hypot.reduce([q.x, q.y, q.z, q.w]) == pytest.approx(1, abs=1e-15)
+            assert (m.header.stamp.sec, m.header.stamp.nanosec) == divmod(t, 10**9)
+
+
+def test_tf_static_holds_the_pairs_that_never_move_once(run_log, robot) -> None:
+    """Its pairs are those whose T_parent_child is the same at two random postures."""
+    rng = np.random.default_rng(4)
+    a, b = (robot.arm_link_poses(robot.home + rng.uniform(-1, 1, 7)) for _ in range(2))
+    fixed = [(p, c) for (p, c, Ta), (_, _, Tb) in zip(a, b, strict=True) if np.allclose(Ta, Tb)]
+    assert fixed[0] == ("arm_root", "arm_base_link")  # as base_link -> arm_base_link
+    fixed[0] = ("base_link", "arm_base_link")
     with run_log.open("rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        messages = [
-            msg.transforms
-            for _, channel, _, msg in reader.iter_decoded_messages(topics=["/tf"])
-            if msg.transforms[0].child_frame_id == "perceptive/base_link"
-        ]
-    assert len(messages) == len(perc)
-    for k in range(0, len(perc), 7):
-        chain = np.eye(4)
-        for tf in messages[k]:
-            quat = tf.transform.rotation
-            assert np.hypot.reduce([quat.x, quat.y, quat.z, quat.w]) == pytest.approx(1, abs=1e-15)
-            chain = chain @ _transform(tf)
-        np.testing.assert_allclose(chain, robot.fk(base[k], q[k]), atol=1e-12)
-        links = robot.arm_link_poses(q[k])[1:]  # arm_root -> arm_base_link is T_base_arm
-        assert len(messages[k]) == 2 + len(links)
-        np.testing.assert_allclose(_transform(messages[k][1]), robot.T_base_arm, atol=1e-15)
-        for tf, (parent, child, T) in zip(messages[k][2:], links, strict=True):
-            assert (tf.header.frame_id, tf.child_frame_id) == (
-                f"perceptive/{parent}",
-                f"perceptive/{child}",
-            )
-            np.testing.assert_allclose(_transform(tf), T, atol=1e-14)
+        messages = [m for _, _, _, m in reader.iter_decoded_messages(topics=["/tf_static"])]
+    assert len(messages) == 1
+    pairs = [(t.header.frame_id, t.child_frame_id) for t in messages[0].transforms]
+    assert pairs == [(f"{c}/{p}", f"{c}/{k}") for c in CONTROLLERS for p, k in fixed]
+    np.testing.assert_allclose(_transform(messages[0].transforms[0]), robot.T_base_arm, atol=1e-15)
 
 
 def test_other_controller_by_override(run_log: Path) -> None:
@@ -236,7 +292,8 @@ def test_chunks_do_not_change_the_messages(tmp_path: Path, robot, run_data, unev
     perc = uneven_traces[1]
     assert topics.count("/perceptive/ee_pose_desired") == perc.steps - 10
     assert topics.count("/perceptive/joint_states") == perc.steps
-    assert topics.count("/tf") == uneven_traces[0].steps + perc.steps
+    assert topics.count("/tf") == tf_messages(uneven_traces[0].steps) + tf_messages(perc.steps)
+    assert topics.count("/tf_static") == 1 and topics.index("/tf_static") == 1
 
 
 def test_rosbags_reads_a_log_of_many_chunks(tmp_path: Path, robot, run_data, uneven_traces) -> None:

@@ -1,4 +1,4 @@
-"""The MCAP writer's chunk layout: steps merged by strided copies, windows found by search."""
+"""The MCAP writer's chunk layout: steps merged by time, windows found by search."""
 
 from __future__ import annotations
 
@@ -7,25 +7,45 @@ import bisect
 import numpy as np
 import pytest
 
-from coordtool.logs.mcap_writer import _first_at, _place
+from coordtool.logs.mcap_writer import _first_at, _merge
+from coordtool.logs.step_records import step_records
 
 
 @pytest.mark.parametrize("seed", range(6))
-def test_place_copies_every_step_where_it_goes(seed: int) -> None:
+def test_merge_lays_out_every_step_by_time_then_source(seed: int) -> None:
+    """Against a message-by-message layout of the same parts, sorted one step at a time."""
     rng = np.random.default_rng(seed)
-    k = int(rng.integers(1, 60))
-    sizes = rng.choice([5, 5, 5, 9], size=k) if seed % 2 else np.full(k, 7)
-    gaps = rng.choice([0, 3, 3, 3, 11], size=k)  # other sources' steps in between
-    placed = np.cumsum(gaps + sizes) - sizes
-    blob = rng.integers(0, 256, size=int(sizes.sum()), dtype=np.uint8)
-    payload = np.zeros(int(placed[-1] + sizes[-1]), dtype=np.uint8)
-    _place(payload, blob, sizes, placed)
-    expected = np.zeros_like(payload)
-    src = 0
-    for at, n in zip(placed.tolist(), sizes.tolist(), strict=True):
-        expected[at : at + n] = blob[src : src + n]
-        src += n
-    np.testing.assert_array_equal(payload, expected)
+    parts = []
+    for source in range(4):
+        k = int(rng.integers(1, 40))
+        t = np.sort(rng.choice(np.arange(0, 60, 1 + source % 3), size=k))  # ties too
+        widths = rng.integers(3, 12, size=2)
+        records = [rng.integers(0, 256, (k, int(w)), dtype=np.uint8) for w in widths]
+        present = [None, rng.random(k) < 0.6] if seed % 2 else [None, None]
+        parts.append((source, step_records(t, [10 + source, 20 + source], records, present)))
+    payload, ids, times, offsets = _merge(parts)
+    steps = []  # (source > 0, time, source, index): the order; the step's messages
+    for source, p in parts:
+        at = 0
+        for i in range(p.t_ns.size):
+            messages = []
+            for c in range(p.channel_ids.size):
+                if p.present[i, c]:
+                    n = int(np.diff(np.append(p.offsets[i], p.step_bytes[i]))[c])
+                    messages.append((int(p.channel_ids[c]), p.blob[at : at + n].tobytes()))
+                    at += n
+            steps.append(((source > 0, int(p.t_ns[i]), source, i), int(p.t_ns[i]), messages))
+    steps.sort(key=lambda s: s[0])
+    expected, index = b"", []
+    for _, t, messages in steps:
+        for channel, data in messages:
+            index.append((channel, t, len(expected)))
+            expected += data
+    assert bytes(payload) == expected
+    got = sorted(
+        zip(ids.tolist(), times.tolist(), offsets.tolist(), strict=True), key=lambda m: m[2]
+    )
+    assert got == index  # the index's entries in any order (the writer sorts them)
 
 
 class _Times:

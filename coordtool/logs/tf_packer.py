@@ -1,0 +1,136 @@
+"""A controller's transforms: the fixed ones once (/tf_static), the moving ones at a rate (/tf)."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from coordtool.logs.link_poses import LinkPoses, rigid_pairs
+from coordtool.logs.quaternions import quaternions_from_matrices, shepperd_signed
+from coordtool.logs.run_layouts import tf_layout
+from coordtool.logs.run_packer import NS, WORLD_FRAME, RunWindows
+from coordtool.logs.step_records import StepRecords, step_layout, steps_records
+
+if TYPE_CHECKING:
+    from coordtool.core.kinematics import MobileManipulator
+
+__all__ = ["TfPacker", "published_steps", "static_message"]
+
+# Against the step clock's float rounding: log times are t_s rounded to whole ns, so a
+# step one period on can read a nanosecond short (t_s's own error is ~1e-13 s at an hour).
+_TOLERANCE_NS = 10
+
+
+def published_steps(t_ns: np.ndarray, rate_hz: float) -> np.ndarray:
+    """(P,) indices of the steps whose /tf is published at most at rate_hz.
+
+    The first step, then every step at least 1 / rate_hz after the last published one
+    (less _TOLERANCE_NS), and the last step: a rate at or above the steps' gives every
+    step (repeated times too, when the period is within the tolerance).
+
+    Args:
+        t_ns: (K,) non-decreasing step times [ns].
+        rate_hz: the most messages a second, > 0 and finite.
+    """
+    if not (math.isfinite(rate_hz) and rate_hz > 0):
+        raise ValueError(f"tf rate {rate_hz} Hz: expected a positive finite number")
+    k = t_ns.size
+    need = math.ceil(NS / rate_hz - _TOLERANCE_NS)  # t_ns are whole: >= ceil is >= period - tol
+    if need <= 0 or k <= 2:
+        return np.arange(k)
+    if need > int(t_ns[-1] - t_ns[0]):
+        return np.array([0, k - 1])
+    nxt = np.searchsorted(t_ns, t_ns + need, side="left").tolist()  # first step need on
+    out, i = [0], 0
+    while (i := max(nxt[i], i + 1)) < k:  # i + 1: progress even where times decrease
+        out.append(i)
+    if out[-1] != k - 1:
+        out.append(k - 1)
+    return np.array(out)
+
+
+class TfPacker:
+    """One controller's /tf at its published steps, window by window (a writer's source).
+
+    Each message holds the transforms that move, frames prefixed ``<controller>/``:
+    world -> base_link (the measured base pose, as odom's) and every arm link pair across
+    a moving joint; those that never change (base_link -> arm root, pairs within one
+    rigid body) are ``static``, for /tf_static.
+    """
+
+    def __init__(
+        self,
+        robot: MobileManipulator,
+        run: RunWindows,
+        channel: int,
+        t0_ns: int,
+        rate_hz: float,
+    ) -> None:
+        self.run = run
+        p = f"{run.controller}/"
+        links = robot.arm_link_poses(robot.home)
+        root = links[0][1] if links and links[0][0] == "arm_root" else "arm_base_link"
+        pairs = [(a, b) for a, b, _ in links if a != "arm_root"]
+        fixed = rigid_pairs(robot.model, pairs)
+        moving = [pair for pair, f in zip(pairs, fixed, strict=True) if not f]
+        rigid = [pair for pair, f in zip(pairs, fixed, strict=True) if f]
+        self._link_poses = LinkPoses(robot.model, moving, robot.joints.configuration)
+        T_ba = robot.T_base_arm
+        root_T = np.concatenate([T_ba[:3, 3], quaternions_from_matrices(T_ba[None, :3, :3])[0]])
+        home = robot.home[None]
+        fixed_T = LinkPoses(robot.model, rigid).vectors(home)[0] if rigid else np.empty((0, 7))
+        self.static = (
+            ((p + "base_link", p + root), *((p + a, p + b) for a, b in rigid)),
+            np.vstack([root_T, fixed_T]),
+        )
+        """The fixed transforms: (parent, child) frames (S,) and their x y z, x y z w (S, 7)."""
+        frames = [(WORLD_FRAME, p + "base_link"), *((p + a, p + b) for a, b in moving)]
+        self._moving = bool(moving)
+        self.layout = step_layout([(channel, tf_layout(frames))])
+        t = t0_ns + np.round(run.t_s * NS).astype(np.int64)
+        self._steps = published_steps(t, rate_hz)
+        self._t = t[self._steps]
+        self.steps = int(self._steps.size)
+
+    def t_ns(self, a: int, b: int) -> np.ndarray:
+        """(b - a,) log times of published messages a..b [ns]."""
+        return self._t[a:b]
+
+    def pack(self, a: int, b: int) -> StepRecords:
+        """The records of published messages a..b (a < b)."""
+        steps = self._steps[a:b]
+        lo = int(steps[0])
+        w = self.run.window(lo, int(steps[-1]) + 1)
+        rows = steps - lo
+        base = w.base[rows]
+        t = self._t[a:b]
+        out = self.layout.empty(b - a, t)
+        sec, nsec = t // NS, t % NS
+        world = np.zeros((b - a, 7))  # the base's pose, as in odom, signed as Shepperd's
+        world[:, :2] = base[:, :2]
+        half = base[:, 2] / 2
+        world[:, 5], world[:, 6] = np.sin(half), np.cos(half)
+        world[:, 3:] = shepperd_signed(world[:, 3:])
+        poses = [world]
+        if self._moving:
+            links = self._link_poses.vectors(w.q[rows])
+            poses += [links[:, i] for i in range(links.shape[1])]
+        for i, pose in enumerate(poses):
+            out[f"0.T{i}"] = pose
+            out[f"0.s{i}_sec"], out[f"0.s{i}_nsec"] = sec, nsec
+        lay = self.layout
+        return steps_records(t, lay.channel_ids, lay.bytes_of(out), lay.sizes, [None])
+
+
+def static_message(packers: list[TfPacker], t_ns: int) -> np.ndarray:
+    """(size,) uint8 the /tf_static TFMessage of every packer's fixed transforms, stamped t_ns."""
+    frames = [pair for p in packers for pair in p.static[0]]
+    poses = np.vstack([p.static[1] for p in packers])
+    layout = tf_layout(frames)
+    columns: dict[str, np.ndarray] = {}
+    for i, pose in enumerate(poses):
+        columns[f"s{i}_sec"], columns[f"s{i}_nsec"] = np.array([t_ns // NS]), np.array([t_ns % NS])
+        columns[f"T{i}"] = pose[None]
+    return layout.pack(columns)[0]

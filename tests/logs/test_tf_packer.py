@@ -1,0 +1,53 @@
+"""/tf's published steps: the rule of logs.tf_packer.published_steps, counted step by step."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from coordtool.logs.tf_packer import published_steps
+
+
+def _kept(t_s: np.ndarray, rate_hz: float) -> list[int]:
+    """The rule in seconds, one step at a time: the first, each 1 / rate on, the last.
+
+    Within 10 ns, the writer's tolerance against the step clock's rounding.
+    """
+    kept = [0]
+    for i in range(1, t_s.size):
+        if t_s[i] - t_s[kept[-1]] >= 1 / rate_hz - 1e-8:
+            kept.append(i)
+    return kept if kept[-1] == t_s.size - 1 else [*kept, t_s.size - 1]
+
+
+@pytest.mark.parametrize("steps", [1, 2, 3, 5, 6, 200, 1001])
+def test_20_hz_of_a_100_hz_run_is_every_fifth_step_and_the_last(steps: int) -> None:
+    t_s = np.cumsum(np.full(steps, 0.01)) - 0.01  # float rounding: 0.01 is not exact
+    t_ns = np.round(t_s * 1e9).astype(np.int64)
+    expected = sorted({*range(0, steps, 5), steps - 1})
+    assert published_steps(t_ns, 20.0).tolist() == expected
+    assert len(expected) == len(range(0, steps, 5)) + ((steps - 1) % 5 != 0)
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("rate_hz", [0.5, 7.0, 20.0, 30.0, 100.0, 250.0, 1e6])
+def test_uneven_times_follow_the_rule(seed: int, rate_hz: float) -> None:
+    rng = np.random.default_rng(seed)
+    t_s = np.cumsum(rng.choice([0.0, 0.004, 0.01, 0.01, 0.013], size=300))  # repeats too
+    t_ns = np.round(t_s * 1e9).astype(np.int64)
+    assert published_steps(t_ns, rate_hz).tolist() == _kept(t_ns / 1e9, rate_hz)
+
+
+def test_a_rate_at_or_above_the_control_rate_gives_every_step() -> None:
+    t_ns = np.arange(50) * 10_000_000
+    for rate_hz in (100.0, 100.0 + 1e-9, 150.0, 1e9):
+        assert published_steps(t_ns, rate_hz).tolist() == list(range(50))
+    assert published_steps(t_ns, 99.0).tolist() == [0, *range(2, 50, 2), 49]
+    assert published_steps(t_ns, 1e-12).tolist() == [0, 49]  # a period past the run
+    assert published_steps(t_ns[:0], 20.0).tolist() == []
+
+
+@pytest.mark.parametrize("rate_hz", [0.0, -1.0, float("nan"), float("inf")])
+def test_a_bad_rate_is_refused(rate_hz: float) -> None:
+    with pytest.raises(ValueError, match="tf rate"):
+        published_steps(np.arange(5), rate_hz)
