@@ -32,9 +32,11 @@ from coordtool.logs.validate import (
 )
 
 __all__ = [
+    "BASE_BOUNDS",
     "BASE_FIELDS",
     "MAX_POSITION",
     "MAX_SPEED",
+    "POSE_FIELDS",
     "TWIST_FIELDS",
     "BaseSink",
     "JointSink",
@@ -160,6 +162,11 @@ BASE_FIELDS = (
     "twist.angular.z",
 )
 """The fields of a base sample's columns (x, y, yaw, v, omega), as errors name them."""
+BASE_BOUNDS = (MAX_POSITION, MAX_POSITION, np.inf, MAX_SPEED, MAX_SPEED)
+"""The largest magnitude of each base column (the yaw, unwrapped, has none) [m, rad, m/s, rad/s]."""
+
+POSE_FIELDS = tuple(f"pose element T[{i // 4},{i % 4}]" for i in range(16))
+"""The fields of an end-effector pose's columns (T row by row), as errors name them."""
 
 
 class BaseSink:
@@ -245,12 +252,16 @@ class BaseSink:
         t_ns, rows = timed_rows(self.source, self.topic, self.buffer, time)
         check_quaternions(self.source, self.topic, rows[:, 5])
         rows = rows[:, :5].copy()
-        allow = np.zeros(rows.shape, dtype=bool)
-        allow[:, 3:] = self.from_tf  # /tf carries no velocities
-        bound = (MAX_POSITION, MAX_POSITION, np.inf, MAX_SPEED, MAX_SPEED)
-        check_finite(self.source, self.topic, rows, BASE_FIELDS, allow_nan=allow, bound=bound)
+        allow = self.allow_nan(rows)
+        check_finite(self.source, self.topic, rows, BASE_FIELDS, allow_nan=allow, bound=BASE_BOUNDS)
         rows[:, 2] = np.unwrap(rows[:, 2])
         return t_ns, rows
+
+    def allow_nan(self, rows: np.ndarray) -> np.ndarray:
+        """(K, 5) bool, True where NaN is allowed in rows x, y, yaw, v, omega (K, 5)."""
+        allow = np.zeros(rows.shape, dtype=bool)
+        allow[:, 3:] = self.from_tf  # /tf carries no velocities
+        return allow
 
 
 _BASE_DECODERS: Mapping[str, Callable[[BaseSink, Msg, int], None]] = {
@@ -295,6 +306,5 @@ class PoseSink:
         t_ns, rows = timed_rows(self.source, self.topic, self.buffer, time)
         check_quaternions(self.source, self.topic, rows[:, 16])
         rows = rows[:, :16]
-        fields = [f"pose element T[{i // 4},{i % 4}]" for i in range(16)]
-        check_finite(self.source, self.topic, rows, fields, bound=MAX_POSITION)
+        check_finite(self.source, self.topic, rows, POSE_FIELDS, bound=MAX_POSITION)
         return t_ns, rows.reshape(-1, 4, 4)

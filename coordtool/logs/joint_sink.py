@@ -14,7 +14,7 @@ from coordtool.logs.sink_base import MAX_POSITION, MAX_SPEED, Msg, header_stamp,
 from coordtool.logs.timing import TopicTime
 from coordtool.logs.validate import check_finite
 
-__all__ = ["JointSink", "skipped_note"]
+__all__ = ["JointSink", "absent_velocities", "joint_columns", "skipped_note"]
 
 # (arm columns, wheel columns, arm joints lacking, wheel joints lacking) of a name list
 _Layout = tuple[np.ndarray | None, np.ndarray | None, tuple[str, ...], tuple[str, ...]]
@@ -176,10 +176,23 @@ class JointSink:
         if not t_ns.size:
             return None
         n = len(names)
-        fields = [f"position of {j}" for j in names] + [f"velocity of {j}" for j in names]
-        # A whole-NaN velocity block is a message without velocities; a single NaN is bad data.
-        absent = np.zeros(rows.shape, dtype=bool)
-        absent[:, n:] = np.isnan(rows[:, n:]).all(axis=1, keepdims=True)
-        bound = [MAX_POSITION] * n + [MAX_SPEED] * n
+        fields, bound = joint_columns(names)
+        absent = absent_velocities(rows, n)
         check_finite(self.source, self.topic, rows, fields, allow_nan=absent, bound=bound)
         return t_ns, names, rows[:, :n], rows[:, n:]
+
+
+def joint_columns(names: Sequence[str]) -> tuple[list[str], list[float]]:
+    """The field names (as errors name them) and magnitude bounds of a group's q | qd."""
+    fields = [f"position of {j}" for j in names] + [f"velocity of {j}" for j in names]
+    return fields, [MAX_POSITION] * len(names) + [MAX_SPEED] * len(names)
+
+
+def absent_velocities(rows: np.ndarray, n: int) -> np.ndarray:
+    """(K, 2n) bool, True where NaN is allowed in rows q | qd (K, 2n): a message's qd.
+
+    A whole-NaN velocity block is a message without velocities; a single NaN is bad data.
+    """
+    absent = np.zeros(rows.shape, dtype=bool)
+    absent[:, n:] = np.isnan(rows[:, n:]).all(axis=1, keepdims=True)
+    return absent

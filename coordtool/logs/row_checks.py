@@ -13,15 +13,26 @@ from pathlib import Path
 import numpy as np
 
 from coordtool.logs.buffers import RowBuffer
-from coordtool.logs.decoders import BASE_FIELDS, TWIST_FIELDS, BaseSink, PoseSink, TwistSink
-from coordtool.logs.joint_sink import JointSink
+from coordtool.logs.decoders import (
+    BASE_BOUNDS,
+    BASE_FIELDS,
+    POSE_FIELDS,
+    TWIST_FIELDS,
+    BaseSink,
+    PoseSink,
+    TwistSink,
+)
+from coordtool.logs.joint_sink import JointSink, absent_velocities, joint_columns
 from coordtool.logs.row_files import RowFile, RowWriter, SpillBuffer
 from coordtool.logs.sink_base import MAX_POSITION, MAX_SPEED
 from coordtool.logs.stream_times import StampStats, kept_times, stamp_stats
 from coordtool.logs.timing import TimeRule, TopicTime
+from coordtool.logs.unwrap import unwrap_continued
 from coordtool.logs.validate import (
     backwards_error,
     beyond_error,
+    column_limits,
+    first_backwards,
     first_bad_quaternion,
     first_beyond,
     first_nonfinite,
@@ -65,8 +76,8 @@ class _FirstBad:
         if self.nonfinite is None and self.beyond is None:
             big = first_beyond(rows, bound)
             if big is not None:
-                limit = np.broadcast_to(np.asarray(bound, dtype=float), rows.shape[1:])
-                self.beyond = (offset + big[0], big[1], float(rows[big]), float(limit[big[1]]))
+                limit = float(column_limits(rows, bound)[big[1]])
+                self.beyond = (offset + big[0], big[1], float(rows[big]), limit)
 
     def raise_first(self) -> None:
         if self.quaternion is not None:
@@ -131,11 +142,10 @@ def _finish(
     state: dict[str, float] = {}
     for (a, times), (_, raw) in zip(buf.time_blocks(), buf.blocks(), strict=True):
         keep, t_ns = kept_times(stats, time, a, times)
-        if backwards is None and t_ns.size:
+        if backwards is None and t_ns.size:  # validate.check_times across the blocks
             t = t_ns if last is None else np.concatenate([[last], t_ns])
-            back = np.flatnonzero(np.diff(t) < 0)
-            if back.size:
-                i = int(back[0]) + 1
+            i = first_backwards(t)
+            if i is not None:
                 backwards = (offset + i - (last is not None), int(t[i]), int(t[i - 1]))
             last = int(t_ns[-1])
         t_all[offset : offset + t_ns.size] = t_ns
@@ -157,13 +167,10 @@ def joint_file(
     if not len(buf):
         return None
     n = len(names)
-    fields = [f"position of {j}" for j in names] + [f"velocity of {j}" for j in names]
-    bound = [MAX_POSITION] * n + [MAX_SPEED] * n
+    fields, bound = joint_columns(names)
 
     def rows_of(rows: np.ndarray, offset: int, checks: _FirstBad, _: dict) -> np.ndarray:
-        absent = np.zeros(rows.shape, dtype=bool)
-        absent[:, n:] = np.isnan(rows[:, n:]).all(axis=1, keepdims=True)
-        checks.values(rows, offset, bound, absent)
+        checks.values(rows, offset, bound, absent_velocities(rows, n))
         return rows
 
     t_ns, rows = _finish(sink, buf, time, out, 2 * n, fields, rows_of, known)
@@ -172,44 +179,26 @@ def joint_file(
 
 
 def _unwrap(theta: np.ndarray, state: dict[str, float]) -> np.ndarray:
-    """np.unwrap of a series given block by block: the same numbers (state carries over).
-
-    np.unwrap adds the running sum of its corrections, summed in order; the sum goes on
-    from the last value of the block before.
-    """
+    """np.unwrap of a series given block by block: the same numbers (state carries over)."""
     if not theta.size:
         return theta
-    if "last" in state:
-        dd = np.diff(np.concatenate([[state["last"]], theta]))
-        sums = np.add.accumulate(np.concatenate([[state["sum"]], _corrections(dd)]))[1:]
-        out = theta + sums
+    if "last" in state:  # from the block before's last sample and running correction
+        out, total = unwrap_continued(np.concatenate([[state["last"]], theta]), state["sum"])
+        out, total = out[1:], total[1:]
     else:
-        sums = np.add.accumulate(np.concatenate([[0.0], _corrections(np.diff(theta))]))
-        out = np.unwrap(theta)
-    state["last"], state["sum"] = float(theta[-1]), float(sums[-1])
+        out, total = unwrap_continued(theta)
+        out[0] = theta[0]  # np.unwrap leaves the first as it is (a -0.0 too)
+    state["last"], state["sum"] = float(theta[-1]), float(total[-1])
     return out
-
-
-def _corrections(dd: np.ndarray) -> np.ndarray:
-    """np.unwrap's phase corrections of the differences dd (period 2 pi)."""
-    ddmod = np.mod(dd + np.pi, 2 * np.pi) - np.pi
-    ddmod[(ddmod == -np.pi) & (dd > 0)] = np.pi
-    correction = ddmod - dd
-    correction[np.abs(dd) < np.pi] = 0
-    return correction
 
 
 def base_file(sink: BaseSink, time: TopicTime, out: Path, known: Stats) -> TimedFile:
     """BaseSink.arrays(time) into a file: (t_ns, rows x, y, yaw unwrapped, v, omega)."""
-    tf = sink.from_tf
-    bound = (MAX_POSITION, MAX_POSITION, np.inf, MAX_SPEED, MAX_SPEED)
 
     def rows_of(rows: np.ndarray, offset: int, checks: _FirstBad, state: dict) -> np.ndarray:
         checks.quaternions(rows[:, 5], offset)
         rows = rows[:, :5].copy()
-        allow = np.zeros(rows.shape, dtype=bool)
-        allow[:, 3:] = tf
-        checks.values(rows, offset, bound, allow)
+        checks.values(rows, offset, BASE_BOUNDS, sink.allow_nan(rows))
         rows[:, 2] = _unwrap(rows[:, 2], state)
         return rows
 
@@ -220,14 +209,13 @@ def base_file(sink: BaseSink, time: TopicTime, out: Path, known: Stats) -> Timed
 
 def pose_file(sink: PoseSink, time: TopicTime, out: Path, known: Stats) -> TimedFile:
     """PoseSink.arrays(time) into a file: (t_ns, rows of T row by row)."""
-    fields = [f"pose element T[{i // 4},{i % 4}]" for i in range(16)]
 
     def rows_of(rows: np.ndarray, offset: int, checks: _FirstBad, _: dict) -> np.ndarray:
         checks.quaternions(rows[:, 16], offset)
         checks.values(rows[:, :16], offset, MAX_POSITION)
         return rows[:, :16]
 
-    t_ns, rows = _finish(sink, sink.buffer, time, out, 16, fields, rows_of, known)
+    t_ns, rows = _finish(sink, sink.buffer, time, out, 16, POSE_FIELDS, rows_of, known)
     assert isinstance(rows, RowFile)
     return t_ns, rows
 

@@ -19,6 +19,8 @@ __all__ = [
     "check_quaternions",
     "check_stamps",
     "check_times",
+    "column_limits",
+    "first_backwards",
     "first_bad_quaternion",
     "first_beyond",
     "first_nonfinite",
@@ -102,10 +104,15 @@ def check_times(source: Path, topic: str, t_ns: np.ndarray, hint: str = _LOG_TIM
         t_ns: (N,) sample times [ns].
         hint: how the caller chooses log times instead (TopicTime.log_choice).
     """
-    back = np.flatnonzero(np.diff(t_ns) < 0)
-    if back.size:
-        i = int(back[0]) + 1
+    i = first_backwards(t_ns)
+    if i is not None:
         raise backwards_error(source, topic, i, int(t_ns[i]), int(t_ns[i - 1]), hint)
+
+
+def first_backwards(t_ns: np.ndarray) -> int | None:
+    """Index of the first time (N,) before the one before it, or None."""
+    back = np.flatnonzero(np.diff(t_ns) < 0)
+    return int(back[0]) + 1 if back.size else None
 
 
 def backwards_error(
@@ -131,7 +138,7 @@ def first_nonfinite(
 
 def first_beyond(values: np.ndarray, bound: float | Sequence[float]) -> tuple[int, int] | None:
     """(row, column) of the first value (row-major) beyond its column's bound, or None."""
-    return _first(np.abs(values) > _limit(values, bound))
+    return _first(np.abs(values) > column_limits(values, bound))
 
 
 def _first(mask: np.ndarray) -> tuple[int, int] | None:
@@ -142,7 +149,8 @@ def _first(mask: np.ndarray) -> tuple[int, int] | None:
     return i, j
 
 
-def _limit(values: np.ndarray, bound: float | Sequence[float]) -> np.ndarray:
+def column_limits(values: np.ndarray, bound: float | Sequence[float]) -> np.ndarray:
+    """(k,) the bound of each column of values (N, k): one for all, or one per column."""
     return np.broadcast_to(np.asarray(bound, dtype=float), values.shape[1:])
 
 
@@ -189,7 +197,7 @@ def check_finite(
         big = first_beyond(values, bound)
         if big is not None:
             i, j = big
-            limit = float(_limit(values, bound)[j])
+            limit = float(column_limits(values, bound)[j])
             raise beyond_error(source, topic, i, fields[j], float(values[i, j]), limit)
     if bad is not None:
         i, j = bad

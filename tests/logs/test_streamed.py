@@ -149,6 +149,7 @@ def test_unwrap_block_by_block_is_numpys(sizes: tuple[int, ...]) -> None:
     theta = np.cumsum(rng.normal(0.0, 2.0, sum(sizes)))
     theta = np.mod(theta + np.pi, 2 * np.pi) - np.pi  # wrapped, with jumps across +-pi
     theta[10] = theta[9] + np.pi  # a difference of exactly pi
+    theta[0] = -0.0  # np.unwrap leaves it -0.0
     state: dict[str, float] = {}
     parts, a = [], 0
     for k in sizes:
