@@ -16,6 +16,7 @@ from coordtool.logs.run_layouts import (
 )
 from coordtool.logs.run_topics import CONTROLLER_TOPICS, controller_topic
 from coordtool.logs.step_records import StepRecords, step_layout, steps_records
+from coordtool.logs.unwrap import unwrap_continued
 
 if TYPE_CHECKING:
     from coordtool.core.kinematics import MobileManipulator
@@ -132,20 +133,6 @@ class _Recent:
         return _rows(self._last, slice(lo - a, hi - a))
 
 
-def _unwrapped(theta: np.ndarray, correction: float) -> tuple[np.ndarray, np.ndarray]:
-    """np.unwrap(theta) continued from a running correction, and the corrections (K,).
-
-    Computed as np.unwrap does (period 2 pi), so that unwrapping a run window by window
-    gives the same numbers as unwrapping it whole.
-    """
-    dd = np.diff(theta)
-    ddmod = np.mod(dd + np.pi, 2 * np.pi) - np.pi
-    ddmod = np.where((ddmod == -np.pi) & (dd > 0), np.pi, ddmod)
-    fix = np.where(np.abs(dd) < np.pi, 0.0, ddmod - dd)
-    total = np.cumsum(np.concatenate([[correction], fix]))
-    return theta + total, total
-
-
 class RunPacker:
     """Packs one controller's messages window by window, windows in order.
 
@@ -255,7 +242,7 @@ class RunPacker:
             t: log times [ns] of the same steps.
         """
         lo = max(a - 1, 0)
-        theta, corrections = _unwrapped(base[:, 2], self._unwrap)
+        theta, corrections = unwrap_continued(base[:, 2], self._unwrap)
         self._unwrap = float(corrections[b - 1 - lo])
         dt = np.diff(t) / NS
         dt[dt <= 0] = np.inf  # repeated times carry no motion
