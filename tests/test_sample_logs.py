@@ -9,7 +9,8 @@ import pytest
 
 from coordtool.core.settings import ControllerSettings
 from coordtool.logs import LogFormat, ReadOptions, read_recording
-from coordtool.replay.inputs import ReplaySettings, identify_recording, replay_inputs
+from coordtool.replay.identify import identify_recording
+from coordtool.replay.inputs import ReplaySettings, replay_inputs
 
 SAMPLES = Path(__file__).parents[1] / "sample_logs"
 FILES = {

@@ -33,12 +33,11 @@ from coordtool.logs.digest import log_sha256
 from coordtool.logs.run_topics import DEFAULT_TF_RATE_HZ
 from coordtool.logs.streamed import open_recording
 from coordtool.replay.base_pose import resolve_base
-from coordtool.replay.identify import IdentifiedPlant
+from coordtool.replay.identify import IdentifiedPlant, identify_recording
 from coordtool.replay.inputs import (
     CommandFrame,
     ReplayInputs,
     ReplaySettings,
-    identify_recording,
     replay_inputs,
 )
 from coordtool.replay.streamed import needs_whole, streamed_inputs

@@ -1,4 +1,5 @@
-"""Fit the plant's lags and turning efficiency, and find blockages, from logged velocities."""
+"""Fit the plant's lags and turning efficiency, and find blockages, from logged velocities
+(identify_recording: of a recording's joint states and base pose)."""
 
 from __future__ import annotations
 
@@ -9,8 +10,11 @@ from types import MappingProxyType
 import numpy as np
 
 from coordtool.core.commands import BlockEvent, BlockTarget
+from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.plant import saturate
 from coordtool.core.settings import PlantSettings
+from coordtool.logs import Recording
+from coordtool.replay.base_pose import WHEEL_FRAME
 from coordtool.replay.lagfit import (
     MIN_BLOCK_S,
     Channel,
@@ -30,6 +34,7 @@ __all__ = [
     "FittedValue",
     "IdentifiedPlant",
     "identify_plant",
+    "identify_recording",
 ]
 
 # The ranges PlantSettings accepts (coordtool.core.settings): a fit outside is clamped to them.
@@ -305,3 +310,28 @@ def identify_plant(base: BaseSamples | None, arm: ArmSamples | None) -> Identifi
         tuple(blocks),
         tuple(notes),
     )
+
+
+def identify_recording(rec: Recording, robot: MobileManipulator) -> IdentifiedPlant:
+    """Fit the plant from a recording's commanded (JointState velocity) and measured motion.
+
+    Base: wheel velocities as the commands, the base pose as the measured motion. Arm:
+    joint velocities as the commands, joint positions as the measured motion. A part
+    whose velocities are missing (NaN) or whose pose is absent is not fitted.
+    """
+    base = arm = None
+    if rec.wheels is not None and rec.base is not None and np.all(np.isfinite(rec.wheels.qd)):
+        b = rec.base
+        base = BaseSamples(
+            rec.wheels.t_s,
+            rec.wheels.qd,
+            b.t_s,
+            np.column_stack([b.x_m, b.y_m, b.theta_rad]),
+            robot.wheel_radius,
+            robot.track_width,
+            robot.wheel_speed_limit,
+            turning_known=b.frame_id == WHEEL_FRAME,
+        )
+    if rec.arm is not None and np.all(np.isfinite(rec.arm.qd)):
+        arm = ArmSamples(rec.arm.t_s, rec.arm.q, rec.arm.qd, np.asarray(robot.qd_max, float))
+    return identify_plant(base, arm)

@@ -18,8 +18,6 @@ from coordtool.core.settings import ControllerSettings
 from coordtool.core.trace import ControllerTrace, StreamedRun, TraceSink
 from coordtool.errors import BadConfigError, BadLogError, MissingTopicError
 from coordtool.logs import BasePoseSeries, JointSeries, Recording
-from coordtool.replay.base_pose import WHEEL_FRAME
-from coordtool.replay.identify import ArmSamples, BaseSamples, IdentifiedPlant, identify_plant
 from coordtool.replay.recorded import (
     MeasuredMotion,
     MotionSource,
@@ -38,7 +36,6 @@ __all__ = [
     "command_stream",
     "finish_inputs",
     "hold",
-    "identify_recording",
     "initial_state",
     "measured_motion",
     "motion_of",
@@ -368,28 +365,3 @@ def finish_inputs(
         seed=settings.seed,
     )
     return ReplayInputs(inputs, motion, (*rec.notes, *notes))
-
-
-def identify_recording(rec: Recording, robot: MobileManipulator) -> IdentifiedPlant:
-    """Fit the plant from a recording's commanded (JointState velocity) and measured motion.
-
-    Base: wheel velocities as the commands, the base pose as the measured motion. Arm:
-    joint velocities as the commands, joint positions as the measured motion. A part
-    whose velocities are missing (NaN) or whose pose is absent is not fitted.
-    """
-    base = arm = None
-    if rec.wheels is not None and rec.base is not None and np.all(np.isfinite(rec.wheels.qd)):
-        b = rec.base
-        base = BaseSamples(
-            rec.wheels.t_s,
-            rec.wheels.qd,
-            b.t_s,
-            np.column_stack([b.x_m, b.y_m, b.theta_rad]),
-            robot.wheel_radius,
-            robot.track_width,
-            robot.wheel_speed_limit,
-            turning_known=b.frame_id == WHEEL_FRAME,
-        )
-    if rec.arm is not None and np.all(np.isfinite(rec.arm.qd)):
-        arm = ArmSamples(rec.arm.t_s, rec.arm.q, rec.arm.qd, np.asarray(robot.qd_max, float))
-    return identify_plant(base, arm)

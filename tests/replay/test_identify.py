@@ -7,8 +7,13 @@ import pytest
 
 from coordtool.core.settings import PlantSettings
 from coordtool.logs import ReadOptions, read_recording
-from coordtool.replay.identify import ALLOWED, ArmSamples, BaseSamples, identify_plant
-from coordtool.replay.inputs import identify_recording
+from coordtool.replay.identify import (
+    ALLOWED,
+    ArmSamples,
+    BaseSamples,
+    identify_plant,
+    identify_recording,
+)
 from tests.support.simlog import BLOCK, PLANT, simulate_known_plant
 
 
