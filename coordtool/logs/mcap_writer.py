@@ -67,18 +67,39 @@ class _CommandPacker:
         return step_records(t, [self.channel], [message_records(self.channel, t, data)], [None])
 
 
+class _Payloads:
+    """Two chunk payload buffers, used in turn, grown as needed.
+
+    A chunk is laid out in one while the chunk before, in the other, is compressed
+    (BulkMcapWriter reads a payload until the next write_chunk). A new buffer for every
+    chunk (~1.7 MB) would be new pages of memory to fault in, chunk after chunk.
+    """
+
+    def __init__(self) -> None:
+        self._buffers = [np.empty(0, dtype=np.uint8), np.empty(0, dtype=np.uint8)]
+        self._turn = 0
+
+    def take(self, n: int) -> np.ndarray:
+        """(n,) uint8 the next buffer's first n bytes."""
+        i, self._turn = self._turn, 1 - self._turn
+        if self._buffers[i].size < n:
+            self._buffers[i] = np.empty(n + n // 4, dtype=np.uint8)  # room for longer chunks
+        return self._buffers[i][:n]
+
+
 def _merge(
-    parts: Sequence[tuple[int, StepRecords]],
-) -> tuple[bytes, np.ndarray, np.ndarray, np.ndarray]:
+    parts: Sequence[tuple[int, StepRecords]], payloads: _Payloads
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """One chunk's payload: the steps of every part by log time (ties: lower source first).
 
     Source 0 (the robot description and /tf_static) comes first whatever its time. The
-    steps are joined in that order as slices of the parts' records, one slice a step:
+    steps are copied in that order as slices of the parts' records, one slice a step:
     sources whose steps interleave unevenly (/tf at a rate among every step's messages)
     cost no more than even ones.
 
     Returns:
-        payload, and (M,) channel ids, log times [ns] and payload offsets of its messages.
+        payload (a buffer of payloads), and (M,) channel ids, log times [ns] and payload
+        offsets of its messages.
     """
     t = np.concatenate([p.t_ns for _, p in parts])
     src = np.concatenate([np.full(p.t_ns.size, s) for s, p in parts])
@@ -87,11 +108,12 @@ def _merge(
     sorted_sizes = sizes[order]
     placed = np.empty_like(sizes)
     placed[order] = np.cumsum(sorted_sizes) - sorted_sizes
-    blob = np.concatenate([p.blob for _, p in parts]).data
-    starts = (np.cumsum(sizes) - sizes)[order].tolist()
-    payload = b"".join(
-        [blob[a : a + n] for a, n in zip(starts, sorted_sizes.tolist(), strict=True)]
-    )
+    part = np.concatenate([np.full(p.t_ns.size, i) for i, (_, p) in enumerate(parts)])[order]
+    within = np.concatenate([np.cumsum(p.step_bytes) - p.step_bytes for _, p in parts])[order]
+    blobs = [p.blob for _, p in parts]
+    steps = zip(part.tolist(), within.tolist(), sorted_sizes.tolist(), strict=True)
+    payload = payloads.take(int(sizes.sum()))
+    np.concatenate([blobs[i][a : a + n] for i, a, n in steps], out=payload)
     ids, times, offsets = [], [], []
     u0 = 0
     for _, p in parts:
@@ -195,15 +217,15 @@ def _write(
         records = [message_records(ch, first, data[None]) for ch, data in once]
         parts = [(0, step_records(first, [ch for ch, _ in once], records, [None, None]))]
         cursors = [0] * len(sources)
+        payloads = _Payloads()
         while any(c < s.steps for s, c in zip(sources, cursors, strict=True)):
             ends = _window_ends(sources, cursors, window_steps)
             for i, (s, a, b) in enumerate(zip(sources, cursors, ends, strict=True)):
                 if b > a:
                     parts.append((i + 1, s.pack(a, b)))
-            chunk = _merge(parts)
+            chunk = _merge(parts, payloads)
             parts, cursors = [], ends  # the parts' records are in chunk: not held twice
             writer.write_chunk(*chunk)
-            del chunk  # its payload is held until compressed, not until the next is merged
         for name, values in extras.metadata.items():
             writer.add_metadata(name, {str(k): str(v) for k, v in values.items()})
         writer.finish()

@@ -168,6 +168,9 @@ class RunPacker:
         self._next = 0  # first step of the next window
         self._wheels = np.zeros(2)  # wheel angles at step _next - 1
         self._unwrap = 0.0  # np.unwrap's correction of theta at step _next - 1
+        # Every window is laid out here: a new array of each (~0.7 MB) would be new pages
+        # of memory to fault in, window after window.
+        self._buffer = np.empty(0, dtype=self.layout.dtype)
 
     def t_ns(self, a: int, b: int) -> np.ndarray:
         """(b - a,) log times of steps a..b [ns]."""
@@ -175,6 +178,8 @@ class RunPacker:
 
     def pack(self, a: int, b: int) -> StepRecords:
         """The records of steps a..b (a < b); a must be where the previous window ended.
+
+        The records are valid until the next pack, which lays its own out in their place.
 
         Raises:
             BadResultError: the step times decrease.
@@ -190,7 +195,10 @@ class RunPacker:
         w = self.run.window(lo, hi)  # steps lo..hi; steps a..b are win
         win = slice(a - lo, b - lo)
         t_win = t[win]
-        out = self.layout.empty(b - a, t_win)  # fields "{message}.{slot}", zero but the times
+        if self._buffer.size < b - a:
+            self._buffer = np.empty(b - a, dtype=self.layout.dtype)
+        # fields "{message}.{slot}", zero but the times
+        out = self.layout.empty(b - a, t_win, self._buffer)
         sec, nsec = t_win // NS, t_win % NS
         for i in range(4):
             out[f"{i}.stamp_sec"], out[f"{i}.stamp_nsec"] = sec, nsec
