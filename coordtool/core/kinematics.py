@@ -209,6 +209,11 @@ class MobileManipulator:
             base: (3,) base pose (x_b [m], y_b [m], theta_b [rad]) in the world.
             q: (n,) joint positions [rad].
         """
+        if self._compiled is not None:  # the pose alone, the bits of arm()'s: no Jacobian
+            T_arm_ee = np.empty((4, 4))
+            self._compiled.pose(np.asarray(q, dtype=float), T_arm_ee)
+        else:
+            T_arm_ee = self.arm(q).T_arm_ee
         T = np.empty((4, 4))
-        world_ee(T, np.ascontiguousarray(base, float), self.T_base_arm, self.arm(q).T_arm_ee)
+        world_ee(T, np.ascontiguousarray(base, float), self.T_base_arm, T_arm_ee)
         return T

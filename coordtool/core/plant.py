@@ -9,7 +9,7 @@ import numpy as np
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.settings import PlantSettings
 from coordtool.core.state import Measurement
-from coordtool.kernels.plant import ArmLag, BaseLag
+from coordtool.kernels.plant import ArmLag, BaseLag, normal_draws
 
 __all__ = ["NormalStream", "Plant", "saturate"]
 
@@ -133,8 +133,9 @@ class Plant:
 
     @property
     def draws_per_step(self) -> int:
-        """Normal draws a step and its measurement take: the slip's 2, then 3 + n."""
-        return (2 if self._slip else 0) + (3 + self.q.size if self._noisy else 0)
+        """Normal draws a step and its measurement take: the slip's 2, then 3 + n (the
+        compiled loop's rule too, kernels/plant.pyx normal_draws)."""
+        return normal_draws(self._slip, self._noisy, self.q.size)
 
     def draws(self, steps: int) -> np.ndarray:
         """The draws of the next `steps` steps and measurements, in the order step() and

@@ -11,6 +11,7 @@ cdef extern from "arm_model.hpp" namespace "coordtool":
         int nq()
         bint complete()
         void kinematics(const double* q, double* T, double* J) noexcept nogil
+        void pose(const double* q, double* T) noexcept nogil
 
 ARM_JOINT_KINDS = (
     "JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
@@ -68,6 +69,14 @@ cdef class PinocchioArm:
             raise ValueError(f"q ({self._n},), T_out (4, 4) and J_out (6, {self._n}) expected")
         self.model.kinematics(&q[0], &T_out[0, 0], &J_out[0, 0])
 
+    def pose(self, const double[::1] q, double[:, ::1] T_out):
+        """kinematics()'s T_arm_ee (4, 4) alone, bit for bit, of q (n,), into T_out."""
+        if not self.model.complete():
+            raise ValueError("set_frame first")
+        if q.shape[0] != self._n or T_out.shape[0] != 4 or T_out.shape[1] != 4:
+            raise ValueError(f"q ({self._n},) and T_out (4, 4) expected")
+        self.model.pose(&q[0], &T_out[0, 0])
+
     def jacobians(self, const double[:, ::1] q, double[:, :, ::1] J_out):
         """J_a (N, 6, n), LOCAL_WORLD_ALIGNED, at each of the postures q (N, n), into J_out."""
         if not self.model.complete():
@@ -89,3 +98,8 @@ cdef void arm_kinematics(object arm, const double* q, double* T, double* J) noex
     (6 n) row-major, as kinematics writes them.
     """
     (<PinocchioArm>arm).model.kinematics(q, T, J)
+
+
+cdef void arm_pose(object arm, const double* q, double* T) noexcept:
+    """arm_kinematics()'s T alone (PinocchioArm.pose at pointers): no Jacobian."""
+    (<PinocchioArm>arm).model.pose(q, T)

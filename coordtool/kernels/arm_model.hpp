@@ -13,6 +13,7 @@
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
 
 #include <cmath>
 #include <memory>
@@ -86,6 +87,36 @@ class ArmModel {
   // along the frame's support).
   void kinematics(const double* q, double* T, double* J) noexcept {
     const int n = model_.nv;
+    configure(q);
+    pinocchio::computeFrameJacobian(model_, *data_, q_, ee_, pinocchio::LOCAL_WORLD_ALIGNED,
+                                    J_);
+    store_pose(T);
+    for (int i = 0; i < 6; ++i)
+      for (int k = 0; k < n; ++k) J[i * n + k] = J_(i, k);
+  }
+
+  // kinematics()'s T alone, bit for bit: computeFrameJacobian's own first half in
+  // LOCAL_WORLD_ALIGNED (the forward step of each joint of the frame's support, then the
+  // frame's placement), without the Jacobian's pass.
+  void pose(const double* q, double* T) noexcept {
+    typedef pinocchio::impl::ForwardKinematicZeroStep<
+        double, 0, pinocchio::JointCollectionDefaultTpl, Eigen::VectorXd>
+        Pass;
+    configure(q);
+    const pinocchio::Frame& frame = model_.frames[ee_];
+    const pinocchio::Model::IndexVector& support = model_.supports[frame.parentJoint];
+    for (size_t k = 1; k < support.size(); ++k) {
+      const pinocchio::JointIndex i = support[k];
+      Pass::run(model_.joints[i], data_->joints[i], Pass::ArgsType(model_, *data_, q_));
+    }
+    data_->oMf[ee_] = data_->oMi[frame.parentJoint] * frame.placement;
+    store_pose(T);
+  }
+
+ private:
+  // Pinocchio's configuration q_ of coordtool's q (cos, sin of a continuous joint's angle)
+  void configure(const double* q) noexcept {
+    const int n = model_.nv;
     for (int i = 0; i < n; ++i) {
       const int k = idx_q_[i];
       if (unbounded_[i]) {
@@ -95,8 +126,10 @@ class ArmModel {
         q_[k] = q[i];
       }
     }
-    pinocchio::computeFrameJacobian(model_, *data_, q_, ee_, pinocchio::LOCAL_WORLD_ALIGNED,
-                                    J_);
+  }
+
+  // the frame's placement oMf[ee_] into T (row-major 4x4)
+  void store_pose(double* T) const noexcept {
     const pinocchio::SE3& M = data_->oMf[ee_];
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 3; ++j) T[4 * i + j] = M.rotation()(i, j);
@@ -104,11 +137,8 @@ class ArmModel {
       T[12 + i] = 0.0;
     }
     T[15] = 1.0;
-    for (int i = 0; i < 6; ++i)
-      for (int k = 0; k < n; ++k) J[i * n + k] = J_(i, k);
   }
 
- private:
   static pinocchio::SE3 se3(const double* m) {
     Eigen::Matrix3d R;
     R << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];

@@ -13,17 +13,10 @@ from coordtool.kernels.laws cimport (
     world_arm,
 )
 from coordtool.kernels.checks cimport MAX_U, need_columns, need_shape, need_size
+from coordtool.kernels.so3 cimport load_pose
 
 MAX_JOINTS = MAX_U - 2
 TRACE_ROW = 22  # the floats of record_row
-
-
-cdef inline void load_pose(const double[:, :] T, double* out) noexcept:
-    """out (16) = the (4, 4) T, row-major."""
-    cdef int i, j
-    for i in range(4):
-        for j in range(4):
-            out[4 * i + j] = T[i, j]
 
 
 cdef inline void load_matrix(const double[:, :] A, double* out) noexcept:

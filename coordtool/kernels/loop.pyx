@@ -15,7 +15,7 @@ from libc.math cimport NAN, sqrt
 
 from coordtool.kernels.arm import PinocchioArm
 
-from coordtool.kernels.arm cimport arm_kinematics
+from coordtool.kernels.arm cimport arm_kinematics, arm_pose
 from coordtool.kernels.checks cimport MAX_U, need_shape, need_size
 from coordtool.kernels.guard cimport limit_damp, limit_push
 from coordtool.kernels.laws cimport (
@@ -23,8 +23,9 @@ from coordtool.kernels.laws cimport (
 )
 from coordtool.kernels.path cimport DesiredPath
 from coordtool.kernels.plan cimport PlanTable
-from coordtool.kernels.plant cimport ArmLag, BaseLag, arc
+from coordtool.kernels.plant cimport ArmLag, BaseLag, arc, normal_draws
 from coordtool.kernels.polyline cimport ProjC
+from coordtool.kernels.so3 cimport load_pose
 from coordtool.kernels.tracking cimport Tracker
 
 cdef enum:
@@ -104,7 +105,7 @@ cdef class LoopKernel:
             rules: core.loop's (COMPLETE_FRACTION, REST_SPEED_MPS, steps between releases of
                 path nodes, RELEASE_BEHIND).
         """
-        cdef int i, j
+        cdef int i
         self.n = q.shape[0]
         if not 1 <= self.n <= MAX_U - 2 or law not in (TRADITIONAL_LAW, PERCEPTIVE_LAW):
             raise ValueError(f"LoopKernel: law {law} with {self.n} joints")
@@ -122,9 +123,7 @@ cdef class LoopKernel:
                              f"PinocchioArm of {self.n} joints")
         arm.kinematics(np.zeros(self.n), np.empty((4, 4)), np.empty((6, self.n)))  # complete
         self.law, self.arm, self.t0, self.dt = law, arm, t0, dt
-        for i in range(4):
-            for j in range(4):
-                self.T_base_arm[4 * i + j] = T_base_arm[i, j]
+        load_pose(T_base_arm, self.T_base_arm)
         self.half_r, self.r_over_w = half_r, r_over_w
         self.k_r, self.k_null, self.damping = gains
         self.k_b, self.k_a, self.k_posture, self.lead_tol, self.world_reference, J = perceptive
@@ -163,8 +162,8 @@ cdef class LoopKernel:
 
     @property
     def draws_per_step(self):
-        """Normal draws a step takes: the slip's 2, then the measurement's 3 + n."""
-        return (2 if self.slip else 0) + (3 + self.n if self.noisy else 0)
+        """Normal draws a step takes (the Plant's rule, plant.pyx normal_draws)."""
+        return normal_draws(self.slip, self.noisy, self.n)
 
     @property
     def last_positions(self):
@@ -188,7 +187,8 @@ cdef class LoopKernel:
         Returns the steps taken: N, or fewer when the run is done (after step n_cmd, the
         path completed and the end-effector at rest; then ``done`` is set).
         """
-        cdef Py_ssize_t N = twists.shape[0], i, r, per = self.draws_per_step, kb
+        cdef Py_ssize_t N = twists.shape[0], i, r, kb
+        cdef Py_ssize_t per = normal_draws(self.slip, self.noisy, self.n)
         need_shape(N, twists.shape[1], N, 6, "LoopKernel.run", "twists")
         need_shape(blocked.shape[0], blocked.shape[1], N, 2, "LoopKernel.run", "blocked")
         if noise.shape[0] < N * per or row0 < 0 or f.shape[0] < row0 + N:
@@ -236,7 +236,6 @@ cdef class LoopKernel:
         cdef double p_ref[3]
         cdef double R_ref[9]
         cdef double Ta[16]
-        cdef double Ja[6 * MAX_U]
         cdef double Rw[9]
         cdef double pw[3]
         cdef double s_star = NAN, s_a = NAN, s_b = NAN, contour, lag, s_ee
@@ -247,7 +246,7 @@ cdef class LoopKernel:
             self._perceptive(twist, u, R, p, p_ref, R_ref, &s_b, &s_a)
             s_star = self.s_star
         if self.noisy:  # the tracker and the row take the true pose
-            arm_kinematics(self.arm, &self.q[0], Ta, Ja)
+            arm_pose(self.arm, &self.q[0], Ta)
             world_arm(&self.base[0], self.T_base_arm, Rw, pw)
             compose(Rw, pw, Ta, R, p)
         self.tracker.update_ptr(p, R, t, &contour, &s_ee, &lag)

@@ -7,7 +7,7 @@ from libc.math cimport fabs, sqrt
 
 from coordtool.kernels.polyline cimport Polyline, ProjC, Projection, embed_pose
 from coordtool.kernels.rows cimport RowTable
-from coordtool.kernels.so3 cimport slerp
+from coordtool.kernels.so3 cimport load_pose, slerp
 from coordtool.kernels.checks cimport MAX_U, need_shape, need_size
 
 cdef double _S_ROUNDING_M = 1e-12  # far below any physical resolution of s
@@ -64,12 +64,9 @@ cdef class PlanTable:
                     const double[::1] q):
         """A node at progress s: base r_b = [d_b, theta_b], arm pose (4, 4) at joints q, at rest."""
         cdef double T[16]
-        cdef int i, j
         need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "PlanTable.append_node", "T_arm_ee")
         need_size(q.shape[0], self.n_joints, "PlanTable.append_node", "q")
-        for i in range(4):
-            for j in range(4):
-                T[4 * i + j] = T_arm_ee[i, j]
+        load_pose(T_arm_ee, T)
         self.append_node_ptr(s, d_b, theta_b, T, &q[0])
 
     cdef int append_node_ptr(self, double s, double d_b, double theta_b, const double* T_arm_ee,
@@ -173,11 +170,8 @@ cdef class PlanTable:
         """s_a = argmin_s (r_a^d(s) - r_a)^T W_a (r_a^d(s) - r_a), windowed."""
         cdef double T[16]
         cdef ProjC c
-        cdef int i, j
         need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "PlanTable.project_arm", "T_arm_ee")
-        for i in range(4):
-            for j in range(4):
-                T[4 * i + j] = T_arm_ee[i, j]
+        load_pose(T_arm_ee, T)
         self.project_arm_c(T, k_prev, &c)
         return Projection(c.k, c.alpha, c.s, c.dist2)
 

@@ -20,6 +20,9 @@ cdef inline void arc(double* x, double* y, double* th, double v, double omega,
     th[0] = th[0] + dth
 
 
+cpdef Py_ssize_t normal_draws(bint slip, bint noisy, Py_ssize_t n_joints) noexcept
+
+
 cdef class BaseLag:
     cdef double[::1] base, wheel
     cdef double wheel_limit, half_r, turn, mean_b, decay_b, h, dt

@@ -69,6 +69,12 @@ cdef class BaseLag:
         return d_b
 
 
+cpdef Py_ssize_t normal_draws(bint slip, bint noisy, Py_ssize_t n_joints) noexcept:
+    """Normal draws a plant step and its measurement take: the slip's 2, then 3 + n_joints
+    (base x, y, theta, then the joints) when the measurements are noisy."""
+    return (2 if slip else 0) + (3 + n_joints if noisy else 0)
+
+
 def arc_step(double[::1] base, double v, double omega, double dt):
     """One exact unicycle arc of the base pose (3,) in place."""
     need_size(base.shape[0], 3, "arc_step", "base")

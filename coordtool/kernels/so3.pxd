@@ -1,5 +1,5 @@
 # cython: language_level=3
-# Inline 3x3 rotations shared by the kernels (row-major C arrays).
+# Inline 3x3 rotations shared by the kernels (row-major C arrays), and the copy of a 4x4 pose.
 
 from libc.math cimport atan2, cos, hypot, sin, sqrt
 
@@ -132,3 +132,11 @@ cdef inline void slerp(const double* R0, const double* R1, double alpha, double*
     w[2] *= alpha
     exp3(w, E)
     mat3_mul(R0, E, R)
+
+
+cdef inline void load_pose(const double[:, :] T, double* out) noexcept:
+    """out (16) = the (4, 4) T, row-major (the caller checks its shape)."""
+    cdef int i, j
+    for i in range(4):
+        for j in range(4):
+            out[4 * i + j] = T[i, j]

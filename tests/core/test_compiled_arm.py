@@ -99,12 +99,14 @@ def test_shipped_robot_equals_pinocchio_python():
     arm = compiled_arm(robot.model, robot.model.getFrameId(robot.config.ee_frame))
     assert arm is not None and arm.n == arm.nq == robot.n_joints
     rng = np.random.default_rng(0)
-    T, J = np.empty((4, 4)), np.empty((6, robot.n_joints))
+    T, J, T_alone = np.empty((4, 4)), np.empty((6, robot.n_joints)), np.empty((4, 4))
     for _ in range(300):
         q = rng.uniform(robot.q_min, robot.q_max)
+        arm.pose(q, T_alone)  # the pose without the Jacobian, first: the same bits
         arm.kinematics(q, T, J)
         T_ref, J_ref = _python_arm(robot.model, robot.model.getFrameId(robot.config.ee_frame), q)
         assert np.abs(T - T_ref).max() <= TOL and np.abs(J - J_ref).max() <= TOL
+        assert np.array_equal(T_alone, T)
 
 
 def test_every_joint_kind_and_frame_placement_equal_pinocchio_python():
@@ -114,12 +116,14 @@ def test_every_joint_kind_and_frame_placement_equal_pinocchio_python():
     assert arm is not None
     assert (arm.n, arm.nq) == (model.nv, model.nq) == (12, 16)
     rng = np.random.default_rng(1)
-    T, J = np.empty((4, 4)), np.empty((6, model.nv))
+    T, J, T_alone = np.empty((4, 4)), np.empty((6, model.nv)), np.empty((4, 4))
     for _ in range(200):
         q = rng.uniform(-7.0, 7.0, model.nv)  # continuous angles past +-2 pi
+        arm.pose(q, T_alone)
         arm.kinematics(q, T, J)
         T_ref, J_ref = _python_arm(model, frame, q)
         assert np.abs(T - T_ref).max() <= TOL and np.abs(J - J_ref).max() <= TOL
+        assert np.array_equal(T_alone, T)
     # and the Jacobian is the derivative of the pose (finite differences)
     _fd_check(arm, rng.uniform(-4.0, 4.0, model.nv))
 
@@ -152,6 +156,12 @@ def test_wrong_shapes_are_refused():
         arm.kinematics(np.zeros(model.nq), np.empty((4, 4)), np.empty((6, model.nv)))
     with pytest.raises(ValueError, match="set_frame first"):
         PinocchioArm().kinematics(np.zeros(1), np.empty((4, 4)), np.empty((6, 1)))
+    with pytest.raises(ValueError, match="T_out"):
+        arm.pose(np.zeros(model.nv), np.empty((3, 4)))
+    with pytest.raises(ValueError, match="expected"):
+        arm.pose(np.zeros(model.nq), np.empty((4, 4)))
+    with pytest.raises(ValueError, match="set_frame first"):
+        PinocchioArm().pose(np.zeros(1), np.empty((4, 4)))
     with pytest.raises(ValueError, match="bad parent"):
         PinocchioArm().add_joint(0, 5, np.zeros(12), np.zeros(3))
     with pytest.raises(ValueError, match="unknown joint kind"):
@@ -195,7 +205,8 @@ def _vendor_models() -> list[tuple[str, pin.Model]]:
 
 def test_every_vendor_urdf_is_compiled_continuous_joints_included():
     """TIAGo, PR2, Kinova ... whole (every chain to a leaf link): the compiled path, equal to
-    Pinocchio's Python API at random joint coordinates (continuous angles past +-pi)."""
+    Pinocchio's Python API at random joint coordinates (continuous angles past +-pi); the
+    pose alone (pose(), computed first, from the state of another q) kinematics()'s bits."""
     models = _vendor_models()
     assert len(models) > 60
     with_continuous = [name for name, m in models if m.nq != m.nv]
@@ -215,13 +226,15 @@ def test_every_vendor_urdf_is_compiled_continuous_joints_included():
         for frame in leaves:
             arm = compiled_arm(model, frame)
             assert arm is not None, (name, model.frames[frame].name)
-            T, J = np.empty((4, 4)), np.empty((6, model.nv))
+            T, J, T_alone = np.empty((4, 4)), np.empty((6, model.nv)), np.empty((4, 4))
             for _ in range(3):
                 q = rng.uniform(-4.0, 4.0, model.nv)
+                arm.pose(q, T_alone)  # along the frame's support only, before kinematics
                 arm.kinematics(q, T, J)
                 T_ref, J_ref = _python_arm(model, frame, q)
                 assert np.abs(T - T_ref).max() <= TOL, (name, model.frames[frame].name)
                 assert np.abs(J - J_ref).max() <= TOL, (name, model.frames[frame].name)
+                assert np.array_equal(T_alone, T), (name, model.frames[frame].name)
             checked += 1
     assert checked > 200
 
