@@ -134,7 +134,7 @@ def read_options(
     joint_map: list[str] | None,
     base_from: str,
 ) -> ReadOptions:
-    """How info and replay read a log, from their flags (--time: replay sets it after)."""
+    """How info reads a log, from its flags (replay builds its ReadOptions in replay_job)."""
     from coordtool.logs import BaseFrom, ReadOptions
     from coordtool.logs.jointnames import parse_joint_map
 

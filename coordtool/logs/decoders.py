@@ -15,7 +15,15 @@ import numpy as np
 from coordtool.errors import BadLogError
 from coordtool.logs.joint_sink import JointSink, skipped_note
 from coordtool.logs.row_files import rows_buffer
-from coordtool.logs.sink_base import MAX_POSITION, MAX_SPEED, Msg, Sink, header_stamp, timed_rows
+from coordtool.logs.sink_base import (
+    MAX_POSITION,
+    MAX_SPEED,
+    Msg,
+    OneBuffer,
+    Sink,
+    header_stamp,
+    timed_rows,
+)
 from coordtool.logs.timing import TopicTime
 from coordtool.logs.topics import (
     JOY,
@@ -88,7 +96,7 @@ def _twist_row(tw: Msg, row: np.ndarray) -> None:
     row[:] = tw.linear.x, tw.linear.y, tw.linear.z, tw.angular.x, tw.angular.y, tw.angular.z
 
 
-class TwistSink:
+class TwistSink(OneBuffer):
     """Operator twists from Twist, TwistStamped or spacenav Joy messages."""
 
     def __init__(
@@ -110,9 +118,6 @@ class TwistSink:
         self._decode = _TWIST_DECODERS[msgtype]
         self.messages = 0
 
-    def __len__(self) -> int:
-        return len(self.buffer)
-
     def push(self, msg: Msg, log_ns: int) -> None:
         self._decode(self, msg, log_ns)
         self.messages += 1
@@ -133,12 +138,6 @@ class TwistSink:
             )
         self.frame_id = self.frame_id or msg.header.frame_id
         self.buffer.next_row(header_stamp(msg.header), log_ns)[:] = axes[:6] * self._scale
-
-    def stamps(self) -> tuple[np.ndarray, ...]:
-        return (self.buffer.times(),)
-
-    def log_times(self) -> tuple[np.ndarray, ...]:
-        return (self.buffer.log_times(),)
 
     def arrays(self, time: TopicTime) -> tuple[np.ndarray, np.ndarray]:
         """Validated (N,) times [ns] and (N, 6) twists, timed by the topic's rule."""
@@ -169,7 +168,7 @@ POSE_FIELDS = tuple(f"pose element T[{i // 4},{i % 4}]" for i in range(16))
 """The fields of an end-effector pose's columns (T row by row), as errors name them."""
 
 
-class BaseSink:
+class BaseSink(OneBuffer):
     """Planar base pose from nav_msgs/Odometry, or from the base frame's transforms in /tf."""
 
     def __init__(
@@ -192,9 +191,6 @@ class BaseSink:
         self.child_frames: set[str] = set()
         self._decode = _BASE_DECODERS[msgtype]
         self.messages = 0
-
-    def __len__(self) -> int:
-        return len(self.buffer)
 
     def push(self, msg: Msg, log_ns: int) -> None:
         self._decode(self, msg, log_ns)
@@ -241,12 +237,6 @@ class BaseSink:
                 norm,
             )
 
-    def stamps(self) -> tuple[np.ndarray, ...]:
-        return (self.buffer.times(),)
-
-    def log_times(self) -> tuple[np.ndarray, ...]:
-        return (self.buffer.log_times(),)
-
     def arrays(self, time: TopicTime) -> tuple[np.ndarray, np.ndarray]:
         """Validated (N,) times [ns] and (N, 5) rows x, y, yaw (unwrapped), v, omega."""
         t_ns, rows = timed_rows(self.source, self.topic, self.buffer, time)
@@ -271,7 +261,7 @@ _BASE_DECODERS: Mapping[str, Callable[[BaseSink, Msg, int], None]] = {
 }
 
 
-class PoseSink:
+class PoseSink(OneBuffer):
     """Measured poses from geometry_msgs/PoseStamped."""
 
     def __init__(
@@ -283,9 +273,6 @@ class PoseSink:
         self.frame_id = ""
         self.messages = 0
 
-    def __len__(self) -> int:
-        return len(self.buffer)
-
     def push(self, msg: Msg, log_ns: int) -> None:
         self.messages += 1
         self.frame_id = self.frame_id or msg.header.frame_id
@@ -294,12 +281,6 @@ class PoseSink:
         row = self.buffer.next_row(header_stamp(msg.header), log_ns)
         row[:16] = pose_matrix(msg.pose.position, (x, y, z, w)).ravel()
         row[16] = norm
-
-    def stamps(self) -> tuple[np.ndarray, ...]:
-        return (self.buffer.times(),)
-
-    def log_times(self) -> tuple[np.ndarray, ...]:
-        return (self.buffer.log_times(),)
 
     def arrays(self, time: TopicTime) -> tuple[np.ndarray, np.ndarray]:
         """Validated (N,) times [ns] and (N, 4, 4) poses."""

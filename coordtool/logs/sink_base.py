@@ -12,7 +12,7 @@ from coordtool.logs.buffers import RowBuffer
 from coordtool.logs.timing import TimeRule, TopicTime, sample_times
 from coordtool.logs.validate import check_stamps, check_times
 
-__all__ = ["MAX_POSITION", "MAX_SPEED", "Msg", "Sink", "header_stamp", "timed_rows"]
+__all__ = ["MAX_POSITION", "MAX_SPEED", "Msg", "OneBuffer", "Sink", "header_stamp", "timed_rows"]
 
 # rosbags builds message classes at run time, so messages are typed Any here and nowhere
 # else: every sink turns them into numpy rows at once.
@@ -38,6 +38,21 @@ class Sink(Protocol):
 
     def __len__(self) -> int:
         """Number of samples kept."""
+
+
+class OneBuffer:
+    """What a sink whose samples are the rows of one buffer has of Sink: count and times."""
+
+    buffer: RowBuffer
+
+    def __len__(self) -> int:
+        return len(self.buffer)
+
+    def stamps(self) -> tuple[np.ndarray, ...]:
+        return (self.buffer.times(),)
+
+    def log_times(self) -> tuple[np.ndarray, ...]:
+        return (self.buffer.log_times(),)
 
 
 def header_stamp(header: Msg) -> int:
