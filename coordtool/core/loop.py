@@ -152,7 +152,11 @@ class ClosedLoop:
         tracker = self._tracker
         contour, s_ee, lag = tracker.update(p, R, t)
         if self.k % RELEASE_EVERY == 0:  # the path far behind the tracker is not used again
-            self.controller.release_before(tracker.k - RELEASE_BEHIND)
+            mark = tracker.k - RELEASE_BEHIND
+            self.controller.release_before(mark)
+            # only this loop's tracker projects on the path's polyline: its nodes go behind
+            # the tracker, whatever the controller keeps of the path's poses
+            self.path.polyline.release_before(mark)
         length = self.path.length
         self.progress = 1.0 if length <= 0.0 else min(1.0, s_ee / length)
         rec = self._rec

@@ -252,15 +252,13 @@ cdef class LoopKernel:
         self.tracker.update_ptr(p, R, t, &contour, &s_ee, &lag)
         if self.k % self.release_every == 0:  # the path far behind the tracker is not used again
             mark = self.tracker.k - self.release_behind
-            if self.law == TRADITIONAL_LAW:
+            if self.law == TRADITIONAL_LAW:  # the controller's release_before(mark)
                 self.path.release_before(mark)
             else:
-                i = min(self.k_b_seg, self.k_a_seg) - self.release_behind
-                mark = min(mark, i)
-                self.table.release_before(mark)
-                self.path.release_before(mark)
-                # only the tracker projects on the path's polyline: as in PerceptiveController
-                self.path.polyline.release_before(self.tracker.k - self.release_behind)
+                i = min(mark, min(self.k_b_seg, self.k_a_seg) - self.release_behind)
+                self.table.release_before(i)
+                self.path.release_before(i)
+            self.path.polyline.release_before(mark)  # ClosedLoop.step's: the tracker's alone
         if self.path.s <= 0.0:
             self.progress = 1.0
         else:

@@ -4,7 +4,8 @@ A long session must not keep a node per step. The traditional loop holds the nod
 RELEASE_BEHIND of the contour tracker; the perceptive one also the path's poses and its
 plan from the plan's segment (s_star, s_a, s_b) on, which a slower robot leaves behind the
 operator: the nodes between the plan's segment and the newest are the path still to
-follow, not a leak. The path's polyline, which only the tracker projects on, goes behind it.
+follow, not a leak. The path's polyline, which only the tracker projects on, goes behind it,
+whatever the controller keeps (the loop's rule: a plug-in's path too).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 import coordtool.core.loop as core_loop
+from coordtool.core.control import NamedController, TraditionalController
 from coordtool.core.control.base import RELEASE_BEHIND
 from coordtool.core.trace import ControllerTrace
 from coordtool.scenarios import build_inputs, load_scenario
@@ -45,7 +47,7 @@ class _Held:
             self.plan_start.append(plan.table.arm_line.start - line.start)
 
 
-def _run(robot, monkeypatch, controller: str, duration_s: float) -> _Held:
+def _run(robot, monkeypatch, controller: str | NamedController, duration_s: float) -> _Held:
     captured: dict[str, object] = {}
     kernel_of = core_loop.loop_kernel
 
@@ -75,3 +77,18 @@ def test_the_perceptive_loop_holds_nothing_behind_its_plan(robot, monkeypatch):
     # the path's polyline, which only the tracker projects on, is released behind it
     assert max(held.behind_tracker) <= SLACK
     assert max(held.plan_start) <= 0  # the plan is released no further than the polyline
+
+
+class _KeepsItsPath(TraditionalController):
+    """A plug-in that keeps every node of its path (stepped in Python, ClosedLoop.step)."""
+
+    def release_before(self, k: int) -> None:
+        pass
+
+
+def test_the_loop_releases_its_trackers_polyline_whatever_the_controller_keeps(robot, monkeypatch):
+    held = _run(robot, monkeypatch, NamedController("keeps", _KeepsItsPath), 240.0)
+    path = held.captured["controller"].desired  # type: ignore[attr-defined]
+    assert len(path) > 6 * SLACK
+    assert path.pose_at(0, 0.0)[0].shape == (3,)  # the controller's poses, all kept
+    assert max(held.behind_tracker) <= SLACK and max(held.held) <= SLACK

@@ -46,7 +46,8 @@ class Controller(Protocol):
 
     Attributes:
         desired: the operator's desired path r_d, integrated by the controller from the
-            commands it has been given (the loop measures progress and contour on it).
+            commands it has been given (the loop measures progress and contour on it; its
+            polyline is the loop's tracker's, released behind it by the loop).
         reference: what its own errors (e_pos, e_yaw, e_rot) are measured against, e.g.
             "r^d(t)" or "r^d(s*)", as metrics.json names it.
     """

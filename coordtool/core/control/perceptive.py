@@ -126,9 +126,10 @@ class PerceptiveController:
         )
 
     def release_before(self, k: int) -> None:
-        """The caller needs no desired-path node before k; nor does s* far behind its own."""
+        """The caller needs no desired-path node before k; nor does s* far behind its own.
+
+        The plan and the path's poses stay from s* on, which may be behind k (the loop
+        releases the path's polyline behind its tracker itself).
+        """
         own = min(self._k_b, self._k_a) - RELEASE_BEHIND
         self.plan.release_before(min(k, own))
-        # only the contour tracker projects on the path's polyline: its nodes go before k,
-        # the plan's and the path's poses (s*, behind the tracker) stay
-        self.desired.polyline.release_before(k)
