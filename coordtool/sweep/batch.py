@@ -7,6 +7,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from coordtool.core.compiled_loop import COMPILED_CONTROLLERS
+from coordtool.core.control import CompensatedController
 from coordtool.errors import CoordtoolError
 from coordtool.sweep.resolve import base_settings
 from coordtool.sweep.rows import SweepRow
@@ -14,7 +15,8 @@ from coordtool.sweep.runner import run_one
 from coordtool.sweep.spec import RunSpec, SourceKind
 
 __all__ = [
-    "PYTHON_STEP_COST_S",
+    "COMPENSATED_STEP_COST_S",
+    "PLUGIN_STEP_COST_S",
     "RUN_COST_S",
     "STEP_COST_S",
     "TASK_TARGET_S",
@@ -29,14 +31,27 @@ STEP_COST_S = 7e-6
 stepped in the compiled loop [s] (CPU time: 84 ms for both on 6000 steps of spaceball,
 25 ms on 2000 of straight-line): only sizes the batches."""
 
-PYTHON_STEP_COST_S = 100e-6
-"""The same for any other controller (compensated, plug-ins), stepped in Python [s]."""
+# The Python-stepped costs below were measured as the CPU time of run_one (metrics
+# included) per step of the session: the difference of 5-s and 25-s runs at 100 Hz (best
+# of 3 each), on spaceball and straight-line, in one process. Per controller and step: the
+# compensated controller 83-87 us; the plug-in of docs/controllers.md (StiffTracker,
+# eq. 11-12 in Python) 18.7-18.8 us; a trivial plug-in (zero velocities), that is the
+# Python loop's own cost, 8.4-8.7 us; and, beside them, a compiled built-in 5.4-5.5 us.
+COMPENSATED_STEP_COST_S = 85e-6
+"""The same for the compensated controller, stepped in Python [s]."""
+
+PLUGIN_STEP_COST_S = 20e-6
+"""The same for a plug-in, stepped in Python [s]: the Python loop and a control law
+like the documented plug-in's (its own law is unknown; the loop alone is 9 us)."""
 
 RUN_COST_S = 1e-3
 """A rough fixed cost of a run besides its steps (inputs, plan, metrics) [s]: a 5-step run
 of both controllers takes 0.9 ms of CPU, a 100-step one 2.1 ms."""
 
-_COMPILED = COMPILED_CONTROLLERS  # stepped in kernels/loop.pyx
+# the built-ins' costs by name; any other name is a plug-in's (PLUGIN_STEP_COST_S)
+_STEP_COSTS_S = {name: STEP_COST_S for name in COMPILED_CONTROLLERS} | {
+    CompensatedController.name: COMPENSATED_STEP_COST_S
+}
 
 TASK_TARGET_S = 0.25
 """About how long a task of several short runs should take [s]: Dask's few milliseconds
@@ -75,8 +90,7 @@ def estimated_run_s(spec: RunSpec) -> float:
     rate_hz = base.rate_hz if rate_hz is None else rate_hz
     if duration_s is None or rate_hz is None:
         return math.inf
-    step_s = sum(STEP_COST_S if name in _COMPILED else PYTHON_STEP_COST_S
-                 for name in spec.controllers)  # fmt: skip
+    step_s = sum(_STEP_COSTS_S.get(name, PLUGIN_STEP_COST_S) for name in spec.controllers)
     return RUN_COST_S + duration_s * rate_hz * step_s
 
 

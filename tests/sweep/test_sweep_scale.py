@@ -32,7 +32,8 @@ from coordtool.sweep import (
     run_specs,
 )
 from coordtool.sweep.batch import (
-    PYTHON_STEP_COST_S,
+    COMPENSATED_STEP_COST_S,
+    PLUGIN_STEP_COST_S,
     RUN_COST_S,
     STEP_COST_S,
     TASK_TARGET_S,
@@ -50,6 +51,7 @@ from tests.support.cli import COORDTOOL, assert_one_line_error, run_cli
 from tests.sweep.sweep_helpers import frame_without_timing, sweep_frame
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
+PLUG_IN = "tests.support.plugin_controller:StiffTracker"
 
 
 def test_short_runs_share_tasks_long_runs_do_not():
@@ -82,16 +84,32 @@ def test_the_last_tasks_are_small_so_that_the_sweep_ends_evenly():
     assert [len(b.specs) for b in plan_batches(short, 1)] == [50, 50, 50, 26, 24]
 
 
+def test_runs_of_python_stepped_controllers_share_tasks_by_their_cost():
+    """Runs of 3,000 steps: the compiled built-ins' share tasks, a plug-in's fewer to a task,
+    the compensated controller's (about a task's worth each) one to a task."""
+    runs = bench_specs(40, 30.0, 100.0, scenario="spaceball")
+    sizes = []
+    for controllers in (("traditional", "perceptive"), (PLUG_IN,), ("compensated",)):
+        specs = [replace(r, controllers=controllers) for r in runs]
+        largest = max(len(b.specs) for b in plan_batches(specs, 1))
+        # as many runs as fit in TASK_TARGET_S (the 40 // 4 runs a task at most do not bind)
+        assert largest == max(1, math.floor(TASK_TARGET_S / estimated_run_s(specs[0])))
+        sizes.append(largest)
+    assert sizes[0] > sizes[1] > sizes[2] == 1
+
+
 def test_estimate_follows_the_steps_and_is_unknown_for_logs(tmp_path: Path):
     a, b = bench_specs(1, 2.0, 50.0)[0], bench_specs(1, 4.0, 50.0)[0]
     # a fixed cost per run, plus a cost per step
     assert estimated_run_s(b) - RUN_COST_S == pytest.approx(2 * (estimated_run_s(a) - RUN_COST_S))
     assert estimated_run_s(a) == pytest.approx(RUN_COST_S + 100 * 2 * STEP_COST_S)
-    # a controller stepped in Python costs more than the compiled built-ins
-    slow = replace(a, controllers=("traditional", "compensated"))
+    # a controller stepped in Python costs more than the compiled built-ins (measured:
+    # sweep/batch.py), the compensated one more than a plug-in, by name
+    slow = replace(a, controllers=("traditional", "compensated", PLUG_IN))
     assert estimated_run_s(slow) == pytest.approx(
-        RUN_COST_S + 100 * (STEP_COST_S + PYTHON_STEP_COST_S)
+        RUN_COST_S + 100 * (STEP_COST_S + COMPENSATED_STEP_COST_S + PLUGIN_STEP_COST_S)
     )
+    assert STEP_COST_S < PLUGIN_STEP_COST_S < COMPENSATED_STEP_COST_S
     settings = settings_of(a)
     assert (settings.duration_s, settings.rate_hz) == (2.0, 50.0)
     log = tmp_path / "x.mcap"
