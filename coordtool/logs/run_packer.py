@@ -212,13 +212,15 @@ class RunPacker:
         odom[:, 5], odom[:, 6] = np.sin(half), np.cos(half)  # about z by theta
         body = self._body_twist(a, b, w.base, t)
         twist[:, 0], twist[:, 5] = body[:, 0], body[:, 1]  # forward speed, yaw rate; others 0
+        rows = np.concatenate([w.pose[win], w.pose_ref[win]])  # both at once: half the calls
+        clean = np.nan_to_num(rows)
+        quat = quaternions_from_rpy(clean[:, 3:])
+        ok = np.all(np.isfinite(rows), axis=1)  # a reference may be undefined before it starts
         present: list[np.ndarray | None] = [None, None]
-        for i, rows in ((2, w.pose[win]), (3, w.pose_ref[win])):
-            clean = np.nan_to_num(rows)
+        for i, at in ((2, slice(0, b - a)), (3, slice(b - a, None))):
             pose = out[f"{i}.pose"]
-            pose[:, :3], pose[:, 3:] = clean[:, :3], quaternions_from_rpy(clean[:, 3:])
-            ok = np.all(np.isfinite(rows), axis=1)  # a reference may be undefined before it starts
-            present.append(None if ok.all() else ok)
+            pose[:, :3], pose[:, 3:] = clean[at, :3], quat[at]
+            present.append(None if ok[at].all() else ok[at])
         self._next = b
         lay = self.layout
         return steps_records(t_win, lay.channel_ids, lay.bytes_of(out), lay.sizes, present)

@@ -15,7 +15,7 @@ from rosbags.highlevel import AnyReader
 
 from coordtool.core.trace import ControllerTrace
 from coordtool.errors import BadResultError
-from coordtool.logs import ReadOptions, read_recording
+from coordtool.logs import BaseFrom, ReadOptions, read_recording
 from coordtool.logs.mcap_writer import JoyMessage, write_trace_log
 from tests.logs.logdata import CONTROLLERS, traces_from_frame
 
@@ -202,6 +202,24 @@ def test_tf_static_holds_the_pairs_that_never_move_once(run_log, robot) -> None:
     pairs = [(t.header.frame_id, t.child_frame_id) for t in messages[0].transforms]
     assert pairs == [(f"{c}/{p}", f"{c}/{k}") for c in CONTROLLERS for p, k in fixed]
     np.testing.assert_allclose(_transform(messages[0].transforms[0]), robot.T_base_arm, atol=1e-15)
+
+
+@pytest.mark.parametrize("rate_hz", [20.0, 100.0])
+def test_own_reader_takes_the_base_from_tf_at_its_rate(tmp_path, robot, run_data, rate_hz) -> None:
+    """--base-from tf on a controller's frame: the base at /tf's steps (every 5th and the
+    last at 20 Hz; every step at 100, as logs without /tf_static have it)."""
+    timeseries, commands = run_data
+    traces = traces_from_frame(timeseries, robot.n_joints)
+    path = write_trace_log(tmp_path / "log.mcap", robot, traces, commands, tf_rate_hz=rate_hz)
+    options = ReadOptions.for_robot(robot, base_from=BaseFrom.TF, base_frame="perceptive/base_link")
+    rec = read_recording(path, options)
+    assert rec.base is not None and rec.base.topic == "/tf" and rec.base.frame_id == "world"
+    perc = timeseries[timeseries["controller"] == "perceptive"]
+    steps = len(perc)
+    kept = sorted({*range(0, steps, round(100 / rate_hz)), steps - 1})
+    np.testing.assert_allclose(rec.base.t_s, perc["t"].to_numpy()[kept], atol=1e-9)
+    np.testing.assert_allclose(rec.base.x_m, perc["base_x"].to_numpy()[kept], atol=1e-15)
+    np.testing.assert_allclose(rec.base.theta_rad, perc["base_theta"].to_numpy()[kept], atol=1e-12)
 
 
 def test_other_controller_by_override(run_log: Path) -> None:
