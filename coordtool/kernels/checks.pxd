@@ -43,3 +43,16 @@ cdef inline int need_index(Py_ssize_t k, Py_ssize_t first, Py_ssize_t end, str w
     if not first <= k < end:
         raise IndexError(f"{where}: {name} = {k}; expected {first} <= {name} < {end}")
     return 0
+
+
+cdef inline int take_pose(const double[:] p, const double[:, :] R, double* P, double* M,
+                          str where) except -1:
+    """P (3) = p (3,) and M (9) = R (3, 3), row-major: a pose given as two arrays."""
+    cdef int i, j
+    need_size(p.shape[0], 3, where, "p")
+    need_shape(R.shape[0], R.shape[1], 3, 3, where, "R")
+    for i in range(3):
+        P[i] = p[i]
+        for j in range(3):
+            M[3 * i + j] = R[i, j]
+    return 0

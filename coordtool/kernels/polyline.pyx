@@ -6,7 +6,7 @@ import numpy as np
 from libc.math cimport sqrt
 
 from coordtool.kernels.rows cimport BLOCK_SHIFT, RowTable
-from coordtool.kernels.checks cimport need_index, need_shape, need_size
+from coordtool.kernels.checks cimport need_index, need_size, take_pose
 
 
 cdef class Projection:
@@ -301,15 +301,9 @@ cdef extern from *:
 cdef inline int _pose_arrays(const double[:] p, const double[:, :] R, double* P, double* M,
                              Py_ssize_t width, str where) except -1:
     """p (3,) and R (3, 3) into P, M, for a polyline of poses (width 12)."""
-    cdef int i, j
     if width != 12:
         raise ValueError(f"{where}: a polyline of width {width} holds no poses (width 12)")
-    need_size(p.shape[0], 3, where, "p")
-    need_shape(R.shape[0], R.shape[1], 3, 3, where, "R")
-    for i in range(3):
-        P[i] = p[i]
-        for j in range(3):
-            M[3 * i + j] = R[i, j]
+    return take_pose(p, R, P, M, where)
 
 
 cdef void embed_pose(const double* p, const double* R, double w_pos, double w_rot,

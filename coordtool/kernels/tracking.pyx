@@ -3,7 +3,7 @@
 
 from libc.math cimport sqrt
 
-from coordtool.kernels.checks cimport need_index, need_shape, need_size
+from coordtool.kernels.checks cimport need_index, take_pose
 from coordtool.kernels.path cimport DesiredPath
 from coordtool.kernels.polyline cimport Polyline, ProjC, embed_pose
 
@@ -26,13 +26,7 @@ cdef class Tracker:
         cdef double P[3]
         cdef double M[9]
         cdef double contour, s_ee, lag
-        cdef int i, j
-        need_size(p.shape[0], 3, "PathTracker.update", "p")
-        need_shape(R.shape[0], R.shape[1], 3, 3, "PathTracker.update", "R")
-        for i in range(3):
-            P[i] = p[i]
-            for j in range(3):
-                M[3 * i + j] = R[i, j]
+        take_pose(p, R, P, M, "PathTracker.update")
         self.update_ptr(P, M, t_s, &contour, &s_ee, &lag)
         return contour, s_ee, lag
 
