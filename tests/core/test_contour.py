@@ -10,8 +10,9 @@ import pytest
 
 from coordtool.core.compiled_loop import loop_kernel, run_kernel
 from coordtool.core.contour import PathTracker
+from coordtool.core.control.base import RELEASE_BEHIND
 from coordtool.core.control.reference import DesiredPath
-from coordtool.core.loop import ClosedLoop
+from coordtool.core.loop import COMPLETE_FRACTION, RELEASE_EVERY, REST_SPEED_MPS, ClosedLoop
 from coordtool.scenarios import build_inputs, load_scenario
 
 STEP_M = 1e-3  # one node per millimetre along x
@@ -82,7 +83,7 @@ def test_a_tracker_of_another_path_is_refused(robot):
     loop = ClosedLoop("traditional", robot, sc.plant, sc.controller, inputs.initial,
                       inputs.window_s[0], inputs.dt_s, inputs.seed)  # fmt: skip
     other = PathTracker(_straight_path(3))
-    rules = (0.999, 1e-3, 64, 1024)
+    rules = (COMPLETE_FRACTION, REST_SPEED_MPS, RELEASE_EVERY, RELEASE_BEHIND)
     with pytest.raises(ValueError, match="the tracker follows another path"):
         loop_kernel(robot, loop.plant, loop.controller, other, loop.meas, loop.t0_s,
                     loop.dt_s, rules)  # fmt: skip
