@@ -169,7 +169,14 @@ POSE_FIELDS = tuple(f"pose element T[{i // 4},{i % 4}]" for i in range(16))
 
 
 class BaseSink(OneBuffer):
-    """Planar base pose from nav_msgs/Odometry, or from the base frame's transforms in /tf."""
+    """Planar base pose from nav_msgs/Odometry, or from the base frame's transforms in /tf.
+
+    From /tf: the transforms to the base frame, or, where the base frame hangs below a
+    frame of /tf by fixed transforms (``/tf_static``, push_static, e.g. odom -> base_footprint
+    on /tf and base_footprint -> base_link on /tf_static), those to that frame composed
+    with them. The first frame and parent seen fix the chain; /tf before the /tf_static
+    that completes it gives no sample.
+    """
 
     def __init__(
         self,
@@ -191,10 +198,27 @@ class BaseSink(OneBuffer):
         self.child_frames: set[str] = set()
         self._decode = _BASE_DECODERS[msgtype]
         self.messages = 0
+        self._static: dict[str, tuple[str, np.ndarray]] = {}  # child -> (parent, T_parent_child)
+        # T_frame_base of the base frame and each frame above it through _static
+        self._above: dict[str, np.ndarray | None] = {self.base_frame: None}  # None: identity
+        self._via = ""  # the /tf child the samples come from, once fixed
 
     def push(self, msg: Msg, log_ns: int) -> None:
         self._decode(self, msg, log_ns)
         self.messages += 1
+
+    def push_static(self, msg: Msg, log_ns: int) -> None:
+        """Note /tf_static's transforms (a TFMessage), for a base frame below a /tf frame."""
+        for tf in msg.transforms:
+            r = tf.transform.rotation
+            x, y, z, w, _ = unit_quaternion(r.x, r.y, r.z, r.w)
+            T = pose_matrix(tf.transform.translation, (x, y, z, w))
+            self._static[tf.child_frame_id.lstrip("/")] = (tf.header.frame_id.lstrip("/"), T)
+        frame, T_frame_base = self.base_frame, np.eye(4)
+        while frame in self._static and len(self._above) <= len(self._static):  # no cycles
+            parent, T_parent = self._static[frame]
+            frame, T_frame_base = parent, T_parent @ T_frame_base
+            self._above.setdefault(frame, T_frame_base)
 
     @property
     def from_tf(self) -> bool:
@@ -219,23 +243,25 @@ class BaseSink(OneBuffer):
         for tf in msg.transforms:
             child = tf.child_frame_id.lstrip("/")
             self.child_frames.add(child)
-            if child != self.base_frame:
+            if child not in self._above or (self._via and child != self._via):
                 continue
             parent = tf.header.frame_id.lstrip("/")
             if not self.frame_id:
-                self.frame_id, self.child_frame_id = parent, child
+                self.frame_id, self.child_frame_id, self._via = parent, self.base_frame, child
             elif parent != self.frame_id:
                 continue  # the first parent seen fixes the frame; others would mix frames
-            tr = tf.transform
-            yaw, norm = _yaw_norm(tr.rotation)
+            tr, T_child_base = tf.transform, self._above[child]
+            if T_child_base is None:  # the base frame itself
+                yaw, norm = _yaw_norm(tr.rotation)
+                x, y = tr.translation.x, tr.translation.y
+            else:
+                r = tr.rotation
+                qx, qy, qz, qw, norm = unit_quaternion(r.x, r.y, r.z, r.w)
+                T = pose_matrix(tr.translation, (qx, qy, qz, qw)) @ T_child_base
+                x, y, yaw = T[0, 3], T[1, 3], float(np.arctan2(T[1, 0], T[0, 0]))
             self.buffer.next_row(header_stamp(tf.header), log_ns)[:] = (
-                tr.translation.x,
-                tr.translation.y,
-                yaw,
-                np.nan,
-                np.nan,
-                norm,
-            )
+                x, y, yaw, np.nan, np.nan, norm,
+            )  # fmt: skip
 
     def arrays(self, time: TopicTime) -> tuple[np.ndarray, np.ndarray]:
         """Validated (N,) times [ns] and (N, 5) rows x, y, yaw (unwrapped), v, omega."""

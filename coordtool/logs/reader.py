@@ -16,12 +16,15 @@ from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSi
 from coordtool.logs.jointtopics import split_joint_topics
 from coordtool.logs.mcap_scan import McapScan, open_readable
 from coordtool.logs.options import DEFAULT_ARM_JOINTS, DEFAULT_WHEEL_JOINTS, ReadOptions
+from coordtool.logs.run_topics import TF_STATIC_TOPIC
 from coordtool.logs.series import JointSeries, Recording, TimeSource
 from coordtool.logs.source import LogSource, open_log
 from coordtool.logs.topics import (
     BASE_TYPES,
     JOINT_STATE,
     ROLE_TYPES,
+    TF1,
+    TF2,
     Role,
     TopicChoice,
     select_topic,
@@ -154,6 +157,9 @@ def handlers(
             out[sink.topic] = sink.push_raw
         else:
             out[sink.topic] = _decoding(log.deserializer(msgtypes[sink.topic]), sink.push)
+        static = msgtypes.get(TF_STATIC_TOPIC)
+        if isinstance(sink, BaseSink) and sink.from_tf and static in (TF2, TF1):
+            out[TF_STATIC_TOPIC] = _decoding(log.deserializer(static), sink.push_static)
     return out
 
 

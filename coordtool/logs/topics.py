@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 from coordtool.core.control.names import PERCEPTIVE, TRADITIONAL
 from coordtool.errors import MissingTopicError
-from coordtool.logs.run_topics import controller_topic
+from coordtool.logs.run_topics import TF_STATIC_TOPIC, controller_topic
 
 if TYPE_CHECKING:  # logs.source imports rosbags' readers, which choosing flags need not
     from coordtool.logs.source import TopicInfo
@@ -170,7 +170,7 @@ def _fitting(role: Role, topics: Sequence[TopicInfo], types: tuple[str, ...]) ->
     fitting = [
         t
         for t in topics
-        if t.msgtype in types and "desired" not in t.name and t.name != "/tf_static"
+        if t.msgtype in types and "desired" not in t.name and t.name != TF_STATIC_TOPIC
     ]
     if role is Role.BASE and any(t.msgtype == ODOMETRY for t in fitting):
         fitting = [t for t in fitting if t.msgtype == ODOMETRY]

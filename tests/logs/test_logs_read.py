@@ -217,3 +217,85 @@ def test_joy_with_too_few_axes(tmp_path: Path) -> None:
         BadLogError, match=r"/spacenav/joy: message 0 has 3 axes; expected at least 6"
     ):
         read_recording(path)
+
+
+def _transform(store, t_s: float, parent: str, child: str, xy: tuple[float, float], yaw: float):
+    T = store.types
+    return T["geometry_msgs/msg/TransformStamped"](
+        header=_header(store, t_s, parent),
+        child_frame_id=child,
+        transform=T["geometry_msgs/msg/Transform"](
+            translation=_vec(store, *xy, 0.0), rotation=_quat(store, yaw)
+        ),
+    )
+
+
+def _planar(x: float, y: float, yaw: float) -> np.ndarray:
+    return np.array([[np.cos(yaw), -np.sin(yaw), x], [np.sin(yaw), np.cos(yaw), y], [0, 0, 1]])
+
+
+@pytest.mark.parametrize("static_first", [True, False])
+def test_a_base_below_tf_by_tf_static_is_composed(tmp_path: Path, static_first: bool) -> None:
+    """odom -> base_footprint on /tf, base_footprint -> mount -> base_link on /tf_static (as
+    robot_state_publisher publishes fixed joints): the base pose is their composition, from
+    the first /tf after the /tf_static."""
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    T = store.types
+    path = tmp_path / "bag"
+    fixed = [
+        ("base_footprint", "mount", (0.1, -0.05), 0.2),
+        ("mount", "base_link", (0.3, 0.0), -0.5),
+    ]
+    late = 3  # the /tf_static after this many /tf, when not first
+    with Writer2(path, version=8) as w:
+        conns = {
+            name: w.add_connection(name, msgtype, typestore=store)
+            for name, msgtype in (
+                ("/spacenav/twist", "geometry_msgs/msg/Twist"),
+                ("/joint_states", "sensor_msgs/msg/JointState"),
+                ("/tf", "tf2_msgs/msg/TFMessage"),
+                ("/tf_static", "tf2_msgs/msg/TFMessage"),
+            )
+        }
+
+        def static(t: float) -> None:
+            msg = T["tf2_msgs/msg/TFMessage"](
+                transforms=[_transform(store, t, *f) for f in [*fixed, ("map", "odom", (9, 9), 1)]]
+            )
+            w.write(
+                conns["/tf_static"],
+                round(t * 1e9),
+                store.serialize_cdr(msg, "tf2_msgs/msg/TFMessage"),
+            )
+
+        for k in range(N):
+            t = 1.0 + 0.01 * k
+            if k == (0 if static_first else late):
+                static(t)
+            twist = T["geometry_msgs/msg/Twist"](
+                linear=_vec(store, 0.1, 0, 0), angular=_vec(store, 0, 0, 0)
+            )
+            tf = T["tf2_msgs/msg/TFMessage"](
+                transforms=[
+                    _transform(store, t, "odom", "base_footprint", (0.1 * k, 1.0), yaw_at(k))
+                ]
+            )
+            for name, msg in (
+                ("/spacenav/twist", twist),
+                ("/joint_states", _joint_state(store, t, ARM + WHEELS, [0.1] * 9)),
+                ("/tf", tf),
+            ):
+                w.write(
+                    conns[name], round(t * 1e9) + 1, store.serialize_cdr(msg, conns[name].msgtype)
+                )
+    rec = read_recording(path)
+    assert rec.base is not None and rec.base.topic == "/tf"
+    assert (rec.base.frame_id, rec.base.child_frame_id) == ("odom", "base_link")
+    first = 0 if static_first else late
+    assert rec.base.x_m.size == N - first
+    mount = _planar(*fixed[0][2], fixed[0][3]) @ _planar(*fixed[1][2], fixed[1][3])
+    for i, k in enumerate(range(first, N)):
+        expected = _planar(0.1 * k, 1.0, yaw_at(k)) @ mount
+        np.testing.assert_allclose([rec.base.x_m[i], rec.base.y_m[i]], expected[:2, 2], atol=1e-12)
+        yaw = np.arctan2(expected[1, 0], expected[0, 0])
+        assert np.angle(np.exp(1j * (rec.base.theta_rad[i] - yaw))) == pytest.approx(0, abs=1e-12)
