@@ -2,16 +2,68 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import Protocol, TypeAlias
 
 import numpy as np
 
 from coordtool.errors import BadConfigError
 
-__all__ = ["MAX_COMMAND", "BlockEvent", "BlockTarget", "CommandStream", "InitialState"]
+__all__ = [
+    "CHECK_ROWS",
+    "MAX_COMMAND",
+    "BlockEvent",
+    "BlockTarget",
+    "CommandStream",
+    "Commands",
+    "GeneratedCommands",
+    "InitialState",
+    "TwistRows",
+]
 
 MAX_COMMAND = 1e3  # largest twist component an operator's command may have [m/s, rad/s]
+CHECK_ROWS = 16_384  # samples a GeneratedCommands checks at a time
+
+
+def _check_shapes(t_s: np.ndarray, twist_shape: tuple[int, ...]) -> None:
+    if t_s.ndim != 1 or twist_shape != (t_s.size, 6) or t_s.size == 0:
+        raise BadConfigError(
+            f"commands: expected (N,) times and (N, 6) twists with N >= 1, got "
+            f"{t_s.shape} and {twist_shape}"
+        )
+
+
+def _check_twists(t_s: np.ndarray, twist: np.ndarray) -> None:
+    """The twists (K, 6) of the samples at t_s (K,) are finite and at most MAX_COMMAND."""
+    if not (np.all(np.isfinite(t_s)) and np.all(np.isfinite(twist))):
+        raise BadConfigError("commands: times and twists must be finite")
+    big = np.flatnonzero(np.abs(twist).max(axis=1) > MAX_COMMAND)
+    if big.size:  # absurd, and beyond what the closed loop's arithmetic is safe with
+        i = int(big[0])
+        raise BadConfigError(
+            f"commands: the twist at t = {t_s[i]:.3f} s reaches "
+            f"{np.abs(twist[i]).max():.3g}; expected at most {MAX_COMMAND:g} (m/s, rad/s)"
+        )
+
+
+def _check_times(t_s: np.ndarray, t_end_s: float) -> None:
+    if np.any(np.diff(t_s) <= 0) or not t_end_s > t_s[-1]:
+        raise BadConfigError("commands: times must increase and end before t_end_s")
+
+
+def _held(
+    t_s: np.ndarray, t_end_s: float, rows: Callable[[int, int], np.ndarray], at: np.ndarray
+) -> np.ndarray:
+    """Twists (M, 6) held at times `at` (M,) of samples at t_s whose twists rows(a, b) gives:
+    zero before the first and after t_end_s."""
+    idx = np.searchsorted(t_s, at, side="right") - 1
+    k = np.clip(idx, 0, None)
+    lo = int(k.min()) if k.size else 0
+    out = rows(lo, int(k.max()) + 1 if k.size else 0)[k - lo]  # indexing copies
+    out[(idx < 0) | (at >= t_end_s)] = 0.0
+    return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -31,35 +83,94 @@ class CommandStream:
     t_end_s: float
 
     def __post_init__(self) -> None:
-        if self.t_s.ndim != 1 or self.twist.shape != (self.t_s.size, 6) or self.t_s.size == 0:
-            raise BadConfigError(
-                f"commands: expected (N,) times and (N, 6) twists with N >= 1, got "
-                f"{self.t_s.shape} and {self.twist.shape}"
-            )
-        if not (np.all(np.isfinite(self.t_s)) and np.all(np.isfinite(self.twist))):
-            raise BadConfigError("commands: times and twists must be finite")
-        big = np.flatnonzero(np.abs(self.twist).max(axis=1) > MAX_COMMAND)
-        if big.size:  # absurd, and beyond what the closed loop's arithmetic is safe with
-            i = int(big[0])
-            raise BadConfigError(
-                f"commands: the twist at t = {self.t_s[i]:.3f} s reaches "
-                f"{np.abs(self.twist[i]).max():.3g}; expected at most {MAX_COMMAND:g} "
-                "(m/s, rad/s)"
-            )
-        if np.any(np.diff(self.t_s) <= 0) or not self.t_end_s > self.t_s[-1]:
-            raise BadConfigError("commands: times must increase and end before t_end_s")
+        _check_shapes(self.t_s, self.twist.shape)
+        _check_twists(self.t_s, self.twist)
+        _check_times(self.t_s, self.t_end_s)
 
     @property
     def t_start_s(self) -> float:
         """Time of the first operator command."""
         return float(self.t_s[0])
 
+    @property
+    def samples(self) -> int:
+        """N, the number of samples."""
+        return int(self.t_s.size)
+
+    def rows(self, a: int, b: int) -> np.ndarray:
+        """(b - a, 6) the twists of samples a..b (a view)."""
+        return self.twist[a:b]
+
     def sample(self, t_s: np.ndarray) -> np.ndarray:
         """Twists (M, 6) held at times t_s (M,); zero before the first and after t_end_s."""
-        idx = np.searchsorted(self.t_s, t_s, side="right") - 1
-        out = self.twist[np.clip(idx, 0, None)].copy()
-        out[(idx < 0) | (t_s >= self.t_end_s)] = 0.0
-        return out
+        return _held(self.t_s, self.t_end_s, self.rows, t_s)
+
+
+class TwistRows(Protocol):
+    """Twists made when asked for, block by block (core.hand.HandTwists)."""
+
+    @property
+    def samples(self) -> int:
+        """N, the number of samples."""
+        ...
+
+    def rows(self, a: int, b: int) -> np.ndarray:
+        """(b - a, 6) the twists of samples a..b (0 <= a <= b <= N)."""
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class GeneratedCommands:
+    """A CommandStream whose twists are made when asked for (a generator's), not held.
+
+    What it holds does not grow with the session but by t_s (8 bytes a sample, against 56
+    for a CommandStream); rows(a, b) and sample(t_s) give the numbers a CommandStream of
+    the same twists gives, bit for bit. Checked as a CommandStream is, CHECK_ROWS samples
+    at a time.
+
+    Attributes:
+        t_s: (N,) increasing sample times [s]; twists: their twists, (N, 6) in all.
+        t_end_s: as CommandStream's.
+    """
+
+    t_s: np.ndarray
+    twists: TwistRows
+    t_end_s: float
+
+    def __post_init__(self) -> None:
+        _check_shapes(self.t_s, (self.twists.samples, 6))
+        for a in range(0, self.t_s.size, CHECK_ROWS):
+            b = min(a + CHECK_ROWS, self.t_s.size)
+            _check_twists(self.t_s[a:b], self.twists.rows(a, b))
+        _check_times(self.t_s, self.t_end_s)
+
+    @property
+    def t_start_s(self) -> float:
+        """Time of the first operator command."""
+        return float(self.t_s[0])
+
+    @property
+    def samples(self) -> int:
+        """N, the number of samples."""
+        return int(self.t_s.size)
+
+    @property
+    def twist(self) -> np.ndarray:
+        """(N, 6) every twist, made whole (48 bytes a sample: the loop and the log take
+        rows)."""
+        return self.twists.rows(0, self.samples)
+
+    def rows(self, a: int, b: int) -> np.ndarray:
+        """(b - a, 6) the twists of samples a..b (0 <= a <= b <= N), made now."""
+        return self.twists.rows(max(a, 0), min(b, self.samples))
+
+    def sample(self, t_s: np.ndarray) -> np.ndarray:
+        """Twists (M, 6) held at times t_s (M,); zero before the first and after t_end_s."""
+        return _held(self.t_s, self.t_end_s, self.rows, t_s)
+
+
+Commands: TypeAlias = CommandStream | GeneratedCommands
+"""An operator's commands: held whole (a log's, a live session's) or made in blocks."""
 
 
 class BlockTarget(StrEnum):

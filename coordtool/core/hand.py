@@ -4,9 +4,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from coordtool.kernels.hand import hand_twists
+from coordtool.kernels.hand import Hand
 
-__all__ = ["lagged_twists"]
+__all__ = ["MARK_EVERY", "HandTwists", "lagged_twists"]
+
+MARK_EVERY = 4096  # samples between the hand's states HandTwists keeps (16 floats each)
+
+
+def _args(
+    starts: np.ndarray, targets: np.ndarray, bands: tuple[float, float, float]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return (
+        np.ascontiguousarray(starts, dtype=np.int64),
+        np.ascontiguousarray(targets, dtype=float),
+        np.asarray(bands, dtype=float),
+    )
 
 
 def lagged_twists(
@@ -32,13 +44,46 @@ def lagged_twists(
         targets: (M, 6) each segment's target twist.
     """
     out = np.empty((samples, 6))
-    hand_twists(
-        np.ascontiguousarray(starts, dtype=np.int64),
-        np.ascontiguousarray(targets, dtype=float),
-        out,
-        smooth,
-        dt,
-        np.asarray(bands, dtype=float),
-        deadband,
-    )
+    s, t, b = _args(starts, targets, bands)
+    Hand(s, t, samples, smooth, dt, b, deadband).run(out)
     return out
+
+
+class HandTwists:
+    """lagged_twists made block by block (core.commands.TwistRows), not held whole.
+
+    The hand's state is kept every MARK_EVERY samples (one run over the samples at
+    construction); rows(a, b) runs the hand on from the last state at or before a. The
+    rows are lagged_twists' rows, bit for bit. Arguments as lagged_twists'.
+    """
+
+    def __init__(
+        self,
+        starts: np.ndarray,
+        targets: np.ndarray,
+        samples: int,
+        smooth: float,
+        dt: float,
+        bands: tuple[float, float, float],
+        deadband: float,
+    ) -> None:
+        s, t, b = _args(starts, targets, bands)
+        hand = Hand(s, t, samples, smooth, dt, b, deadband)
+        self.samples = samples
+        self._marks: list[Hand] = []
+        scratch = np.empty((MARK_EVERY, 6))
+        for a in range(0, samples, MARK_EVERY):
+            self._marks.append(hand.copy())
+            hand.run(scratch[: min(MARK_EVERY, samples - a)])
+
+    def rows(self, a: int, b: int) -> np.ndarray:
+        """(b - a, 6) the twists of samples a..b (0 <= a <= b <= samples)."""
+        if not 0 <= a <= b <= self.samples:
+            raise ValueError(f"HandTwists.rows: samples {a}..{b} of {self.samples}")
+        if a == b:
+            return np.empty((0, 6))
+        mark = a // MARK_EVERY
+        hand = self._marks[mark].copy()
+        out = np.empty((b - mark * MARK_EVERY, 6))
+        hand.run(out)
+        return out[a - mark * MARK_EVERY :]

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coordtool.core.commands import BlockEvent, BlockTarget, CommandStream, InitialState
+from coordtool.core.commands import BlockEvent, BlockTarget, Commands, InitialState
 from coordtool.core.compiled_loop import loop_kernel, run_kernel
 from coordtool.core.contour import PathTracker
 from coordtool.core.control import DEFAULT_CONTROLLERS, NamedController, named
@@ -45,7 +45,7 @@ class SimInputs:
 
     Attributes:
         scenario: name for the results; source: where the inputs came from.
-        commands: the operator's command stream.
+        commands: the operator's command stream (held whole or made in blocks).
         initial: the robot's initial base pose and joints.
         events: obstacles.
         rate_hz: control rate; tail_max_s: longest run after the last command.
@@ -54,7 +54,7 @@ class SimInputs:
 
     scenario: str
     source: str
-    commands: CommandStream
+    commands: Commands
     initial: InitialState
     events: tuple[BlockEvent, ...] = ()
     rate_hz: float = 100.0

@@ -2,12 +2,18 @@
 
 import numpy as np
 
-def hand_twists(
-    starts: np.ndarray,
-    targets: np.ndarray,
-    out: np.ndarray,
-    smooth: float,
-    dt: float,
-    bands: np.ndarray,
-    deadband: float,
-) -> None: ...
+class Hand:
+    i: int
+    samples: int
+    def __init__(
+        self,
+        starts: np.ndarray,
+        targets: np.ndarray,
+        samples: int,
+        smooth: float,
+        dt: float,
+        bands: np.ndarray,
+        deadband: float,
+    ) -> None: ...
+    def copy(self) -> Hand: ...
+    def run(self, out: np.ndarray) -> None: ...

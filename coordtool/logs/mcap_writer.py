@@ -32,7 +32,7 @@ from coordtool.logs.step_records import StepRecords, step_records
 from coordtool.logs.tf_packer import TfPacker, static_message
 
 if TYPE_CHECKING:
-    from coordtool.core.commands import CommandStream
+    from coordtool.core.commands import Commands
     from coordtool.core.kinematics import MobileManipulator
 
 __all__ = ["DEFAULT_TF_RATE_HZ", "WINDOW_STEPS", "WORLD_FRAME", "JoyMessage", "write_trace_log"]
@@ -45,7 +45,7 @@ _LIBRARY = f"coordtool (hand-packed CDR; mcap-ros2-support/{mcap_ros2_version} s
 class _CommandPacker:
     """The operator's twists, and the zero twist at t_end_s, as TWIST_TOPIC records."""
 
-    def __init__(self, commands: CommandStream, channel: int, t0_ns: int) -> None:
+    def __init__(self, commands: Commands, channel: int, t0_ns: int) -> None:
         self.commands, self.channel, self.t0_ns = commands, channel, t0_ns
         self.steps = commands.t_s.size + 1
         self._layout = twist_layout()
@@ -59,7 +59,7 @@ class _CommandPacker:
 
     def pack(self, a: int, b: int) -> StepRecords:
         """The records of samples a..b."""
-        twist = self.commands.twist[a:b]
+        twist = self.commands.rows(a, b)  # made now when the commands are generated
         if b > self.commands.t_s.size:
             twist = np.vstack([twist, np.zeros((1, 6))])
         t = self.t_ns(a, b)
@@ -183,7 +183,7 @@ def _write(
     f: IO[bytes],
     robot: MobileManipulator,
     runs: Sequence[RunSteps | RunWindows],
-    commands: CommandStream,
+    commands: Commands,
     t0_ns: int,
     window_steps: int,
     tf_rate_hz: float,
@@ -235,7 +235,7 @@ def write_trace_log(
     path: str | Path,
     robot: MobileManipulator,
     runs: Sequence[RunSteps | RunWindows],
-    commands: CommandStream,
+    commands: Commands,
     *,
     t0_ns: int = 0,
     window_steps: int = WINDOW_STEPS,

@@ -10,8 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from coordtool.core.commands import CommandStream
-from coordtool.core.hand import lagged_twists
+from coordtool.core.commands import Commands, CommandStream, GeneratedCommands
+from coordtool.core.hand import HandTwists
 from coordtool.errors import BadConfigError
 
 __all__ = ["GENERATORS", "ConstantCommands", "SpaceballCommands", "generate"]
@@ -73,11 +73,12 @@ def constant(spec: ConstantCommands, duration_s: float, rate_hz: float, seed: in
 
 def spaceball(
     spec: SpaceballCommands, duration_s: float, rate_hz: float, seed: int
-) -> CommandStream:
+) -> GeneratedCommands:
     """Seeded operator-like 6-D commands sampled at rate_hz over [0, duration_s).
 
     Segment after segment (each from the first sample at or past the previous one's end),
-    a hold or a random target twist; the hand follows it (core.hand.lagged_twists).
+    a hold or a random target twist; the hand follows it (core.hand.HandTwists:
+    made block by block when the loop and the log ask for them, not held).
     """
     rng = np.random.default_rng(seed)
     t = _grid(duration_s, rate_hz)
@@ -101,20 +102,18 @@ def spaceball(
         targets.append(target)
         i = int(np.searchsorted(t, seg_end, side="left"))  # the first sample t >= seg_end
     bands = (spec.max_z_m, spec.max_tilt_rad, spec.max_tilt_rad)
-    out = lagged_twists(
-        np.array(starts), np.array(targets), t.size, smooth, dt, bands, spec.deadband
-    )
-    return CommandStream(t, out, duration_s)
+    hand = HandTwists(np.array(starts), np.array(targets), t.size, smooth, dt, bands, spec.deadband)
+    return GeneratedCommands(t, hand, duration_s)
 
 
-Generator = Callable[[Any, float, float, int], CommandStream]
+Generator = Callable[[Any, float, float, int], Commands]
 
 GENERATORS: Mapping[str, tuple[type, Generator]] = MappingProxyType(
     {"constant": (ConstantCommands, constant), "spaceball": (SpaceballCommands, spaceball)}
 )
 
 
-def generate(spec: object, duration_s: float, rate_hz: float, seed: int) -> CommandStream:
+def generate(spec: object, duration_s: float, rate_hz: float, seed: int) -> Commands:
     """The command stream of a generator settings object (ConstantCommands, ...)."""
     for cls, fn in GENERATORS.values():
         if isinstance(spec, cls):

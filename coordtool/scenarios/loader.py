@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from coordtool.core.commands import BlockEvent, BlockTarget, CommandStream, InitialState
+from coordtool.core.commands import BlockEvent, BlockTarget, Commands, InitialState
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import SimInputs
 from coordtool.core.run_limits import check_run_size
@@ -148,7 +148,7 @@ def _event(table: Any, where: str) -> BlockEvent:
     )
 
 
-def _commands(scenario: Scenario, duration_s: float, rate_hz: float, seed: int) -> CommandStream:
+def _commands(scenario: Scenario, duration_s: float, rate_hz: float, seed: int) -> Commands:
     try:
         return generate(scenario.commands, duration_s, rate_hz, seed)
     except BadConfigError as err:  # name the file: the stream knows no source

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from coordtool.core import hand
 from coordtool.core.hand import lagged_twists
 
 
@@ -55,3 +56,31 @@ def test_bad_starts_are_refused(starts):
 def test_samples_without_a_segment_are_refused():
     with pytest.raises(ValueError, match="no segment for 5 samples"):
         lagged_twists(np.array([], dtype=np.int64), np.ones((0, 6)), 5, 0.5, 0.01, (1, 1, 1), 0)
+
+
+def _hand_args(seed: int, samples: int):
+    rng = np.random.default_rng(seed)
+    starts = np.concatenate([[0], np.sort(rng.choice(np.arange(1, samples), 60, replace=False))])
+    starts[5] = starts[6]  # a segment of no sample inside the run
+    targets = rng.normal(scale=0.2, size=(starts.size, 6))
+    targets[rng.random(starts.size) < 0.4] = 0.0
+    return (starts, targets, samples, 0.1, 0.01, (0.02, 0.05, 0.05), 1e-3)
+
+
+@pytest.mark.parametrize("every", [7, 256, hand.MARK_EVERY])
+def test_the_hand_made_in_blocks_is_the_whole_hand(every, monkeypatch):
+    """Rows from any sample, across the kept states, are the whole run's, tolerance 0."""
+    monkeypatch.setattr(hand, "MARK_EVERY", every)
+    args = _hand_args(every, 3000)
+    whole = _numpy_hand(*args)
+    blocks = hand.HandTwists(*args)
+    assert blocks.samples == 3000
+    for a, b in ((0, 3000), (0, 1), (6, 8), (7, 7), (700, 2100), (2999, 3000), (1234, 1234 + 2)):
+        np.testing.assert_array_equal(blocks.rows(a, b), whole[a:b], err_msg=f"{a}..{b}")
+        assert np.signbit(blocks.rows(a, b)).tolist() == np.signbit(whole[a:b]).tolist()
+
+
+@pytest.mark.parametrize("rows", [(-1, 3), (2, 1), (0, 3001)])
+def test_rows_beyond_the_hand_are_refused(rows):
+    with pytest.raises(ValueError, match=r"HandTwists.rows: samples .* of 3000"):
+        hand.HandTwists(*_hand_args(0, 3000)).rows(*rows)

@@ -9,6 +9,7 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
+from coordtool.core import hand
 from coordtool.core.commands import InitialState
 from coordtool.core.contour import PathTracker
 from coordtool.core.control.perceptive import PerceptiveController
@@ -31,6 +32,11 @@ TWIST = np.array([0.05, 0.02, 0.0, 0.0, 0.0, 0.1])
 
 def _start(robot) -> Measurement:
     return Measurement(base=np.zeros(3), d_b=0.0, q=robot.home.copy())
+
+
+def _hand() -> hand.Hand:
+    """The kernel behind core.hand.HandTwists, which sizes its runs itself."""
+    return hand.Hand(np.array([0]), np.ones((1, 6)), 4, 0.5, 0.01, np.ones(3), 0.0)
 
 
 def _plan(robot) -> MotionPlan:
@@ -173,6 +179,14 @@ CASES: dict[str, tuple[Callable[..., object], str]] = {
     "hand starts": (
         lambda r: lagged_twists(np.array([0, 7]), np.ones((2, 6)), 4, 0.5, 0.01, (1, 1, 1), 0),
         r"starts\[1\] = 7",
+    ),
+    "hand run past its samples": (
+        lambda r: _hand().run(np.empty((5, 6))),
+        "5 samples from 0; expected at most 4",
+    ),
+    "hand run rows": (
+        lambda r: _hand().run(np.empty((2, 5))),
+        "out's rows has 5 values",
     ),
     "desired path advance_rows p": (
         lambda r: _path().advance_rows(

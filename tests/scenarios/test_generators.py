@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import tracemalloc
 from dataclasses import replace
 
 import numpy as np
@@ -93,3 +94,15 @@ def test_the_deadband_is_decided_as_numpys_norm_decides():
         np.testing.assert_array_equal(
             generate(tight, 30.0, 100.0, 3).twist, _python_spaceball(tight, 30.0, 100.0, 3)[1]
         )
+
+
+def test_the_spaceball_twists_are_not_held_whole():
+    """An hour's twists held whole were 17 MiB; made block by block, the times are held."""
+    tracemalloc.start()
+    try:
+        commands = generate(SpaceballCommands(), 600.0, 100.0, 0)
+        held, _ = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert commands.samples == 60_000
+    assert held < 12 * commands.samples  # the times alone are 8 bytes a sample, twists 48
