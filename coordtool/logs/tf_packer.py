@@ -58,6 +58,11 @@ class TfPacker:
     world -> base_link (the measured base pose, as odom's) and every arm link pair across
     a moving joint; those that never change (base_link -> arm root, pairs within one
     rigid body) are ``static``, for /tf_static.
+
+    Attributes:
+        static: the fixed transforms: (S,) (parent, child) frames and (S, 7) their x y z
+            [m] and quaternion x y z w.
+        steps: the number of /tf messages (published_steps of the run's step times).
     """
 
     def __init__(
@@ -79,13 +84,14 @@ class TfPacker:
         self._link_poses = LinkPoses(robot.model, moving, robot.joints.configuration)
         T_ba = robot.T_base_arm
         root_T = np.concatenate([T_ba[:3, 3], quaternions_from_matrices(T_ba[None, :3, :3])[0]])
-        home = robot.home[None]
-        fixed_T = LinkPoses(robot.model, rigid).vectors(home)[0] if rigid else np.empty((0, 7))
+        fixed_T = np.empty((0, 7))
+        if rigid:  # any posture: they do not move
+            poses = LinkPoses(robot.model, rigid, robot.joints.configuration)
+            fixed_T = poses.vectors(robot.home[None])[0]
         self.static = (
             ((p + "base_link", p + root), *((p + a, p + b) for a, b in rigid)),
             np.vstack([root_T, fixed_T]),
         )
-        """The fixed transforms: (parent, child) frames (S,) and their x y z, x y z w (S, 7)."""
         frames = [(WORLD_FRAME, p + "base_link"), *((p + a, p + b) for a, b in moving)]
         self._moving = bool(moving)
         self.layout = step_layout([(channel, tf_layout(frames))])
@@ -127,8 +133,10 @@ class TfPacker:
 def static_message(packers: list[TfPacker], t_ns: int) -> np.ndarray:
     """(size,) uint8 the /tf_static TFMessage of every packer's fixed transforms, stamped t_ns."""
     frames = [pair for p in packers for pair in p.static[0]]
-    poses = np.vstack([p.static[1] for p in packers])
     layout = tf_layout(frames)
+    if not frames:  # no controller: a TFMessage of no transforms
+        return layout.template.copy()
+    poses = np.vstack([p.static[1] for p in packers])
     columns: dict[str, np.ndarray] = {}
     for i, pose in enumerate(poses):
         columns[f"s{i}_sec"], columns[f"s{i}_nsec"] = np.array([t_ns // NS]), np.array([t_ns % NS])

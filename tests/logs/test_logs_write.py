@@ -357,3 +357,11 @@ def test_memory_is_bounded_by_a_chunk_not_the_run(tmp_path: Path, robot, run_dat
         tracemalloc.stop()
     assert trace_bytes > 15e6
     assert peak < trace_bytes / 2  # a copy of the run would be more than all of it
+
+
+def test_a_log_of_no_controller_has_an_empty_tf_static(tmp_path: Path, robot, run_data) -> None:
+    path = write_trace_log(tmp_path / "log.mcap", robot, (), run_data[1])
+    with path.open("rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()], validate_crcs=True)
+        static = [m for _, _, _, m in reader.iter_decoded_messages(topics=["/tf_static", "/tf"])]
+    assert len(static) == 1 and list(static[0].transforms) == []
