@@ -1,9 +1,10 @@
 """The MCAP message records of a source's steps: laid out in bulk, as one structured type.
 
-A step of a controller is five messages of fixed size (joint states, odometry, two poses,
-/tf): their records (MCAP Message header and CDR payload) back to back are one struct
-(StepLayout), so K steps are packed as one (K,) array: the template copied in, then each
-changing field written for all K at once, and the array's bytes are the records.
+A step of a controller is four messages of fixed size (joint states, odometry, two poses;
+a published step of its /tf source is one): their records (MCAP Message header and CDR
+payload) back to back are one struct (StepLayout), so K steps are packed as one (K,)
+array: the template copied in, then each changing field written for all K at once, and
+the array's bytes are the records.
 """
 
 from __future__ import annotations
