@@ -16,38 +16,63 @@ from coordtool.logs.step_records import StepRecords, step_layout, steps_records
 if TYPE_CHECKING:
     from coordtool.core.kinematics import MobileManipulator
 
-__all__ = ["TfPacker", "published_steps", "static_message"]
+__all__ = ["BLOCK_STEPS", "TfPacker", "published_steps", "static_message"]
 
 # Against the step clock's float rounding: log times are t_s rounded to whole ns, so a
 # step one period on can read a nanosecond short (t_s's own error is ~1e-13 s at an hour).
 _TOLERANCE_NS = 10
 
 
-def published_steps(t_ns: np.ndarray, rate_hz: float) -> np.ndarray:
-    """(P,) indices of the steps whose /tf is published at most at rate_hz.
+BLOCK_STEPS = 16_384
+"""Steps decided at a time: published_steps' memory is a block's, not the run's."""
+
+
+def published_steps(
+    t_s: np.ndarray, rate_hz: float, t0_ns: int = 0, block: int = BLOCK_STEPS
+) -> tuple[np.ndarray, np.ndarray]:
+    """(P,) indices of the steps whose /tf is published at most at rate_hz, and (P,) their
+    log times t0_ns + t_s rounded to ns.
 
     The first step, then every step at least 1 / rate_hz after the last published one
     (less _TOLERANCE_NS), and the last step: a rate at or above the steps' gives every
-    step (repeated times too, when the period is within the tolerance).
+    step (repeated times too, when the period is within the tolerance). Decided block
+    steps at a time, the last published time carried from one block to the next.
 
     Args:
-        t_ns: (K,) non-decreasing step times [ns].
+        t_s: (K,) non-decreasing step times [s].
         rate_hz: the most messages a second, > 0 and finite.
     """
     if not (math.isfinite(rate_hz) and rate_hz > 0):
         raise ValueError(f"tf rate {rate_hz} Hz: expected a positive finite number")
-    k = t_ns.size
-    need = math.ceil(NS / rate_hz - _TOLERANCE_NS)  # t_ns are whole: >= ceil is >= period - tol
-    if need <= 0 or k <= 2:
-        return np.arange(k)
-    if need > int(t_ns[-1] - t_ns[0]):
-        return np.array([0, k - 1])
+    # t_ns are whole: >= ceil is >= period - tolerance; at most 2^62, so t + need fits
+    need = min(math.ceil(NS / rate_hz - _TOLERANCE_NS), 2**62)
+    k = t_s.size
+    steps, times = [np.empty(0, np.int64)], [np.empty(0, np.int64)]
+    last: int | None = None  # the log time of the last step published
+    for lo in range(0, k, block):
+        t = t0_ns + np.round(t_s[lo : lo + block] * NS).astype(np.int64)
+        kept = _kept(t, need, last)
+        if kept.size:
+            steps.append(kept + lo)
+            times.append(t[kept])
+            last = int(times[-1][-1])
+    if k and steps[-1][-1:].tolist() != [k - 1]:  # and the last step
+        steps.append(np.array([k - 1]))
+        times.append(t0_ns + np.round(t_s[k - 1 :] * NS).astype(np.int64))
+    return np.concatenate(steps), np.concatenate(times)
+
+
+def _kept(t_ns: np.ndarray, need: int, last: int | None) -> np.ndarray:
+    """Indices of a block's steps published, the last before it at last [ns] (None: none)."""
+    if need <= 0:
+        return np.arange(t_ns.size)
+    i = 0 if last is None else int(np.searchsorted(t_ns, last + need, side="left"))
+    if i >= t_ns.size:
+        return np.empty(0, np.int64)
     nxt = np.searchsorted(t_ns, t_ns + need, side="left").tolist()  # first step need on
-    out, i = [0], 0
-    while (i := max(nxt[i], i + 1)) < k:  # i + 1: progress even where times decrease
+    out = [i]
+    while (i := max(nxt[i], i + 1)) < t_ns.size:  # i + 1: progress where times decrease
         out.append(i)
-    if out[-1] != k - 1:
-        out.append(k - 1)
     return np.array(out)
 
 
@@ -95,9 +120,7 @@ class TfPacker:
         frames = [(WORLD_FRAME, p + "base_link"), *((p + a, p + b) for a, b in moving)]
         self._moving = bool(moving)
         self.layout = step_layout([(channel, tf_layout(frames))])
-        t = t0_ns + np.round(run.t_s * NS).astype(np.int64)
-        self._steps = published_steps(t, rate_hz)
-        self._t = t[self._steps]
+        self._steps, self._t = published_steps(run.t_s, rate_hz, t0_ns)
         self.steps = int(self._steps.size)
 
     def t_ns(self, a: int, b: int) -> np.ndarray:

@@ -20,13 +20,19 @@ def _kept(t_s: np.ndarray, rate_hz: float) -> list[int]:
     return kept if kept[-1] == t_s.size - 1 else [*kept, t_s.size - 1]
 
 
+def _steps(t_s: np.ndarray, rate_hz: float, block: int = 16_384) -> list[int]:
+    steps, t_ns = published_steps(t_s, rate_hz, 7, block)
+    assert t_ns.tolist() == (7 + np.round(t_s[steps] * 1e9).astype(np.int64)).tolist()
+    return steps.tolist()
+
+
 @pytest.mark.parametrize("steps", [1, 2, 3, 5, 6, 200, 1001])
 def test_20_hz_of_a_100_hz_run_is_every_fifth_step_and_the_last(steps: int) -> None:
     t_s = np.cumsum(np.full(steps, 0.01)) - 0.01  # float rounding: 0.01 is not exact
-    t_ns = np.round(t_s * 1e9).astype(np.int64)
     expected = sorted({*range(0, steps, 5), steps - 1})
-    assert published_steps(t_ns, 20.0).tolist() == expected
     assert len(expected) == len(range(0, steps, 5)) + ((steps - 1) % 5 != 0)
+    for block in (1, 3, 5, 64, 16_384):  # the last published time carried across blocks
+        assert _steps(t_s, 20.0, block) == expected
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -34,20 +40,22 @@ def test_20_hz_of_a_100_hz_run_is_every_fifth_step_and_the_last(steps: int) -> N
 def test_uneven_times_follow_the_rule(seed: int, rate_hz: float) -> None:
     rng = np.random.default_rng(seed)
     t_s = np.cumsum(rng.choice([0.0, 0.004, 0.01, 0.01, 0.013], size=300))  # repeats too
-    t_ns = np.round(t_s * 1e9).astype(np.int64)
-    assert published_steps(t_ns, rate_hz).tolist() == _kept(t_ns / 1e9, rate_hz)
+    t_s = np.round(t_s * 1e9) / 1e9  # on the ns grid, as the rule in seconds sees them
+    for block in (7, 16_384):
+        assert _steps(t_s, rate_hz, block) == _kept(t_s, rate_hz)
 
 
 def test_a_rate_at_or_above_the_control_rate_gives_every_step() -> None:
-    t_ns = np.arange(50) * 10_000_000
+    t_s = np.arange(50) / 100
     for rate_hz in (100.0, 100.0 + 1e-9, 150.0, 1e9):
-        assert published_steps(t_ns, rate_hz).tolist() == list(range(50))
-    assert published_steps(t_ns, 99.0).tolist() == [0, *range(2, 50, 2), 49]
-    assert published_steps(t_ns, 1e-12).tolist() == [0, 49]  # a period past the run
-    assert published_steps(t_ns[:0], 20.0).tolist() == []
+        assert _steps(t_s, rate_hz) == list(range(50))
+    assert _steps(t_s, 99.0) == [0, *range(2, 50, 2), 49]
+    assert _steps(t_s, 1e-12) == [0, 49]  # a period past the run
+    assert _steps(t_s, 1e-30, block=4) == [0, 49]  # a period past int64's ns
+    assert _steps(t_s[:0], 20.0) == []
 
 
 @pytest.mark.parametrize("rate_hz", [0.0, -1.0, float("nan"), float("inf")])
 def test_a_bad_rate_is_refused(rate_hz: float) -> None:
     with pytest.raises(ValueError, match="tf rate"):
-        published_steps(np.arange(5), rate_hz)
+        published_steps(np.arange(5.0), rate_hz)
