@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Protocol, TypeVar
 
 import numpy as np
 
 from coordtool.errors import BadLogError, MissingTopicError
+from coordtool.logs.buffers import RowBuffer
 from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink, skipped_note
 from coordtool.logs.jointnames import describe_map, suggest_joint_map
 from coordtool.logs.options import ReadOptions
@@ -32,6 +33,8 @@ __all__ = [
     "commands_sink",
     "joint_notes",
     "lacking_joints",
+    "on_one_clock",
+    "timed_messages",
     "topic_times",
 ]
 
@@ -47,13 +50,29 @@ def topic_times(
         sink.topic: decide_time(sink.topic, sink.stamps(), sink.stamped, source, label)
         for sink in sinks.values()
     }
+
+    def offset_ns(sink: Sink) -> int:
+        return clock_offset_ns(np.concatenate(sink.stamps()), np.concatenate(sink.log_times()))
+
+    return on_one_clock(sinks, times, offset_ns)
+
+
+def timed_messages(sink: Sink) -> RowBuffer:
+    """The buffer of a sink that has a time for every message (what its stamps() are)."""
+    if isinstance(sink, JointSink):
+        return sink.received
+    assert isinstance(sink, TwistSink | BaseSink | PoseSink)
+    return sink.buffer
+
+
+def on_one_clock(
+    sinks: dict[Role, Sink], times: Mapping[str, TopicTime], offset_ns: Callable[[Sink], int]
+) -> dict[Role, TopicTime]:
+    """Every role's rule, with its topic's clock offset when the topics mix header stamps
+    and log times (timing.align_clocks; ``offset_ns`` of a sink is asked for only then)."""
     # topics without samples have no clock to align
-    offsets = {}
-    for sink in sinks.values():
-        stamps, logs = np.concatenate(sink.stamps()), np.concatenate(sink.log_times())
-        if stamps.size:
-            offsets[sink.topic] = clock_offset_ns(stamps, logs)
-    aligned = align_clocks({t: times[t] for t in offsets}, offsets)
+    sampled = {sink.topic: sink for sink in sinks.values() if len(timed_messages(sink))}
+    aligned = align_clocks({t: times[t] for t in sampled}, lambda t: offset_ns(sampled[t]))
     return {role: aligned.get(sink.topic, times[sink.topic]) for role, sink in sinks.items()}
 
 

@@ -12,18 +12,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from coordtool.logs.assemble import on_one_clock, timed_messages
 from coordtool.logs.buffers import RowBuffer
-from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink
+from coordtool.logs.decoders import Sink
 from coordtool.logs.row_files import SpillBuffer
 from coordtool.logs.series import TimeSource
 from coordtool.logs.timing import (
     SIM_START_S,
     TimeRule,
     TopicTime,
-    align_clocks,
     clock_offset_ns,
     decide_rule,
-    decide_time,
 )
 from coordtool.logs.topics import Role
 
@@ -111,18 +110,9 @@ def stamp_stats(buf: SpillBuffer) -> StampStats:
     return s
 
 
-def _messages(sink: Sink) -> RowBuffer:
-    """The buffer of a sink that has a time for every message (its stamps())."""
-    if isinstance(sink, JointSink):
-        return sink.received
-    assert isinstance(sink, TwistSink | BaseSink | PoseSink)
-    return sink.buffer
-
-
 def _whole(buf: RowBuffer) -> tuple[np.ndarray, np.ndarray]:
-    """(stamps, log times) of a buffer, read back whole if it is spilled."""
-    if not isinstance(buf, SpillBuffer):
-        return buf.times(), buf.log_times()
+    """(stamps, log times) of a spilled buffer, read back whole."""
+    assert isinstance(buf, SpillBuffer)
     times = [t for _, t in buf.time_blocks()]
     both = np.concatenate(times) if times else np.empty((0, 2), dtype=np.int64)
     return both[:, 0], both[:, 1]
@@ -131,7 +121,7 @@ def _whole(buf: RowBuffer) -> tuple[np.ndarray, np.ndarray]:
 def spilled_topic_times(
     sinks: dict[Role, Sink], source: TimeSource, label: str
 ) -> tuple[dict[Role, TopicTime], dict[RowBuffer, StampStats]]:
-    """assemble.topic_times of sinks some of whose buffers are spilled: the same rules.
+    """assemble.topic_times of spilled sinks (reader.make_sinks with spill): the same rules.
 
     Returns:
         The rule of every role, and the StampStats of the spilled buffers that decided
@@ -139,27 +129,19 @@ def spilled_topic_times(
     """
     times: dict[str, TopicTime] = {}
     stats: dict[RowBuffer, StampStats] = {}
-    sampled: list[str] = []
     for sink in sinks.values():
-        buf = _messages(sink)
-        if not isinstance(buf, SpillBuffer):
-            times[sink.topic] = decide_time(sink.topic, sink.stamps(), sink.stamped, source, label)
-        elif source is TimeSource.LOG or not sink.stamped:  # decided without the stamps
+        buf = timed_messages(sink)
+        assert isinstance(buf, SpillBuffer)
+        if source is TimeSource.LOG or not sink.stamped:  # decided without the stamps
             times[sink.topic] = decide_rule(sink.topic, StampStats(), sink.stamped, source, label)
         else:
             stats[buf] = stamp_stats(buf)
             times[sink.topic] = decide_rule(sink.topic, stats[buf], True, source, label)
-        if len(buf):
-            sampled.append(sink.topic)
-    # topics without samples have no clock to align; the offsets matter only when mixed
-    offsets: dict[str, int] = dict.fromkeys(sampled, 0)
-    if {times[t].rule for t in sampled} == {TimeRule.HEADER, TimeRule.LOG}:
-        for sink in sinks.values():
-            if sink.topic in offsets and times[sink.topic].rule is TimeRule.HEADER:
-                offsets[sink.topic] = clock_offset_ns(*_whole(_messages(sink)))
-    aligned = align_clocks({t: times[t] for t in offsets}, offsets)
-    rules = {role: aligned.get(sink.topic, times[sink.topic]) for role, sink in sinks.items()}
-    return rules, stats
+
+    def offset_ns(sink: Sink) -> int:
+        return clock_offset_ns(*_whole(timed_messages(sink)))
+
+    return on_one_clock(sinks, times, offset_ns), stats
 
 
 def kept_times(

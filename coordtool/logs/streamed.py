@@ -3,10 +3,9 @@
 ``open_recording`` reads the log once, as ``read_recording`` does (the same topics, time
 rules, checks, errors and notes), but the rows of the joint states, base and end-effector
 poses go to files of a temporary folder (beside the result folder, for a replay) while
-the log streams past. So do the operator's
-commands while reading; they are then read back whole (seven floats a message: the command
-stream needs them all). In memory stay every series' sample times (one float a sample, to
-find a block by time).
+the log streams past. So do the operator's commands while reading; they are then read
+back whole (seven floats a message: the command stream needs them all). In memory stay
+every series' sample times (one float a sample, to find a block by time).
 """
 
 from __future__ import annotations
@@ -37,7 +36,6 @@ from coordtool.logs.series import (
     TimeSource,
     TwistSeries,
 )
-from coordtool.logs.source import LogSource
 from coordtool.logs.stream_times import spilled_topic_times
 from coordtool.logs.timing import TopicTime
 from coordtool.logs.topics import Role
@@ -170,7 +168,9 @@ def open_recording(
         where = Path(tempfile.gettempdir()) if beside is None else Path(beside).parent
         raise spill_error(where, err) from err
     try:
-        yield feed_log(path, options, partial(_assemble, spill=spill), spill)
+        # read_recording's assembly (assemble.assemble_with), the rows checked into files
+        assemble = partial(assemble_with, finish=_ToFiles(spill), make=StreamedRecording)
+        yield feed_log(path, options, assemble, spill)
     finally:
         shutil.rmtree(spill, ignore_errors=True)
 
@@ -207,10 +207,3 @@ class _ToFiles:
     def pose(self, sink: PoseSink, time: TopicTime) -> Timed:
         t_ns, rows = pose_file(sink, time, self.spill / "pose.final", self.known)
         return t_ns, lambda t_s: PoseFile(sink.topic, sink.frame_id, t_s, rows)
-
-
-def _assemble(
-    log: LogSource, sinks: dict[Role, Sink], options: ReadOptions, notes: list[str], spill: Path
-) -> StreamedRecording:
-    """assemble.assemble_recording, the rows of joints and poses into files."""
-    return assemble_with(log, sinks, options, notes, _ToFiles(spill), StreamedRecording)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from enum import StrEnum
 from typing import Protocol
@@ -183,7 +183,7 @@ def clock_offset_ns(stamp_ns: np.ndarray, log_ns: np.ndarray) -> int:
 
 
 def align_clocks(
-    times: Mapping[str, TopicTime], offsets_ns: Mapping[str, int]
+    times: Mapping[str, TopicTime], offset_ns: Callable[[str], int]
 ) -> dict[str, TopicTime]:
     """Put header-stamped topics on the log's clock when some topic has log times only.
 
@@ -192,12 +192,14 @@ def align_clocks(
     header topic is then shifted by its median (log time - stamp).
 
     Args:
-        times: every topic's rule.
-        offsets_ns: median (log time - stamp) [ns] of each header-stamped topic.
+        times: the rule of every topic with samples.
+        offset_ns: median (log time - stamp) [ns] of a header-stamped topic
+            (clock_offset_ns), asked for only when the rules are mixed: it reads the
+            topic's stamps whole.
     """
     if {t.rule for t in times.values()} != {TimeRule.HEADER, TimeRule.LOG}:
         return dict(times)
     return {
-        topic: replace(t, offset_ns=offsets_ns[topic]) if t.rule is TimeRule.HEADER else t
+        topic: replace(t, offset_ns=offset_ns(topic)) if t.rule is TimeRule.HEADER else t
         for topic, t in times.items()
     }

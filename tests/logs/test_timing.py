@@ -64,10 +64,18 @@ def test_mixed_rules_put_header_topics_on_the_log_clock():
         "/twist": TopicTime("/twist", TimeRule.LOG, "no header"),
         "/joints": TopicTime("/joints", TimeRule.HEADER, "stamped"),
     }
-    aligned = align_clocks(times, {"/twist": 0, "/joints": 123})
+    asked: list[str] = []
+
+    def offset_ns(topic: str) -> int:
+        asked.append(topic)
+        return 123
+
+    aligned = align_clocks(times, offset_ns)
+    assert asked == ["/joints"]  # the header-stamped topic's offset alone
     assert aligned["/joints"].offset_ns == 123 and aligned["/twist"].offset_ns == 0
     _, t = sample_times(_stamps(1.0, 2.0), _stamps(9.0, 9.5), aligned["/joints"])
     assert t.tolist() == (_stamps(1.0, 2.0) + 123).tolist()
     # one rule for all: nothing moves
     same = {"/joints": times["/joints"]}
-    assert align_clocks(same, {"/joints": 123})["/joints"].offset_ns == 0
+    assert align_clocks(same, offset_ns)["/joints"].offset_ns == 0
+    assert asked == ["/joints"]  # not asked for: its stamps are not read
