@@ -81,10 +81,11 @@ cdef class LoopKernel:
 
     def __init__(self, int law, arm, const double[:, ::1] T_base_arm, double half_r,
                  double r_over_w, double t0, double dt, tuple gains, tuple perceptive,
-                 tuple guard, const double[::1] scale, BaseLag base_lag, ArmLag arm_lag,
-                 double[::1] base, double[::1] wheel, double[::1] q, double[::1] qd,
-                 double d_b, tuple noise, DesiredPath path, Tracker tracker, PlanTable table,
-                 const double[::1] m_base, double m_d_b, const double[::1] m_q, tuple rules):
+                 tuple guard, const double[::1] scale, BaseLag base_lag not None,
+                 ArmLag arm_lag not None, double[::1] base, double[::1] wheel, double[::1] q,
+                 double[::1] qd, double d_b, tuple noise, DesiredPath path not None,
+                 Tracker tracker not None, PlanTable table, const double[::1] m_base,
+                 double m_d_b, const double[::1] m_q, tuple rules):
         """A kernel for a loop that has taken no step yet (core/compiled_loop.py makes it).
 
         Args:

@@ -87,3 +87,7 @@ def test_a_tracker_of_another_path_is_refused(robot):
     with pytest.raises(ValueError, match="the tracker follows another path"):
         loop_kernel(robot, loop.plant, loop.controller, other, loop.meas, loop.t0_s,
                     loop.dt_s, rules)  # fmt: skip
+    # no tracker at all is refused before the kernel reads it
+    with pytest.raises(TypeError, match="Argument 'tracker' has incorrect type"):
+        loop_kernel(robot, loop.plant, loop.controller, None, loop.meas,  # type: ignore[arg-type]
+                    loop.t0_s, loop.dt_s, rules)  # fmt: skip
