@@ -15,7 +15,7 @@ cdef class Projection:
 
 cdef class Polyline:
     cdef readonly Py_ssize_t window_back, window_ahead, width
-    cdef RowTable _s, _y, _d, _dd
+    cdef RowTable _s, _y, _dd
 
     cdef void append_ptr(self, double s, const double* y) except *
     cdef Projection project_ptr(self, const double* y, Py_ssize_t k_prev, double tie_tol)

@@ -5,7 +5,7 @@ import numpy as np
 
 from libc.math cimport sqrt
 
-from coordtool.kernels.rows cimport BLOCK_SHIFT, RowTable
+from coordtool.kernels.rows cimport BLOCK_MASK, BLOCK_SHIFT, RowTable
 from coordtool.kernels.checks cimport need_index, need_size, take_pose
 
 
@@ -21,8 +21,9 @@ cdef class Polyline:
 
     Projection is onto the segments, not only the nodes, and only within a window of
     segments around the previous result, so that it cannot jump to another part of a
-    self-crossing path and costs O(window) per call, not O(length). Segment vectors and
-    their squared lengths are kept as nodes are appended, so a call does no setup.
+    self-crossing path and costs O(window) per call, not O(length). The segments' squared
+    lengths are kept as nodes are appended; their vectors y_{i+1} - y_i are formed as the
+    window is searched (the same numbers: 8 bytes a coordinate a node less to hold).
 
     Node indices are global (0 = first node ever appended). Nodes before the mark set by
     release_before may be dropped, so memory follows the span still in use.
@@ -35,10 +36,9 @@ cdef class Polyline:
                 f"{window_ahead}; expected width >= 1 and windows >= 0"
             )
         self.width, self.window_back, self.window_ahead = width, window_back, window_ahead
-        # row i of _d and _dd is segment i -> i + 1, filled when node i + 1 arrives
+        # row i of _dd is segment i -> i + 1, filled when node i + 1 arrives
         self._s = RowTable(1)
         self._y = RowTable(width)
-        self._d = RowTable(width)
         self._dd = RowTable(2)  # |d_i|^2 and 1 / |d_i|^2 (0 for a zero-length segment)
 
     cdef void append_ptr(self, double s, const double* y) except *:
@@ -48,16 +48,13 @@ cdef class Polyline:
         cdef double* prev
         self._s.append_row()[0] = s
         cdef double* row = self._y.append_row()
-        self._d.append_row()
         self._dd.append_row()
         for j in range(self.width):
             row[j] = y[j]
         if k > 0:
             prev = self._y.at(k - 1)
-            d = self._d.at(k - 1)
             for j in range(self.width):
                 dj = y[j] - prev[j]
-                d[j] = dj
                 dd += dj * dj
             d = self._dd.at(k - 1)
             d[0] = dd
@@ -72,7 +69,6 @@ cdef class Polyline:
         """Nodes before global index k will not be asked for again and may be dropped."""
         self._s.release_before(k)
         self._y.release_before(k)
-        self._d.release_before(k)
         self._dd.release_before(k)
 
     def __len__(self):
@@ -109,7 +105,7 @@ cdef class Polyline:
         cdef Py_ssize_t n_seg = self._s.n - 1, lo, hi, i, j, w = self.width, best, end
         cdef double num, rr, a, e, d2, lowest, best_a = 0.0, best_d2 = 0.0
         cdef double* yi
-        cdef double* di
+        cdef double* yn
         cdef double* ddi
         if n_seg < 0:
             raise ValueError("Polyline.project: the polyline has no node")
@@ -131,25 +127,27 @@ cdef class Polyline:
         best = i = lo
         while i < hi:  # the window's rows block by block: contiguous within a block
             end = min(hi, ((i >> BLOCK_SHIFT) + 1) << BLOCK_SHIFT)
-            yi, di, ddi = self._y.at(i), self._d.at(i), self._dd.at(i)
+            yi, ddi = self._y.at(i), self._dd.at(i)
             while i < end:
+                # node i + 1 (there is one: i < n_seg) is in the next block after a block's last
+                yn = yi + w if (i + 1) & BLOCK_MASK else self._y.at(i + 1)
                 if w == 12:  # poses
-                    terms12(y, yi, di, &num, &rr)
+                    terms12(y, yi, yn, &num, &rr)
                 elif w == 2:  # the base's r_b
                     num = 0.0
                     rr = 0.0
                     e = y[0] - yi[0]
-                    num += e * di[0]
+                    num += e * (yn[0] - yi[0])
                     rr += e * e
                     e = y[1] - yi[1]
-                    num += e * di[1]
+                    num += e * (yn[1] - yi[1])
                     rr += e * e
                 else:
                     num = 0.0
                     rr = 0.0
                     for j in range(w):
                         e = y[j] - yi[j]
-                        num += e * di[j]
+                        num += e * (yn[j] - yi[j])
                         rr += e * e
                 a = num * ddi[1]
                 a = 0.0 if a < 0.0 else (1.0 if a > 1.0 else a)
@@ -163,7 +161,6 @@ cdef class Polyline:
                 elif d2 <= lowest + tie_tol or i == lo:  # lo: a window of NaNs gives lo
                     best, best_a, best_d2 = i, a, d2
                 yi += w
-                di += w
                 ddi += 2
                 i += 1
         cdef double s0 = self._s.at(best)[0], s1 = self._s.at(best + 1)[0]
@@ -255,21 +252,23 @@ cdef class Polyline:
 
 cdef extern from *:
     """
-    /* (y - y_i) . d_i and |y - y_i|^2 for width 12, as four interleaved partial sums
-       (j mod 4) added pairwise at the end: two SSE2 lanes each hold two of them, so
-       both forms add the same numbers in the same order (the same result, bit for bit). */
+    /* (y - y_i) . d_i and |y - y_i|^2 for width 12, d_i = y_n - y_i (the next node's
+       coordinates less these), as four interleaved partial sums (j mod 4) added pairwise
+       at the end: two SSE2 lanes each hold two of them, so both forms add the same
+       numbers in the same order (the same result, bit for bit). */
     #if defined(__SSE2__)
     #include <emmintrin.h>
-    static inline void coordtool_terms12(const double* y, const double* yi, const double* di,
+    static inline void coordtool_terms12(const double* y, const double* yi, const double* yn,
                                          double* num, double* rr) {
         __m128d a01 = _mm_setzero_pd(), a23 = _mm_setzero_pd();
         __m128d b01 = _mm_setzero_pd(), b23 = _mm_setzero_pd();
         double a[4], b[4];
         for (int j = 0; j < 12; j += 4) {
-            __m128d e01 = _mm_sub_pd(_mm_loadu_pd(y + j), _mm_loadu_pd(yi + j));
-            __m128d e23 = _mm_sub_pd(_mm_loadu_pd(y + j + 2), _mm_loadu_pd(yi + j + 2));
-            a01 = _mm_add_pd(a01, _mm_mul_pd(e01, _mm_loadu_pd(di + j)));
-            a23 = _mm_add_pd(a23, _mm_mul_pd(e23, _mm_loadu_pd(di + j + 2)));
+            __m128d i01 = _mm_loadu_pd(yi + j), i23 = _mm_loadu_pd(yi + j + 2);
+            __m128d e01 = _mm_sub_pd(_mm_loadu_pd(y + j), i01);
+            __m128d e23 = _mm_sub_pd(_mm_loadu_pd(y + j + 2), i23);
+            a01 = _mm_add_pd(a01, _mm_mul_pd(e01, _mm_sub_pd(_mm_loadu_pd(yn + j), i01)));
+            a23 = _mm_add_pd(a23, _mm_mul_pd(e23, _mm_sub_pd(_mm_loadu_pd(yn + j + 2), i23)));
             b01 = _mm_add_pd(b01, _mm_mul_pd(e01, e01));
             b23 = _mm_add_pd(b23, _mm_mul_pd(e23, e23));
         }
@@ -279,13 +278,13 @@ cdef extern from *:
         *rr = (b[0] + b[1]) + (b[2] + b[3]);
     }
     #else
-    static inline void coordtool_terms12(const double* y, const double* yi, const double* di,
+    static inline void coordtool_terms12(const double* y, const double* yi, const double* yn,
                                          double* num, double* rr) {
         double a[4] = {0.0, 0.0, 0.0, 0.0}, b[4] = {0.0, 0.0, 0.0, 0.0};
         for (int j = 0; j < 12; j += 4) {
             for (int l = 0; l < 4; ++l) {
                 double e = y[j + l] - yi[j + l];
-                a[l] += e * di[j + l];
+                a[l] += e * (yn[j + l] - yi[j + l]);
                 b[l] += e * e;
             }
         }
@@ -294,7 +293,7 @@ cdef extern from *:
     }
     #endif
     """
-    void terms12 "coordtool_terms12" (const double* y, const double* yi, const double* di,
+    void terms12 "coordtool_terms12" (const double* y, const double* yi, const double* yn,
                                       double* num, double* rr) noexcept nogil
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import tracemalloc
+
 import numpy as np
 import pytest
 
@@ -134,3 +136,36 @@ def test_rows_accumulate_when_nothing_is_released():
     assert table.start == 0 and table.capacity >= 5000
     assert np.array_equal(table.view[:, 0], np.arange(5000.0))
     assert first is not None and first[0] == 0.0  # a row is never moved
+
+
+def test_a_segment_across_two_blocks_is_projected_on():
+    """Node 1024 starts a new block: segment 1023 -> 1024 joins the two (its vector too)."""
+    line = Polyline(12, 50, 400)
+    rng = np.random.default_rng(3)
+    Y = np.cumsum(rng.normal(scale=0.01, size=(1100, 12)), axis=0)
+    S = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(Y, axis=0), axis=1))])
+    for s, y in zip(S, Y, strict=True):
+        line.append(float(s), np.ascontiguousarray(y))
+    y = 0.6 * Y[1023] + 0.4 * Y[1024] + 1e-4 * rng.normal(size=12)
+    proj = line.project(y, 1000)
+    d2, s = _brute_force(S[1000:1100], Y[1000:1100], y)
+    assert proj.k == 1023
+    assert proj.s == pytest.approx(s, abs=1e-3 * (S[1024] - S[1023]))
+    assert proj.dist2 <= d2 == pytest.approx(proj.dist2, rel=1e-3)  # sampled: never closer
+
+
+def test_a_node_holds_its_progress_coordinates_and_segment_length():
+    """s, y (width) and |d|^2, 1/|d|^2 a node: the segment's vector is not held."""
+    width, nodes = 12, 8 * 1024
+    tracemalloc.start()
+    try:
+        line = Polyline(width, 50, 400)
+        y = np.zeros(width)
+        for k in range(nodes):
+            y[0] = k
+            line.append(float(k), y)
+        held, _ = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert len(line) == nodes
+    assert held < 1.05 * (1 + width + 2) * 8 * nodes  # with d held: (1 + 2 width + 2) floats
