@@ -15,6 +15,7 @@ import numpy as np
 from coordtool.errors import BadLogError
 from coordtool.logs.joint_sink import JointSink, skipped_note
 from coordtool.logs.row_files import rows_buffer
+from coordtool.logs.run_topics import TF_STATIC_TOPIC
 from coordtool.logs.sink_base import (
     MAX_POSITION,
     MAX_SPEED,
@@ -36,6 +37,8 @@ from coordtool.logs.topics import (
 from coordtool.logs.validate import (
     check_finite,
     check_quaternions,
+    first_bad_quaternion,
+    quaternion_error,
     unit_quaternion,
 )
 
@@ -198,7 +201,8 @@ class BaseSink(OneBuffer):
         self.child_frames: set[str] = set()
         self._decode = _BASE_DECODERS[msgtype]
         self.messages = 0
-        self._static: dict[str, tuple[str, np.ndarray]] = {}  # child -> (parent, T_parent_child)
+        # child -> (parent, T_parent_child, its quaternion's norm)
+        self._static: dict[str, tuple[str, np.ndarray, float]] = {}
         # T_frame_base of the base frame and each frame above it through _static
         self._above: dict[str, np.ndarray | None] = {self.base_frame: None}  # None: identity
         self._via = ""  # the /tf child the samples come from, once fixed
@@ -211,12 +215,15 @@ class BaseSink(OneBuffer):
         """Note /tf_static's transforms (a TFMessage), for a base frame below a /tf frame."""
         for tf in msg.transforms:
             r = tf.transform.rotation
-            x, y, z, w, _ = unit_quaternion(r.x, r.y, r.z, r.w)
+            x, y, z, w, norm = unit_quaternion(r.x, r.y, r.z, r.w)
             T = pose_matrix(tf.transform.translation, (x, y, z, w))
-            self._static[tf.child_frame_id.lstrip("/")] = (tf.header.frame_id.lstrip("/"), T)
+            self._static[tf.child_frame_id.lstrip("/")] = (tf.header.frame_id.lstrip("/"), T, norm)
         frame, T_frame_base = self.base_frame, np.eye(4)
         while frame in self._static and len(self._above) <= len(self._static):  # no cycles
-            parent, T_parent = self._static[frame]
+            parent, T_parent, norm = self._static[frame]
+            if first_bad_quaternion(np.array([norm])) is not None:  # as a /tf sample's would be
+                where = f"the transform {parent} -> {frame} (on {self.base_frame}'s chain)"
+                raise quaternion_error(self.source, TF_STATIC_TOPIC, where, norm)
             frame, T_frame_base = parent, T_parent @ T_frame_base
             self._above.setdefault(frame, T_frame_base)
 

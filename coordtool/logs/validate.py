@@ -52,11 +52,12 @@ def first_bad_quaternion(norms: np.ndarray) -> int | None:
     return int(bad[0]) if bad.size else None
 
 
-def quaternion_error(source: Path, topic: str, i: int, norm: float) -> BadLogError:
-    """The error of sample i, whose quaternion had the norm given."""
+def quaternion_error(source: Path, topic: str, i: int | str, norm: float) -> BadLogError:
+    """The error of sample i (or of what the string names), whose quaternion had the norm given."""
     what = "is all zero" if norm == 0 else f"has norm {norm:.6g}"
+    where = f"sample {i}" if isinstance(i, int) else i
     return BadLogError(
-        f"{source}: {topic}: sample {i}: the orientation quaternion {what}; expected a "
+        f"{source}: {topic}: {where}: the orientation quaternion {what}; expected a "
         f"unit quaternion (norm within {QUATERNION_TOLERANCE:g} of 1)"
     )
 

@@ -13,6 +13,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from coordtool.errors import BadLogError
 from coordtool.logs import JoyScale, LogFormat, ReadOptions, TimeSource, read_recording
+from coordtool.logs.streamed import open_recording
 
 ARM = [f"arm_joint_{i}" for i in range(1, 8)]
 WHEELS = ["left_wheel_joint", "right_wheel_joint"]
@@ -220,12 +221,16 @@ def test_joy_with_too_few_axes(tmp_path: Path) -> None:
 
 
 def _transform(store, t_s: float, parent: str, child: str, xy: tuple[float, float], yaw: float):
+    """parent -> child, a planar transform; a NaN yaw: an all-zero quaternion."""
     T = store.types
+    rotation = _quat(store, yaw)
+    if np.isnan(yaw):
+        rotation = T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=0.0)
     return T["geometry_msgs/msg/TransformStamped"](
         header=_header(store, t_s, parent),
         child_frame_id=child,
         transform=T["geometry_msgs/msg/Transform"](
-            translation=_vec(store, *xy, 0.0), rotation=_quat(store, yaw)
+            translation=_vec(store, *xy, 0.0), rotation=rotation
         ),
     )
 
@@ -234,19 +239,15 @@ def _planar(x: float, y: float, yaw: float) -> np.ndarray:
     return np.array([[np.cos(yaw), -np.sin(yaw), x], [np.sin(yaw), np.cos(yaw), y], [0, 0, 1]])
 
 
-@pytest.mark.parametrize("static_first", [True, False])
-def test_a_base_below_tf_by_tf_static_is_composed(tmp_path: Path, static_first: bool) -> None:
-    """odom -> base_footprint on /tf, base_footprint -> mount -> base_link on /tf_static (as
-    robot_state_publisher publishes fixed joints): the base pose is their composition, from
-    the first /tf after the /tf_static."""
+_Fixed = list[tuple[str, str, tuple[float, float], float]]
+_LATE = 3  # the /tf_static after this many /tf, when not first
+
+
+def _tf_chain_bag(path: Path, fixed: _Fixed, static_first: bool) -> Path:
+    """A ROS 2 bag: odom -> base_footprint on /tf at every step, ``fixed`` on /tf_static
+    (first, or after _LATE steps), with commands and joint states."""
     store = get_typestore(Stores.ROS2_HUMBLE)
     T = store.types
-    path = tmp_path / "bag"
-    fixed = [
-        ("base_footprint", "mount", (0.1, -0.05), 0.2),
-        ("mount", "base_link", (0.3, 0.0), -0.5),
-    ]
-    late = 3  # the /tf_static after this many /tf, when not first
     with Writer2(path, version=8) as w:
         conns = {
             name: w.add_connection(name, msgtype, typestore=store)
@@ -270,7 +271,7 @@ def test_a_base_below_tf_by_tf_static_is_composed(tmp_path: Path, static_first: 
 
         for k in range(N):
             t = 1.0 + 0.01 * k
-            if k == (0 if static_first else late):
+            if k == (0 if static_first else _LATE):
                 static(t)
             twist = T["geometry_msgs/msg/Twist"](
                 linear=_vec(store, 0.1, 0, 0), angular=_vec(store, 0, 0, 0)
@@ -288,10 +289,23 @@ def test_a_base_below_tf_by_tf_static_is_composed(tmp_path: Path, static_first: 
                 w.write(
                     conns[name], round(t * 1e9) + 1, store.serialize_cdr(msg, conns[name].msgtype)
                 )
+    return path
+
+
+@pytest.mark.parametrize("static_first", [True, False])
+def test_a_base_below_tf_by_tf_static_is_composed(tmp_path: Path, static_first: bool) -> None:
+    """odom -> base_footprint on /tf, base_footprint -> mount -> base_link on /tf_static (as
+    robot_state_publisher publishes fixed joints): the base pose is their composition, from
+    the first /tf after the /tf_static."""
+    fixed = [
+        ("base_footprint", "mount", (0.1, -0.05), 0.2),
+        ("mount", "base_link", (0.3, 0.0), -0.5),
+    ]
+    path = _tf_chain_bag(tmp_path / "bag", fixed, static_first)
     rec = read_recording(path)
     assert rec.base is not None and rec.base.topic == "/tf"
     assert (rec.base.frame_id, rec.base.child_frame_id) == ("odom", "base_link")
-    first = 0 if static_first else late
+    first = 0 if static_first else _LATE
     assert rec.base.x_m.size == N - first
     mount = _planar(*fixed[0][2], fixed[0][3]) @ _planar(*fixed[1][2], fixed[1][3])
     for i, k in enumerate(range(first, N)):
@@ -299,3 +313,23 @@ def test_a_base_below_tf_by_tf_static_is_composed(tmp_path: Path, static_first: 
         np.testing.assert_allclose([rec.base.x_m[i], rec.base.y_m[i]], expected[:2, 2], atol=1e-12)
         yaw = np.arctan2(expected[1, 0], expected[0, 0])
         assert np.angle(np.exp(1j * (rec.base.theta_rad[i] - yaw))) == pytest.approx(0, abs=1e-12)
+
+
+def test_a_bad_quaternion_on_the_tf_static_chain_is_one_line(tmp_path: Path) -> None:
+    """A fixed transform of the base's chain with an all-zero quaternion is an error naming
+    /tf_static and the transform, in both readers; one off the chain (map -> x) is not."""
+    fixed = [("base_footprint", "mount", (0.1, -0.05), 0.2), ("mount", "base_link", (0, 0), np.nan)]
+    path = _tf_chain_bag(tmp_path / "bag", fixed, static_first=True)
+    match = (
+        r"/tf_static: the transform mount -> base_link \(on base_link's chain\): the "
+        r"orientation quaternion is all zero; expected a unit quaternion"
+    )
+    with pytest.raises(BadLogError, match=match) as whole:
+        read_recording(path)
+    assert "\n" not in str(whole.value)
+    with pytest.raises(BadLogError, match=match), open_recording(path, beside=tmp_path / "out"):
+        pass
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bag"]  # no rows folder left
+    off_chain = [fixed[0], ("mount", "base_link", (0.3, 0.0), -0.5), ("map", "x", (0, 0), np.nan)]
+    rec = read_recording(_tf_chain_bag(tmp_path / "fine", off_chain, static_first=True))
+    assert rec.base is not None and rec.base.child_frame_id == "base_link"
