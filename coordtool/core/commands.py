@@ -123,10 +123,9 @@ class TwistRows(Protocol):
 class GeneratedCommands:
     """A CommandStream whose twists are made when asked for (a generator's), not held.
 
-    What it holds does not grow with the session but by t_s (8 bytes a sample, against 56
-    for a CommandStream); rows(a, b) and sample(t_s) give the numbers a CommandStream of
-    the same twists gives, bit for bit. Checked as a CommandStream is, CHECK_ROWS samples
-    at a time.
+    Of the session it holds only t_s (8 bytes a sample, against 56 for a CommandStream);
+    rows(a, b) and sample(t_s) give the numbers a CommandStream of the same twists gives,
+    bit for bit. Checked as a CommandStream is, CHECK_ROWS samples at a time.
 
     Attributes:
         t_s: (N,) increasing sample times [s]; twists: their twists, (N, 6) in all.

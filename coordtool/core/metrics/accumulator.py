@@ -76,8 +76,9 @@ class MetricsAccumulator:
             ("rot", block.e_rot),
             ("contour", block.e_contour),
         ):
-            self._rms[key].add(values[rows][w])
-            self._max[key].add(values[rows][w])
+            kept = values[rows][w]
+            self._rms[key].add(kept)
+            self._max[key].add(kept)
         self._max["lag"].add(block.lag[rows][w])
         if self.reference is not None:
             p_d, R_d = self.reference.rows(a, a + k)
@@ -85,8 +86,9 @@ class MetricsAccumulator:
             if n:
                 errors = pose_errors(block.pose[rows][:n], p_d, R_d)
                 for key, e in zip(_ERRORS[:3], errors, strict=True):
-                    self._time_rms[key].add(e[w[:n]])
-                    self._time_max[key].add(e[w[:n]])
+                    kept = e[w[:n]]
+                    self._time_rms[key].add(kept)
+                    self._time_max[key].add(kept)
         u = block.u[rows]
         self._wheel.add(u[:, :2].ravel())
         self._joint.add(u[:, 2:].ravel())
