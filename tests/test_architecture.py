@@ -138,13 +138,37 @@ def test_core_names_no_command_line_flag():
     assert not found
 
 
-def test_the_kernels_are_private_to_core():
-    """The compiled kernels are reached only through core's wrappers, nor by the tests."""
+# Each compiled kernel module and the one package whose wrappers reach it (docs/architecture.md).
+KERNEL_OWNERS = {
+    "arm": "core",
+    "control": "core",
+    "hand": "core",
+    "laws": "core",
+    "loop": "core",
+    "path": "core",
+    "plan": "core",
+    "plant": "core",
+    "polyline": "core",
+    "rows": "core",
+    "tracking": "core",
+    "chunk": "logs",
+    "published": "logs",
+}
+
+
+def test_every_kernel_has_one_owner():
+    kernels = {p.stem for p in (PACKAGE / "kernels").glob("*.pyx")}
+    assert kernels == set(KERNEL_OWNERS)
+
+
+def test_the_kernels_are_reached_only_by_their_owner():
+    """A kernel module is imported only by its owner package's wrappers, nor by the tests."""
     outside = sorted(
         f"{src} -> {dst}"
         for src, dsts in _imports().items()
         for dst in dsts
-        if dst.startswith("coordtool.kernels") and _package(src) not in {"core", "kernels"}
+        if dst.startswith("coordtool.kernels")
+        and _package(src) not in {"kernels", KERNEL_OWNERS.get(_kernel(dst))}
     )
     assert not outside
     tests = Path(__file__).parent
@@ -161,3 +185,9 @@ def test_the_kernels_are_private_to_core():
         )
     )
     assert not importing
+
+
+def _kernel(module: str) -> str:
+    """The kernel module of an imported name: coordtool.kernels.<kernel>[.<member>]."""
+    parts = module.split(".")
+    return parts[2] if len(parts) > 2 else ""

@@ -14,6 +14,7 @@ import numpy as np
 from mcap_ros2 import __version__ as mcap_ros2_version
 
 from coordtool.atomic import atomic_open
+from coordtool.kernels.chunk import merge_parts
 from coordtool.logs.joy import JoyMessage, JoyPacker
 from coordtool.logs.mcap_records import BulkMcapWriter, message_records
 from coordtool.logs.msgdefs import MESSAGE_DEFINITIONS
@@ -104,26 +105,19 @@ def _merge(
     t = np.concatenate([p.t_ns for _, p in parts])
     src = np.concatenate([np.full(p.t_ns.size, s) for s, p in parts])
     order = np.lexsort((src, t, src > 0))  # stable: steps of a source stay in order
-    sizes = np.concatenate([p.step_bytes for _, p in parts])
-    sorted_sizes = sizes[order]
-    placed = np.empty_like(sizes)
-    placed[order] = np.cumsum(sorted_sizes) - sorted_sizes
-    part = np.concatenate([np.full(p.t_ns.size, i) for i, (_, p) in enumerate(parts)])[order]
-    within = np.concatenate([np.cumsum(p.step_bytes) - p.step_bytes for _, p in parts])[order]
-    blobs = [p.blob for _, p in parts]
-    steps = zip(part.tolist(), within.tolist(), sorted_sizes.tolist(), strict=True)
-    payload = payloads.take(int(sizes.sum()))
-    np.concatenate([blobs[i][a : a + n] for i, a, n in steps], out=payload)
-    ids, times, offsets = [], [], []
-    u0 = 0
-    for _, p in parts:
-        k = p.t_ns.size
-        at = placed[u0 : u0 + k, None] + p.offsets
-        ids.append(np.broadcast_to(p.channel_ids, at.shape)[p.present])
-        times.append(np.broadcast_to(p.t_ns[:, None], at.shape)[p.present])
-        offsets.append(at[p.present])
-        u0 += k
-    return payload, np.concatenate(ids), np.concatenate(times), np.concatenate(offsets)
+    records = [p for _, p in parts]
+    payload = payloads.take(sum(p.blob.size for p in records))
+    ids, times, offsets = merge_parts(
+        order,
+        [p.blob for p in records],
+        [p.step_bytes for p in records],
+        [p.t_ns for p in records],
+        [p.channel_ids for p in records],
+        [p.present.view(np.uint8) for p in records],
+        [p.offsets for p in records],
+        payload,
+    )
+    return payload, ids, times, offsets
 
 
 class _Source(Protocol):

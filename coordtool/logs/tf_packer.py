@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from coordtool.kernels.published import follow
 from coordtool.logs.link_poses import LinkPoses, rigid_pairs
 from coordtool.logs.quaternions import quaternions_from_matrices, shepperd_signed
 from coordtool.logs.run_layouts import tf_layout
@@ -69,11 +70,8 @@ def _kept(t_ns: np.ndarray, need: int, last: int | None) -> np.ndarray:
     i = 0 if last is None else int(np.searchsorted(t_ns, last + need, side="left"))
     if i >= t_ns.size:
         return np.empty(0, np.int64)
-    nxt = np.searchsorted(t_ns, t_ns + need, side="left").tolist()  # first step need on
-    out = [i]
-    while (i := max(nxt[i], i + 1)) < t_ns.size:  # i + 1: progress where times decrease
-        out.append(i)
-    return np.array(out)
+    nxt = np.searchsorted(t_ns, t_ns + need, side="left")  # first step need on
+    return follow(nxt, i)  # i + 1 on where nxt is not ahead: progress where times decrease
 
 
 class TfPacker:
