@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import ctypes
-import os
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -41,6 +39,7 @@ from coordtool.app.options import (
     with_progress,
 )
 from coordtool.app.outputs import OutKind, check_not_input, check_out
+from coordtool.app.process import return_freed_memory
 from coordtool.app.robot_cli import robot_app
 from coordtool.errors import CoordtoolError
 from coordtool.logs.run_topics import DEFAULT_TF_RATE_HZ
@@ -50,8 +49,6 @@ from coordtool.sweep.plans import BUILTIN_PLANS
 
 _PLAN_NAMES = ", ".join(BUILTIN_PLANS)
 
-
-_M_MMAP_THRESHOLD = -3  # mallopt's parameter (malloc.h)
 
 app = typer.Typer(
     name="coordtool",
@@ -73,22 +70,6 @@ def _root(
     _DEBUG["on"] = debug
 
 
-def _return_freed_memory() -> None:
-    """Let freed buffers go back to the system, so a long run's peak is what it holds.
-
-    Arrow's default pool (mimalloc) keeps what one Parquet write took, about 50 MB more
-    than the system allocator (read by pyarrow when it is imported). glibc raises its
-    mmap threshold as large blocks are freed, after which the plan's freed node blocks
-    stay in the heap; a fixed threshold keeps them mapped, and unmapped once freed.
-    """
-    os.environ.setdefault("ARROW_DEFAULT_MEMORY_POOL", "system")
-    try:
-        libc = ctypes.CDLL("libc.so.6")
-    except OSError:  # not glibc: nothing to tune
-        return
-    libc.mallopt(_M_MMAP_THRESHOLD, 128 * 1024)
-
-
 def _usage_line(err: typer.TyperException) -> str:
     """click's message of a usage error as one `error: ...` line with a --help hint."""
     message = " ".join(err.format_message().split())
@@ -103,7 +84,7 @@ def main() -> None:
     Usage errors (an unknown option, ``--seed abc``) are one line too, with a ``--help``
     hint, exit 1; Ctrl-C exits 130.
     """
-    _return_freed_memory()
+    return_freed_memory()
     try:
         status = app(standalone_mode=False, prog_name="coordtool")
     except CoordtoolError as err:

@@ -154,10 +154,10 @@ def main(argv: list[str] | None = None) -> None:
             "long_over_short": b.wall_s / a.wall_s,
             "long_over_short_peak_rss": b.peak_rss_mib / a.peak_rss_mib,
         }
-        from coordtool.bench.memory import replay_pair, writing_share
+        from coordtool.bench.memory import replay_pair, writing_share_process
 
         say(f"writing's share of a {short:.0f} s run, replays of both logs ...")
-        share = writing_share(robot, short, Path(tmp) / "share")
+        share = writing_share_process(short, Path(tmp) / "share")
         # of the whole command: its CPU, startup included (the simulate process above)
         results["writing_share"] = {
             **asdict(share),

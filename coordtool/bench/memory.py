@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -19,7 +20,14 @@ from coordtool.results.schema import LOG_FILE
 from coordtool.results.stream import run_to_dir
 from coordtool.scenarios import build_inputs, load_scenario
 
-__all__ = ["ProcessRun", "WritingShare", "cli_process", "replay_pair", "writing_share"]
+__all__ = [
+    "ProcessRun",
+    "WritingShare",
+    "cli_process",
+    "replay_pair",
+    "writing_share",
+    "writing_share_process",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -110,6 +118,34 @@ def writing_share(
     return WritingShare(
         session_s, full, bare, writing / full, steps, writing / steps * 1e6, log_bytes
     )
+
+
+def writing_share_process(session_s: float, out_dir: Path) -> WritingShare:
+    """writing_share of the shipped robot, measured in a process of its own set up as the CLI
+    sets up a command (app.process.return_freed_memory before anything imports pyarrow), so
+    writing costs there what it costs in the command it is compared with.
+
+    Raises:
+        RuntimeError: the child failed (its stderr in the message).
+    """
+    code = (
+        "import sys; from coordtool.app.process import return_freed_memory; "
+        "return_freed_memory(); from coordtool.bench.memory import _print_writing_share; "
+        "_print_writing_share(float(sys.argv[1]), sys.argv[2])"
+    )
+    cmd = [sys.executable, "-c", code, str(session_s), str(out_dir)]
+    done = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        raise RuntimeError(f"writing share of a {session_s} s run failed: {done.stderr!r}")
+    return WritingShare(**json.loads(done.stdout))
+
+
+def _print_writing_share(session_s: float, out_dir: str) -> None:
+    """The child of writing_share_process: its figures as JSON on stdout."""
+    from coordtool.settings.robot import load_robot
+
+    share = writing_share(load_robot(), session_s, Path(out_dir))
+    print(json.dumps(asdict(share)))
 
 
 def replay_pair(folder: Path, short_s: float, long_s: float) -> dict[str, object]:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from coordtool.bench.memory import cli_process, writing_share
+from coordtool.bench.memory import cli_process, writing_share, writing_share_process
 from coordtool.results.schema import LOG_FILE
 
 
@@ -16,6 +16,13 @@ def test_writing_share_of_a_short_run(tmp_path: Path, robot) -> None:
     assert share.share == pytest.approx(writing / share.with_files_s)
     assert share.steps >= 2 * 300  # both controllers, 100 Hz, 3 s and their tails
     assert share.writing_us_per_step == pytest.approx(writing / share.steps * 1e6)
+    assert share.log_bytes == (tmp_path / "out" / LOG_FILE).stat().st_size > 0
+
+
+def test_writing_share_in_a_process_set_up_as_the_cli(tmp_path: Path) -> None:
+    share = writing_share_process(2.0, tmp_path / "out")
+    assert share.session_s == 2.0 and share.steps >= 2 * 200
+    assert share.with_files_s > share.metrics_only_s > 0
     assert share.log_bytes == (tmp_path / "out" / LOG_FILE).stat().st_size > 0
 
 
