@@ -1,4 +1,4 @@
-"""A chunk's payload laid out from its parts' step records: the MCAP writer's merge (logs)."""
+"""An MCAP chunk's payload merged from its parts' step records, and its message indexes (logs)."""
 
 import numpy as np
 
@@ -12,3 +12,6 @@ def merge_parts(
     offsets: list[np.ndarray],
     payload: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+def message_indexes(
+    ids: np.ndarray, log_times: np.ndarray, offsets: np.ndarray, order: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...

@@ -1,5 +1,5 @@
 # cython: language_level=3, boundscheck=False, wraparound=False, cdivision=True, initializedcheck=False
-"""A chunk's payload laid out from its parts' step records: the MCAP writer's merge (logs)."""
+"""An MCAP chunk's payload merged from its parts' step records, and its message indexes (logs)."""
 
 import numpy as np
 
@@ -148,3 +148,68 @@ cdef void _messages(const _Part* parts, Py_ssize_t n_parts, const Py_ssize_t* fi
                     times[m] = parts[p].t_ns[k]
                     offs[m] = placed[first[p] + k] + parts[p].offsets[k * parts[p].c + c]
                     m += 1
+
+
+def message_indexes(const long long[::1] ids, const long long[::1] log_times,
+                    const long long[::1] offsets, const long long[::1] order):
+    """A chunk's Message Index records (opcode 0x07), back to back, one per channel.
+
+    Args:
+        ids, log_times, offsets: (M,) each message's channel (0..65535), log time [ns]
+            and offset in the chunk's records.
+        order: (M,) a permutation of the messages by channel, then offset: the records'
+            order and each record's entries'.
+
+    Returns:
+        (B,) uint8 the records; (G,) int64 each record's channel, its start in the bytes
+        and its number of entries.
+    """
+    cdef Py_ssize_t m = ids.shape[0], j, g = 0, at = 0, e
+    cdef long long channel, last = -1, length
+    need_size(log_times.shape[0], m, "message_indexes", "log_times")
+    need_size(offsets.shape[0], m, "message_indexes", "offsets")
+    need_size(order.shape[0], m, "message_indexes", "order")
+    for j in range(m):
+        need_index(order[j], 0, m, "message_indexes", "order[j]")
+        channel = ids[order[j]]
+        if not 0 <= channel <= 65535:
+            raise ValueError(f"message_indexes: channel {channel}; expected 0..65535")
+        if channel < last:
+            raise ValueError("message_indexes: order does not sort the messages by channel")
+        if channel != last:
+            g += 1
+            last = channel
+    out = np.zeros(15 * g + 16 * m, dtype=np.uint8)
+    channels = np.empty(g, dtype=np.int64)
+    starts = np.empty(g, dtype=np.int64)
+    counts = np.empty(g, dtype=np.int64)
+    cdef unsigned char[::1] b = out
+    cdef long long[::1] ch = channels, st = starts, n = counts
+    j = 0
+    g = 0
+    while j < m:
+        channel = ids[order[j]]
+        e = j
+        while e < m and ids[order[e]] == channel:
+            e += 1
+        length = 16 * (e - j)
+        ch[g], st[g], n[g] = channel, at, e - j
+        b[at] = 0x07
+        _put(&b[at + 1], 6 + length, 8)
+        _put(&b[at + 9], channel, 2)
+        _put(&b[at + 11], length, 4)
+        at += 15
+        while j < e:
+            _put(&b[at], log_times[order[j]], 8)
+            _put(&b[at + 8], offsets[order[j]], 8)
+            at += 16
+            j += 1
+        g += 1
+    return out, channels, starts, counts
+
+
+cdef inline void _put(unsigned char* at, unsigned long long value, int size) noexcept:
+    """The size low bytes of value, little-endian (MCAP's integers)."""
+    cdef int i
+    for i in range(size):
+        at[i] = (value >> (8 * i)) & 0xFF

@@ -25,6 +25,8 @@ from mcap.records import (
     SummaryOffset,
 )
 
+from coordtool.kernels.chunk import message_indexes
+
 __all__ = ["MESSAGE_HEADER", "MESSAGE_HEADER_BYTES", "BulkMcapWriter", "message_records"]
 
 MAGIC = b"\x89MCAP0\r\n"
@@ -221,24 +223,12 @@ class BulkMcapWriter:
     ) -> tuple[dict[int, int], int]:
         """Message Index records (0x07), one per channel, entries in offset order."""
         order = np.lexsort((offsets, channel_ids))  # offsets: increasing per channel
-        ids = channel_ids[order]
-        entries = np.column_stack([log_times[order], offsets[order]]).astype("<u8")
-        starts = np.flatnonzero(np.r_[True, ids[1:] != ids[:-1]])
-        ends = np.r_[starts[1:], ids.size]
-        index_offsets: dict[int, int] = {}
-        begin = at = self._pos
-        pieces = []  # written at once
-        for a, b in zip(starts.tolist(), ends.tolist(), strict=True):
-            channel = int(ids[a])
-            body = entries[a:b].tobytes()
-            index_offsets[channel] = at
-            pieces += [
-                struct.pack("<BQHI", Opcode.MESSAGE_INDEX, 6 + len(body), channel, len(body)),
-                body,
-            ]
-            at += 15 + len(body)
-            self._counts[channel] = self._counts.get(channel, 0) + (b - a)
-        self._write(b"".join(pieces))
+        records, channels, starts, counts = message_indexes(channel_ids, log_times, offsets, order)
+        begin = self._pos
+        index_offsets = dict(zip(channels.tolist(), (begin + starts).tolist(), strict=True))
+        for channel, n in zip(channels.tolist(), counts.tolist(), strict=True):
+            self._counts[channel] = self._counts.get(channel, 0) + n
+        self._write(records.data)
         return index_offsets, self._pos - begin
 
     def __enter__(self) -> BulkMcapWriter:

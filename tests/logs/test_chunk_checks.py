@@ -1,12 +1,14 @@
-"""The chunk kernel behind the MCAP writer's merge refuses wrong arrays: a ValueError."""
+"""The chunk kernels behind the MCAP writer (merge, message indexes) refuse wrong arrays."""
 
 from __future__ import annotations
 
 import dataclasses
+import io
 
 import numpy as np
 import pytest
 
+from coordtool.logs.mcap_records import BulkMcapWriter
 from coordtool.logs.mcap_writer import _merge, _Payloads
 from coordtool.logs.step_records import StepRecords, step_records
 
@@ -62,3 +64,22 @@ def test_a_good_part_is_merged() -> None:
     assert ids.tolist() == [3, 4, 3, 3, 4, 3] * 2
     assert sorted(times.tolist()) == sorted([0, 0, 10, 20, 20, 30] * 2)
     assert sorted(offsets.tolist()) == [0, 7, 12, 19, 24, 31, 38, 45, 50, 57, 62, 69]
+
+
+@pytest.mark.parametrize(
+    ("ids", "times", "message"),
+    [
+        ([1, 1, 2], [5, 6], "log_times has 2 values; expected 3"),
+        ([1, 70_000, 2], [5, 6, 7], "channel 70000; expected 0..65535"),
+    ],
+)
+def test_the_message_indexes_refuse_wrong_messages(ids, times, message) -> None:
+    """The chunk's index kernel behind BulkMcapWriter (its records written at finish)."""
+    with (
+        BulkMcapWriter(io.BytesIO(), profile="ros2", library="test") as writer,
+        pytest.raises(ValueError, match=message),
+    ):
+        writer.write_chunk(
+            np.zeros(30, np.uint8), np.array(ids), np.array(times), np.array([0, 10, 20])
+        )
+        writer.finish()
