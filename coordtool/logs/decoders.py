@@ -219,11 +219,19 @@ class BaseSink(OneBuffer):
             T = pose_matrix(tf.transform.translation, (x, y, z, w))
             self._static[tf.child_frame_id.lstrip("/")] = (tf.header.frame_id.lstrip("/"), T, norm)
         frame, T_frame_base = self.base_frame, np.eye(4)
-        while frame in self._static and len(self._above) <= len(self._static):  # no cycles
+        walked = {frame}
+        while frame in self._static:
             parent, T_parent, norm = self._static[frame]
             if first_bad_quaternion(np.array([norm])) is not None:  # as a /tf sample's would be
                 where = f"the transform {parent} -> {frame} (on {self.base_frame}'s chain)"
                 raise quaternion_error(self.source, TF_STATIC_TOPIC, where, norm)
+            if parent in walked:  # a chain that comes back on itself would never end
+                raise BadLogError(
+                    f"{self.source}: {TF_STATIC_TOPIC}: the transform {parent} -> {frame} closes "
+                    f"a cycle at frame {parent!r} on {self.base_frame}'s chain; expected the "
+                    "fixed transforms above the base frame to form a chain without cycles"
+                )
+            walked.add(parent)
             frame, T_frame_base = parent, T_parent @ T_frame_base
             self._above.setdefault(frame, T_frame_base)
 

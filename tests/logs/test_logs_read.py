@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -12,8 +13,9 @@ from rosbags.rosbag2 import Writer as Writer2
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from coordtool.errors import BadLogError
-from coordtool.logs import JoyScale, LogFormat, ReadOptions, TimeSource, read_recording
+from coordtool.logs import BaseFrom, JoyScale, LogFormat, ReadOptions, TimeSource, read_recording
 from coordtool.logs.streamed import open_recording
+from tests.support.cli import assert_one_line_error, run_cli
 
 ARM = [f"arm_joint_{i}" for i in range(1, 8)]
 WHEELS = ["left_wheel_joint", "right_wheel_joint"]
@@ -333,3 +335,44 @@ def test_a_bad_quaternion_on_the_tf_static_chain_is_one_line(tmp_path: Path) -> 
     off_chain = [fixed[0], ("mount", "base_link", (0.3, 0.0), -0.5), ("map", "x", (0, 0), np.nan)]
     rec = read_recording(_tf_chain_bag(tmp_path / "fine", off_chain, static_first=True))
     assert rec.base is not None and rec.base.child_frame_id == "base_link"
+
+
+@pytest.mark.parametrize(
+    ("fixed", "closing"),
+    [
+        ([("A", "base_link", (0.1, 0.0), 0.2), ("base_link", "A", (0.0, 0.0), 0.0)],
+         "the transform base_link -> A closes a cycle at frame 'base_link'"),
+        ([("A", "base_link", (0.1, 0.0), 0.2), ("A", "A", (0.0, 0.0), 0.0)],
+         "the transform A -> A closes a cycle at frame 'A'"),
+    ],
+)  # fmt: skip
+def test_a_cycle_on_the_tf_static_chain_is_one_line(
+    tmp_path: Path, fixed: _Fixed, closing: str
+) -> None:
+    """A /tf_static chain above the base frame that comes back on itself (A -> base_link with
+    base_link -> A, or A -> A) is an error naming the file, /tf_static and the frame where it
+    closes, in both readers (it looped for ever), leaving no rows folder."""
+    path = _tf_chain_bag(tmp_path / "bag", fixed, static_first=False)
+    options = ReadOptions(base_from=BaseFrom.TF)
+    with pytest.raises(
+        BadLogError, match=f"^{re.escape(f'{path}: /tf_static: {closing}')}"
+    ) as whole:
+        read_recording(path, options)
+    assert "\n" not in str(whole.value)
+    with (
+        pytest.raises(BadLogError, match=re.escape(f"/tf_static: {closing}")),
+        open_recording(path, options, beside=tmp_path / "out"),
+    ):
+        pass
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bag"]
+
+
+def test_a_cycle_on_the_tf_static_chain_through_replay(tmp_path: Path) -> None:
+    """`coordtool replay --base-from tf` on a bag whose /tf_static chain has a cycle: one
+    line, exit 1, no result folder."""
+    fixed: _Fixed = [("A", "base_link", (0.1, 0.0), 0.2), ("base_link", "A", (0.0, 0.0), 0.0)]
+    path = _tf_chain_bag(tmp_path / "bag", fixed, static_first=True)
+    out = tmp_path / "out"
+    proc = run_cli("replay", path, "--out", out, "--base-from", "tf", timeout=120)
+    assert_one_line_error(proc, str(path), "/tf_static", "closes a cycle at frame 'base_link'")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bag"]
