@@ -16,7 +16,7 @@ from coordtool.core.commands import BlockEvent, BlockTarget
 from coordtool.core.control import DEFAULT_CONTROLLERS
 from coordtool.core.run_limits import check_run_size
 from coordtool.errors import BadConfigError, CoordtoolError
-from coordtool.logs.run_topics import DEFAULT_TF_RATE_HZ
+from coordtool.logs.run_topics import DEFAULT_TF_RATE_HZ, check_tf_rate
 from coordtool.results.stream import RunSummary, run_to_dir
 from coordtool.results.sweep_layout import is_sweep_dir
 from coordtool.scenarios import build_inputs, load_scenario
@@ -29,7 +29,6 @@ if TYPE_CHECKING:
 __all__ = [
     "EventOptions",
     "SimulateOptions",
-    "check_tf_rate",
     "load_robot",
     "parse_block",
     "report_to_file",
@@ -47,15 +46,6 @@ def _check(flag: str, value: float | None, ok: bool, expected: str) -> None:
 
 def _positive(value: float | None) -> bool:
     return value is None or (math.isfinite(value) and value > 0)
-
-
-def check_tf_rate(rate_hz: float) -> None:
-    """--tf-rate's rule: a positive, finite number of Hz.
-
-    Raises:
-        BadConfigError: naming the flag and the value.
-    """
-    _check("--tf-rate", rate_hz, _positive(rate_hz), "a positive number of Hz")
 
 
 @dataclass(frozen=True, slots=True)

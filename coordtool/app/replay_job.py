@@ -12,7 +12,6 @@ from coordtool.app.jobs import (
     EventOptions,
     _check,
     _positive,
-    check_tf_rate,
     resolve_events,
     writing,
 )
@@ -30,7 +29,7 @@ from coordtool.logs import (
     read_recording,
 )
 from coordtool.logs.digest import log_sha256
-from coordtool.logs.run_topics import DEFAULT_TF_RATE_HZ
+from coordtool.logs.run_topics import DEFAULT_TF_RATE_HZ, check_tf_rate
 from coordtool.logs.streamed import open_recording
 from coordtool.replay.base_pose import resolve_base
 from coordtool.replay.identify import IdentifiedPlant, identify_recording

@@ -21,7 +21,7 @@ from coordtool.live.recording import LiveRecording, LiveStatus
 from coordtool.live.session import RecordSession
 from coordtool.live.settings import RecordSettings, load_record_settings, record_controllers
 from coordtool.logs.mcap_writer import JoyMessage, write_trace_log
-from coordtool.logs.run_topics import DEFAULT_TF_RATE_HZ
+from coordtool.logs.run_topics import DEFAULT_TF_RATE_HZ, check_tf_rate
 from coordtool.settings.robot import load_robot
 
 __all__ = [
@@ -63,9 +63,7 @@ class RecordOptions:
         d = self.duration_s
         if d is not None and not (math.isfinite(d) and d > 0):
             raise BadConfigError(f"--duration {d}: expected a positive number of seconds")
-        r = self.tf_rate_hz
-        if not (math.isfinite(r) and r > 0):
-            raise BadConfigError(f"--tf-rate {r}: expected a positive number of Hz")
+        check_tf_rate(self.tf_rate_hz)
 
 
 def socket_path(option: Path | None, environ: Mapping[str, str] = os.environ) -> Path:

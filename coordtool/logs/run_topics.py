@@ -2,14 +2,20 @@
 
 from __future__ import annotations
 
+import math
+
+from coordtool.errors import BadConfigError
+
 __all__ = [
     "CONTROLLER_TOPICS",
     "DEFAULT_TF_RATE_HZ",
     "JOY_TOPIC",
+    "MIN_TF_RATE_HZ",
     "ROBOT_DESCRIPTION_TOPIC",
     "TF_STATIC_TOPIC",
     "TF_TOPIC",
     "TWIST_TOPIC",
+    "check_tf_rate",
     "controller_topic",
     "run_topics",
 ]
@@ -21,6 +27,22 @@ TF_TOPIC = "/tf"
 TF_STATIC_TOPIC = "/tf_static"
 DEFAULT_TF_RATE_HZ = 20.0
 """The most /tf messages a second per controller: robot_state_publisher's ROS 2 default."""
+MIN_TF_RATE_HZ = 1e-9
+"""The least --tf-rate: its period, 1e18 ns (~32 years), fits the writer's int64 nanoseconds
+(2^63 ns is ~292 years; a rate below ~1.1e-10 Hz would overflow them)."""
+
+
+def check_tf_rate(rate_hz: float) -> None:
+    """``--tf-rate``'s rule: a finite number of Hz, at least MIN_TF_RATE_HZ.
+
+    Raises:
+        BadConfigError: naming the flag and the value.
+    """
+    if not (math.isfinite(rate_hz) and rate_hz >= MIN_TF_RATE_HZ):
+        raise BadConfigError(
+            f"--tf-rate {rate_hz}: expected a positive number of Hz, at least {MIN_TF_RATE_HZ:g}"
+        )
+
 
 CONTROLLER_TOPICS: tuple[tuple[str, str], ...] = (
     ("joint_states", "sensor_msgs/msg/JointState"),

@@ -129,6 +129,7 @@ def test_a_log_replay_cannot_use_is_one_line_and_nothing_written(
         (["--joint-map", "j1=arm_joint_9"], ["j1=arm_joint_9", "arm_joint_9 is no joint"]),
         (["--base-from", "gps"], ["--base-from 'gps'", "auto, odom, tf, wheels"]),
         (["--tf-rate", "0"], ["--tf-rate 0.0", "a positive number of Hz"]),
+        (["--tf-rate", "1e-300"], ["--tf-rate 1e-300", "at least 1e-09"]),
         (["--base-from", "tf"], ["--base-from tf: base pose: no transform to base_link", "/tf"]),
     ],
 )

@@ -88,6 +88,8 @@ def test_simulate_is_reproducible_bit_for_bit(tmp_path):
         (["--tf-rate", "-20"], ["--tf-rate -20.0", "a positive number of Hz"]),
         (["--tf-rate", "inf"], ["--tf-rate inf", "a positive number of Hz"]),
         (["--tf-rate", "nan"], ["--tf-rate nan", "a positive number of Hz"]),
+        (["--tf-rate", "1e-300"], ["--tf-rate 1e-300", "a positive number of Hz, at least 1e-09"]),
+        (["--tf-rate", "5e-324"], ["--tf-rate 5e-324", "at least 1e-09"]),
         (["--duration", "-1"], ["--duration -1.0", "positive"]),
         (["--scenario", "circle"], ["'circle'", "straight-line, spaceball"]),
         (["--robot", "/nonexistent/robot.toml"], ["/nonexistent/robot.toml", "no such file"]),

@@ -111,7 +111,7 @@ def test_no_daemon_is_one_line_and_exit_1(sock_dir: Path) -> None:
     assert not out.exists()
 
 
-@pytest.mark.parametrize("rate", ["0", "-1", "nan"])
+@pytest.mark.parametrize("rate", ["0", "-1", "nan", "1e-300"])
 def test_a_bad_tf_rate_is_one_line_before_connecting(sock_dir: Path, rate: str) -> None:
     out = sock_dir / "x.mcap"
     result = run_cli(
