@@ -19,7 +19,7 @@ from coordtool.logs.joy import JoyMessage, JoyPacker
 from coordtool.logs.mcap_records import BulkMcapWriter, message_records
 from coordtool.logs.msgdefs import MESSAGE_DEFINITIONS
 from coordtool.logs.run_layouts import string_message, twist_layout
-from coordtool.logs.run_packer import NS, WORLD_FRAME, RunPacker, RunSteps, RunWindows
+from coordtool.logs.run_packer import WORLD_FRAME, RunPacker, RunSteps, RunWindows, log_times
 from coordtool.logs.run_topics import (
     DEFAULT_TF_RATE_HZ,
     JOY_TOPIC,
@@ -56,7 +56,7 @@ class _CommandPacker:
         t = self.commands.t_s[a:b]
         if b > max(a, self.commands.t_s.size):
             t = np.append(t, self.commands.t_end_s)
-        return self.t0_ns + np.round(t * NS).astype(np.int64)
+        return log_times(t, self.t0_ns)
 
     def pack(self, a: int, b: int) -> StepRecords:
         """The records of samples a..b."""

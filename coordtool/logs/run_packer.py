@@ -27,10 +27,33 @@ __all__ = [
     "RunPacker",
     "RunSteps",
     "RunWindows",
+    "log_times",
+    "planar_poses",
 ]
 
 WORLD_FRAME = "world"
 NS = 1_000_000_000
+
+
+def planar_poses(base: np.ndarray) -> np.ndarray:
+    """(K, 7) x y z [m] and quaternion x y z w of planar base poses (K, 3) x y [m], theta [rad].
+
+    z and the quaternion's x, y are 0: a turn about z by theta, w = cos(theta / 2) (not
+    sign-normalised).
+    """
+    out = np.zeros((base.shape[0], 7))
+    out[:, :2] = base[:, :2]
+    half = base[:, 2] / 2
+    out[:, 5], out[:, 6] = np.sin(half), np.cos(half)
+    return out
+
+
+def log_times(t_s: np.ndarray, t0_ns: int) -> np.ndarray:
+    """(K,) int64 log times [ns] of times t_s (K,) [s]: t0_ns + t_s rounded to whole ns.
+
+    Every source of a log stamps its messages so, so that one step's messages share a time.
+    """
+    return t0_ns + np.round(t_s * NS).astype(np.int64)
 
 
 class RunSteps(Protocol):
@@ -174,7 +197,7 @@ class RunPacker:
 
     def t_ns(self, a: int, b: int) -> np.ndarray:
         """(b - a,) log times of steps a..b [ns]."""
-        return self.t0_ns + np.round(self.run.t_s[a:b] * NS).astype(np.int64)
+        return log_times(self.run.t_s[a:b], self.t0_ns)
 
     def pack(self, a: int, b: int) -> StepRecords:
         """The records of steps a..b (a < b); a must be where the previous window ended.
@@ -206,10 +229,8 @@ class RunPacker:
         position[:, :n], position[:, n:] = w.q[win], self._wheel_angles(a, b, t, w.u)
         velocity[:, :n], velocity[:, n:] = w.u[win, 2 : 2 + n], w.u[win, :2]
         base = w.base[win]
-        odom, twist = out["1.pose"], out["1.twist"]
-        half = base[:, 2] / 2
-        odom[:, :2] = base[:, :2]  # z and the quaternion's x, y stay 0
-        odom[:, 5], odom[:, 6] = np.sin(half), np.cos(half)  # about z by theta
+        out["1.pose"] = planar_poses(base)
+        twist = out["1.twist"]
         body = self._body_twist(a, b, w.base, t)
         twist[:, 0], twist[:, 5] = body[:, 0], body[:, 1]  # forward speed, yaw rate; others 0
         rows = np.concatenate([w.pose[win], w.pose_ref[win]])  # both at once: half the calls

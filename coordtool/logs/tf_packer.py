@@ -11,7 +11,7 @@ from coordtool.kernels.published import follow
 from coordtool.logs.link_poses import LinkPoses, rigid_pairs
 from coordtool.logs.quaternions import quaternions_from_matrices, shepperd_signed
 from coordtool.logs.run_layouts import tf_layout
-from coordtool.logs.run_packer import NS, WORLD_FRAME, RunWindows
+from coordtool.logs.run_packer import NS, WORLD_FRAME, RunWindows, log_times, planar_poses
 from coordtool.logs.step_records import StepRecords, step_layout, steps_records
 
 if TYPE_CHECKING:
@@ -35,8 +35,9 @@ def published_steps(
     log times t0_ns + t_s rounded to ns.
 
     The first step, then every step at least 1 / rate_hz after the last published one
-    (less _TOLERANCE_NS), and the last step: a rate at or above the steps' gives every
-    step (repeated times too, when the period is within the tolerance). Decided block
+    (less _TOLERANCE_NS), and the last step unless its time is the last published one's
+    (tf2 drops a repeated stamp): a rate at or above the steps' gives every step (repeated
+    times too, when the period is within the tolerance). Decided block
     steps at a time, the last published time carried from one block to the next.
 
     Args:
@@ -45,21 +46,24 @@ def published_steps(
     """
     if not (math.isfinite(rate_hz) and rate_hz > 0):
         raise ValueError(f"tf rate {rate_hz} Hz: expected a positive finite number")
-    # t_ns are whole: >= ceil is >= period - tolerance; at most 2^62, so t + need fits
-    need = min(math.ceil(NS / rate_hz - _TOLERANCE_NS), 2**62)
+    # t_ns are whole: >= ceil is >= period - tolerance; at most 2^62, so t + need fits (a
+    # period past that, or past a float's range for a tiny rate, is never reached)
+    period_ns = NS / rate_hz
+    need = 2**62 if period_ns >= 2**62 else math.ceil(period_ns - _TOLERANCE_NS)
     k = t_s.size
     steps, times = [np.empty(0, np.int64)], [np.empty(0, np.int64)]
     last: int | None = None  # the log time of the last step published
     for lo in range(0, k, block):
-        t = t0_ns + np.round(t_s[lo : lo + block] * NS).astype(np.int64)
+        t = log_times(t_s[lo : lo + block], t0_ns)
         kept = _kept(t, need, last)
         if kept.size:
             steps.append(kept + lo)
             times.append(t[kept])
             last = int(times[-1][-1])
-    if k and steps[-1][-1:].tolist() != [k - 1]:  # and the last step
+    t_last = log_times(t_s[k - 1 :], t0_ns)
+    if last is not None and int(t_last[0]) > last:  # and the last step, at a time of its own
         steps.append(np.array([k - 1]))
-        times.append(t0_ns + np.round(t_s[k - 1 :] * NS).astype(np.int64))
+        times.append(t_last)
     return np.concatenate(steps), np.concatenate(times)
 
 
@@ -120,6 +124,7 @@ class TfPacker:
         self.layout = step_layout([(channel, tf_layout(frames))])
         self._steps, self._t = published_steps(run.t_s, rate_hz, t0_ns)
         self.steps = int(self._steps.size)
+        self._buffer = np.empty(0, dtype=self.layout.dtype)  # kept, as RunPacker's
 
     def t_ns(self, a: int, b: int) -> np.ndarray:
         """(b - a,) log times of published messages a..b [ns]."""
@@ -133,12 +138,11 @@ class TfPacker:
         rows = steps - lo
         base = w.base[rows]
         t = self._t[a:b]
-        out = self.layout.empty(b - a, t)
+        if self._buffer.size < b - a:
+            self._buffer = np.empty(b - a, dtype=self.layout.dtype)
+        out = self.layout.empty(b - a, t, self._buffer)
         sec, nsec = t // NS, t % NS
-        world = np.zeros((b - a, 7))  # the base's pose, as in odom, signed as Shepperd's
-        world[:, :2] = base[:, :2]
-        half = base[:, 2] / 2
-        world[:, 5], world[:, 6] = np.sin(half), np.cos(half)
+        world = planar_poses(base)  # the base's pose, as in odom, signed as Shepperd's
         world[:, 3:] = shepperd_signed(world[:, 3:])
         poses = [world]
         if self._moving:

@@ -9,7 +9,8 @@ from coordtool.logs.tf_packer import published_steps
 
 
 def _kept(t_s: np.ndarray, rate_hz: float) -> list[int]:
-    """The rule in seconds, one step at a time: the first, each 1 / rate on, the last.
+    """The rule in seconds, one step at a time: the first, each 1 / rate on, the last (unless
+    at the time of the last kept: a repeated stamp).
 
     Within 10 ns, the writer's tolerance against the step clock's rounding.
     """
@@ -17,7 +18,8 @@ def _kept(t_s: np.ndarray, rate_hz: float) -> list[int]:
     for i in range(1, t_s.size):
         if t_s[i] - t_s[kept[-1]] >= 1 / rate_hz - 1e-8:
             kept.append(i)
-    return kept if kept[-1] == t_s.size - 1 else [*kept, t_s.size - 1]
+    last = t_s.size - 1
+    return kept if kept[-1] == last or t_s[last] == t_s[kept[-1]] else [*kept, last]
 
 
 def _steps(t_s: np.ndarray, rate_hz: float, block: int = 16_384) -> list[int]:
@@ -52,7 +54,14 @@ def test_a_rate_at_or_above_the_control_rate_gives_every_step() -> None:
     assert _steps(t_s, 99.0) == [0, *range(2, 50, 2), 49]
     assert _steps(t_s, 1e-12) == [0, 49]  # a period past the run
     assert _steps(t_s, 1e-30, block=4) == [0, 49]  # a period past int64's ns
+    assert _steps(t_s, 1e-300) == _steps(t_s, 5e-324) == [0, 49]  # past a float's range
     assert _steps(t_s[:0], 20.0) == []
+
+
+def test_the_last_step_at_the_last_published_time_is_not_published_again() -> None:
+    t_s = np.array([0.0, 0.05, 0.05])
+    assert _steps(t_s, 20.0) == [0, 1]  # tf2 would drop a repeated stamp
+    assert _steps(np.array([0.0, 0.05, 0.05, 0.06]), 20.0) == [0, 1, 3]
 
 
 @pytest.mark.parametrize("rate_hz", [0.0, -1.0, float("nan"), float("inf")])
