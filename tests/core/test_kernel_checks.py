@@ -18,7 +18,7 @@ from coordtool.core.control.polyline import Polyline, RowTable
 from coordtool.core.control.redundancy import resolve
 from coordtool.core.control.reference import DesiredPath
 from coordtool.core.control.traditional import TraditionalController, task_space_command
-from coordtool.core.hand import lagged_twists
+from coordtool.core.hand import HandTwists
 from coordtool.core.loop import ClosedLoop
 from coordtool.core.plant import Plant
 from coordtool.core.settings import ControllerSettings, PlantSettings
@@ -169,15 +169,15 @@ CASES: dict[str, tuple[Callable[..., object], str]] = {
         "k_front = 0; expected 2048 <= k_front",
     ),
     "hand targets": (
-        lambda r: lagged_twists(np.array([0, 2]), np.ones((2, 5)), 4, 0.5, 0.01, (1, 1, 1), 0),
+        lambda r: HandTwists(np.array([0, 2]), np.ones((2, 5)), 4, 0.5, 0.01, (1, 1, 1), 0),
         r"targets has shape \(2, 5\); expected \(2, 6\)",
     ),
     "hand bands": (
-        lambda r: lagged_twists(np.array([0]), np.ones((1, 6)), 4, 0.5, 0.01, (1, 1), 0),
+        lambda r: HandTwists(np.array([0]), np.ones((1, 6)), 4, 0.5, 0.01, (1, 1), 0),
         "bands has 2 values",
     ),
     "hand starts": (
-        lambda r: lagged_twists(np.array([0, 7]), np.ones((2, 6)), 4, 0.5, 0.01, (1, 1, 1), 0),
+        lambda r: HandTwists(np.array([0, 7]), np.ones((2, 6)), 4, 0.5, 0.01, (1, 1, 1), 0),
         r"starts\[1\] = 7",
     ),
     "hand run past its samples": (
