@@ -53,6 +53,12 @@ def _check_times(t_s: np.ndarray, t_end_s: float) -> None:
         raise BadConfigError("commands: times must increase and end before t_end_s")
 
 
+def _clipped(a: int, b: int, n: int) -> tuple[int, int]:
+    """Samples a..b clipped to 0..n (a negative one is 0, not counted from the end)."""
+    a = min(max(a, 0), n)
+    return a, min(max(b, a), n)
+
+
 def _held(
     t_s: np.ndarray, t_end_s: float, rows: Callable[[int, int], np.ndarray], at: np.ndarray
 ) -> np.ndarray:
@@ -98,7 +104,9 @@ class CommandStream:
         return int(self.t_s.size)
 
     def rows(self, a: int, b: int) -> np.ndarray:
-        """(b - a, 6) the twists of samples a..b (a view)."""
+        """(K, 6) the twists of samples a..b (a view), a and b clipped to 0..N: K = b - a
+        within them, none where the range is empty or outside (as GeneratedCommands.rows)."""
+        a, b = _clipped(a, b, self.samples)
         return self.twist[a:b]
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
@@ -125,7 +133,8 @@ class GeneratedCommands:
 
     Of the session it holds only t_s (8 bytes a sample, against 56 for a CommandStream);
     rows(a, b) and sample(t_s) give the numbers a CommandStream of the same twists gives,
-    bit for bit. Checked as a CommandStream is, CHECK_ROWS samples at a time.
+    bit for bit. Checked as a CommandStream is, CHECK_ROWS samples at a time, in order (for
+    a core.hand.HandTwists, the one run of the hand over the session at construction).
 
     Attributes:
         t_s: (N,) increasing sample times [s]; twists: their twists, (N, 6) in all.
@@ -160,8 +169,9 @@ class GeneratedCommands:
         return self.twists.rows(0, self.samples)
 
     def rows(self, a: int, b: int) -> np.ndarray:
-        """(b - a, 6) the twists of samples a..b (0 <= a <= b <= N), made now."""
-        return self.twists.rows(max(a, 0), min(b, self.samples))
+        """(K, 6) the twists of samples a..b, made now, a and b clipped to 0..N: K = b - a
+        within them, none where the range is empty or outside (as CommandStream.rows)."""
+        return self.twists.rows(*_clipped(a, b, self.samples))
 
     def sample(self, t_s: np.ndarray) -> np.ndarray:
         """Twists (M, 6) held at times t_s (M,); zero before the first and after t_end_s."""

@@ -54,6 +54,14 @@ def test_generated_commands_hold_what_the_stream_holds():
         assert np.signbit(got).tolist() == np.signbit(want).tolist()
     for a, b in ((0, 3000), (5, 6), (2999, 3001), (40, 40)):
         np.testing.assert_array_equal(made.rows(a, b), whole.rows(a, b))
+    # past either end, or backwards: both clip a and b to 0..N (the samples' own slice)
+    for a, b in ((3001, 3002), (3000, 3005), (-4, 2), (-4, -1), (7, 3), (-2, 3002)):
+        lo = min(max(a, 0), 3000)
+        want = twist[lo : min(max(b, lo), 3000)]
+        got, held = made.rows(a, b), whole.rows(a, b)
+        assert got.shape == held.shape == want.shape, (a, b)
+        np.testing.assert_array_equal(got, want)
+        np.testing.assert_array_equal(held, want)
     np.testing.assert_array_equal(made.twist, twist)
 
 
