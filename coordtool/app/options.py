@@ -72,8 +72,8 @@ TfRateOpt = Annotated[
     float,
     typer.Option(
         "--tf-rate",
-        help="Most /tf messages a second per controller in the log [Hz]; at or above the "
-        "control rate: every step.",
+        help="Most /tf messages a second per controller in the log [Hz], at least 1e-9; at or "
+        "above the control rate: every step but those at a repeated time.",
     ),
 ]
 RobotOpt = Annotated[Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")]

@@ -162,7 +162,8 @@ class BulkMcapWriter:
                 until the next write_chunk or finish).
             channel_ids: (M,) channel of each message.
             log_times: (M,) log time of each message [ns].
-            offsets: (M,) byte offset of each message record in payload, increasing.
+            offsets: (M,) byte offset of each message record in payload, in any order
+                (each channel's index entries are sorted by offset: _write_message_indexes).
         """
         if not len(offsets):
             return
