@@ -13,6 +13,7 @@ from coordtool.app.console import progress_hooks
 from coordtool.app.flags import OPTION_FLAGS, ROLE_FLAGS
 from coordtool.core.control import DEFAULT_CONTROLLERS
 from coordtool.errors import BadConfigError
+from coordtool.logs.run_topics import MIN_TF_RATE_HZ
 
 if TYPE_CHECKING:
     from coordtool.app.jobs import EventOptions
@@ -72,8 +73,9 @@ TfRateOpt = Annotated[
     float,
     typer.Option(
         "--tf-rate",
-        help="Most /tf messages a second per controller in the log [Hz], at least 1e-9; at or "
-        "above the control rate: every step but those at a repeated time.",
+        help=f"Most /tf messages a second per controller in the log [Hz], at least "
+        f"{MIN_TF_RATE_HZ:g}; at or above the control rate: every step but those at a "
+        "repeated time.",
     ),
 ]
 RobotOpt = Annotated[Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")]
