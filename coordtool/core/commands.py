@@ -72,8 +72,33 @@ def _held(
     return out
 
 
+class _Held:
+    """What both kinds of commands derive from their t_s, t_end_s and rows(a, b)."""
+
+    __slots__ = ()
+    t_s: np.ndarray
+    t_end_s: float
+
+    def rows(self, a: int, b: int) -> np.ndarray:  # each kind has its own
+        raise NotImplementedError
+
+    @property
+    def t_start_s(self) -> float:
+        """Time of the first operator command."""
+        return float(self.t_s[0])
+
+    @property
+    def samples(self) -> int:
+        """N, the number of samples."""
+        return int(self.t_s.size)
+
+    def sample(self, t_s: np.ndarray) -> np.ndarray:
+        """Twists (M, 6) held at times t_s (M,); zero before the first and after t_end_s."""
+        return _held(self.t_s, self.t_end_s, self.rows, t_s)
+
+
 @dataclass(frozen=True, slots=True)
-class CommandStream:
+class CommandStream(_Held):
     """Operator commands: world-aligned end-effector twists, zero-order held.
 
     Attributes:
@@ -93,25 +118,11 @@ class CommandStream:
         _check_twists(self.t_s, self.twist)
         _check_times(self.t_s, self.t_end_s)
 
-    @property
-    def t_start_s(self) -> float:
-        """Time of the first operator command."""
-        return float(self.t_s[0])
-
-    @property
-    def samples(self) -> int:
-        """N, the number of samples."""
-        return int(self.t_s.size)
-
     def rows(self, a: int, b: int) -> np.ndarray:
         """(K, 6) the twists of samples a..b (a view), a and b clipped to 0..N: K = b - a
         within them, none where the range is empty or outside (as GeneratedCommands.rows)."""
         a, b = _clipped(a, b, self.samples)
         return self.twist[a:b]
-
-    def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Twists (M, 6) held at times t_s (M,); zero before the first and after t_end_s."""
-        return _held(self.t_s, self.t_end_s, self.rows, t_s)
 
 
 class TwistRows(Protocol):
@@ -128,7 +139,7 @@ class TwistRows(Protocol):
 
 
 @dataclass(frozen=True, slots=True)
-class GeneratedCommands:
+class GeneratedCommands(_Held):
     """A CommandStream whose twists are made when asked for (a generator's), not held.
 
     Of the session it holds only t_s (8 bytes a sample, against 56 for a CommandStream);
@@ -153,16 +164,6 @@ class GeneratedCommands:
         _check_times(self.t_s, self.t_end_s)
 
     @property
-    def t_start_s(self) -> float:
-        """Time of the first operator command."""
-        return float(self.t_s[0])
-
-    @property
-    def samples(self) -> int:
-        """N, the number of samples."""
-        return int(self.t_s.size)
-
-    @property
     def twist(self) -> np.ndarray:
         """(N, 6) every twist, made whole (48 bytes a sample: the loop and the log take
         rows)."""
@@ -172,10 +173,6 @@ class GeneratedCommands:
         """(K, 6) the twists of samples a..b, made now, a and b clipped to 0..N: K = b - a
         within them, none where the range is empty or outside (as CommandStream.rows)."""
         return self.twists.rows(*_clipped(a, b, self.samples))
-
-    def sample(self, t_s: np.ndarray) -> np.ndarray:
-        """Twists (M, 6) held at times t_s (M,); zero before the first and after t_end_s."""
-        return _held(self.t_s, self.t_end_s, self.rows, t_s)
 
 
 Commands: TypeAlias = CommandStream | GeneratedCommands
