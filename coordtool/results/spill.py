@@ -10,10 +10,15 @@ import numpy as np
 
 from coordtool.core.trace import ControllerTrace
 
-__all__ = ["SPILLED_FIELDS", "SpilledRun", "TraceSpill"]
+__all__ = ["READ_BYTES", "SPILLED_FIELDS", "SpilledRun", "TraceSpill"]
 
 SPILLED_FIELDS = ("t_s", "pose", "pose_ref", "u", "base", "q")
 """The fields log.mcap needs of a run (logs.run_packer.RunSteps): (K,) t_s, the rest (K, C)."""
+
+READ_BYTES = 256 * 1024
+"""Bytes of its widest field a spilled run reads at once: the log asks for 512 steps at a
+time (logs.mcap_writer.WINDOW_STEPS), and a file's open, read and close cost about as much
+as its rows (1,200 reads of 12-37 kB for a 600 s spaceball run); so it reads ahead."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,13 +46,19 @@ class SpilledRun:
     """A run's fields in files, each step's row after the previous one (a RunWindows).
 
     Nothing per step is in memory until the log is written: t_s (8 bytes a step) is read
-    whole when first asked for, window(lo, hi) reads those steps of the rest. So the runs
-    spilled before the last do not add to what the last one holds while it runs.
+    whole when first asked for, window(lo, hi) reads those steps of the rest and those that
+    follow, up to READ_BYTES of the widest field, and gives later windows within them as
+    views. So the runs spilled before the last do not add to what the last one holds while
+    it runs, and the log holds at most that span of each run.
     """
 
     def __init__(self, controller: str, steps: int, files: dict[str, tuple[Path, int]]) -> None:
         self.controller, self.steps, self._files = controller, steps, files
         self._t_s: np.ndarray | None = None
+        widest = max((width for name, (_, width) in files.items() if name != "t_s"), default=1)
+        self._ahead = max(1, READ_BYTES // (8 * widest))  # steps read at once
+        self._span = (0, 0)  # the steps held, read last
+        self._held: dict[str, np.ndarray] = {}
 
     @property
     def t_s(self) -> np.ndarray:
@@ -63,11 +74,16 @@ class SpilledRun:
         """Steps lo..hi (0 <= lo < hi <= steps), read from the files."""
         if not 0 <= lo < hi <= self.steps:
             raise ValueError(f"window {lo}..{hi} of {self.steps} steps")
-        arrays = {
-            name: _read(path, width, lo, hi)
-            for name, (path, width) in self._files.items()
-            if name != "t_s"
-        }
+        a, b = self._span
+        if not a <= lo < hi <= b:
+            a, b = lo, min(self.steps, max(hi, lo + self._ahead))
+            self._held = {
+                name: _read(path, width, a, b)
+                for name, (path, width) in self._files.items()
+                if name != "t_s"
+            }
+            self._span = (a, b)
+        arrays = {name: rows[lo - a : hi - a] for name, rows in self._held.items()}
         return _Rows(self.controller, self.t_s[lo:hi], **arrays)
 
 

@@ -13,13 +13,16 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from coordtool.core.trace import BLOCK_ROWS, ControllerTrace
-from coordtool.results.schema import CONTROLLER_COLUMN, trace_columns
+from coordtool.results.schema import CONTROLLER_COLUMN, timeseries_columns, trace_columns
 
 if TYPE_CHECKING:
     import pandas as pd
 
 __all__ = [
+    "PAGE_BYTES",
+    "PIECE_ROWS",
     "ROW_GROUP_ROWS",
+    "UNCOMPRESSED_FIELDS",
     "TimeseriesWriter",
     "timeseries_frame",
     "timeseries_schema",
@@ -27,6 +30,24 @@ __all__ = [
 ]
 
 ROW_GROUP_ROWS = BLOCK_ROWS  # a streamed run's block is one row group
+
+PAGE_BYTES = 96 * 1024
+"""Most bytes of a column's data page (Parquet's default is 1 MiB). A row group's column
+is 128 kB of doubles: in one page, its buffers (the encoded page, snappy's output) are
+above the fixed mmap threshold a command sets (app.process.return_freed_memory), so each
+is fresh pages from the system, a third of the file's CPU (a 600 s spaceball run's 8 row
+groups of 44 columns); in pages of at most 96 kB they are heap reused."""
+
+PIECE_ROWS = PAGE_BYTES // 8
+"""Rows of a row group's piece: the copies of a 2-D field's columns (strided views) are
+made a piece at a time, each below the mmap threshold for the same reason."""
+
+UNCOMPRESSED_FIELDS = frozenset({"pose", "e_pos", "e_yaw", "e_rot", "e_contour", "u", "base", "q"})
+"""Trace fields whose columns are stored uncompressed: the measured states, errors and
+commands use every bit of their doubles; snappy took at most 1 % off each column of a 600 s
+spaceball run (13-21 %, 20 kB, off the pose's z, roll and pitch of the straight-line run)
+for its CPU. The others it shrinks by 6-95 %: the time, the reference pose (to 5 % when it
+is constant), the path's s and lag, the flags."""
 
 
 def timeseries_frame(traces: Sequence[ControllerTrace]) -> pd.DataFrame:
@@ -95,6 +116,14 @@ def _pandas3_schema(trace: ControllerTrace, pandas_version: str) -> pa.Schema:
     return pa.schema(fields, metadata={b"pandas": json.dumps(metadata).encode()})
 
 
+def _compression(n_joints: int) -> dict[str, str]:
+    """Each column's codec (for an arm of n_joints): none for UNCOMPRESSED_FIELDS', else snappy."""
+    codecs = {CONTROLLER_COLUMN: "snappy"}
+    for column in timeseries_columns(n_joints):
+        codecs[column.name] = "none" if column.field in UNCOMPRESSED_FIELDS else "snappy"
+    return codecs
+
+
 def _column(values: np.ndarray) -> pa.Array:
     """A float64 or bool column (K,) as an Arrow array without nulls, as pa.array makes it.
 
@@ -148,13 +177,22 @@ class TimeseriesWriter:
             self._schema = timeseries_schema(block)
             # Dictionaries only where values repeat: on float columns they cost time and space.
             self._writer = pq.ParquetWriter(
-                self.path, self._schema, compression="snappy", use_dictionary=[CONTROLLER_COLUMN]
+                self.path,
+                self._schema,
+                compression=_compression(block.q.shape[1]),
+                use_dictionary=[CONTROLLER_COLUMN],
+                data_page_size=PAGE_BYTES,
             )
         assert self._schema is not None
         rows = self.row_group_rows
         for a in range(0, block.steps, rows):
-            batch = _batch(block, slice(a, a + rows), self._schema)
-            self._writer.write_batch(batch, row_group_size=rows)
+            b = min(a + rows, block.steps)
+            pieces = [
+                _batch(block, slice(p, min(p + PIECE_ROWS, b)), self._schema)
+                for p in range(a, b, PIECE_ROWS)
+            ]
+            table = pa.Table.from_batches(pieces, schema=self._schema)
+            self._writer.write_table(table, row_group_size=rows)
 
     def close(self) -> None:
         """Write the footer (nothing if no row was written)."""
@@ -172,7 +210,9 @@ def write_timeseries(
     wrote (same schema and pandas metadata), but no whole-run table is ever built: each
     row group holds at most row_group_rows rows of one controller, made from views of the
     trace's arrays. Only "controller" is dictionary-encoded (the floats are
-    plain: smaller and several times faster to write than dictionaries per row group).
+    plain: smaller and several times faster to write than dictionaries per row group);
+    UNCOMPRESSED_FIELDS' columns are not compressed, the others with snappy; pages of at most
+    PAGE_BYTES.
 
     Args:
         path: the file to write.

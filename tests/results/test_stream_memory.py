@@ -19,7 +19,7 @@ from coordtool.core.loop import run_controller
 from coordtool.core.metrics import MetricsAccumulator, TimeReferenceStream
 from coordtool.core.metrics.accumulator import ADD_ROWS
 from coordtool.core.trace import ControllerTrace
-from coordtool.results.spill import SPILLED_FIELDS, TraceSpill
+from coordtool.results.spill import READ_BYTES, SPILLED_FIELDS, TraceSpill
 from coordtool.scenarios import build_inputs, load_scenario
 
 
@@ -91,3 +91,38 @@ def test_a_spilled_run_holds_no_step_until_it_is_read(tmp_path, long_trace) -> N
             np.testing.assert_array_equal(getattr(window, name), getattr(trace, name)[lo:hi])
     with pytest.raises(ValueError, match="window"):
         run.window(0, trace.steps + 1)
+
+
+def test_a_spilled_run_is_read_ahead_within_read_bytes(tmp_path, long_trace, monkeypatch) -> None:
+    """Windows read in order, as the log reads them, take few reads of each file; windows
+    before the rows held have the run's rows too; no field holds more than READ_BYTES."""
+    trace = long_trace[2]
+    spill = TraceSpill(tmp_path, "run0")
+    spill.write(trace)
+    run = spill.finish(trace.controller)
+    reads: list[str] = []
+    read = spill_module._read
+
+    def counted(path, width, lo, hi):  # type: ignore[no-untyped-def]
+        reads.append(path.name)
+        return read(path, width, lo, hi)
+
+    def check(lo: int, hi: int) -> None:
+        window = run.window(lo, hi)
+        for name in SPILLED_FIELDS:
+            np.testing.assert_array_equal(getattr(window, name), getattr(trace, name)[lo:hi])
+            if name != "t_s":
+                assert getattr(window, name).base.nbytes <= READ_BYTES
+
+    monkeypatch.setattr(spill_module, "_read", counted)
+    step, widest = 512, 8 * trace.u.shape[1]  # bytes a step of the widest field
+    assert trace.steps * widest > 2 * READ_BYTES  # several spans
+    in_order = [(a, min(a + step, trace.steps)) for a in range(0, trace.steps, step)]
+    for lo, hi in in_order:
+        check(lo, hi)
+    spans = reads.count("run0.u.f8")
+    assert spans <= -(-trace.steps * widest // (READ_BYTES - step * widest))
+    assert len(in_order) > 2 * spans  # read ahead, not a read per window
+    assert reads.count("run0.t_s.f8") == 1 and len(reads) == 1 + spans * 5
+    for lo, hi in [(0, 3), (trace.steps - 3, trace.steps), (1, 2)]:  # back, then ahead
+        check(lo, hi)

@@ -10,10 +10,12 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
+import coordtool.results.timeseries_writer as writer_module
 from coordtool.core.loop import run_controller
 from coordtool.core.trace import ControllerTrace, TraceRecorder
-from coordtool.results.schema import CONTROLLER_COLUMN, trace_columns
+from coordtool.results.schema import CONTROLLER_COLUMN, timeseries_columns, trace_columns
 from coordtool.results.timeseries_writer import (
+    UNCOMPRESSED_FIELDS,
     timeseries_frame,
     timeseries_schema,
     write_timeseries,
@@ -37,8 +39,13 @@ def _trace(name: str, steps: int, n_joints: int, seed: int) -> ControllerTrace:
     return rec.finish(name, None)
 
 
-@pytest.mark.parametrize("n_joints", [7, 6])
-def test_same_table_as_the_concatenated_frames(tmp_path: Path, n_joints: int) -> None:
+@pytest.mark.parametrize(("n_joints", "piece_rows"), [(7, 12_288), (6, 12_288), (7, 300)])
+def test_same_table_as_the_concatenated_frames(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, n_joints: int, piece_rows: int
+) -> None:
+    """The same table read back, in the same row groups, however a row group's rows are
+    cut into pieces (300: several a row group)."""
+    monkeypatch.setattr(writer_module, "PIECE_ROWS", piece_rows)
     traces = [
         _trace("traditional", 2500, n_joints, 0),
         _trace("perceptive", 1700, n_joints, 1),
@@ -54,6 +61,21 @@ def test_same_table_as_the_concatenated_frames(tmp_path: Path, n_joints: int) ->
     assert new.schema_arrow.equals(old.schema_arrow, check_metadata=True)
     groups = [new.metadata.row_group(i).num_rows for i in range(new.metadata.num_row_groups)]
     assert groups == [1000, 1000, 500, 1000, 700, 1]  # bounded, never across controllers
+
+
+def test_columns_compressed_where_snappy_pays(tmp_path: Path) -> None:
+    traces = [_trace("traditional", 2500, 7, 0), _trace("perceptive", 1700, 7, 1)]
+    write_timeseries(tmp_path / "t.parquet", traces, row_group_rows=1000)
+    meta = pq.ParquetFile(tmp_path / "t.parquet").metadata
+    fields = {c.name: c.field for c in timeseries_columns(7)}
+    uncompressed = [name for name, field in fields.items() if field in UNCOMPRESSED_FIELDS]
+    assert {"x", "e_pos", "u_l", "base_theta", "q_7"} <= set(uncompressed)
+    assert {"t", "x_d", "lag", "s_star", "blocked_arm"}.isdisjoint(uncompressed)
+    for g in range(meta.num_row_groups):
+        for j in range(meta.num_columns):
+            chunk = meta.row_group(g).column(j)
+            expected = "UNCOMPRESSED" if chunk.path_in_schema in uncompressed else "SNAPPY"
+            assert chunk.compression == expected, chunk.path_in_schema
 
 
 def test_unwritable_path_raises_oserror(tmp_path: Path) -> None:
