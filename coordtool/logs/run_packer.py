@@ -25,6 +25,7 @@ __all__ = [
     "NS",
     "WORLD_FRAME",
     "RunPacker",
+    "RunRows",
     "RunSteps",
     "RunWindows",
     "log_times",
@@ -104,8 +105,8 @@ class RunWindows(Protocol):
 
 
 @dataclass(frozen=True, slots=True)
-class _Window:
-    """Some steps of a RunSteps: views."""
+class RunRows:
+    """Some steps of a run, as a RunSteps: views of a run held whole, or rows read back."""
 
     controller: str
     t_s: np.ndarray
@@ -116,9 +117,9 @@ class _Window:
     q: np.ndarray
 
 
-def _rows(r: RunSteps, rows: slice) -> _Window:
+def _rows(r: RunSteps, rows: slice) -> RunRows:
     """Views of rows of r."""
-    return _Window(
+    return RunRows(
         r.controller, r.t_s[rows], r.pose[rows], r.pose_ref[rows], r.u[rows], r.base[rows],
         r.q[rows],
     )  # fmt: skip

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
 
 import numpy as np
 
 from coordtool.core.trace import ControllerTrace
+from coordtool.logs.run_packer import RunRows
 
 __all__ = ["READ_BYTES", "SPILLED_FIELDS", "SpilledRun", "TraceSpill"]
 
@@ -19,19 +19,6 @@ READ_BYTES = 256 * 1024
 """Bytes of its widest field a spilled run reads at once: the log asks for 512 steps at a
 time (logs.mcap_writer.WINDOW_STEPS), and a file's open, read and close cost about as much
 as its rows (1,200 reads of 12-37 kB for a 600 s spaceball run); so it reads ahead."""
-
-
-@dataclass(frozen=True, slots=True)
-class _Rows:
-    """Steps of a spilled run as a logs.run_packer.RunSteps (arrays read from the files)."""
-
-    controller: str
-    t_s: np.ndarray
-    pose: np.ndarray
-    pose_ref: np.ndarray
-    u: np.ndarray
-    base: np.ndarray
-    q: np.ndarray
 
 
 def _read(path: Path, width: int, lo: int, hi: int) -> np.ndarray:
@@ -70,7 +57,7 @@ class SpilledRun:
                 self._t_s = np.empty(0)
         return self._t_s
 
-    def window(self, lo: int, hi: int) -> _Rows:
+    def window(self, lo: int, hi: int) -> RunRows:
         """Steps lo..hi (0 <= lo < hi <= steps), read from the files."""
         if not 0 <= lo < hi <= self.steps:
             raise ValueError(f"window {lo}..{hi} of {self.steps} steps")
@@ -84,7 +71,7 @@ class SpilledRun:
             }
             self._span = (a, b)
         arrays = {name: rows[lo - a : hi - a] for name, rows in self._held.items()}
-        return _Rows(self.controller, self.t_s[lo:hi], **arrays)
+        return RunRows(self.controller, self.t_s[lo:hi], **arrays)
 
 
 class TraceSpill:
