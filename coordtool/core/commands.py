@@ -78,9 +78,7 @@ class _Held:
     __slots__ = ()
     t_s: np.ndarray
     t_end_s: float
-
-    def rows(self, a: int, b: int) -> np.ndarray:  # each kind has its own
-        raise NotImplementedError
+    rows: Callable[[int, int], np.ndarray]  # each kind's own method
 
     @property
     def t_start_s(self) -> float:
