@@ -116,6 +116,19 @@ def replay_to_dir(
         return _replay(options, log_path, out_dir, on_step, on_total)
 
 
+@dataclass(frozen=True, slots=True)
+class _Job:
+    """What every stage of one replay takes: the options, files, callbacks and robot."""
+
+    options: ReplayOptions
+    log_path: Path
+    out_dir: Path
+    on_step: Callable[[int], None] | None
+    on_total: Callable[[int], None] | None
+    controllers: Sequence[NamedController]
+    robot: MobileManipulator
+
+
 def _replay(
     options: ReplayOptions,
     log_path: Path,
@@ -125,6 +138,7 @@ def _replay(
 ) -> ReplayOutcome:
     controllers = resolve_controllers(options.events.controllers, "--controllers")
     robot = load_robot(options.events.robot)
+    job = _Job(options, log_path, out_dir, on_step, on_total, controllers, robot)
     ev = options.events
     read = ReadOptions.for_robot(
         robot,
@@ -148,35 +162,23 @@ def _replay(
     # identification and the base pose from the wheels take every sample at once: the
     # log is read whole, not spilled to files first
     if (options.identify and not ev.ideal) or options.base_from is BaseFrom.WHEELS:
-        return _replay_whole(options, log_path, out_dir, on_step, on_total,
-                             read_recording(log_path, read), controllers, robot, read,
-                             settings)  # fmt: skip
+        return _replay_whole(job, read_recording(log_path, read), read, settings)
     # the rows' folder beside out_dir: if this run is killed, the next run of out_dir
     # removes it (writing's folder_lock)
     with open_recording(log_path, read, beside=out_dir) as streamed:
         if not needs_whole(streamed, robot, options.command_frame):
             replay = streamed_inputs(streamed, robot, settings, resolve_events(ev, ()))
             del streamed  # its commands: the run needs replay's command stream only
-            return _run(options, log_path, out_dir, on_step, on_total, replay, controllers,
-                        robot, PlantSettings(), ControllerSettings(), None)  # fmt: skip
+            return _run(job, replay, PlantSettings(), ControllerSettings(), None)
         recording = streamed.load()
-    return _replay_whole(options, log_path, out_dir, on_step, on_total, recording, controllers,
-                         robot, read, settings)  # fmt: skip
+    return _replay_whole(job, recording, read, settings)
 
 
 def _replay_whole(
-    options: ReplayOptions,
-    log_path: Path,
-    out_dir: Path,
-    on_step: Callable[[int], None] | None,
-    on_total: Callable[[int], None] | None,
-    recording: Recording,
-    controllers: Sequence[NamedController],
-    robot: MobileManipulator,
-    read: ReadOptions,
-    settings: ReplaySettings,
+    job: _Job, recording: Recording, read: ReadOptions, settings: ReplaySettings
 ) -> ReplayOutcome:
     """The replay of a Recording held whole (identification, the base from the wheels)."""
+    options, robot = job.options, job.robot
     ev = options.events
     plant, control = PlantSettings(), ControllerSettings()
     recording = resolve_base(
@@ -187,7 +189,7 @@ def _replay_whole(
         dict(OPTION_FLAGS)["base_from"],
     )
     if recording.arm is None and recording.base is None:  # no robot to start from
-        missing = "; ".join(describe_log(log_path, read).missing)
+        missing = "; ".join(describe_log(job.log_path, read).missing)
         raise MissingTopicError(
             f"{recording.path}: cannot replay, it holds no measured state of the robot: {missing}"
         )
@@ -197,42 +199,34 @@ def _replay_whole(
         plant = identified.apply(plant)
     replay = replay_inputs(recording, robot, settings, resolve_events(ev, default_events))
     del recording
-    return _run(options, log_path, out_dir, on_step, on_total, replay, controllers, robot,
-                plant, control, identified)  # fmt: skip
+    return _run(job, replay, plant, control, identified)
 
 
 def _run(
-    options: ReplayOptions,
-    log_path: Path,
-    out_dir: Path,
-    on_step: Callable[[int], None] | None,
-    on_total: Callable[[int], None] | None,
+    job: _Job,
     replay: ReplayInputs,
-    controllers: Sequence[NamedController],
-    robot: MobileManipulator,
     plant: PlantSettings,
     control: ControllerSettings,
     identified: IdentifiedPlant | None,
 ) -> ReplayOutcome:
-    """The controllers and the recorded entry on the replay's inputs, into out_dir."""
-    ev = options.events
-    window = replay.inputs.window_s
-    check_run_size(window[1] - window[0], replay.inputs.rate_hz, f"{log_path} at --rate")
-    plant = plant.as_ideal() if ev.ideal else plant
-    if on_total is not None:
-        inputs = replay.inputs
-        per = inputs.window_s[1] - inputs.window_s[0] + inputs.tail_max_s
-        on_total(int(len(controllers) * per * inputs.rate_hz) + len(controllers))
+    """The controllers and the recorded entry on the replay's inputs, into job.out_dir."""
+    inputs, n = replay.inputs, len(job.controllers)
+    window = inputs.window_s
+    check_run_size(window[1] - window[0], inputs.rate_hz, f"{job.log_path} at --rate")
+    plant = plant.as_ideal() if job.options.events.ideal else plant
+    if job.on_total is not None:
+        per = window[1] - window[0] + inputs.tail_max_s
+        job.on_total(int(n * per * inputs.rate_hz) + n)
     result = run_to_dir(
-        robot,
+        job.robot,
         plant,
         control,
-        replay.inputs,
-        out_dir,
-        on_step=on_step,
-        recorded=partial(replay.stream_recorded, robot, control),
-        source_sha256=log_sha256(log_path),
-        controllers=controllers,
-        tf_rate_hz=options.tf_rate_hz,
+        inputs,
+        job.out_dir,
+        on_step=job.on_step,
+        recorded=partial(replay.stream_recorded, job.robot, control),
+        source_sha256=log_sha256(job.log_path),
+        controllers=job.controllers,
+        tf_rate_hz=job.options.tf_rate_hz,
     )
     return ReplayOutcome(result, identified, replay.notes)
