@@ -111,17 +111,15 @@ def streamed_inputs(
     commands = command_stream(rec, rec.commands.t_s, twist, settings.rate_hz)
     # the samples at the session's start are all initial_state takes
     start = np.array([commands.t_start_s])
-    arm = None
+    arm = motion = None
     if rec.arm is not None and rec.arm.t_s.size:
         i = int(hold(rec.arm.t_s, start)[0])
         arm = rec.arm.block(i, i + 1)
+        motion = StreamedMotion(rec.arm, rec.base, rec.wheels)
     k = int(hold(rec.base.t_s, start)[0])
     light = Recording(
         rec.path, rec.format, rec.t0_ns, rec.commands, arm, None, rec.base.block(k, k + 1),
         None, rec.notes,
     )  # fmt: skip
     initial, notes = initial_state(light, robot, commands.t_start_s)
-    motion = None
-    if rec.arm is not None and rec.arm.t_s.size:
-        motion = StreamedMotion(rec.arm, rec.base, rec.wheels)
     return finish_inputs(rec, robot, settings, events, commands, initial, notes, motion)
