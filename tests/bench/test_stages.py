@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -45,3 +48,20 @@ def test_a_commands_stages_add_up_and_its_files_are_a_plain_runs(tmp_path: Path)
     )
     for name in (METRICS_FILE, TIMESERIES_FILE, LOG_FILE):
         assert (tmp_path / "staged" / name).read_bytes() == (tmp_path / "p" / name).read_bytes()
+
+
+def test_the_child_is_set_up_as_the_cli_before_it_imports_pyarrow(tmp_path: Path) -> None:
+    # the command's Arrow pool is the system allocator (app.process.return_freed_memory);
+    # the child's instrumenting imports pyarrow before the command's main() sets it up
+    code = (
+        "import sys; from coordtool.bench.stages import main; "
+        "main(['--child', sys.argv[1], '--', '--help']); "
+        "import pyarrow; print('pool', pyarrow.default_memory_pool().backend_name)"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "ARROW_DEFAULT_MEMORY_POOL"}
+    done = subprocess.run(
+        [sys.executable, "-c", code, str(tmp_path / "split.json")],
+        capture_output=True, text=True, check=True, env=env,
+    )  # fmt: skip
+    assert done.stdout.splitlines()[-1] == "pool system"
+    assert (tmp_path / "split.json").exists()
