@@ -8,6 +8,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -23,6 +24,7 @@ from coordtool.scenarios import build_inputs, load_scenario
 __all__ = [
     "ProcessRun",
     "WritingShare",
+    "child_process",
     "cli_process",
     "replay_pair",
     "writing_share",
@@ -39,13 +41,12 @@ class ProcessRun:
     cpu_s: float = 0.0
 
 
-def cli_process(*args: str) -> ProcessRun:
-    """Run `coordtool ARGS` in this interpreter as its own process: its wall time and peak RSS.
+def child_process(cmd: Sequence[str], what: str) -> ProcessRun:
+    """Run cmd as a child process, its output discarded: its wall time, peak RSS and CPU.
 
     Raises:
-        RuntimeError: the command failed (its stderr in the message).
+        RuntimeError: it failed (``what`` and its stderr in the message).
     """
-    cmd = [sys.executable, "-c", "from coordtool.app.cli import main; main()", *args]
     start = time.perf_counter()
     with tempfile.TemporaryFile() as err:
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err)
@@ -53,8 +54,18 @@ def cli_process(*args: str) -> ProcessRun:
         wall = time.perf_counter() - start
         if status != 0:
             err.seek(0)
-            raise RuntimeError(f"coordtool {' '.join(args)} failed: {err.read()!r}")
+            raise RuntimeError(f"{what} failed: {err.read()!r}")
     return ProcessRun(wall, usage.ru_maxrss / 1024.0, usage.ru_utime + usage.ru_stime)
+
+
+def cli_process(*args: str) -> ProcessRun:
+    """Run `coordtool ARGS` in this interpreter as its own process: its wall time and peak RSS.
+
+    Raises:
+        RuntimeError: the command failed (its stderr in the message).
+    """
+    cmd = [sys.executable, "-c", "from coordtool.app.cli import main; main()", *args]
+    return child_process(cmd, f"coordtool {' '.join(args)}")
 
 
 class _MetricsOnly:

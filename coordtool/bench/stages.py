@@ -18,8 +18,6 @@ import argparse
 import builtins
 import functools
 import json
-import os
-import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -152,16 +150,14 @@ class StageSplit:
 
 def simulate_stages(session_s: float, out_dir: Path) -> tuple[dict[str, float], float]:
     """(CPU per stage, the process's whole CPU) of one spaceball simulate command."""
+    from coordtool.bench.memory import child_process  # not at the top: the child imports this
+
     split = out_dir.with_name(out_dir.name + ".stages.json")
     cmd = [sys.executable, "-m", "coordtool.bench.stages", "--child", str(split), "--"]
     cmd += ["simulate", "--scenario", "spaceball", "--duration", str(session_s)]
-    proc = subprocess.Popen([*cmd, "--out", str(out_dir)], stdout=subprocess.DEVNULL)
-    _, status, usage = os.wait4(proc.pid, 0)
-    if status != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed (status {status})")
+    cpu = child_process([*cmd, "--out", str(out_dir)], " ".join(cmd)).cpu_s
     seconds = json.loads(split.read_text())
     split.unlink()
-    cpu = usage.ru_utime + usage.ru_stime
     seconds["exit"] = cpu - sum(seconds.values())
     return seconds, cpu
 

@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import pytest
 
-from coordtool.bench.memory import cli_process, writing_share, writing_share_process
+from coordtool.bench.memory import (
+    child_process,
+    cli_process,
+    writing_share,
+    writing_share_process,
+)
 from coordtool.results.schema import LOG_FILE
 
 
@@ -29,3 +35,8 @@ def test_writing_share_in_a_process_set_up_as_the_cli(tmp_path: Path) -> None:
 def test_a_process_has_its_cpu_time(tmp_path: Path) -> None:
     run = cli_process("simulate", "--duration", "1", "--out", str(tmp_path / "sim"))
     assert run.cpu_s > 0 and run.wall_s > 0 and run.peak_rss_mib > 50
+
+
+def test_a_failed_child_names_itself_and_its_stderr() -> None:
+    with pytest.raises(RuntimeError, match=r"the child failed: .*no such stage"):
+        child_process([sys.executable, "-c", "import sys; sys.exit('no such stage')"], "the child")
