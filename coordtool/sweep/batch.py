@@ -94,20 +94,25 @@ def estimated_run_s(spec: RunSpec) -> float:
     return RUN_COST_S + duration_s * rate_hz * step_s
 
 
-def _group(specs: Sequence[RunSpec], target_s: float, cap: int) -> list[Batch]:
-    """Consecutive runs in tasks of about ``target_s`` of estimated work, at most ``cap``."""
+def _batch(group: Sequence[RunSpec]) -> Batch:
+    """The task of these consecutive runs, keyed by the first's id and their count."""
+    return Batch(f"coordtool-sweep-{group[0].run_id}-{len(group)}", tuple(group))
+
+
+def _group(runs: Sequence[tuple[RunSpec, float]], target_s: float, cap: int) -> list[Batch]:
+    """Consecutive runs (each with its estimated_run_s) in tasks of about ``target_s`` of
+    estimated work, at most ``cap`` runs."""
     batches: list[Batch] = []
     group: list[RunSpec] = []
     cost = 0.0
-    for spec in specs:
-        run_s = estimated_run_s(spec)
+    for spec, run_s in runs:
         if group and (cost + run_s > target_s or len(group) >= cap):
-            batches.append(Batch(f"coordtool-sweep-{group[0].run_id}-{len(group)}", tuple(group)))
+            batches.append(_batch(group))
             group, cost = [], 0.0
         group.append(spec)
         cost += run_s
     if group:
-        batches.append(Batch(f"coordtool-sweep-{group[0].run_id}-{len(group)}", tuple(group)))
+        batches.append(_batch(group))
     return batches
 
 
@@ -126,10 +131,11 @@ def plan_batches(specs: Sequence[RunSpec], workers: int) -> tuple[Batch, ...]:
     """
     workers = max(1, workers)
     cap = max(1, len(specs) // (workers * _TASKS_PER_WORKER))
-    batches = _group(specs, TASK_TARGET_S, cap)
+    runs = [(spec, estimated_run_s(spec)) for spec in specs]  # once: the tail is regrouped
+    batches = _group(runs, TASK_TARGET_S, cap)
     split = max(0, len(batches) - workers)
-    tail = [spec for batch in batches[split:] for spec in batch.specs]
-    return (*batches[:split], *_group(tail, TASK_TARGET_S / _TASKS_PER_WORKER, cap))
+    kept = sum(len(batch.specs) for batch in batches[:split])
+    return (*batches[:split], *_group(runs[kept:], TASK_TARGET_S / _TASKS_PER_WORKER, cap))
 
 
 def run_batch(specs: Sequence[RunSpec]) -> tuple[tuple[SweepRow, ...], ...]:
