@@ -293,9 +293,7 @@ def record(
         Path | None,
         typer.Option(help="Record TOML: mapping, buttons, rate, plant (docs/record.md)."),
     ] = None,
-    robot: Annotated[
-        Path | None, typer.Option(help="Robot TOML (default: the shipped msu robot).")
-    ] = None,
+    robot: RobotOpt = None,
     tf_rate: TfRateOpt = DEFAULT_TF_RATE_HZ,
 ) -> None:
     """Drive the simulated robot live with a SpaceMouse; log it as MCAP for replay and report."""
