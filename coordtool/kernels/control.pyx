@@ -13,18 +13,10 @@ from coordtool.kernels.laws cimport (
     world_arm,
 )
 from coordtool.kernels.checks cimport MAX_U, need_columns, need_shape, need_size
-from coordtool.kernels.so3 cimport load_pose
+from coordtool.kernels.so3 cimport load_matrix
 
 MAX_JOINTS = MAX_U - 2
 TRACE_ROW = 22  # the floats of record_row
-
-
-cdef inline void load_matrix(const double[:, :] A, double* out) noexcept:
-    """out = A (rows x cols), row-major."""
-    cdef Py_ssize_t i, j, c = A.shape[1]
-    for i in range(A.shape[0]):
-        for j in range(c):
-            out[i * c + j] = A[i, j]
 
 
 cdef inline void store_pose(const double* R, const double* p, double[:, ::1] T) noexcept:
@@ -52,8 +44,8 @@ def world_ee(double[:, ::1] T_out, const double[::1] base, const double[:, ::1] 
     need_size(base.shape[0], 3, "world_ee", "base")
     need_shape(T_base_arm.shape[0], T_base_arm.shape[1], 4, 4, "world_ee", "T_base_arm")
     need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "world_ee", "T_arm_ee")
-    load_pose(T_base_arm, Tb)
-    load_pose(T_arm_ee, Ta)
+    load_matrix(T_base_arm, Tb)
+    load_matrix(T_arm_ee, Ta)
     world_arm(&base[0], Tb, R, p)
     compose(R, p, Ta, Re, pe)
     store_pose(Re, pe, T_out)
@@ -120,8 +112,8 @@ def task_space_command(double[::1] u, double[:, ::1] T_out, const double[:, :] J
     need_size(u0_arm.shape[0], n, "task_space_command", "u0_arm")
     need_size(scale.shape[0], m, "task_space_command", "scale")
     load_matrix(J_a, Ja)
-    load_pose(T_arm_ee, Ta)
-    load_pose(T_base_arm, Tb)
+    load_matrix(T_arm_ee, Ta)
+    load_matrix(T_base_arm, Tb)
     load_matrix(R_d, Rd)
     task_space_ptr(&u[0], R, p, Ja, Ta, &base[0], Tb, &p_d[0], Rd, &twist[0], k_r, k_null,
                    damping, half_r, r_over_w, &u0_arm[0], &scale[0], n)
@@ -131,12 +123,10 @@ def task_space_command(double[::1] u, double[:, ::1] T_out, const double[:, :] J
 def manipulability_gradient_of(const double[:, :] J_a, double[::1] grad):
     """grad (n) = dw/dq of w = sqrt(det(J_a J_a^T)); returns w (both 0 at a singularity)."""
     need_columns(J_a.shape[0], J_a.shape[1], 6, MAX_U, "manipulability_gradient_of", "J_a")
-    cdef int n = J_a.shape[1], i, k
+    cdef int n = J_a.shape[1]
     cdef double Ja[6 * MAX_U]
     need_size(grad.shape[0], n, "manipulability_gradient_of", "grad")
-    for i in range(6):
-        for k in range(n):
-            Ja[i * n + k] = J_a[i, k]
+    load_matrix(J_a, Ja)
     return manipulability_gradient(Ja, n, &grad[0])
 
 
@@ -195,8 +185,8 @@ def perceptive_command(double[::1] u, double[:, ::1] T_world_ee, double[::1] p_r
     need_size(u0_arm.shape[0], n, where, "u0_arm")
     need_size(scale_arm.shape[0], n, where, "scale_arm")
     load_matrix(J_a, Ja)
-    load_pose(T_a, Ta)
-    load_pose(T_base_arm, Tb)
+    load_matrix(T_a, Ta)
+    load_matrix(T_base_arm, Tb)
     load_matrix(J_bu_inv, Jb)
     s_star = perceptive_ptr(&u[0], Re, pe, Pr, Rr, plan, desired, s_b, s_a, s_star_prev, dt,
                             Ja, Ta, &q[0], &base[0], d_b, Tb, Jb, k_b, k_a, k_posture, damping,

@@ -25,7 +25,7 @@ from coordtool.kernels.path cimport DesiredPath
 from coordtool.kernels.plan cimport PlanTable
 from coordtool.kernels.plant cimport ArmLag, BaseLag, arc, normal_draws
 from coordtool.kernels.polyline cimport ProjC
-from coordtool.kernels.so3 cimport load_pose
+from coordtool.kernels.so3 cimport load_matrix
 from coordtool.kernels.tracking cimport Tracker
 
 cdef enum:
@@ -124,7 +124,7 @@ cdef class LoopKernel:
                              f"PinocchioArm of {self.n} joints")
         arm.kinematics(np.zeros(self.n), np.empty((4, 4)), np.empty((6, self.n)))  # complete
         self.law, self.arm, self.t0, self.dt = law, arm, t0, dt
-        load_pose(T_base_arm, self.T_base_arm)
+        load_matrix(T_base_arm, self.T_base_arm)
         self.half_r, self.r_over_w = half_r, r_over_w
         self.k_r, self.k_null, self.damping = gains
         self.k_b, self.k_a, self.k_posture, self.lead_tol, self.world_reference, J = perceptive

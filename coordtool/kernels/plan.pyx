@@ -7,7 +7,7 @@ from libc.math cimport fabs, sqrt
 
 from coordtool.kernels.polyline cimport Polyline, ProjC, Projection, embed_pose
 from coordtool.kernels.rows cimport RowTable
-from coordtool.kernels.so3 cimport load_pose, slerp
+from coordtool.kernels.so3 cimport load_matrix, slerp
 from coordtool.kernels.checks cimport MAX_U, need_shape, need_size
 
 cdef double _S_ROUNDING_M = 1e-12  # far below any physical resolution of s
@@ -66,7 +66,7 @@ cdef class PlanTable:
         cdef double T[16]
         need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "PlanTable.append_node", "T_arm_ee")
         need_size(q.shape[0], self.n_joints, "PlanTable.append_node", "q")
-        load_pose(T_arm_ee, T)
+        load_matrix(T_arm_ee, T)
         self.append_node_ptr(s, d_b, theta_b, T, &q[0])
 
     cdef int append_node_ptr(self, double s, double d_b, double theta_b, const double* T_arm_ee,
@@ -103,7 +103,7 @@ cdef class PlanTable:
         Returns:
             (v [m/s], omega [rad/s]) of the base.
         """
-        cdef Py_ssize_t n = self.n_joints, i, k
+        cdef Py_ssize_t n = self.n_joints
         cdef str where = "PlanTable.set_last_motion"
         cdef double Ja[6 * MAX_U]
         cdef double v, omega
@@ -111,9 +111,7 @@ cdef class PlanTable:
         need_size(u.shape[0], n + 2, where, "u")
         need_shape(J_a.shape[0], J_a.shape[1], 6, n, where, "J_a")
         need_size(q.shape[0], n, where, "q")
-        for i in range(6):
-            for k in range(n):
-                Ja[i * n + k] = J_a[i, k]
+        load_matrix(J_a, Ja)
         self.set_last_motion_ptr(&u[0], Ja, &q[0], dt, sdot, &v, &omega)
         return v, omega
 
@@ -171,7 +169,7 @@ cdef class PlanTable:
         cdef double T[16]
         cdef ProjC c
         need_shape(T_arm_ee.shape[0], T_arm_ee.shape[1], 4, 4, "PlanTable.project_arm", "T_arm_ee")
-        load_pose(T_arm_ee, T)
+        load_matrix(T_arm_ee, T)
         self.project_arm_c(T, k_prev, &c)
         return Projection(c.k, c.alpha, c.s, c.dist2)
 

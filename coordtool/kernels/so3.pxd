@@ -1,5 +1,5 @@
 # cython: language_level=3
-# Inline 3x3 rotations shared by the kernels (row-major C arrays), and the copy of a 4x4 pose.
+# Inline 3x3 rotations shared by the kernels (row-major C arrays), and a matrix copied into one.
 
 from libc.math cimport atan2, cos, hypot, sin, sqrt
 
@@ -134,9 +134,10 @@ cdef inline void slerp(const double* R0, const double* R1, double alpha, double*
     mat3_mul(R0, E, R)
 
 
-cdef inline void load_pose(const double[:, :] T, double* out) noexcept:
-    """out (16) = the (4, 4) T, row-major (the caller checks its shape)."""
-    cdef int i, j
-    for i in range(4):
-        for j in range(4):
-            out[4 * i + j] = T[i, j]
+cdef inline void load_matrix(const double[:, :] A, double* out) noexcept:
+    """out (rows * cols) = A (rows, cols), row-major (the caller checks A's shape and out's
+    size): e.g. a (4, 4) pose into 16 doubles."""
+    cdef Py_ssize_t i, j, c = A.shape[1]
+    for i in range(A.shape[0]):
+        for j in range(c):
+            out[i * c + j] = A[i, j]
