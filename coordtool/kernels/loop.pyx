@@ -74,6 +74,7 @@ cdef class LoopKernel:
     cdef double n_T[16]
     cdef double n_J[6 * MAX_U]
     cdef double n_d
+    cdef double no_push[MAX_U]  # the perceptive law's u0, zero (PerceptiveController._no_push)
     cdef double p_last[6]  # end-effector positions of the last two rows
     cdef readonly Py_ssize_t k
     cdef readonly double d_b, progress
@@ -158,6 +159,7 @@ cdef class LoopKernel:
             self.m_base[i] = self.n_base[i] = m_base[i]
         for i in range(self.n):
             self.m_q[i] = self.n_q[i] = m_q[i]
+            self.no_push[i] = 0.0
         self.m_d_b = self.n_d = m_d_b
         arm_kinematics(self.arm, self.n_q, self.n_T, self.n_J)
 
@@ -334,21 +336,17 @@ cdef class LoopKernel:
         from the measurement, eq. 16 at s* = min(s_b, s_a)."""
         cdef double Ta[16]
         cdef double Ja[6 * MAX_U]
-        cdef double u0[MAX_U]
         cdef ProjC pb, pa
-        cdef int i
         self._extend(twist)
         arm_kinematics(self.arm, self.m_q, Ta, Ja)
         self.table.project_base_c(self.m_d_b, self.m_base[2], self.k_b_seg, &pb)
         self.table.project_arm_c(Ta, self.k_a_seg, &pa)
         self.k_b_seg, self.k_a_seg = pb.k, pa.k
-        for i in range(self.n):
-            u0[i] = 0.0  # the plan's posture keeps the arm off the limits (no push)
         self.s_star = perceptive_ptr(
             u, R, p, p_ref, R_ref, self.table, self.path, pb.s, pa.s, self.s_star, self.dt,
             Ja, Ta, self.m_q, self.m_base, self.m_d_b, self.T_base_arm, self.J_bu_inv,
             self.k_b, self.k_a, self.k_posture, self.damping, self.lead_tol,
-            self.world_reference, u0, &self.scale[2])
+            self.world_reference, self.no_push, &self.scale[2])
         limit_damp(self.n, self.guard_active, self.damper_rate, &self.stop_lo[0], &self.stop_hi[0], &u[2], self.m_q)
         s_b[0], s_a[0] = pb.s, pa.s
         return 0
