@@ -216,10 +216,10 @@ class ClosedLoop:
 
 
 def _instants(
-    loop: ClosedLoop, plant_settings: PlantSettings, inputs: SimInputs, n_max: int
+    loop: ClosedLoop, plant_settings: PlantSettings, inputs: SimInputs, n_max: int, n_cmd: int
 ) -> Iterator[tuple[int, np.ndarray, np.ndarray]]:
-    """(first step, twists (N, 6), blocked (N, 2): base, arm) BLOCK_ROWS instants at a time."""
-    n_cmd = _command_steps(inputs)
+    """(first step, twists (N, 6), blocked (N, 2): base, arm) BLOCK_ROWS instants at a time;
+    the twists are zero from step n_cmd (the session's steps) on."""
     t0 = inputs.window_s[0]
     events = () if plant_settings.ideal else inputs.events
     for a in range(0, n_max, BLOCK_ROWS):
@@ -250,7 +250,7 @@ def _run(
     """
     n_cmd = _command_steps(inputs)
     t_end = inputs.window_s[1]
-    blocks = _instants(loop, plant_settings, inputs, n_max)
+    blocks = _instants(loop, plant_settings, inputs, n_max, n_cmd)
     kernel = loop.kernel() if compiled else None
     if kernel is not None:
         k_done = run_kernel(kernel, loop.plant, loop._rec, blocks, n_cmd, on_step)
