@@ -100,7 +100,9 @@ def spaceball(
             target[5] = rng.uniform(-1, 1) * spec.max_rate_rad_s
         starts.append(i)
         targets.append(target)
-        i = int(np.searchsorted(t, seg_end, side="left"))  # the first sample t >= seg_end
+        # the next segment from the first later sample t >= seg_end: a later one, even where
+        # t[i] + a segment shorter than t[i]'s rounding is t[i] itself
+        i = max(i + 1, int(np.searchsorted(t, seg_end, side="left")))
     bands = (spec.max_z_m, spec.max_tilt_rad, spec.max_tilt_rad)
     hand = HandTwists(np.array(starts), np.array(targets), t.size, smooth, dt, bands, spec.deadband)
     return GeneratedCommands(t, hand, duration_s)

@@ -76,6 +76,15 @@ def test_the_commands_are_the_python_loops_bit_for_bit(name, seed):
         assert got.t_end_s == duration_s
 
 
+def test_segments_below_the_times_rounding_start_one_a_sample():
+    """t + a 1e-20 s segment is t itself past the first sample: each sample starts one."""
+    spec = SpaceballCommands(segment_s=(1e-20, 1e-20), hold_probability=0.5)
+    want_t, want = _python_spaceball(spec, 2.0, 100.0, 4)
+    got = generate(spec, 2.0, 100.0, 4)
+    np.testing.assert_array_equal(got.t_s, want_t)
+    np.testing.assert_array_equal(got.twist, want)
+
+
 def test_a_session_shorter_than_a_sample_has_one():
     got = generate(SpaceballCommands(), 0.001, 100.0, 0)
     assert got.twist.shape == (1, 6)
