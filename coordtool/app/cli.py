@@ -38,7 +38,7 @@ from coordtool.app.options import (
     read_options,
     with_progress,
 )
-from coordtool.app.outputs import OutKind, check_not_input, check_out
+from coordtool.app.outputs import OutKind, check_not_input, check_out, made_parents
 from coordtool.app.process import return_freed_memory
 from coordtool.app.robot_cli import robot_app
 from coordtool.errors import CoordtoolError
@@ -144,7 +144,8 @@ def simulate(
         events=event_options(controllers, block, no_events, ideal, rate, robot),
         tf_rate_hz=tf_rate,
     )
-    result = with_progress(lambda step, total: simulate_to_dir(options, out, step, total))
+    with made_parents(out, "--out"):
+        result = with_progress(lambda step, total: simulate_to_dir(options, out, step, total))
     print_metrics(result)
     console.print(f"wrote {out}/metrics.json, timeseries.parquet, log.mcap")
 
@@ -229,7 +230,8 @@ def replay(
         base_from=choice("--base-from", base_from, BaseFrom),
         tf_rate_hz=tf_rate,
     )
-    outcome = with_progress(lambda step, total: replay_to_dir(options, log, out, step, total))
+    with made_parents(out, "--out"):
+        outcome = with_progress(lambda step, total: replay_to_dir(options, log, out, step, total))
     for line in (
         *(f"note: {n}" for n in outcome.notes),
         *(() if outcome.identified is None else outcome.identified.lines()),
@@ -260,7 +262,8 @@ def report(
     if png is not None:
         check_out(png, "--png", OutKind.FOLDER, "figures")
 
-    summary = report_to_file(dirs, html, png_dir=png)
+    with made_parents(html, "--html"), made_parents(png, "--png"):
+        summary = report_to_file(dirs, html, png_dir=png)
     if summary.png_paths:
         console.print(f"wrote {len(summary.png_paths)} PNG figures to {png}", highlight=False)
     console.print(
@@ -314,21 +317,22 @@ def record(
         robot=robot,
         tf_rate_hz=tf_rate,
     )
-    if progress_enabled():
-        with Live(
-            Text("connecting to spacenavd..."),
-            console=err_console,
-            refresh_per_second=10,
-            transient=True,
-        ) as live:
-            recording = record_to_mcap(
-                options,
-                out,
-                on_status=lambda s: live.update(Text(status_line(s))),
-                on_writing=lambda r: live.update(Text(f"writing {out} ({r.steps} steps)...")),
-            )
-    else:
-        recording = record_to_mcap(options, out)
+    with made_parents(out, "--out"):
+        if progress_enabled():
+            with Live(
+                Text("connecting to spacenavd..."),
+                console=err_console,
+                refresh_per_second=10,
+                transient=True,
+            ) as live:
+                recording = record_to_mcap(
+                    options,
+                    out,
+                    on_status=lambda s: live.update(Text(status_line(s))),
+                    on_writing=lambda r: live.update(Text(f"writing {out} ({r.steps} steps)...")),
+                )
+        else:
+            recording = record_to_mcap(options, out)
     for line in summary_lines(recording):
         console.print(line, markup=False, highlight=False, soft_wrap=True)
     console.print(f"wrote {out}", markup=False, highlight=False)
@@ -364,12 +368,13 @@ def sweep(
     if scheduler is None:  # before the progress bar's thread: the local workers' server is
         start_worker_server()  # then a fork of this process, with everything imported
     try:
-        if progress_enabled():
-            bar, on_total, on_run = sweep_progress()
-            with bar:
-                outcome = sweep_to_dir(options, on_total=on_total, on_run=on_run)
-        else:
-            outcome = sweep_to_dir(options)
+        with made_parents(out, "--out"):
+            if progress_enabled():
+                bar, on_total, on_run = sweep_progress()
+                with bar:
+                    outcome = sweep_to_dir(options, on_total=on_total, on_run=on_run)
+            else:
+                outcome = sweep_to_dir(options)
     except KeyboardInterrupt:  # typer would turn it into a silent return; exit 130 here
         err_console.print(
             f"error: interrupted; finished runs are in {out}/sweep.parquet, --resume continues",

@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import contextlib
+import itertools
 import os
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from enum import Enum
 from pathlib import Path
 
 from coordtool.errors import BadConfigError
 
-__all__ = ["OutKind", "check_not_input", "check_out"]
+__all__ = ["OutKind", "check_not_input", "check_out", "made_parents"]
 
 # room a name needs beside it: the temporary ``.<name>.<pid>.<random>.tmp`` and ``.lock``
 _TEMP_OVERHEAD = 40
@@ -37,8 +39,8 @@ def check_out(path: Path, flag: str, kind: OutKind, example: str) -> Path:
 
     The policy, the same for every command: the path may exist if it is of the kind
     written (a file is replaced, a folder's files are replaced); missing parent folders
-    are made when the output is written (not now: a failed run leaves nothing behind);
-    the nearest existing folder must be writable.
+    are made by the command (made_parents, which removes them again if it fails), not
+    here; the nearest existing folder must be writable.
 
     Args:
         path: the output path.
@@ -71,6 +73,46 @@ def check_out(path: Path, flag: str, kind: OutKind, example: str) -> Path:
     except OSError as err:
         raise BadConfigError(f"{flag} {path}: cannot be used ({err.strerror or err})") from err
     return path
+
+
+@contextlib.contextmanager
+def made_parents(path: Path | None, flag: str) -> Iterator[None]:
+    """Make the missing folders above an output path; remove them again if the body fails.
+
+    A failed command leaves no empty folders behind: only the folders made here are
+    removed, deepest first, and only while empty (rmdir fails harmlessly on one that
+    another process has put something in meanwhile). On success they stay.
+
+    Args:
+        path: the output path (checked by check_out), or None: nothing to make.
+        flag: the option that named it, for the message.
+
+    Raises:
+        BadConfigError: a folder cannot be made (naming the flag, the path and the folder).
+    """
+    made: list[Path] = []
+    try:
+        missing = [] if path is None else itertools.takewhile(_absent, Path(path).parents)
+        for folder in reversed(list(missing)):  # from the nearest existing one down
+            try:
+                folder.mkdir()
+            except FileExistsError:  # another process made it: not ours to remove
+                continue
+            except OSError as err:
+                raise BadConfigError(
+                    f"{flag} {path}: cannot make folder {folder} ({err.strerror or err})"
+                ) from err
+            made.append(folder)
+        yield
+    except BaseException:
+        for folder in reversed(made):
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        raise
+
+
+def _absent(path: Path) -> bool:
+    return not path.exists()
 
 
 def _check_kind(path: Path, flag: str, kind: OutKind, example: str) -> None:

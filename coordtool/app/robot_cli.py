@@ -10,7 +10,7 @@ import numpy as np
 import typer
 
 from coordtool.app.console import console, err_console
-from coordtool.app.outputs import OutKind, check_out
+from coordtool.app.outputs import OutKind, check_out, made_parents
 from coordtool.atomic import write_atomic
 from coordtool.core.home import check_posture, limit_margins, pick_home
 from coordtool.core.kinematics import MobileManipulator
@@ -126,8 +126,8 @@ def init(
         robot, str(urdf.resolve()), locks, given_base, check_posture(robot, robot.home)
     )
     try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        write_atomic(out, text.encode())
+        with made_parents(out, "--out"):
+            write_atomic(out, text.encode())
     except OSError as err:
         raise BadConfigError(f"--out {out}: cannot write ({err.strerror})") from err
     _print_robot(robot)

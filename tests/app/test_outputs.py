@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from coordtool.app.outputs import OutKind, check_out
+from coordtool.app.outputs import OutKind, check_out, made_parents
 from coordtool.errors import BadConfigError
 from tests.support.cli import assert_one_line_error, run_cli
 
@@ -63,3 +63,48 @@ def test_every_command_checks_its_outputs_first(tmp_path: Path, args, fragments)
     assert_one_line_error(proc, *fragments)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "folder"]
     assert not any((tmp_path / "folder").iterdir())
+
+
+@pytest.mark.parametrize(
+    ("args", "fragments"),
+    [
+        (["simulate", "--scenario", "nope", "--out", "{out}"], ["--scenario", "nope"]),
+        (["replay", "{log}", "--out", "{out}"], ["bad.mcap"]),
+        (["report", "missing", "--html", "{out}/r.html", "--png", "{out}/png"], ["missing"]),
+        (["record", "--spacenav", "--socket", "no.sock", "--out", "{out}/s.mcap"], ["no.sock"]),
+        (["sweep", "missing.toml", "--out", "{out}"], ["missing.toml"]),
+    ],
+    ids=["simulate", "replay", "report", "record", "sweep"],
+)
+def test_a_failed_command_leaves_no_folder_it_made(tmp_path: Path, args, fragments) -> None:
+    (tmp_path / "kept").mkdir()  # an empty folder that was there: not the command's to remove
+    (tmp_path / "bad.mcap").write_bytes(b"not an mcap file")
+    names = {"out": str(tmp_path / "kept" / "new" / "deeper" / "run"), "log": "bad.mcap"}
+    proc = run_cli(*(a.format(**names) for a in args), cwd=tmp_path)
+    assert_one_line_error(proc, *fragments)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.mcap", "kept"]
+    assert not any((tmp_path / "kept").iterdir())
+
+
+def test_made_folders_stay_on_success_or_when_another_process_wrote_in_them(
+    tmp_path: Path,
+) -> None:
+    out = tmp_path / "a" / "b" / "run"
+    with made_parents(out, "--out"):
+        assert (tmp_path / "a" / "b").is_dir()
+    assert (tmp_path / "a" / "b").is_dir()
+    out = tmp_path / "c" / "d" / "run"
+    with pytest.raises(RuntimeError), made_parents(out, "--out"):
+        (tmp_path / "c" / "theirs").write_text("")  # another process's file, meanwhile
+        raise RuntimeError
+    assert sorted(p.name for p in (tmp_path / "c").iterdir()) == ["theirs"]  # d went, c stays
+
+
+def test_a_folder_that_cannot_be_made_is_one_error() -> None:
+    out = Path("/proc/coordtool-none/deeper/run")  # /proc takes no new folder, even from root
+    line = (
+        r"^--out /proc/coordtool-none/deeper/run: cannot make folder /proc/coordtool-none "
+        r"\(No such file or directory\)$"
+    )
+    with pytest.raises(BadConfigError, match=line), made_parents(out, "--out"):
+        raise AssertionError("not reached")
