@@ -39,7 +39,7 @@ def merge_parts(const long long[::1] order, list blobs, list step_bytes, list t_
 
     Returns:
         (M,) int64 channel ids, log times [ns] and payload offsets of the present
-        messages, part after part, step after step, in channel order.
+        messages in payload order: step after step, each step's in channel order.
     """
     cdef Py_ssize_t n_parts = len(blobs), n = order.shape[0], p, j, u, k, c, total = 0
     cdef Py_ssize_t messages = 0, pos
@@ -129,25 +129,27 @@ def merge_parts(const long long[::1] order, list blobs, list step_bytes, list t_
         ids = np.empty(messages, dtype=np.int64)
         times = np.empty(messages, dtype=np.int64)
         offs = np.empty(messages, dtype=np.int64)
-        _messages(parts, n_parts, first, placed, ids, times, offs)
+        _messages(parts, order, part_of, first, placed, ids, times, offs)
         return ids, times, offs
     finally:
         free(parts); free(part_of); free(first); free(placed); free(within)
 
 
-cdef void _messages(const _Part* parts, Py_ssize_t n_parts, const Py_ssize_t* first,
-                    const long long* placed, long long[::1] ids, long long[::1] times,
-                    long long[::1] offs) noexcept:
-    """Each present message's channel, time and payload offset, part after part."""
-    cdef Py_ssize_t p, k, c, m = 0
-    for p in range(n_parts):
-        for k in range(parts[p].k):
-            for c in range(parts[p].c):
-                if parts[p].present[k * parts[p].c + c]:
-                    ids[m] = parts[p].channel_ids[c]
-                    times[m] = parts[p].t_ns[k]
-                    offs[m] = placed[first[p] + k] + parts[p].offsets[k * parts[p].c + c]
-                    m += 1
+cdef void _messages(const _Part* parts, const long long[::1] order, const Py_ssize_t* part_of,
+                    const Py_ssize_t* first, const long long* placed, long long[::1] ids,
+                    long long[::1] times, long long[::1] offs) noexcept:
+    """Each present message's channel, time and payload offset, in payload order."""
+    cdef Py_ssize_t j, p, k, c, u, m = 0
+    for j in range(order.shape[0]):
+        u = order[j]
+        p = part_of[u]
+        k = u - first[p]
+        for c in range(parts[p].c):
+            if parts[p].present[k * parts[p].c + c]:
+                ids[m] = parts[p].channel_ids[c]
+                times[m] = parts[p].t_ns[k]
+                offs[m] = placed[u] + parts[p].offsets[k * parts[p].c + c]
+                m += 1
 
 
 def message_indexes(const long long[::1] ids, const long long[::1] log_times,

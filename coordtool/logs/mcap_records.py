@@ -223,7 +223,10 @@ class BulkMcapWriter:
         self, channel_ids: np.ndarray, log_times: np.ndarray, offsets: np.ndarray
     ) -> tuple[dict[int, int], int]:
         """Message Index records (0x07), one per channel, entries in offset order."""
-        order = np.lexsort((offsets, channel_ids))  # offsets: increasing per channel
+        # by channel, then offset: two stable sorts, each a merge or a radix sort here (the
+        # offsets come nearly sorted; channel ids fit 16 bits, message_indexes checks them)
+        by_offset = np.argsort(offsets, kind="stable")
+        order = by_offset[np.argsort(channel_ids[by_offset].astype(np.uint16), kind="stable")]
         records, channels, starts, counts = message_indexes(channel_ids, log_times, offsets, order)
         begin = self._pos
         index_offsets = dict(zip(channels.tolist(), (begin + starts).tolist(), strict=True))

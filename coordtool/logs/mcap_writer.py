@@ -98,14 +98,21 @@ def _merge(
     sources whose steps interleave unevenly (/tf at a rate among every step's messages)
     cost no more than even ones.
 
+    Args:
+        parts: (source, records), sources increasing.
+
     Returns:
         payload (a buffer of payloads), and (M,) channel ids, log times [ns] and payload
-        offsets of its messages.
+        offsets of its messages, in payload order.
     """
-    t = np.concatenate([p.t_ns for _, p in parts])
-    src = np.concatenate([np.full(p.t_ns.size, s) for s, p in parts])
-    order = np.lexsort((src, t, src > 0))  # stable: steps of a source stay in order
     records = [p for _, p in parts]
+    t = np.concatenate([p.t_ns for p in records])
+    # The parts are in source order, so a stable sort by time breaks ties by source and
+    # keeps a source's steps in order; on sorted runs it is a merge (timsort).
+    head = sum(p.t_ns.size for s, p in parts if s == 0)
+    order = np.concatenate(
+        [np.argsort(t[:head], kind="stable"), head + np.argsort(t[head:], kind="stable")]
+    )
     payload = payloads.take(sum(p.blob.size for p in records))
     ids, times, offsets = merge_parts(
         order,

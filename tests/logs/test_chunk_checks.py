@@ -61,9 +61,10 @@ def test_a_good_part_is_merged() -> None:
     """The cases' good part beside itself: every message, each step's bytes once."""
     payload, ids, times, offsets = _merge([(1, _part()), (2, _part())], _Payloads())
     assert payload.size == 2 * 38
-    assert ids.tolist() == [3, 4, 3, 3, 4, 3] * 2
-    assert sorted(times.tolist()) == sorted([0, 0, 10, 20, 20, 30] * 2)
-    assert sorted(offsets.tolist()) == [0, 7, 12, 19, 24, 31, 38, 45, 50, 57, 62, 69]
+    # in payload order: at each time the first part's step, then the second's
+    assert ids.tolist() == [3, 4, 3, 4, 3, 3, 3, 4, 3, 4, 3, 3]
+    assert times.tolist() == [0, 0, 0, 0, 10, 10, 20, 20, 20, 20, 30, 30]
+    assert offsets.tolist() == [0, 7, 12, 19, 24, 31, 38, 45, 50, 57, 62, 69]
 
 
 @pytest.mark.parametrize(

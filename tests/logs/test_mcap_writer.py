@@ -44,10 +44,8 @@ def test_merge_lays_out_every_step_by_time_then_source(seed: int) -> None:
             index.append((channel, t, len(expected)))
             expected += data
     assert bytes(payload) == expected
-    got = sorted(
-        zip(ids.tolist(), times.tolist(), offsets.tolist(), strict=True), key=lambda m: m[2]
-    )
-    assert got == index  # the index's entries in any order (the writer sorts them)
+    got = list(zip(ids.tolist(), times.tolist(), offsets.tolist(), strict=True))
+    assert got == index  # in payload order
 
 
 class _Times:
