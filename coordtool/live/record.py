@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import math
 import os
 import signal
 import threading
@@ -13,7 +12,7 @@ from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 from coordtool.core.run_limits import check_run_size
-from coordtool.errors import BadConfigError, CoordtoolError
+from coordtool.errors import CoordtoolError
 from coordtool.live.clock import Clock
 from coordtool.live.display import block_text
 from coordtool.live.protocol import DEFAULT_SOCKET, SpacenavClient
@@ -60,10 +59,7 @@ class RecordOptions:
     tf_rate_hz: float = DEFAULT_TF_RATE_HZ
 
     def __post_init__(self) -> None:
-        d = self.duration_s
-        if d is not None and not (math.isfinite(d) and d > 0):
-            raise BadConfigError(f"--duration {d}: expected a positive number of seconds")
-        check_tf_rate(self.tf_rate_hz)
+        check_tf_rate(self.tf_rate_hz)  # duration_s: by record_to_mcap, against the rate
 
 
 def socket_path(option: Path | None, environ: Mapping[str, str] = os.environ) -> Path:
@@ -151,9 +147,9 @@ def record_to_mcap(
     settings = load_record_settings(options.config)
     if options.controller is not None:
         settings = replace(
-            settings, controllers=record_controllers(options.controller, "--controller")
+            settings, controllers=record_controllers((options.controller,), "--controller")
         )
-    if options.duration_s is not None:  # before connecting: the session would refuse it
+    if options.duration_s is not None:  # before connecting: the one check of it
         check_run_size(options.duration_s, settings.rate_hz, "--duration")
     robot = load_robot(options.robot)
     stop = stop if stop is not None else threading.Event()

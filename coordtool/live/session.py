@@ -14,7 +14,7 @@ import numpy as np
 from coordtool.core.commands import InitialState
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.loop import ClosedLoop
-from coordtool.core.run_limits import MAX_DURATION_S, check_run_size
+from coordtool.core.run_limits import MAX_DURATION_S
 from coordtool.core.trace import ROW
 from coordtool.errors import BadConfigError
 from coordtool.live.buttons import BlockButtons
@@ -25,7 +25,6 @@ from coordtool.live.recording import ControllerStatus, JoySample, LiveRecording,
 from coordtool.live.settings import RecordSettings
 from coordtool.live.timing import TimingRecorder
 from coordtool.logs.buffers import RowBuffer
-from coordtool.settings.controllers import resolve_controllers
 
 __all__ = ["RecordSession", "StopReason"]
 
@@ -69,20 +68,19 @@ class RecordSession:
             client: the connection to spacenavd.
             robot: the simulated robot.
             settings: rate, controllers, mapping, buttons, plant and gains.
-            duration_s: stop after this much simulated time; None = until stopped.
+            duration_s: stop after this much simulated time; None = until stopped (at
+                most core.run_limits' run size, which record_to_mcap checks it against).
             clock: the pace; real time by default.
             stop: set it (e.g. from a SIGINT handler) to end the recording cleanly.
             on_status: told the live status every settings.status_every_s.
         """
-        if duration_s is not None:
-            check_run_size(duration_s, settings.rate_hz, "duration_s")
         q0 = robot.home if settings.initial_q is None else np.asarray(settings.initial_q, float)
         if q0.size != robot.n_joints:
             raise BadConfigError(
                 f"initial q has {q0.size} values; the robot has {robot.n_joints} joints"
             )
         self.client, self.robot, self.settings = client, robot, settings
-        self.controllers = resolve_controllers(settings.controllers, "controllers")
+        self.controllers = settings.controllers
         self.duration_s = duration_s
         self.clock = clock if clock is not None else MonotonicClock()
         self.stop = stop if stop is not None else threading.Event()

@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from coordtool.core.control import DEFAULT_CONTROLLERS, PERCEPTIVE
+from coordtool.core.control import DEFAULT_CONTROLLERS, PERCEPTIVE, NamedController, named
 from coordtool.core.settings import ControllerSettings, PlantSettings
 from coordtool.errors import BadConfigError
 from coordtool.live.buttons import ButtonSettings
 from coordtool.live.mapping import SpacenavMapping
-from coordtool.settings.controllers import resolve_controller
+from coordtool.settings.controllers import resolve_controllers
 from coordtool.settings.tables import (
     initial_table,
     integer,
@@ -43,8 +44,8 @@ class RecordSettings:
 
     Attributes:
         rate_hz: control rate [Hz]; the simulated robot is stepped this often in real time.
-        controllers: names of the controllers driven side by side: built-ins, entry points
-            or module:Class (settings.controllers; record_controllers checks them).
+        controllers: the controllers driven side by side, found where they are named
+            (record_controllers: a built-in, an entry point or module:Class).
         seed: seed of the plant's noise.
         max_catch_up_s: when the loop falls this far behind real time (a stall), it
             restarts its schedule from now instead of running the missed steps at once.
@@ -57,7 +58,7 @@ class RecordSettings:
     """
 
     rate_hz: float = 100.0
-    controllers: tuple[str, ...] = (PERCEPTIVE,)
+    controllers: tuple[NamedController, ...] = (named(PERCEPTIVE),)
     seed: int = 0
     max_catch_up_s: float = 0.25
     status_every_s: float = 0.1
@@ -86,19 +87,18 @@ class RecordSettings:
         return 1.0 / self.rate_hz
 
 
-def record_controllers(name: str, where: str) -> tuple[str, ...]:
-    """A controller's name, or both (the paper's two, the defaults), as controller names.
+def record_controllers(names: Iterable[str], where: str) -> tuple[NamedController, ...]:
+    """The controllers of names, each a controller's name or both (the paper's two).
 
     A name is anything settings.controllers.resolve_controller takes: a built-in, an
-    entry point or module:Class; it is checked here, where it is given.
+    entry point or module:Class; they are checked here, where they are given, once (a
+    name given twice is run once).
 
     Raises:
         BadConfigError: one line naming ``where`` and the name.
     """
-    if name == BOTH:
-        return DEFAULT_CONTROLLERS
-    resolve_controller(name, where)
-    return (name,)
+    texts = (c for n in names for c in (DEFAULT_CONTROLLERS if n == BOTH else (n,)))
+    return resolve_controllers(dict.fromkeys(texts), where)
 
 
 def load_record_settings(path: Path | None) -> RecordSettings:
@@ -126,9 +126,7 @@ def load_record_settings(path: Path | None) -> RecordSettings:
     seed = integer(data.get("seed", 0), f"{where} seed")
     initial = initial_table(data, where)
     listed = (names,) if isinstance(names, str) else names
-    controllers = tuple(
-        dict.fromkeys(c for n in listed for c in record_controllers(n, f"{where}: controllers"))
-    )
+    controllers = record_controllers(listed, f"{where}: controllers")
     return RecordSettings(
         rate_hz=table_number(data, "rate_hz", 100.0, where),
         controllers=controllers,

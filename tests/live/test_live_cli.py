@@ -168,3 +168,46 @@ def test_without_spacenav_is_a_usage_error(sock_dir: Path) -> None:
     result = run_cli("record", "--out", out, in_process=True)
     assert_one_line_error(result, "--spacenav", "coordtool record --help")
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "line"),
+    [
+        (
+            ("--duration", "-1"),
+            "error: --duration: duration -1 s: expected a positive number of seconds, at most "
+            "3600 (the outputs grow with every step)",
+        ),
+        (
+            ("--duration", "3000", "--config", "{fast}"),
+            "error: --duration: 3000 s at 2000 Hz is 6e+06 steps; expected at most 2e+06 (the "
+            "outputs grow with every step): shorten it or lower the rate",
+        ),
+        (
+            ("--controller", "fancy"),
+            "error: --controller 'fancy': unknown controller; expected ",
+        ),
+        (
+            ("--controller", "traditional", "--config", "{twice}"),
+            "error: {twice}: controllers 'coordtool.core.control:TraditionalController': a "
+            "second controller named 'traditional'; expected each controller once",
+        ),
+    ],
+    ids=["duration", "steps", "controller", "toml-twice"],
+)
+def test_bad_duration_or_controllers_are_one_line_naming_their_source(
+    sock_dir: Path, args: tuple[str, ...], line: str
+) -> None:
+    """Each is checked once, where it is given, before connecting (the socket is absent)."""
+    (sock_dir / "fast.toml").write_text("rate_hz = 2000\n")
+    (sock_dir / "twice.toml").write_text(
+        'controllers = ["traditional", "coordtool.core.control:TraditionalController"]\n'
+    )
+    names = {"fast": str(sock_dir / "fast.toml"), "twice": str(sock_dir / "twice.toml")}
+    out = sock_dir / "x.mcap"
+    result = run_cli(
+        "record", "--spacenav", *(a.format(**names) for a in args), "--out", out,
+        env={"SPNAV_SOCKET": str(sock_dir / "nobody.sock")}, in_process=True,
+    )  # fmt: skip
+    assert assert_one_line_error(result).startswith(line.format(**names))
+    assert not out.exists()

@@ -76,7 +76,7 @@ def test_record_toml(tmp_path) -> None:
         "[initial]\nbase = [1.0, 2.0, 0.5]\n[plant]\ntau_base_s = 0.8\n[controller]\nk_b = 2.0\n"
     )
     s = load_record_settings(path)
-    assert s.rate_hz == 50 and s.controllers == ("traditional", "perceptive")
+    assert s.rate_hz == 50 and [c.name for c in s.controllers] == ["traditional", "perceptive"]
     assert s.spacenav.full_scale == 350 and s.spacenav.linear_scale == (0.2, 0.2, 0.1)
     assert not s.spacenav.zero_when_static
     assert (s.buttons.block_base, s.buttons.block_arm, s.buttons.mode) == (1, 0, "hold")

@@ -10,7 +10,13 @@ import pytest
 
 from coordtool.core.commands import BlockEvent, BlockTarget
 from coordtool.errors import BadConfigError
-from coordtool.live import RecordOptions, RecordSettings, StopReason, record_to_mcap
+from coordtool.live import (
+    RecordOptions,
+    RecordSettings,
+    StopReason,
+    record_controllers,
+    record_to_mcap,
+)
 from coordtool.live.protocol import (
     EVENT_SIZE,
     ButtonEvent,
@@ -181,7 +187,7 @@ def test_a_stall_restarts_the_schedule_instead_of_a_burst(sock_dir, robot) -> No
             rec = RecordSession(
                 client,
                 robot,
-                RecordSettings(controllers=("traditional",)),
+                RecordSettings(controllers=record_controllers(["traditional"], "test")),
                 duration_s=0.4,
                 clock=clock,
             ).run()
@@ -199,8 +205,8 @@ def test_event_size_constant() -> None:
 
 def test_bad_options_fail_before_connecting(sock_dir) -> None:
     absent = sock_dir / "absent.sock"  # connecting would fail differently
-    with pytest.raises(BadConfigError, match="--duration -1"):
-        RecordOptions(socket=absent, duration_s=-1.0)
+    with pytest.raises(BadConfigError, match=r"^--duration: duration -1 s: expected a positive"):
+        record_to_mcap(RecordOptions(socket=absent, duration_s=-1.0), sock_dir / "x.mcap")
     with pytest.raises(BadConfigError, match="--controller 'fancy'"):
         record_to_mcap(RecordOptions(socket=absent, controller="fancy"), sock_dir / "x.mcap")
     with pytest.raises(SpacenavUnavailableError, match=str(absent)):
@@ -235,7 +241,7 @@ def test_a_plugin_controller_is_recorded_beside_a_built_in(sock_dir, robot) -> N
     try:
         rec = record_to_mcap(options, out, clock=LockstepClock(d))
         with SpacenavClient(d.path) as client:  # and beside a built-in, from the settings
-            settings = RecordSettings(controllers=("traditional", plugin))
+            settings = RecordSettings(controllers=record_controllers(["traditional", plugin], "t"))
             both = RecordSession(client, robot, settings, duration_s=0.3, clock=LockstepClock(d))
             pair = both.run()
     finally:
