@@ -62,23 +62,32 @@ class StampStats:
         return self.n > 0 and self.minimum == 0
 
     @property
+    def _dropped_from(self) -> int | None:
+        """timing._zero_dropped's rule: the first sample whose zero stamp is dropped.
+
+        None: none is (no zero stamp, or all are); past the first non-zero stamp when that
+        one is a simulated clock's start (within SIM_START_S of zero), else 0.
+        """
+        if self.zeros_before + self.zeros_after in (0, self.n):
+            return None
+        return self.first_nonzero + 1 if self.first_value < SIM_START_S * _NS else 0
+
+    @property
     def dropped(self) -> int:
         """timing._zero_dropped(stamps).sum(): zero stamps among non-zero ones."""
-        zeros = self.zeros_before + self.zeros_after
-        if zeros in (0, self.n):
+        start = self._dropped_from
+        if start is None:
             return 0
-        if self.first_value < SIM_START_S * _NS:
-            return self.zeros_after
-        return zeros
+        return self.zeros_after + (self.zeros_before if start == 0 else 0)
 
     def drop(self, a: int, stamps: np.ndarray) -> np.ndarray:
         """timing._zero_dropped of the samples a.. (stamps (k,)): (k,) bool."""
-        zeros = self.zeros_before + self.zeros_after
-        if zeros in (0, self.n):
+        start = self._dropped_from
+        if start is None:
             return np.zeros(stamps.size, dtype=bool)
         zero = stamps == 0
-        if self.first_value < SIM_START_S * _NS:
-            zero &= np.arange(a, a + stamps.size) > self.first_nonzero
+        if start > a:
+            zero[: start - a] = False
         return zero
 
 
