@@ -9,11 +9,11 @@ from typing import Protocol, TypeAlias
 
 import numpy as np
 
+from coordtool.core.run_limits import MAX_SPEED
 from coordtool.errors import BadConfigError
 
 __all__ = [
     "CHECK_ROWS",
-    "MAX_COMMAND",
     "BlockEvent",
     "BlockTarget",
     "CommandStream",
@@ -23,7 +23,6 @@ __all__ = [
     "TwistRows",
 ]
 
-MAX_COMMAND = 1e3  # largest twist component an operator's command may have [m/s, rad/s]
 CHECK_ROWS = 16_384  # samples a GeneratedCommands checks at a time
 
 
@@ -36,15 +35,15 @@ def _check_shapes(t_s: np.ndarray, twist_shape: tuple[int, ...]) -> None:
 
 
 def _check_twists(t_s: np.ndarray, twist: np.ndarray) -> None:
-    """The twists (K, 6) of the samples at t_s (K,) are finite and at most MAX_COMMAND."""
+    """The twists (K, 6) of the samples at t_s (K,) are finite and at most MAX_SPEED."""
     if not (np.all(np.isfinite(t_s)) and np.all(np.isfinite(twist))):
         raise BadConfigError("commands: times and twists must be finite")
-    big = np.flatnonzero(np.abs(twist).max(axis=1) > MAX_COMMAND)
+    big = np.flatnonzero(np.abs(twist).max(axis=1) > MAX_SPEED)
     if big.size:  # absurd, and beyond what the closed loop's arithmetic is safe with
         i = int(big[0])
         raise BadConfigError(
             f"commands: the twist at t = {t_s[i]:.3f} s reaches "
-            f"{np.abs(twist[i]).max():.3g}; expected at most {MAX_COMMAND:g} (m/s, rad/s)"
+            f"{np.abs(twist[i]).max():.3g}; expected at most {MAX_SPEED:g} (m/s, rad/s)"
         )
 
 

@@ -22,10 +22,16 @@ MAX_DURATION_S = 3600.0  # one hour of operator session
 MAX_RATE_HZ = 10_000.0  # well above any control loop of a mobile manipulator
 MAX_STEPS = 2_000_000  # steps of a controller: e.g. 3600 s at 500 Hz, 200 s at 10 kHz
 
-# Magnitudes beyond these are absurd, not data (SI units): no robot log or start pose
-# holds them (logs/ and the [initial] tables refuse them).
-MAX_SPEED = 1e3  # twists [m/s, rad/s], joint and wheel velocities [rad/s or m/s]
-MAX_POSITION = 1e8  # positions [m] (UTM coordinates are ~1e7), joint angles [rad]
+# Magnitudes beyond these are absurd, not data (SI units): no robot log, start pose or
+# operator moves so (logs/ and the [initial] tables refuse them), and the closed loop's
+# arithmetic is not safe far beyond them.
+MAX_SPEED = 1e3
+"""The largest magnitude of a velocity component [m/s or rad/s] an input may hold: a
+logged twist, joint, wheel or base velocity (logs/), and every component of the
+operator's commanded twist, whatever its source (core/commands.py: a scenario's
+generator, a log's twists times the replay's scale)."""
+MAX_POSITION = 1e8
+"""The largest magnitude of a position [m] (UTM coordinates are ~1e7) or joint angle [rad]."""
 
 
 def check_run_size(duration_s: float, rate_hz: float, where: str) -> None:
