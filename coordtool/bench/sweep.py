@@ -17,7 +17,7 @@ from coordtool.core.commands import BlockTarget
 from coordtool.sweep.batch import plan_batches
 from coordtool.sweep.engine import ClusterOptions, local_cluster, run_specs
 from coordtool.sweep.expand import expand
-from coordtool.sweep.forkserver import start_worker_server
+from coordtool.sweep.forkserver import ServerStart
 from coordtool.sweep.resolve import check_plan
 from coordtool.sweep.runner import run_one
 from coordtool.sweep.spec import GridAxis, RunSpec, Setting, SourceKind, SourceRef, SweepPlan
@@ -171,15 +171,15 @@ def _timed_sweep(client: Client, specs: Sequence[RunSpec]) -> tuple[float, float
 def _throughput(workers: int, specs: Sequence[RunSpec]) -> WorkerThroughput:
     """A new cluster (its start timed until the workers are warm), then one timed sweep."""
     start = time.perf_counter()
-    server = start_worker_server()  # as local_cluster does; the first cluster starts it
-    with local_cluster(workers) as cluster, Client(cluster) as client:
+    server: list[ServerStart] = []  # the process's first cluster starts the server
+    with local_cluster(workers, server.append) as cluster, Client(cluster) as client:
         prepare_workers(client, specs[:1])
         started = time.perf_counter() - start
         wall, task_run, busy, cpu = _timed_sweep(client, specs)
     run_cpu = cpu / len(specs)
     return WorkerThroughput(workers, len(specs), wall, len(specs) / wall, started, task_run,
                             busy / (workers * wall), run_cpu, task_run / run_cpu,
-                            os.getloadavg()[0], str(server))  # fmt: skip
+                            os.getloadavg()[0], str(server[0]))  # fmt: skip
 
 
 def _plan_time(runs: int) -> float:

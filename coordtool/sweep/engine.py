@@ -18,7 +18,7 @@ from dask.distributed import Client, LocalCluster, as_completed
 
 from coordtool.errors import BadConfigError, CoordtoolError
 from coordtool.sweep.batch import Batch, plan_batches, run_batch
-from coordtool.sweep.forkserver import start_worker_server
+from coordtool.sweep.forkserver import ServerStart, start_worker_server
 from coordtool.sweep.labels import Labels, check_labels, label_of
 from coordtool.sweep.rows import RunStatus, SweepRow, failed_row
 from coordtool.sweep.runner import error_text
@@ -147,7 +147,9 @@ def _keep_our_preload() -> None:
 
 
 @contextmanager
-def local_cluster(n_workers: int) -> Iterator[LocalCluster]:
+def local_cluster(
+    n_workers: int, on_server: Callable[[ServerStart], None] | None = None
+) -> Iterator[LocalCluster]:
     """A LocalCluster for sweeps: worker processes with one thread each, quiet, no dashboard.
 
     Quiet: Dask's log lines below CRITICAL are not shown (a busy worker closed at Ctrl-C
@@ -158,8 +160,14 @@ def local_cluster(n_workers: int) -> Iterator[LocalCluster]:
     else a new interpreter that imports it once. A worker restarted after a crash forks from
     it too (the start method holds while the cluster lives). The scheduler's HTTP server
     (health, metrics) takes a free port, not 8787. Closed on exit.
+
+    Args:
+        n_workers: worker processes.
+        on_server: told how the workers' server was found or started (a benchmark's figure).
     """
-    start_worker_server()
+    server = start_worker_server()
+    if on_server is not None:
+        on_server(server)
     _keep_our_preload()
     with dask.config.set({_MP_METHOD: "forkserver"}):
         with _children_ignore_ctrl_c():
