@@ -21,6 +21,7 @@ __all__ = [
     "atomic_open",
     "atomic_path",
     "folder_lock",
+    "remove_dead_temps",
     "remove_stale",
     "temp_sibling",
     "write_atomic",
@@ -75,17 +76,24 @@ def _fsync(path: Path) -> None:
 
 
 @contextlib.contextmanager
-def atomic_path(path: Path) -> Iterator[Path]:
+def atomic_path(path: Path, *, stale_removed: bool = False) -> Iterator[Path]:
     """A temporary sibling path to write ``path`` through; renamed onto it on success.
 
     For writers that take a path (pyarrow, a library's own ``open``). On an exception the
     temporary file is removed and ``path`` is left as it was.
 
+    Args:
+        path: the file to write.
+        stale_removed: the caller has removed the dead writers' temporary files of the
+            folder (remove_dead_temps) and is its only writer, so that the folder is not
+            scanned again for this path's (remove_stale), once per write.
+
     Raises:
         OSError: the file cannot be written or renamed.
     """
     path = Path(path)
-    remove_stale(path)  # a killed writer's file of this path
+    if not stale_removed:
+        remove_stale(path)  # a killed writer's file of this path
     tmp = temp_sibling(path)
     try:
         yield tmp
@@ -212,9 +220,33 @@ def remove_stale(path: Path) -> list[Path]:
     """
     path = _key(path)
     prefix = f".{path.name}."
-    pattern = re.compile(rf"{re.escape(prefix)}(\d+)\.[A-Za-z0-9_]+\.tmp")  # no dot: not x.5's
+    # the pid is the part after the name: no dot in the random part (not the file x.5's)
+    return _remove_dead(path.parent, prefix, re.escape(prefix))
+
+
+def remove_dead_temps(folder: Path) -> list[Path]:
+    """Remove every temporary file and folder in ``folder`` whose writer is dead.
+
+    remove_stale for every name at once, with one scan: for a folder that only coordtool
+    writes (a sweep's part files), whose writer then writes with
+    ``atomic_path(..., stale_removed=True)``. A missing folder holds none.
+
+    Returns:
+        The files and folders removed.
+    """
+    # greedy: the pid is the last number but the random part, as for remove_stale's names
+    return _remove_dead(Path(folder), ".", r"\..+\.")
+
+
+def _remove_dead(folder: Path, prefix: str, head: str) -> list[Path]:
+    """Remove folder's entries named ``<prefix...><pid>.<random>.tmp`` of a dead pid.
+
+    ``head`` is the pattern of the name up to the pid; ``prefix`` the text every such name
+    starts with, a cheap first test.
+    """
+    pattern = re.compile(rf"{head}(\d+)\.[A-Za-z0-9_]+\.tmp")
     removed = []
-    with contextlib.suppress(OSError), os.scandir(path.parent) as entries:
+    with contextlib.suppress(OSError), os.scandir(folder) as entries:
         for entry in entries:
             if not entry.name.startswith(prefix):  # cheap for a folder of many files
                 continue

@@ -9,7 +9,14 @@ from pathlib import Path
 
 import pytest
 
-from coordtool.atomic import atomic_dir, atomic_open, atomic_path, temp_sibling, write_atomic
+from coordtool.atomic import (
+    atomic_dir,
+    atomic_open,
+    atomic_path,
+    remove_dead_temps,
+    temp_sibling,
+    write_atomic,
+)
 
 
 class BoomError(Exception):
@@ -116,3 +123,27 @@ def test_a_killed_writers_file_is_removed_by_the_next_write(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         [target.name, live.name, other.name]
     )
+
+
+def test_every_dead_writers_temporary_of_a_folder_goes_with_one_scan(tmp_path):
+    """remove_dead_temps: remove_stale of every name in the folder, nothing else."""
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    gone = [
+        tmp_path / f".part-000047.parquet.{dead.pid}.k1ll3d_x.tmp",
+        tmp_path / f".part-000002.parquet.{dead.pid}.abc.tmp",
+        tmp_path / f".report.html.5.{dead.pid}.x.tmp",  # the file 'report.html.5''s
+    ]
+    kept = [
+        tmp_path / f".part-000003.parquet.{os.getppid()}.w0rk1ng_.tmp",  # a running writer's
+        tmp_path / f".notes.{dead.pid}.tmp",  # no random part: not a temporary's name
+        tmp_path / f"part.{dead.pid}.x.tmp",  # not hidden
+        tmp_path / "part-000001.parquet",
+    ]
+    for path in (*gone, *kept):
+        path.write_text("half")
+    folder = tmp_path / f".run.{dead.pid}.abc123.tmp"  # a temporary folder
+    (folder / "sub").mkdir(parents=True)
+    assert sorted(remove_dead_temps(tmp_path)) == sorted([*gone, folder])
+    assert sorted(tmp_path.iterdir()) == sorted(kept)
+    assert remove_dead_temps(tmp_path / "missing") == []

@@ -10,7 +10,7 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
-from coordtool.atomic import atomic_path
+from coordtool.atomic import atomic_path, remove_dead_temps
 from coordtool.errors import BadResultError, CoordtoolError
 from coordtool.results.sweep_layout import PARTS_DIR, SWEEP_FILE
 from coordtool.sweep.rows import SCHEMA, RunStatus, SweepRow, rows_to_table
@@ -101,6 +101,9 @@ class SweepStore:
             self.out_dir.mkdir(parents=True, exist_ok=True)
         except OSError as err:
             raise CoordtoolError(f"{out_dir}: cannot create it ({err.strerror})") from err
+        # a killed sweep's part files, whatever their number; then each part is written
+        # without a scan of the folder for its own (which grew with the parts)
+        remove_dead_temps(self.parts_dir)
         existing = sorted(self.parts_dir.glob("part-*.parquet"))
         self._next = 1 + max((int(p.stem.split("-")[1]) for p in existing), default=0)
 
@@ -115,7 +118,7 @@ class SweepStore:
         path = self.parts_dir / f"part-{self._next:06d}.parquet"
         try:
             self.parts_dir.mkdir(exist_ok=True)
-            with atomic_path(path) as tmp:
+            with atomic_path(path, stale_removed=True) as tmp:
                 pq.write_table(rows_to_table(rows), tmp)
         except OSError as err:
             raise CoordtoolError(f"{path}: cannot write sweep rows ({err})") from err
