@@ -153,6 +153,7 @@ KERNEL_OWNERS = {
     "tracking": "core",
     "chunk": "logs",
     "published": "logs",
+    "run_steps": "logs",
 }
 
 

@@ -7,23 +7,9 @@ import numpy as np
 __all__ = [
     "quaternion_products",
     "quaternions_from_matrices",
-    "quaternions_from_rpy",
     "shepperd_signed",
     "shepperd_signs",
 ]
-
-
-def quaternions_from_rpy(rpy: np.ndarray) -> np.ndarray:
-    """(K, 4) x, y, z, w of R = Rz(yaw) Ry(pitch) Rx(roll), from (K, 3) roll, pitch, yaw [rad]."""
-    half = rpy / 2
-    cr, cp, cy = np.cos(half).T
-    sr, sp, sy = np.sin(half).T
-    return np.column_stack([
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-        cr * cp * cy + sr * sp * sy,
-    ])  # fmt: skip
 
 
 def quaternions_from_matrices(R: np.ndarray) -> np.ndarray:

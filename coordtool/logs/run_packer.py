@@ -8,15 +8,14 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 import numpy as np
 
 from coordtool.errors import BadResultError
-from coordtool.logs.quaternions import quaternions_from_rpy
+from coordtool.kernels.run_steps import pack_steps
 from coordtool.logs.run_layouts import (
     joint_state_layout,
     odometry_layout,
     pose_stamped_layout,
 )
 from coordtool.logs.run_topics import CONTROLLER_TOPICS, controller_topic
-from coordtool.logs.step_records import StepRecords, step_layout, steps_records
-from coordtool.logs.unwrap import unwrap_continued
+from coordtool.logs.step_records import StepLayout, StepRecords, step_layout, steps_records
 
 if TYPE_CHECKING:
     from coordtool.core.kinematics import MobileManipulator
@@ -47,6 +46,14 @@ def planar_poses(base: np.ndarray) -> np.ndarray:
     half = base[:, 2] / 2
     out[:, 5], out[:, 6] = np.sin(half), np.cos(half)
     return out
+
+
+def _field_offsets(layout: StepLayout) -> np.ndarray:
+    """(22,) int64 the byte offsets in a step of the fields kernels.run_steps.pack_steps writes."""
+    names = [f"{i}.{f}" for i in range(4) for f in ("log", "publish", "stamp_sec", "stamp_nsec")]
+    names += ["0.position", "0.velocity", "1.pose", "1.twist", "2.pose", "3.pose"]
+    fields = dict(layout.dtype.fields or {})
+    return np.array([fields[name][1] for name in names], dtype=np.int64)
 
 
 def log_times(t_s: np.ndarray, t0_ns: int) -> np.ndarray:
@@ -189,12 +196,14 @@ class RunPacker:
         ]
         self.layout = step_layout(list(zip(self.channels, layouts, strict=True)))
         self.steps = int(run.t_s.size)
+        self._fields = _field_offsets(self.layout)
         self._next = 0  # first step of the next window
-        self._wheels = np.zeros(2)  # wheel angles at step _next - 1
-        self._unwrap = 0.0  # np.unwrap's correction of theta at step _next - 1
+        # at step _next - 1: wheel angles [rad], np.unwrap's correction of theta [rad]
+        self._state = np.zeros(3)
         # Every window is laid out here: a new array of each (~0.7 MB) would be new pages
         # of memory to fault in, window after window.
         self._buffer = np.empty(0, dtype=self.layout.dtype)
+        self._ok = np.empty(0, dtype=bool)  # (2, K) each step's pose, pose_ref finite
 
     def t_ns(self, a: int, b: int) -> np.ndarray:
         """(b - a,) log times of steps a..b [ns]."""
@@ -210,79 +219,22 @@ class RunPacker:
         """
         if a != self._next or not a < b <= self.steps:
             raise ValueError(f"window {a}..{b} after {self._next} of {self.steps} steps")
-        n = self.robot.n_joints
         lo = max(a - 1, 0)  # one step back, for the differences
         hi = max(b, min(2, self.steps))  # one step on for the first: its speed is the second's
         t = self.t_ns(lo, hi)
-        if np.any(np.diff(t) < 0):
-            raise BadResultError(f"{self.run.controller}: step times decrease near step {a}")
-        w = self.run.window(lo, hi)  # steps lo..hi; steps a..b are win
-        win = slice(a - lo, b - lo)
-        t_win = t[win]
+        w = self.run.window(lo, hi)  # steps lo..hi
         if self._buffer.size < b - a:
             self._buffer = np.empty(b - a, dtype=self.layout.dtype)
-        # fields "{message}.{slot}", zero but the times
-        out = self.layout.empty(b - a, t_win, self._buffer)
-        sec, nsec = t_win // NS, t_win % NS
-        for i in range(4):
-            out[f"{i}.stamp_sec"], out[f"{i}.stamp_nsec"] = sec, nsec
-        position, velocity = out["0.position"], out["0.velocity"]
-        position[:, :n], position[:, n:] = w.q[win], self._wheel_angles(a, b, t, w.u)
-        velocity[:, :n], velocity[:, n:] = w.u[win, 2 : 2 + n], w.u[win, :2]
-        base = w.base[win]
-        out["1.pose"] = planar_poses(base)
-        twist = out["1.twist"]
-        body = self._body_twist(a, b, w.base, t)
-        twist[:, 0], twist[:, 5] = body[:, 0], body[:, 1]  # forward speed, yaw rate; others 0
-        rows = np.concatenate([w.pose[win], w.pose_ref[win]])  # both at once: half the calls
-        clean = np.nan_to_num(rows)
-        quat = quaternions_from_rpy(clean[:, 3:])
-        ok = np.all(np.isfinite(rows), axis=1)  # a reference may be undefined before it starts
-        present: list[np.ndarray | None] = [None, None]
-        for i, at in ((2, slice(0, b - a)), (3, slice(b - a, None))):
-            pose = out[f"{i}.pose"]
-            pose[:, :3], pose[:, 3:] = clean[at, :3], quat[at]
-            present.append(None if ok[at].all() else ok[at])
+            self._ok = np.empty(2 * (b - a), dtype=bool)
+        lay, ok = self.layout, self._ok[: 2 * (b - a)].reshape(2, b - a)
+        out = lay.bytes_of(self._buffer[: b - a])
+        absent = pack_steps(
+            t, a - lo, w.q, w.u, w.base, w.pose, w.pose_ref, self._state, lay.template,
+            self._fields, out, ok.view(np.uint8),
+        )  # fmt: skip
+        if absent < 0:
+            raise BadResultError(f"{self.run.controller}: step times decrease near step {a}")
         self._next = b
-        lay = self.layout
-        return steps_records(t_win, lay.channel_ids, lay.bytes_of(out), lay.sizes, present)
-
-    def _wheel_angles(self, a: int, b: int, t: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """(b - a, 2) wheel angles [rad]: the commanded speeds integrated, each held over its step.
-
-        Args:
-            t: log times [ns] from step max(a - 1, 0) on.
-            u: the commands (2 + n) of the same steps.
-        """
-        lo = max(a - 1, 0)
-        dt = np.diff(t[: b - lo]) / NS
-        inc = u[: b - 1 - lo, :2] * dt[:, None]
-        if a == 0:
-            wheels = np.vstack([np.zeros(2), np.cumsum(inc, axis=0)])
-        else:
-            wheels = np.cumsum(np.vstack([self._wheels, inc]), axis=0)[1:]
-        self._wheels = wheels[-1]
-        return wheels
-
-    def _body_twist(self, a: int, b: int, base: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """(b - a, 2) measured forward speed [m/s] and yaw rate [rad/s], backward differences.
-
-        The first step copies the second's; a run of one step has zeros.
-
-        Args:
-            base: (hi - lo, 3) base poses of steps lo = max(a - 1, 0) to hi (b or more).
-            t: log times [ns] of the same steps.
-        """
-        lo = max(a - 1, 0)
-        theta, corrections = unwrap_continued(base[:, 2], self._unwrap)
-        self._unwrap = float(corrections[b - 1 - lo])
-        dt = np.diff(t) / NS
-        dt[dt <= 0] = np.inf  # repeated times carry no motion
-        dx, dy = np.diff(base[:, 0]), np.diff(base[:, 1])
-        th = base[:-1, 2]
-        rows = np.column_stack([(dx * np.cos(th) + dy * np.sin(th)) / dt, np.diff(theta) / dt])
-        if a > 0:
-            return rows[: b - a]
-        if not rows.shape[0]:
-            return np.zeros((b, 2))
-        return np.vstack([rows[:1], rows])[:b]
+        # a reference may be undefined before it starts
+        present = [None, None, ok[0] if absent & 1 else None, ok[1] if absent & 2 else None]
+        return steps_records(t[a - lo : b - lo], lay.channel_ids, out, lay.sizes, present)

@@ -8,7 +8,6 @@ import pinocchio as pin
 from coordtool.logs.quaternions import (
     quaternion_products,
     quaternions_from_matrices,
-    quaternions_from_rpy,
     shepperd_signed,
 )
 
@@ -21,12 +20,6 @@ def _matrix(q: np.ndarray) -> np.ndarray:
 def _random(n: int, seed: int) -> np.ndarray:
     q = np.random.default_rng(seed).normal(size=(n, 4))
     return q / np.linalg.norm(q, axis=1, keepdims=True)
-
-
-def test_from_rpy_is_pinocchios_rotation() -> None:
-    rpy = np.random.default_rng(0).uniform(-3.2, 3.2, (50, 3))
-    for q, angles in zip(quaternions_from_rpy(rpy), rpy, strict=True):
-        np.testing.assert_allclose(_matrix(q), pin.rpy.rpyToMatrix(*angles), atol=1e-14)
 
 
 def test_from_matrices_is_the_rotation_with_shepperds_sign() -> None:
