@@ -95,8 +95,8 @@ class BulkMcapWriter:
     which every zstd decoder verifies as it decompresses, in place of the chunk's optional
     CRC-32 (0: none), which readers check only when asked to (mcap's reader by default
     does not): as cheap to write as no check (a CRC-32 of the records cost ~0.03 s of a
-    600 s run's 196 MB), and always checked (docs/formats.md). Use it as a context manager (its exit stops the compression thread), calling
-    finish() to complete the file.
+    600 s run's 196 MB), and always checked (docs/formats.md). Use it as a context
+    manager (its exit stops the compression thread), calling finish() to complete the file.
     """
 
     def __init__(self, out: IO[bytes], profile: str, library: str) -> None:
