@@ -154,6 +154,7 @@ KERNEL_OWNERS = {
     "chunk": "logs",
     "published": "logs",
     "run_steps": "logs",
+    "transforms": "logs",
 }
 
 

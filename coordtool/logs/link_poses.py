@@ -3,16 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
-from coordtool.logs.quaternions import (
-    quaternion_products,
-    quaternions_from_matrices,
-    shepperd_signs,
-)
+from coordtool.kernels.transforms import LinearPoses
+from coordtool.logs.quaternions import quaternion_products, quaternions_from_matrices
 
 __all__ = ["LinkPoses", "rigid_pairs"]
 
@@ -29,31 +25,13 @@ def _rotations(axis: int, angle: np.ndarray) -> np.ndarray:
     return out
 
 
-@dataclass(frozen=True, slots=True)
-class _Linear:
-    """Every pair's pose as linear forms in its joint's angle theta (a constant: no joint).
-
-    T_parent_child = A R_axis(theta) B for constants A, B, so its translation is
-    p0 + cos(theta) u + sin(theta) v and its quaternion cos(theta/2) Q0 + sin(theta/2) Q1
-    (q_A q_B and q_A e q_B, e the axis as a pure quaternion).
-
-    Attributes:
-        joint: (L,) index of each pair's angle in q, -1 for a constant pair.
-        p0, u, v: (L, 3) translation terms [m]; Q0, Q1: (L, 4) quaternion terms.
-    """
-
-    joint: np.ndarray
-    p0: np.ndarray
-    u: np.ndarray
-    v: np.ndarray
-    Q0: np.ndarray
-    Q1: np.ndarray
-
-
 def _linear_form(A: np.ndarray, axis: int, B: np.ndarray) -> tuple[np.ndarray, ...]:
     """p0, u, v (3,) and Q0, Q1 (4,) of A R_axis(theta) B, A and B (4, 4) rigid transforms.
 
-    R_axis(theta) = e e^T + cos(theta) (I - e e^T) + sin(theta) [e]x, e the unit axis.
+    Its translation is p0 + cos(theta) u + sin(theta) v and its quaternion
+    cos(theta/2) Q0 + sin(theta/2) Q1 (q_A q_B and q_A e q_B, e the axis as a pure
+    quaternion). R_axis(theta) = e e^T + cos(theta) (I - e e^T) + sin(theta) [e]x, e the
+    unit axis.
     """
     e = np.eye(3)[axis]
     Ra, pa, pb = A[:3, :3], A[:3, 3], B[:3, 3]
@@ -98,6 +76,10 @@ class LinkPoses:
     Arms of revolute joints about their local x, y or z axes (what URDF revolute joints
     with such axes become) are computed for all K at once; any other joint falls back to
     Pinocchio's forward kinematics one joint vector at a time.
+
+    Attributes:
+        linear: each pair's pose as a linear form in its joint's angle (compiled), where
+            each pair is within one joint or across one of such an arm; else None.
     """
 
     def __init__(
@@ -113,9 +95,9 @@ class LinkPoses:
         joints = list(model.joints)[1:]
         self._axes = [_AXIS.get(j.shortname(), -1) for j in joints]
         self._batched = all(a >= 0 for a in self._axes) and model.nq == len(joints)
-        self._linear = self._linear_forms() if self._batched else None
+        self.linear = self._linear_forms() if self._batched else None
 
-    def _linear_forms(self) -> _Linear | None:
+    def _linear_forms(self) -> LinearPoses | None:
         """The pairs as linear forms, if each is within one joint or across one (else None)."""
         model = self._model
         terms: list[tuple[int, *tuple[np.ndarray, ...]]] = []
@@ -136,7 +118,7 @@ class LinkPoses:
         if not terms:
             return None
         cols = list(zip(*terms, strict=True))
-        return _Linear(np.array(cols[0]), *(np.array(c, dtype=float) for c in cols[1:]))
+        return LinearPoses(np.array(cols[0]), *(np.array(c, dtype=float) for c in cols[1:]))
 
     def vectors(self, q: np.ndarray) -> np.ndarray:
         """(K, L, 7) x y z [m] and quaternion x y z w of every pair's T_parent_child.
@@ -144,24 +126,12 @@ class LinkPoses:
         The quaternions are signed as logs.quaternions.quaternions_from_matrices signs
         those of the matrices of __call__ (which this equals to rounding).
         """
-        lin = self._linear
-        if lin is None:
-            T = self(q)
-            k, n = T.shape[:2]
-            quat = quaternions_from_matrices(T.reshape(-1, 4, 4)[:, :3, :3]).reshape(k, n, 4)
-            return np.concatenate([T[:, :, :3, 3], quat], axis=2)
-        half = q[:, np.maximum(lin.joint, 0)] * np.where(lin.joint >= 0, 0.5, 0.0)  # (K, L)
-        ch, sh = np.cos(half)[..., None], np.sin(half)[..., None]
-        out = np.empty((q.shape[0], lin.joint.size, 7))
-        pos, quat = out[..., :3], out[..., 3:]
-        # cos(theta) = 1 - 2 sin^2(theta / 2), sin(theta) = 2 sin(theta / 2) cos(theta / 2)
-        np.multiply(1.0 - 2.0 * sh * sh, lin.u, out=pos)
-        pos += lin.p0
-        pos += (2.0 * sh * ch) * lin.v
-        np.multiply(ch, lin.Q0, out=quat)
-        quat += sh * lin.Q1
-        quat *= shepperd_signs(quat)
-        return out
+        if self.linear is not None:
+            return self.linear.vectors(q)
+        T = self(q)
+        k, n = T.shape[:2]
+        quat = quaternions_from_matrices(T.reshape(-1, 4, 4)[:, :3, :3]).reshape(k, n, 4)
+        return np.concatenate([T[:, :, :3, 3], quat], axis=2)
 
     def __call__(self, q: np.ndarray) -> np.ndarray:
         """(K, L, 4, 4) T_parent_child of every pair, for joints q (K, n) [rad]."""

@@ -7,8 +7,6 @@ import numpy as np
 __all__ = [
     "quaternion_products",
     "quaternions_from_matrices",
-    "shepperd_signed",
-    "shepperd_signs",
 ]
 
 
@@ -62,23 +60,3 @@ def quaternion_products(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         ],
         axis=-1,
     )
-
-
-def shepperd_signed(q: np.ndarray) -> np.ndarray:
-    """(..., 4) unit quaternions q or -q, signed as quaternions_from_matrices signs them.
-
-    For a unit quaternion, trace(R) = 4 w^2 - 1 = 3 w^2 - (x^2 + y^2 + z^2) and
-    R_ii = w^2 - |v|^2 + 2 v_i^2, so a positive trace is 3 w^2 > |v|^2 and the largest
-    diagonal element is the largest v_i^2; that component is made positive. (At a tie,
-    e.g. a trace of exactly 0, rounding may pick the other of two equally valid signs.)
-    """
-    return q * shepperd_signs(q)
-
-
-def shepperd_signs(q: np.ndarray) -> np.ndarray:
-    """(..., 1) the factors 1 or -1 of shepperd_signed(q) = q * shepperd_signs(q)."""
-    x, y, z, w = np.moveaxis(q, -1, 0)
-    xx, yy, zz = x * x, y * y, z * z
-    largest = np.where((xx >= yy) & (xx >= zz), x, np.where(yy >= zz, y, z))  # argmax's first
-    key = np.where(3.0 * (w * w) > xx + yy + zz, w, largest)
-    return np.where(key < 0, -1.0, 1.0)[..., None]

@@ -8,11 +8,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from coordtool.kernels.published import follow
+from coordtool.kernels.transforms import TfRecords
 from coordtool.logs.link_poses import LinkPoses, rigid_pairs
-from coordtool.logs.quaternions import quaternions_from_matrices, shepperd_signed
+from coordtool.logs.quaternions import quaternions_from_matrices
 from coordtool.logs.run_layouts import tf_layout
-from coordtool.logs.run_packer import NS, WORLD_FRAME, RunWindows, log_times, planar_poses
-from coordtool.logs.step_records import StepRecords, step_layout, steps_records
+from coordtool.logs.run_packer import NS, WORLD_FRAME, RunWindows, log_times
+from coordtool.logs.step_records import StepLayout, StepRecords, step_layout
 
 if TYPE_CHECKING:
     from coordtool.core.kinematics import MobileManipulator
@@ -120,39 +121,57 @@ class TfPacker:
             np.vstack([root_T, fixed_T]),
         )
         frames = [(WORLD_FRAME, p + "base_link"), *((p + a, p + b) for a, b in moving)]
-        self._moving = bool(moving)
+        # an arm of other joints: its links' poses are numpy's, given to the kernel
+        self._given = bool(moving) and self._link_poses.linear is None
         self.layout = step_layout([(channel, tf_layout(frames))])
         self._steps, self._t = published_steps(run.t_s, rate_hz, t0_ns)
         self.steps = int(self._steps.size)
-        self._buffer = np.empty(0, dtype=self.layout.dtype)  # kept, as RunPacker's
+        self._records = _records(self.layout, len(frames), self._steps, self._t, self._link_poses)
+        # a message a step, always present: StepRecords' other columns are constants
+        self._columns = _columns(0, self.layout)
 
     def t_ns(self, a: int, b: int) -> np.ndarray:
         """(b - a,) log times of published messages a..b [ns]."""
         return self._t[a:b]
 
     def pack(self, a: int, b: int) -> StepRecords:
-        """The records of published messages a..b (a < b)."""
-        steps = self._steps[a:b]
-        lo = int(steps[0])
-        w = self.run.window(lo, int(steps[-1]) + 1)
-        rows = steps - lo
-        base = w.base[rows]
-        t = self._t[a:b]
-        if self._buffer.size < b - a:
-            self._buffer = np.empty(b - a, dtype=self.layout.dtype)
-        out = self.layout.empty(b - a, t, self._buffer)
-        sec, nsec = t // NS, t % NS
-        world = planar_poses(base)  # the base's pose, as in odom, signed as Shepperd's
-        world[:, 3:] = shepperd_signed(world[:, 3:])
-        poses = [world]
-        if self._moving:
-            links = self._link_poses.vectors(w.q[rows])
-            poses += [links[:, i] for i in range(links.shape[1])]
-        for i, pose in enumerate(poses):
-            out[f"0.T{i}"] = pose
-            out[f"0.s{i}_sec"], out[f"0.s{i}_nsec"] = sec, nsec
-        lay = self.layout
-        return steps_records(t, lay.channel_ids, lay.bytes_of(out), lay.sizes, [None])
+        """The records of published messages a..b (a < b), valid until the next pack."""
+        lo = int(self._steps[a])
+        w = self.run.window(lo, int(self._steps[b - 1]) + 1)
+        if self._given:
+            links = self._link_poses.vectors(w.q[self._steps[a:b] - lo])
+            out = self._records.pack(a, b, w.base, poses=links)
+        else:
+            out = self._records.pack(a, b, w.base, w.q)
+        k = b - a
+        if self._columns[0].size < k:
+            self._columns = _columns(k, self.layout)
+        step_bytes, present, offsets = (c[:k] for c in self._columns)
+        return StepRecords(
+            out.reshape(-1), step_bytes, self._t[a:b], self.layout.channel_ids, present, offsets
+        )
+
+
+def _columns(k: int, layout: StepLayout) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """StepRecords' step_bytes (k,), present (k, 1) and offsets (k, 1) of k /tf messages."""
+    return np.full(k, layout.sizes[0]), np.ones((k, 1), bool), np.zeros((k, 1), np.int64)
+
+
+def _records(
+    layout: StepLayout, transforms: int, steps: np.ndarray, t_ns: np.ndarray, links: LinkPoses
+) -> TfRecords:
+    """The compiled packer of /tf messages of transforms (the base's first) in layout, at
+    steps (P,) and times t_ns (P,) [ns]; links: the moving pairs."""
+    at = {name: field[1] for name, field in dict(layout.dtype.fields or {}).items()}
+
+    def offsets(name: str) -> np.ndarray:
+        return np.array([at[name.format(i)] for i in range(transforms)], np.int64)
+
+    return TfRecords(
+        layout.template, at["0.log"], at["0.publish"],
+        offsets("0.s{}_sec"), offsets("0.s{}_nsec"), offsets("0.T{}"), steps, t_ns,
+        links.linear,
+    )  # fmt: skip
 
 
 def static_message(packers: list[TfPacker], t_ns: int) -> np.ndarray:

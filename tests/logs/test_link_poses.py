@@ -53,7 +53,7 @@ def _same_rotation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def test_vectors_equal_the_matrices_translation_and_quaternion(robot) -> None:
     pairs = [(a, b) for a, b, _ in robot.arm_link_poses(robot.home) if a != "arm_root"]
     poses = LinkPoses(robot.model, pairs)
-    assert poses._linear is not None  # the msu arm: one axis-aligned joint per pair
+    assert poses.linear is not None  # the msu arm: one axis-aligned joint per pair
     q = robot.home + np.random.default_rng(2).uniform(-3, 3, (500, robot.n_joints))
     got = poses.vectors(q)
     T = poses(q)
@@ -75,7 +75,7 @@ def test_vectors_equal_the_matrices_translation_and_quaternion(robot) -> None:
 def test_vectors_of_other_joints_fall_back_to_the_matrices() -> None:
     model = pin.buildModelFromXML(_UNALIGNED)
     poses = LinkPoses(model, [("root", "a"), ("a", "b")])
-    assert poses._linear is None
+    assert poses.linear is None
     q = np.random.default_rng(3).uniform(-2, 2, (5, 2))
     T = poses(q)
     got = poses.vectors(q)
@@ -86,7 +86,7 @@ def test_vectors_of_other_joints_fall_back_to_the_matrices() -> None:
 def test_vectors_of_pairs_across_two_joints_fall_back_to_the_matrices(robot) -> None:
     pairs = [("arm_link_1", "arm_link_3"), ("arm_link_7", "ee_link")]
     poses = LinkPoses(robot.model, pairs)
-    assert poses._linear is None
+    assert poses.linear is None
     q = robot.home + np.random.default_rng(4).uniform(-1, 1, (7, robot.n_joints))
     T = poses(q)
     np.testing.assert_allclose(poses.vectors(q)[..., :3], T[..., :3, 3], atol=0)

@@ -8,7 +8,6 @@ import pinocchio as pin
 from coordtool.logs.quaternions import (
     quaternion_products,
     quaternions_from_matrices,
-    shepperd_signed,
 )
 
 
@@ -40,22 +39,3 @@ def test_products_are_the_rotations_products() -> None:
     table = quaternion_products(a[:, None], b[None])  # broadcast: every pair
     assert table.shape == (40, 40, 4)
     np.testing.assert_array_equal(table[np.arange(40), np.arange(40)], got)
-
-
-def test_signed_as_from_matrices_away_from_ties() -> None:
-    q = _random(2000, 4)
-    flipped = np.where(np.random.default_rng(5).random(q.shape[0])[:, None] < 0.5, -q, q)
-    expected = quaternions_from_matrices(np.array([_matrix(x) for x in q]))
-    got = shepperd_signed(flipped)
-    v2 = np.sort(q[:, :3] ** 2, axis=1)
-    tie = (np.abs(3 * q[:, 3] ** 2 - v2.sum(axis=1)) < 1e-9) | (v2[:, 2] - v2[:, 1] < 1e-9)
-    assert not tie.any()  # random quaternions: no ties
-    np.testing.assert_allclose(got, expected, atol=1e-14)
-
-
-def test_signed_keeps_the_rotation_at_ties() -> None:
-    # |y| == |z| and a zero trace: both signs are Shepperd's, depending on rounding
-    q = np.array([[0.5, 0.5, -0.5, 0.5], [0.0, np.sqrt(0.5), -np.sqrt(0.5), 0.0]])
-    got = shepperd_signed(np.vstack([q, -q]))
-    assert np.all(np.abs(np.abs(got[:2]) - np.abs(q)) == 0)
-    np.testing.assert_array_equal(got[:2], got[2:])
