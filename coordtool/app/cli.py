@@ -18,6 +18,7 @@ from coordtool.app.console import (
 )
 from coordtool.app.flags import CLUSTER_FLAGS, SWEEP_FLAGS
 from coordtool.app.options import (
+    BaseFrameOpt,
     BaseFromOpt,
     BlocksOpt,
     ControllersOpt,
@@ -160,13 +161,14 @@ def info(
     odom_topic: OdomTopicOpt = None,
     joint_map: JointMapOpt = None,
     base_from: BaseFromOpt = "auto",
+    base_frame: BaseFrameOpt = None,
 ) -> None:
     """Describe a log: topics, rates, time range, what coordtool would use, what is missing."""
     from coordtool.logs.info import describe_log
 
     options = read_options(
         load_robot(robot), twist_topic, joints_topic, wheels_topic, odom_topic, joint_map,
-        base_from,
+        base_from, base_frame,
     )  # fmt: skip
     print_log_summary(describe_log(log, options))
 
@@ -204,6 +206,7 @@ def replay(
     seed: Annotated[int, typer.Option(help="Seed of the plant noise.")] = 0,
     joint_map: JointMapOpt = None,
     base_from: BaseFromOpt = "auto",
+    base_frame: BaseFrameOpt = None,
     tf_rate: TfRateOpt = DEFAULT_TF_RATE_HZ,
 ) -> None:
     """Rerun the controllers on a recorded session; write the same outputs as simulate."""
@@ -228,6 +231,7 @@ def replay(
         seed=seed,
         joint_map=parse_joint_map(joint_map or ()),
         base_from=choice("--base-from", base_from, BaseFrom),
+        base_frame=base_frame,
         tf_rate_hz=tf_rate,
     )
     with made_parents(out, "--out"):

@@ -26,6 +26,7 @@ the log readers' messages name it where a library caller sees the field (joints_
 OPTION_FLAGS: tuple[tuple[str, str], ...] = (
     ("time_source", "--time"),
     ("base_from", "--base-from"),
+    ("base_frame", "--base-frame"),
 )
 """The flag of each ReadOptions field the log readers name in messages
 (logs.ReadOptions.option_labels): "chosen with --time log", "--base-from wheels"."""

@@ -92,6 +92,13 @@ JointMapOpt = Annotated[
 BaseFromOpt = Annotated[
     str, typer.Option(help="Base pose from: auto, odom, tf or wheels (integrated).")
 ]
+BaseFrameOpt = Annotated[
+    str | None,
+    typer.Option(
+        help="The base's child frame in /tf (default base_link), e.g. perceptive/base_link "
+        "in coordtool's own logs."
+    ),
+]
 
 
 def with_progress(job: Callable[[StepHook | None, StepHook | None], T]) -> T:
@@ -135,6 +142,7 @@ def read_options(
     odom_topic: str | None,
     joint_map: list[str] | None,
     base_from: str,
+    base_frame: str | None,
 ) -> ReadOptions:
     """How info reads a log, from its flags (replay builds its ReadOptions in replay_job)."""
     from coordtool.logs import BaseFrom, ReadOptions
@@ -150,6 +158,7 @@ def read_options(
         odom_topic=odom_topic,
         joint_map=parse_joint_map(joint_map or ()),
         base_from=choice("--base-from", base_from, BaseFrom),
+        base_frame=base_frame,
     )
 
 

@@ -60,6 +60,8 @@ class ReplayOptions:
         seed: seed of the plant's noise.
         joint_map: (log name, URDF name) pairs, over the robot TOML's [joint_map].
         base_from: odometry, /tf or the wheel joints (AUTO: the first the log has).
+        base_frame: the base's child frame in /tf (logs.ReadOptions.base_frame); None:
+            base_link.
         tf_rate_hz: the most /tf messages a second per controller in log.mcap.
     """
 
@@ -75,6 +77,7 @@ class ReplayOptions:
     seed: int = 0
     joint_map: tuple[tuple[str, str], ...] = ()
     base_from: BaseFrom = BaseFrom.AUTO
+    base_frame: str | None = None
     tf_rate_hz: float = DEFAULT_TF_RATE_HZ
 
     def __post_init__(self) -> None:
@@ -149,6 +152,7 @@ def _replay(
         time_source=options.time_source,
         joint_map=options.joint_map,
         base_from=options.base_from,
+        base_frame=options.base_frame,
         labels=ROLE_FLAGS,
         option_labels=OPTION_FLAGS,
     )

@@ -13,7 +13,12 @@ if TYPE_CHECKING:
     from coordtool.logs.decoders import JoyScale
     from coordtool.logs.info import LogSummary, TopicSummary, describe_log
     from coordtool.logs.mcap_writer import write_trace_log
-    from coordtool.logs.options import DEFAULT_ARM_JOINTS, DEFAULT_WHEEL_JOINTS, ReadOptions
+    from coordtool.logs.options import (
+        DEFAULT_ARM_JOINTS,
+        DEFAULT_BASE_FRAME,
+        DEFAULT_WHEEL_JOINTS,
+        ReadOptions,
+    )
     from coordtool.logs.reader import read_joint_states, read_recording
     from coordtool.logs.series import (
         BasePoseSeries,
@@ -34,6 +39,7 @@ _MODULES: dict[str, str] = {
     "describe_log": "coordtool.logs.info",
     "write_trace_log": "coordtool.logs.mcap_writer",
     "DEFAULT_ARM_JOINTS": "coordtool.logs.options",
+    "DEFAULT_BASE_FRAME": "coordtool.logs.options",
     "DEFAULT_WHEEL_JOINTS": "coordtool.logs.options",
     "ReadOptions": "coordtool.logs.options",
     "read_joint_states": "coordtool.logs.reader",
@@ -68,6 +74,7 @@ def __getattr__(name: str) -> object:
 
 __all__ = [
     "DEFAULT_ARM_JOINTS",
+    "DEFAULT_BASE_FRAME",
     "DEFAULT_WHEEL_JOINTS",
     "BaseFrom",
     "BasePoseSeries",

@@ -12,6 +12,7 @@ from coordtool.logs.buffers import RowBuffer
 from coordtool.logs.decoders import BaseSink, JointSink, PoseSink, Sink, TwistSink, skipped_note
 from coordtool.logs.jointnames import describe_map, suggest_joint_map
 from coordtool.logs.options import ReadOptions
+from coordtool.logs.run_topics import TF_STATIC_TOPIC
 from coordtool.logs.series import (
     BasePoseSeries,
     JointSeries,
@@ -115,9 +116,19 @@ def base_notes(sink: BaseSink, options: ReadOptions) -> list[str]:
         return []
     frames = ", ".join(sorted(sink.child_frames)) or "none"
     return [
-        f"base pose: no transform to {options.base_frame} on {sink.topic}; "
+        f"base pose: no transform to {options.tf_base_frame} on {sink.topic}; "
         f"child frames there: {frames}"
     ]
+
+
+def _no_base_frame(log: LogSource, sink: BaseSink, options: ReadOptions) -> MissingTopicError:
+    """The error of a base frame the caller named that the /tf topic never reaches."""
+    frame = options.tf_base_frame
+    return MissingTopicError(
+        f"{log.path}: {options.option_label('base_frame')} {frame}: {sink.topic} has no "
+        f"transform to it (nor to a frame above it on {TF_STATIC_TOPIC}); expected one of "
+        f"its child frames: {', '.join(sorted(sink.child_frames)) or 'none'}"
+    )
 
 
 def commands_sink(log: LogSource, sinks: dict[Role, Sink]) -> TwistSink:
@@ -240,6 +251,8 @@ def assemble_with(
     if isinstance(base_sink, BaseSink):
         if len(base_sink):
             series["base"] = finish.base(base_sink, times[Role.BASE])
+        elif base_sink.from_tf and options.base_frame is not None:  # named, not there
+            raise _no_base_frame(log, base_sink, options)
         notes += base_notes(base_sink, options)
     pose_sink = sinks.get(Role.EE_POSE)
     if isinstance(pose_sink, PoseSink) and len(pose_sink):

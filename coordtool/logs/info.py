@@ -203,7 +203,7 @@ def _missing(
                 (
                     Role.BASE,
                     f"base pose: no nav_msgs/msg/Odometry topic and no transform to "
-                    f"{options.base_frame} in {base.topic} (its child frames: {frames})",
+                    f"{options.tf_base_frame} in {base.topic} (its child frames: {frames})",
                 )
             )
     if choices[Role.EE_POSE].topic is None:

@@ -44,6 +44,7 @@ MESSAGE_HEADER = np.dtype(
 MESSAGE_HEADER_BYTES = MESSAGE_HEADER.itemsize  # 31
 _COMPRESSION = b"zstd"
 _ZSTD_LEVEL = -1  # a fast level: 4.7 % more file than 3 at 0.43x its CPU (docs/formats.md)
+_NO_CRC = 0  # a chunk's CRC-32 field: MCAP's "not available"; zstd's checksum checks it
 
 
 def message_records(channel_id: int, log_time_ns: np.ndarray, data: np.ndarray) -> np.ndarray:
@@ -67,16 +68,16 @@ def message_records(channel_id: int, log_time_ns: np.ndarray, data: np.ndarray) 
     return out.view(np.uint8).reshape(k, MESSAGE_HEADER_BYTES + size)
 
 
-def _compress(zstd: zstandard.ZstdCompressor, data: memoryview) -> tuple[bytes, int]:
-    """(zstd frame, CRC-32) of a chunk's records; both release the GIL."""
-    return zstd.compress(data), zlib.crc32(data)
+def _compress(zstd: zstandard.ZstdCompressor, data: memoryview) -> bytes:
+    """The zstd frame of a chunk's records, with its content checksum (releases the GIL)."""
+    return zstd.compress(data)
 
 
 @dataclass(frozen=True, slots=True)
 class _Chunk:
     """A chunk being compressed: its job and what its indexes need."""
 
-    job: Future[tuple[bytes, int]]
+    job: Future[bytes]
     size: int
     channel_ids: np.ndarray
     log_times: np.ndarray
@@ -84,14 +85,18 @@ class _Chunk:
 
 
 class BulkMcapWriter:
-    """Writes an indexed, CRC-checked MCAP whose chunks the caller lays out.
+    """Writes an indexed, checksummed MCAP whose chunks the caller lays out.
 
     The file is laid out as mcap's own Writer lays it out: a header, zstd chunks (schemas
     and channels in the first), each followed by its message indexes, a data end (with the
     data section's CRC, which mcap's Writer leaves out by default), and a summary of
     schemas, channels, statistics and chunk indexes with summary offsets and a CRC-checked
-    footer. Use it as a context manager (its exit stops the compression thread), calling
-    finish() to complete the file.
+    footer. A chunk's records are checked by its zstd frame's content checksum (XXH64),
+    which every zstd decoder verifies as it decompresses, in place of the chunk's optional
+    CRC-32 (0: none), which readers check only when asked to (mcap's reader by default
+    does not): as cheap to write as no check (a CRC-32 of the records cost ~0.03 s of a
+    600 s run's 196 MB), and always checked (docs/formats.md). Use it as a context
+    manager (its exit stops the compression thread), calling finish() to complete the file.
     """
 
     def __init__(self, out: IO[bytes], profile: str, library: str) -> None:
@@ -107,7 +112,7 @@ class BulkMcapWriter:
         self._counts: dict[int, int] = {}
         self._times = (0, 0)
         self._messages = 0
-        self._zstd = zstandard.ZstdCompressor(level=_ZSTD_LEVEL)
+        self._zstd = zstandard.ZstdCompressor(level=_ZSTD_LEVEL, write_checksum=True)
         self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="mcap-zstd")
         self._inflight: _Chunk | None = None
         self._write(MAGIC)
@@ -181,7 +186,7 @@ class BulkMcapWriter:
         if self._inflight is None:
             return
         c, self._inflight = self._inflight, None
-        compressed, crc = c.job.result()
+        compressed = c.job.result()
         start, end = int(c.log_times.min()), int(c.log_times.max())
         head = struct.pack(
             "<BQQQQII",
@@ -190,7 +195,7 @@ class BulkMcapWriter:
             start,
             end,
             c.size,
-            crc,
+            _NO_CRC,
             len(_COMPRESSION),
         )
         head += _COMPRESSION + struct.pack("<Q", len(compressed))  # then the data: no copy

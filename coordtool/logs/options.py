@@ -14,14 +14,15 @@ from coordtool.logs.topics import ROLE_OPTIONS, BaseFrom, Role
 if TYPE_CHECKING:
     from coordtool.core.kinematics import MobileManipulator
 
-__all__ = ["DEFAULT_ARM_JOINTS", "DEFAULT_WHEEL_JOINTS", "ReadOptions"]
+__all__ = ["DEFAULT_ARM_JOINTS", "DEFAULT_BASE_FRAME", "DEFAULT_WHEEL_JOINTS", "ReadOptions"]
 
 # The shipped "msu" robot's joints (coordtool/robots/msu.toml and its URDF).
 DEFAULT_ARM_JOINTS = tuple(f"arm_joint_{i}" for i in range(1, 8))
 DEFAULT_WHEEL_JOINTS = ("left_wheel_joint", "right_wheel_joint")
+DEFAULT_BASE_FRAME = "base_link"  # the usual name of a ROS robot's base frame
 
 
-_LABELLED = (TIME_OPTION, "base_from")  # the fields option_labels may name
+_LABELLED = (TIME_OPTION, "base_from", "base_frame")  # the fields option_labels may name
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,13 +40,17 @@ class ReadOptions:
         time_source: HEADER decides per topic (header stamps unless all zero); LOG forces
             log times.
         joy_scale: scale of spacenav Joy axes to a twist.
-        base_frame: child frame of the base in /tf, used when there is no odometry.
+        base_frame: child frame of the base in /tf (the base pose from /tf: ``base_from``
+            TF, or AUTO without odometry), e.g. ``perceptive/base_link`` in coordtool's
+            own logs; a log without it is an error naming the frames it has. None:
+            DEFAULT_BASE_FRAME, whose absence only leaves the base pose to the next source.
         joint_map: (log name, URDF name) pairs for a log whose joints are named otherwise.
         base_from: odometry, /tf or the wheel joints; AUTO takes the first the log has.
         labels: (role, text) pairs: how messages name what chooses a role's topic, where
             not by its field (ROLE_OPTIONS), e.g. the command line's flags.
-        option_labels: (field, text) pairs: the same for the fields ``time_source`` and
-            ``base_from`` (e.g. ``("time_source", "--time")``); named by the field if absent.
+        option_labels: (field, text) pairs: the same for the fields ``time_source``,
+            ``base_from`` and ``base_frame`` (e.g. ``("time_source", "--time")``); named by
+            the field if absent.
     """
 
     arm_joint_names: tuple[str, ...] = DEFAULT_ARM_JOINTS
@@ -57,7 +62,7 @@ class ReadOptions:
     ee_pose_topic: str | None = None
     time_source: TimeSource = TimeSource.HEADER
     joy_scale: JoyScale = field(default_factory=JoyScale)
-    base_frame: str = "base_link"
+    base_frame: str | None = None
     joint_map: tuple[tuple[str, str], ...] = ()
     base_from: BaseFrom = BaseFrom.AUTO
     labels: tuple[tuple[Role, str], ...] = ()
@@ -69,6 +74,11 @@ class ReadOptions:
                 raise BadConfigError(
                     f"option_labels: {name!r}; expected one of {', '.join(_LABELLED)}"
                 )
+        if self.base_frame is not None and not self.base_frame.strip("/").strip():
+            raise BadConfigError(
+                f"{self.option_label('base_frame')} {self.base_frame!r}: expected a frame "
+                f"name such as {DEFAULT_BASE_FRAME}"
+            )
         known = (*self.arm_joint_names, *self.wheel_joint_names)
         taken: dict[str, str] = {}
         for log_name, urdf_name in self.joint_map:
@@ -83,6 +93,11 @@ class ReadOptions:
                     f"{urdf_name} already"
                 )
             taken[urdf_name] = log_name
+
+    @property
+    def tf_base_frame(self) -> str:
+        """The base's child frame in /tf: base_frame, else DEFAULT_BASE_FRAME."""
+        return DEFAULT_BASE_FRAME if self.base_frame is None else self.base_frame
 
     @property
     def renames(self) -> dict[str, str]:

@@ -136,7 +136,7 @@ def make_sinks(
                 src,
                 topic,
                 msgtype=msgtype,
-                base_frame=options.base_frame,
+                base_frame=options.tf_base_frame,
                 capacity=cap,
                 spill=spill,
                 expect=expect,

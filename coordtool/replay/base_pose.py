@@ -9,7 +9,7 @@ import numpy as np
 from coordtool.core.kinematics import MobileManipulator
 from coordtool.core.odometry import integrate_wheels
 from coordtool.errors import MissingTopicError
-from coordtool.logs import BaseFrom, BasePoseSeries, Recording
+from coordtool.logs import DEFAULT_BASE_FRAME, BaseFrom, BasePoseSeries, Recording
 
 __all__ = ["WHEEL_FRAME", "resolve_base", "wheel_odometry"]
 
@@ -35,7 +35,8 @@ def wheel_odometry(
         w = np.diff(pose[:, 2]) / dt
     v, w = np.append(np.nan_to_num(v), 0.0), np.append(np.nan_to_num(w), 0.0)
     x, y, theta = (pose[:, i].copy() for i in range(3))
-    return BasePoseSeries(wheels.topic, WHEEL_FRAME, "base_link", wheels.t_s, x, y, theta, v, w)
+    frames = WHEEL_FRAME, DEFAULT_BASE_FRAME
+    return BasePoseSeries(wheels.topic, *frames, wheels.t_s, x, y, theta, v, w)
 
 
 def _lack(rec: Recording, what: str) -> str:

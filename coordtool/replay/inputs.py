@@ -17,7 +17,7 @@ from coordtool.core.loop import SimInputs
 from coordtool.core.settings import ControllerSettings
 from coordtool.core.trace import ControllerTrace, StreamedRun, TraceSink
 from coordtool.errors import BadConfigError, BadLogError, MissingTopicError
-from coordtool.logs import BasePoseSeries, JointSeries, Recording
+from coordtool.logs import DEFAULT_BASE_FRAME, BasePoseSeries, JointSeries, Recording
 from coordtool.replay.recorded import (
     MeasuredMotion,
     MotionSource,
@@ -44,8 +44,6 @@ __all__ = [
     "world_twists",
     "yaw_rotations",
 ]
-
-BASE_FRAME = "base_link"  # the base frame named in logs (REP 105)
 
 # Log times are stored in whole nanoseconds; a sample this close after a control instant
 # counts as already there, so a log written on the control grid is read back on it.
@@ -200,7 +198,7 @@ def command_frame(
     if frame is not CommandFrame.AUTO:
         return frame
     frame_id = rec.commands.frame_id.lstrip("/")
-    named = {BASE_FRAME: CommandFrame.BASE, robot.config.ee_frame: CommandFrame.TOOL}
+    named = {DEFAULT_BASE_FRAME: CommandFrame.BASE, robot.config.ee_frame: CommandFrame.TOOL}
     return named.get(frame_id, CommandFrame.WORLD)
 
 

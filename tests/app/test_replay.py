@@ -131,6 +131,11 @@ def test_a_log_replay_cannot_use_is_one_line_and_nothing_written(
         (["--tf-rate", "0"], ["--tf-rate 0.0", "a positive number of Hz"]),
         (["--tf-rate", "1e-300"], ["--tf-rate 1e-300", "at least 1e-09"]),
         (["--base-from", "tf"], ["--base-from tf: base pose: no transform to base_link", "/tf"]),
+        (
+            ["--base-from", "tf", "--base-frame", "base_link"],  # named: the frames there
+            ["--base-frame base_link: /tf has no transform to it", "perceptive/base_link, "],
+        ),
+        (["--base-frame", ""], ["--base-frame '': expected a frame name such as base_link"]),
     ],
 )
 def test_bad_options_are_one_line_and_nothing_written(simulated, tmp_path, args, fragments):
@@ -139,6 +144,53 @@ def test_bad_options_are_one_line_and_nothing_written(simulated, tmp_path, args,
     )
     assert_one_line_error(proc, *fragments)
     assert not (tmp_path / "o").exists()
+
+
+def test_base_from_tf_of_a_controllers_frame_measures_what_odometry_does(simulated, tmp_path):
+    """coordtool's own /tf (world -> <controller>/base_link, at --tf-rate): the recorded
+    entry from it against the one from the same run's odometry (every step)."""
+    log = simulated / "log.mcap"
+    odom, tf = tmp_path / "odom", tmp_path / "tf"
+    assert run_cli("replay", log, "--out", odom, in_process=True).returncode == 0
+    proc = run_cli(
+        "replay", log, "--base-from", "tf", "--base-frame", "perceptive/base_link", "--out", tf,
+        in_process=True,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert "note: base pose: perceptive/base_link in world from /tf" in proc.stdout
+    a, b = (json.loads((d / "metrics.json").read_text())["controllers"] for d in (odom, tf))
+    assert a["perceptive"] == b["perceptive"]  # the controllers start from the same pose
+    for key in ("pos_rms_m", "pos_max_m", "yaw_max_rad", "contour_max_m", "path_completed"):
+        assert b["recorded"][key] == pytest.approx(a["recorded"][key], rel=1e-2), key
+
+
+def test_a_third_party_tf_gives_the_base_of_the_frame_named(tmp_path):
+    """turtlesim's /tf (example.bag: world -> turtle1, turtle2), replayed from its
+    commands and the base of the frame named (its poses: tests/logs/test_logs_read.py); a
+    frame it lacks is one line naming them."""
+    bag, out = THIRD_PARTY / "example.bag", tmp_path / "new" / "out"
+    head = ("replay", bag, "--twist-topic", "/turtle1/cmd_vel", "--base-frame")
+    proc = run_cli(*head, "turtle3", "--out", out, in_process=True)
+    assert_one_line_error(
+        proc,
+        f"{bag}: --base-frame turtle3: /tf has no transform to it",
+        "expected one of its child frames: turtle1, turtle2",
+    )
+    assert list(tmp_path.iterdir()) == []
+    proc = run_cli(*head, "turtle1", "--out", out, in_process=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "note: base pose: turtle1 in world from /tf" in proc.stdout
+    info = [
+        " ".join(run_cli("info", bag, "--base-frame", f, in_process=True).stdout.split())
+        for f in ("turtle1", "turtle3")
+    ]  # info describes either: what replay would lack
+    assert "base pose" not in info[0].split("missing for replay:", 1)[1]
+    assert "no transform to turtle3 in /tf (its child frames: turtle1, turtle2)" in info[1]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "log.mcap",
+        "metrics.json",
+        "timeseries.parquet",
+    ]
 
 
 def test_info_takes_a_joint_map_and_refuses_a_bad_one(simulated):

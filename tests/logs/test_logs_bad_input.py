@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import zstandard
+from mcap.reader import make_reader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
@@ -93,6 +95,29 @@ def test_corrupt_chunk(tmp_path: Path, run_log: Path, where: float) -> None:
     with pytest.raises(BadLogError, match=r"corrupt\.mcap"):
         read_recording(bad)
     assert_one_line_error(run_cli("info", bad, in_process=True), str(bad))
+
+
+@pytest.mark.parametrize("where", [0.2, 0.4, 0.6, 0.8])
+def test_a_flipped_bit_in_a_chunk_is_refused(tmp_path: Path, run_log: Path, where: float) -> None:
+    """One bit of a chunk's compressed records changed: mcap's reader (as it reads by
+    default) and ours refuse the file, by the chunk's zstd checksum; without it most such
+    flips decompress to other numbers, unseen."""
+    data = bytearray(run_log.read_bytes())
+    with run_log.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None
+    chunk = max(summary.chunk_indexes, key=lambda c: c.compressed_size)
+    start = chunk.chunk_start_offset + chunk.chunk_length - chunk.compressed_size
+    data[start + int(chunk.compressed_size * where)] ^= 0x04
+    bad = tmp_path / "flipped.mcap"
+    bad.write_bytes(bytes(data))
+    with bad.open("rb") as f, pytest.raises(zstandard.ZstdError):
+        for _ in make_reader(f).iter_messages():
+            pass
+    with pytest.raises(BadLogError, match=r"flipped\.mcap"):
+        read_recording(bad)
+    assert_one_line_error(run_cli("replay", bad, "--out", tmp_path / "out"), str(bad))
+    assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.parametrize("suffix", [".mcap", ".bag"])

@@ -7,15 +7,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from rosbags.highlevel import AnyReader
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Writer2
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from coordtool.errors import BadLogError
+from coordtool.errors import BadConfigError, BadLogError, MissingTopicError
 from coordtool.logs import BaseFrom, JoyScale, LogFormat, ReadOptions, TimeSource, read_recording
 from coordtool.logs.streamed import open_recording
 from tests.support.cli import assert_one_line_error, run_cli
+from tests.support.data import THIRD_PARTY
 
 ARM = [f"arm_joint_{i}" for i in range(1, 8)]
 WHEELS = ["left_wheel_joint", "right_wheel_joint"]
@@ -129,10 +131,52 @@ def test_ros1_bag_with_joy_split_joints_and_tf(ros1_bag: Path) -> None:
     assert late.t0_ns == 100_000_001_000
 
 
-def test_other_base_frame_is_missing_with_the_frames_seen(ros1_bag: Path) -> None:
-    rec = read_recording(ros1_bag, ReadOptions(base_frame="base_footprint"))
-    assert rec.base is None
-    assert any("base_footprint" in n and "laser" in n for n in rec.notes)
+def test_a_named_base_frame_the_log_lacks_is_one_line_with_the_frames_seen(
+    ros1_bag: Path, tmp_path: Path
+) -> None:
+    """Named (base_frame, the CLI's --base-frame), a frame /tf never reaches is an error in
+    both readers, naming it, the topic and the frames there; the default base_link's
+    absence leaves the base to the next source (a note, as before)."""
+    line = (
+        f"{ros1_bag}: base_frame base_footprint: /tf has no transform to it (nor to a frame "
+        "above it on /tf_static); expected one of its child frames: base_link, laser"
+    )
+    options = ReadOptions(base_frame="base_footprint")
+    with pytest.raises(MissingTopicError, match=f"^{re.escape(line)}$"):
+        read_recording(ros1_bag, options)
+    with (
+        pytest.raises(MissingTopicError, match=f"^{re.escape(line)}$"),
+        open_recording(ros1_bag, options, beside=tmp_path / "out"),
+    ):
+        pass
+    assert list(tmp_path.iterdir()) == []  # no rows folder left
+    with pytest.raises(BadConfigError, match=r"^--base-frame '/': expected a frame name"):
+        ReadOptions(base_frame="/", option_labels=(("base_frame", "--base-frame"),))
+
+
+@pytest.mark.parametrize("frame", ["turtle1", "turtle2"])
+def test_a_third_party_tf_gives_the_poses_of_the_base_frame_named(frame: str) -> None:
+    """turtlesim's /tf (example.bag): the named frame's transforms in world, as rosbags'
+    own reader decodes them (x, y, yaw from the quaternion, the stamps' steps)."""
+    bag = THIRD_PARTY / "example.bag"
+    rows = []
+    with AnyReader([bag]) as reader:
+        tf = [c for c in reader.connections if c.topic == "/tf"]
+        for conn, _, raw in reader.messages(connections=tf):
+            for t in reader.deserialize(raw, conn.msgtype).transforms:
+                if t.child_frame_id == frame:
+                    q, p, s = t.transform.rotation, t.transform.translation, t.header.stamp
+                    yaw = np.arctan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y**2 + q.z**2))
+                    rows.append((p.x, p.y, yaw, s.sec + s.nanosec * 1e-9))
+    want = np.array(rows)
+    options = ReadOptions(twist_topic="/turtle1/cmd_vel", base_frame=frame)
+    base = read_recording(bag, options).base
+    assert base is not None and (base.frame_id, base.child_frame_id) == ("world", frame)
+    assert base.t_s.size == len(rows) > 1000
+    np.testing.assert_array_equal(base.x_m, want[:, 0])
+    np.testing.assert_array_equal(base.y_m, want[:, 1])
+    np.testing.assert_allclose(base.theta_rad, np.unwrap(want[:, 2]), atol=1e-12)
+    np.testing.assert_allclose(base.t_s - base.t_s[0], want[:, 3] - want[0, 3], atol=1e-9)
 
 
 def write_ros2(path: Path, plugin: StoragePlugin, odom_x: float = 0.0) -> Path:

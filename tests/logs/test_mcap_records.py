@@ -85,7 +85,10 @@ def test_data_section_footer_and_message_indexes(written: Path) -> None:
         chunk = Chunk.read(ReadDataStream(io.BytesIO(data[ci.chunk_start_offset + 9 :])))
         assert ci.chunk_length == 9 + struct.unpack_from("<Q", data, ci.chunk_start_offset + 1)[0]
         raw = zstandard.decompress(chunk.data)
-        assert (len(raw), zlib.crc32(raw)) == (chunk.uncompressed_size, chunk.uncompressed_crc)
+        assert len(raw) == chunk.uncompressed_size
+        # checked by zstd's content checksum, which every decoder verifies, not a CRC-32
+        assert chunk.uncompressed_crc == 0
+        assert zstandard.get_frame_parameters(chunk.data).has_checksum
         for channel, at in ci.message_index_offsets.items():
             opcode, length, cid, n = struct.unpack_from("<BQHI", data, at)
             entries = np.frombuffer(data, "<u8", n // 8, at + 15).reshape(-1, 2)
