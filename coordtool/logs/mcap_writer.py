@@ -38,7 +38,7 @@ if TYPE_CHECKING:
 
 __all__ = ["DEFAULT_TF_RATE_HZ", "WINDOW_STEPS", "WORLD_FRAME", "JoyMessage", "write_trace_log"]
 
-WINDOW_STEPS = 512  # steps of each source per chunk: ~0.8 MB of messages per controller
+WINDOW_STEPS = 1024  # steps of each source per chunk: ~1.6 MB of messages per controller
 _NEVER = 2**63
 _LIBRARY = f"coordtool (hand-packed CDR; mcap-ros2-support/{mcap_ros2_version} schemas)"
 

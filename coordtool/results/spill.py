@@ -16,8 +16,8 @@ SPILLED_FIELDS = ("t_s", "pose", "pose_ref", "u", "base", "q")
 """The fields log.mcap needs of a run (logs.run_packer.RunSteps): (K,) t_s, the rest (K, C)."""
 
 READ_BYTES = 256 * 1024
-"""Bytes of its widest field a spilled run reads at once: the log asks for 512 steps at a
-time (logs.mcap_writer.WINDOW_STEPS), and a file's open, read and close cost about as much
+"""Bytes of its widest field a spilled run reads at once: the log asks for 1,024 steps at
+a time (logs.mcap_writer.WINDOW_STEPS), and a file's open, read and close cost about as much
 as its rows (1,200 reads of 12-37 kB for a 600 s spaceball run); so it reads ahead."""
 
 

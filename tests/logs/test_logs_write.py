@@ -338,25 +338,28 @@ def test_decreasing_times_leave_nothing_behind(tmp_path: Path, robot, run_data) 
 
 @pytest.mark.slow
 def test_memory_is_bounded_by_a_chunk_not_the_run(tmp_path: Path, robot, run_data) -> None:
-    """Writing 60 000 steps (15 MB of trace arrays) allocates a few chunks' worth (~5 MB)."""
+    """Writing 120 000 steps (31 MB of trace arrays) allocates a few chunks' worth (~10 MB),
+    no more than writing half of them."""
     trad, _ = traces_from_frame(run_data[0], robot.n_joints)
-    reps = 60_000 // trad.steps
-    long = dataclasses.replace(
-        trad,
-        t_s=np.arange(reps * trad.steps) / 100.0,
-        **{f: np.tile(getattr(trad, f), (reps, 1)) for f in ("pose", "pose_ref", "u", "base", "q")},
-    )
-    trace_bytes = sum(
-        getattr(long, f).nbytes for f in ("t_s", "pose", "pose_ref", "u", "base", "q")
-    )
-    tracemalloc.start()
-    try:
-        write_trace_log(tmp_path / "log.mcap", robot, (long,), run_data[1])
-        _, peak = tracemalloc.get_traced_memory()
-    finally:
-        tracemalloc.stop()
-    assert trace_bytes > 15e6
-    assert peak < trace_bytes / 2  # a copy of the run would be more than all of it
+    fields = ("pose", "pose_ref", "u", "base", "q")
+    peaks, trace_bytes = [], 0
+    for steps in (60_000, 120_000):
+        reps = steps // trad.steps
+        long = dataclasses.replace(
+            trad,
+            t_s=np.arange(reps * trad.steps) / 100.0,
+            **{f: np.tile(getattr(trad, f), (reps, 1)) for f in fields},
+        )
+        trace_bytes = sum(getattr(long, f).nbytes for f in ("t_s", *fields))
+        tracemalloc.start()
+        try:
+            write_trace_log(tmp_path / "log.mcap", robot, (long,), run_data[1])
+            peaks.append(tracemalloc.get_traced_memory()[1])
+        finally:
+            tracemalloc.stop()
+    assert trace_bytes > 30e6
+    assert peaks[1] < trace_bytes / 2  # a copy of the run would be more than all of it
+    assert peaks[1] < 1.1 * peaks[0]  # twice the steps, the same chunks
 
 
 def test_a_log_of_no_controller_has_an_empty_tf_static(tmp_path: Path, robot, run_data) -> None:
