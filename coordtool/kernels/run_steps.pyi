@@ -11,7 +11,6 @@ def pack_steps(
     pose: np.ndarray,
     pose_ref: np.ndarray,
     state: np.ndarray,
-    template: np.ndarray,
     at: np.ndarray,
     out: np.ndarray,
     ok: np.ndarray,

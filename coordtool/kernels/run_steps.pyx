@@ -63,7 +63,7 @@ cdef inline bint _ee_pose(const double* p, unsigned char* row, long long at) noe
     """Write p (6: x y z [m], roll pitch yaw [rad]) as x y z, quaternion x y z w if finite.
 
     The quaternion of R = Rz(yaw) Ry(pitch) Rx(roll). A pose not finite is left out of the
-    log: its fields keep the template's zeros.
+    log: its fields are not written.
     """
     cdef double cr, cp, cy, sr, sp, sy
     cdef int i
@@ -84,14 +84,16 @@ cdef inline bint _ee_pose(const double* p, unsigned char* row, long long at) noe
 
 def pack_steps(const long long[::1] t_ns, Py_ssize_t first, const double[:, :] q,
                const double[:, :] u, const double[:, :] base, const double[:, :] pose,
-               const double[:, :] pose_ref, double[::1] state, const unsigned char[::1] template,
-               const long long[::1] at, unsigned char[:, ::1] out, unsigned char[:, ::1] ok):
+               const double[:, :] pose_ref, double[::1] state, const long long[::1] at,
+               unsigned char[:, ::1] out, unsigned char[:, ::1] ok):
     """Lay out K steps of a run (joint_states, odom, ee_pose, ee_pose_desired) in out.
 
     The window's M rows are steps lo..hi of the run; its K steps are rows first..first + K:
     first 1 (row 0, the step before, for the differences) or 0 for the run's first window,
     whose step 0 has step 1's twist (row 1, beyond its steps if K is 1) or, in a run of one
-    step, zeros. A step's bytes are the template's, then its fields.
+    step, the template's zeros. Only the fields are written, every one but those of a pose
+    that is not finite (its record is left out): out holds the rest of the layout's
+    template, laid out once in a buffer kept from window to window.
 
     Args:
         t_ns: (M,) int64 log times [ns] of the rows.
@@ -103,18 +105,17 @@ def pack_steps(const long long[::1] t_ns, Py_ssize_t first, const double[:, :] q
             [rad]; not finite where absent.
         state: (3,) wheel angles [rad] at row first - 1 and the unwrap correction of theta
             [rad] at row 0 (all 0 for the first window); set to those of the last step.
-        template: (W,) uint8 a step's records with zeros in the fields.
         at: (22,) int64 byte offsets in a step of its fields: for message i in 0..3, 4 i +
             (log, publish, stamp_sec, stamp_nsec); then joint_states position, velocity
             (n + 2 each), odom pose (7), twist (6), ee_pose pose, ee_pose_desired pose (7).
-        out: (K, W) uint8 written.
+        out: (K, W) uint8 steps laid out from their template, their fields written.
         ok: (2, K) uint8 written: whether each step's pose, pose_ref is finite.
 
     Returns:
         -1 where the times decrease (nothing written), else bit 0 set if a pose is not
         finite, bit 1 if a pose_ref is not.
     """
-    cdef Py_ssize_t m = t_ns.shape[0], k = out.shape[0], width = template.shape[0]
+    cdef Py_ssize_t m = t_ns.shape[0], k = out.shape[0], width = out.shape[1]
     cdef Py_ssize_t n = q.shape[1], j, r, s, i
     cdef long long tt, sec, nsec
     cdef long long sizes[FIELDS]
@@ -132,7 +133,6 @@ def pack_steps(const long long[::1] t_ns, Py_ssize_t first, const double[:, :] q
     need_shape(pose_ref.shape[0], pose_ref.shape[1], m, 6, "pack_steps", "pose_ref")
     need_size(state.shape[0], 3, "pack_steps", "state")
     need_size(at.shape[0], FIELDS, "pack_steps", "at")
-    need_shape(out.shape[0], out.shape[1], k, width, "pack_steps", "out")
     need_shape(ok.shape[0], ok.shape[1], 2, k, "pack_steps", "ok")
     for i in range(4):
         sizes[4 * i + _LOG], sizes[4 * i + _PUBLISH] = 8, 8
@@ -149,7 +149,6 @@ def pack_steps(const long long[::1] t_ns, Py_ssize_t first, const double[:, :] q
     for j in range(k):
         s = first + j
         row = &out[j, 0]
-        memcpy(row, &template[0], width)
         tt = t_ns[s]
         sec, nsec = tt / _NS, tt % _NS
         if nsec < 0:  # floor division, as numpy's

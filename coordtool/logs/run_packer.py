@@ -201,7 +201,8 @@ class RunPacker:
         # at step _next - 1: wheel angles [rad], np.unwrap's correction of theta [rad]
         self._state = np.zeros(3)
         # Every window is laid out here: a new array of each (~0.7 MB) would be new pages
-        # of memory to fault in, window after window.
+        # of memory to fault in, window after window; and the template's constant bytes
+        # (names, covariances: most of a step) are copied in once, not every window.
         self._buffer = np.empty(0, dtype=self.layout.dtype)
         self._ok = np.empty(0, dtype=bool)  # (2, K) each step's pose, pose_ref finite
 
@@ -223,14 +224,16 @@ class RunPacker:
         hi = max(b, min(2, self.steps))  # one step on for the first: its speed is the second's
         t = self.t_ns(lo, hi)
         w = self.run.window(lo, hi)  # steps lo..hi
+        lay = self.layout
         if self._buffer.size < b - a:
-            self._buffer = np.empty(b - a, dtype=self.layout.dtype)
+            self._buffer = np.empty(b - a, dtype=lay.dtype)
+            lay.bytes_of(self._buffer)[:] = lay.template  # its constant bytes, for every window
             self._ok = np.empty(2 * (b - a), dtype=bool)
-        lay, ok = self.layout, self._ok[: 2 * (b - a)].reshape(2, b - a)
+        ok = self._ok[: 2 * (b - a)].reshape(2, b - a)
         out = lay.bytes_of(self._buffer[: b - a])
         absent = pack_steps(
-            t, a - lo, w.q, w.u, w.base, w.pose, w.pose_ref, self._state, lay.template,
-            self._fields, out, ok.view(np.uint8),
+            t, a - lo, w.q, w.u, w.base, w.pose, w.pose_ref, self._state, self._fields, out,
+            ok.view(np.uint8),
         )  # fmt: skip
         if absent < 0:
             raise BadResultError(f"{self.run.controller}: step times decrease near step {a}")

@@ -116,7 +116,14 @@ def steps_records(
         widths: (C,) bytes of each message's record.
         present: C masks (K,), None for all present: the absent records are dropped.
     """
-    k = t_ns.size
+    k, c = t_ns.size, widths.size
+    if all(p is None for p in present):  # the usual window: no mask to build, test or apply
+        offsets = np.empty((k, c), dtype=np.int64)
+        offsets[:] = np.cumsum(widths) - widths
+        step_bytes = np.full(k, full.shape[1])
+        return StepRecords(
+            full.reshape(-1), step_bytes, t_ns, channel_ids, np.ones((k, c), bool), offsets
+        )
     mask = np.column_stack([np.ones(k, bool) if p is None else p for p in present])
     if mask.all():
         blob, step_bytes = full.reshape(-1), np.full(k, full.shape[1])

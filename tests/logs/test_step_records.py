@@ -45,3 +45,18 @@ def test_a_step_is_its_messages_records_back_to_back() -> None:
     want = step_records(t, channels, expected, present)
     for field in ("blob", "step_bytes", "t_ns", "channel_ids", "present", "offsets"):
         np.testing.assert_array_equal(getattr(got, field), getattr(want, field))
+
+
+def test_every_message_present_is_all_true_masks() -> None:
+    """present all None (no mask made) gives the records of masks all True."""
+    rng = np.random.default_rng(1)
+    widths = np.array([5, 3, 8])
+    k = 7
+    full = rng.integers(0, 256, size=(k, widths.sum()), dtype=np.uint8)
+    t, channels = np.arange(k) * 10, np.array([4, 2, 9])
+    got = steps_records(t, channels, full, widths, [None] * 3)
+    want = steps_records(t, channels, full, widths, [np.ones(k, bool)] * 3)
+    for field in ("blob", "step_bytes", "t_ns", "channel_ids", "present", "offsets"):
+        g, w = getattr(got, field), getattr(want, field)
+        assert g.dtype == w.dtype and g.shape == w.shape, field
+        np.testing.assert_array_equal(g, w)
