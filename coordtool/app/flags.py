@@ -34,9 +34,10 @@ OPTION_FLAGS: tuple[tuple[str, str], ...] = (
 REPLAY_FLAGS: tuple[tuple[str, str], ...] = (
     ("command_frame", "--command-frame"),
     ("odom_topic", dict(ROLE_FLAGS)[Role.BASE]),
+    ("base_frame", dict(OPTION_FLAGS)["base_frame"]),
 )
 """The flags replay's messages name (replay.ReplaySettings.labels): the frame of the logged
-twists and the base's topic."""
+twists, the base's topic and its frame."""
 
 SCENARIO_FLAG = "--scenario"
 """The flag naming simulate's scenario (scenarios.load_scenario's label)."""

@@ -161,6 +161,7 @@ def _replay(
         options.scale,
         100.0 if ev.rate_hz is None else ev.rate_hz,
         options.seed,
+        base_frame=read.tf_base_frame,
         labels=REPLAY_FLAGS,
     )
     # identification and the base pose from the wheels take every sample at once: the
@@ -170,7 +171,7 @@ def _replay(
     # the rows' folder beside out_dir: if this run is killed, the next run of out_dir
     # removes it (writing's folder_lock)
     with open_recording(log_path, read, beside=out_dir) as streamed:
-        if not needs_whole(streamed, robot, options.command_frame):
+        if not needs_whole(streamed, robot, settings):
             replay = streamed_inputs(streamed, robot, settings, resolve_events(ev, ()))
             del streamed  # its commands: the run needs replay's command stream only
             return _run(job, replay, PlantSettings(), ControllerSettings(), None)

@@ -53,8 +53,9 @@ TIME_TOLERANCE_S = 1e-6
 class CommandFrame(StrEnum):
     """The frame the spaceball's twists are expressed in (ReplaySettings.command_frame).
 
-    AUTO: from the twists' header frame: the robot's base frame (base_link) is BASE, its
-    end-effector frame TOOL, anything else (or no header) WORLD.
+    AUTO: from the twists' header frame: the robot's base frame (ReplaySettings.base_frame,
+    base_link unless named) is BASE, its end-effector frame TOOL, anything else (or no
+    header) WORLD.
     WORLD: already world-aligned (coordtool's own logs, the paper's convention).
     BASE: the mobile base frame; rotated into the world by the recorded base heading.
     TOOL: the end-effector frame; rotated by the recorded end-effector orientation.
@@ -68,8 +69,8 @@ class CommandFrame(StrEnum):
     TOOL = "tool"
 
 
-_LABELLED = ("command_frame", "odom_topic")  # the choices ReplaySettings.labels may name
-_NO_LABELS: Mapping[str, str] = MappingProxyType({})
+# the choices ReplaySettings.labels may name
+_LABELLED = ("command_frame", "odom_topic", "base_frame")
 
 
 @dataclass(frozen=True, slots=True)
@@ -82,9 +83,12 @@ class ReplaySettings:
         rate_hz: control rate; the commands are resampled onto its grid.
         seed: seed of the plant's noise.
         tail_max_s: longest run after the last command [s].
-        labels: (name, text) pairs: how messages name the choices ``command_frame`` and
-            ``odom_topic`` (logs.ReadOptions), where not by these names, e.g. the command
-            line's flags.
+        base_frame: the robot's base frame, as the log names it (logs.ReadOptions'
+            tf_base_frame, e.g. ``perceptive/base_link``): twists whose header names it
+            are in BASE under AUTO; the frame a missing base pose is sought in.
+        labels: (name, text) pairs: how messages name the choices ``command_frame``,
+            ``odom_topic`` and ``base_frame`` (logs.ReadOptions), where not by these
+            names, e.g. the command line's flags.
     """
 
     command_frame: CommandFrame = CommandFrame.AUTO
@@ -92,6 +96,7 @@ class ReplaySettings:
     rate_hz: float = 100.0
     seed: int = 0
     tail_max_s: float = 20.0
+    base_frame: str = DEFAULT_BASE_FRAME
     labels: tuple[tuple[str, str], ...] = ()
 
     def __post_init__(self) -> None:
@@ -104,6 +109,15 @@ class ReplaySettings:
         for name, _ in self.labels:
             if name not in _LABELLED:
                 raise BadConfigError(f"labels: {name!r}; expected one of {', '.join(_LABELLED)}")
+        if not self.base_frame.strip("/").strip():  # "" would take unstamped twists for BASE
+            raise BadConfigError(
+                f"{self.label('base_frame')} {self.base_frame!r}: expected a frame name such "
+                f"as {DEFAULT_BASE_FRAME}"
+            )
+
+    def label(self, name: str) -> str:
+        """How messages name the choice ``name`` (one of _LABELLED): its label, else name."""
+        return dict(self.labels).get(name, name)
 
 
 @dataclass(frozen=True, slots=True)
@@ -157,10 +171,10 @@ def yaw_rotations(theta_rad: np.ndarray) -> np.ndarray:
 
 
 def _base_rotations(
-    rec: Recording, robot: MobileManipulator, t_s: np.ndarray, labels: Mapping[str, str]
+    rec: Recording, robot: MobileManipulator, t_s: np.ndarray, settings: ReplaySettings
 ) -> np.ndarray:
     if rec.base is None:
-        frame, odom = (labels.get(n, n) for n in ("command_frame", "odom_topic"))
+        frame, odom = map(settings.label, ("command_frame", "odom_topic"))
         raise MissingTopicError(
             f"{rec.path}: {frame} base needs the base pose; the log has no odometry "
             f"or /tf to base_link (choose a topic with {odom})"
@@ -170,13 +184,13 @@ def _base_rotations(
 
 
 def _tool_rotations(
-    rec: Recording, robot: MobileManipulator, t_s: np.ndarray, labels: Mapping[str, str]
+    rec: Recording, robot: MobileManipulator, t_s: np.ndarray, settings: ReplaySettings
 ) -> np.ndarray:
     if rec.ee_pose is not None:
         return rec.ee_pose.T[hold(rec.ee_pose.t_s, t_s), :3, :3]
     motion = measured_motion(rec)
     if motion is None:
-        frame = labels.get("command_frame", "command_frame")
+        frame = settings.label("command_frame")
         raise MissingTopicError(
             f"{rec.path}: {frame} tool needs the end-effector orientation; the log has "
             "no PoseStamped end-effector pose and not both joint states and a base pose"
@@ -187,37 +201,34 @@ def _tool_rotations(
 
 _ROTATIONS: Mapping[
     CommandFrame,
-    Callable[[Recording, MobileManipulator, np.ndarray, Mapping[str, str]], np.ndarray],
+    Callable[[Recording, MobileManipulator, np.ndarray, ReplaySettings], np.ndarray],
 ] = MappingProxyType({CommandFrame.BASE: _base_rotations, CommandFrame.TOOL: _tool_rotations})
 
 
 def command_frame(
-    rec: Recording | StreamedRecording, robot: MobileManipulator, frame: CommandFrame
+    rec: Recording | StreamedRecording, robot: MobileManipulator, settings: ReplaySettings
 ) -> CommandFrame:
-    """The frame of the logged twists: the given one, or (AUTO) their header frame's."""
-    if frame is not CommandFrame.AUTO:
-        return frame
+    """The frame of the logged twists: settings.command_frame, or (AUTO) their header's."""
+    if settings.command_frame is not CommandFrame.AUTO:
+        return settings.command_frame
     frame_id = rec.commands.frame_id.lstrip("/")
-    named = {DEFAULT_BASE_FRAME: CommandFrame.BASE, robot.config.ee_frame: CommandFrame.TOOL}
+    named = {
+        settings.base_frame.lstrip("/"): CommandFrame.BASE,
+        robot.config.ee_frame: CommandFrame.TOOL,
+    }
     return named.get(frame_id, CommandFrame.WORLD)
 
 
-def world_twists(
-    rec: Recording,
-    robot: MobileManipulator,
-    frame: CommandFrame,
-    scale: float,
-    labels: Mapping[str, str] = _NO_LABELS,
-) -> np.ndarray:
+def world_twists(rec: Recording, robot: MobileManipulator, settings: ReplaySettings) -> np.ndarray:
     """(N, 6) the logged twists, scaled and world-aligned (at the end-effector point).
 
-    ``labels`` names the choices in messages (ReplaySettings.labels), else their names.
+    In settings' command frame and scale; messages name the choices by settings.labels.
     """
-    frame = command_frame(rec, robot, frame)
-    twist = rec.commands.twist * scale
+    frame = command_frame(rec, robot, settings)
+    twist = rec.commands.twist * settings.scale
     if frame is CommandFrame.WORLD:
         return twist
-    return rotated(_ROTATIONS[frame](rec, robot, rec.commands.t_s, labels), twist)
+    return rotated(_ROTATIONS[frame](rec, robot, rec.commands.t_s, settings), twist)
 
 
 def rotated(R: np.ndarray, twist: np.ndarray) -> np.ndarray:
@@ -314,8 +325,7 @@ def replay_inputs(
         settings: command frame, scale, rate, seed.
         events: obstacles, in the recording's time [s].
     """
-    labels = dict(settings.labels)
-    twist = world_twists(rec, robot, settings.command_frame, settings.scale, labels)
+    twist = world_twists(rec, robot, settings)
     commands = command_stream(rec, rec.commands.t_s, twist, settings.rate_hz)
     initial, notes = initial_state(rec, robot, commands.t_start_s)
     return finish_inputs(
@@ -334,13 +344,12 @@ def finish_inputs(
     motion: MotionSource | None,
 ) -> ReplayInputs:
     """replay_inputs from its parts: the notes on the command frame and the recorded entry."""
-    labels = dict(settings.labels)
-    frame = command_frame(rec, robot, settings.command_frame)
+    frame = command_frame(rec, robot, settings)
     if settings.command_frame is CommandFrame.AUTO:
         said = f"frame_id {rec.commands.frame_id!r}" if rec.commands.frame_id else "no frame_id"
         notes += (
             f"commands: in the {frame.value} frame ({said} on {rec.commands.topic}; "
-            f"choose with {labels.get('command_frame', 'command_frame')})",
+            f"choose with {settings.label('command_frame')})",
         )
     if motion is None:
         lacks = [

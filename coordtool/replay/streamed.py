@@ -68,7 +68,7 @@ class StreamedMotion:
         return motion_of(arm, base, wheels)
 
 
-def needs_whole(rec: StreamedRecording, robot: MobileManipulator, frame: CommandFrame) -> bool:
+def needs_whole(rec: StreamedRecording, robot: MobileManipulator, settings: ReplaySettings) -> bool:
     """Whether the replay takes the whole Recording (rec.load()) rather than streaming.
 
     Twists in the tool frame without a logged end-effector pose need the forward
@@ -76,15 +76,16 @@ def needs_whole(rec: StreamedRecording, robot: MobileManipulator, frame: Command
     whole Recording's errors. (Identification and the base pose from the wheels are
     known from the options alone: the caller reads those logs whole at once.)
     """
-    tool = command_frame(rec, robot, frame) is CommandFrame.TOOL and rec.ee_pose is None
+    tool = command_frame(rec, robot, settings) is CommandFrame.TOOL and rec.ee_pose is None
     return tool or rec.base is None or not rec.base.t_s.size
 
 
 def _world_twists(
-    rec: StreamedRecording, robot: MobileManipulator, frame: CommandFrame, scale: float
+    rec: StreamedRecording, robot: MobileManipulator, settings: ReplaySettings
 ) -> np.ndarray:
     """replay.inputs.world_twists for a log with a base pose (and a tool pose if in TOOL)."""
-    frame = command_frame(rec, robot, frame)
+    frame = command_frame(rec, robot, settings)
+    scale = settings.scale
     twist = rec.commands.twist if scale == 1.0 else rec.commands.twist * scale  # x * 1.0 is x
     t_s = rec.commands.t_s
     if frame is CommandFrame.BASE and rec.base is not None:
@@ -107,7 +108,7 @@ def streamed_inputs(
     Only for a recording needs_whole refuses; the motion is valid while rec's files are.
     """
     assert rec.base is not None
-    twist = _world_twists(rec, robot, settings.command_frame, settings.scale)
+    twist = _world_twists(rec, robot, settings)
     commands = command_stream(rec, rec.commands.t_s, twist, settings.rate_hz)
     # the samples at the session's start are all initial_state takes
     start = np.array([commands.t_start_s])

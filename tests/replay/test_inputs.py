@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -93,36 +94,42 @@ def test_base_and_tool_frames_rotate_twists_into_the_world(robot):
     twist = np.array([1.0, 0, 0, 0, 0, 1.0])
     rec = _recording(twist, theta=np.pi / 2)
     np.testing.assert_allclose(
-        world_twists(rec, robot, CommandFrame.BASE, 2.0)[0], [0, 2.0, 0, 0, 0, 2.0], atol=1e-12
+        world_twists(rec, robot, ReplaySettings(CommandFrame.BASE, 2.0))[0],
+        [0, 2.0, 0, 0, 0, 2.0],
+        atol=1e-12,
     )
     T = np.eye(4)
     T[:3, :3] = [[0, 0, 1], [0, 1, 0], [-1, 0, 0]]  # tool x along world -z
     rec = _recording(twist, ee=T)
     np.testing.assert_allclose(
-        world_twists(rec, robot, CommandFrame.TOOL, 1.0)[0], [0, 0, -1.0, 1.0, 0, 0], atol=1e-12
+        world_twists(rec, robot, ReplaySettings(CommandFrame.TOOL))[0],
+        [0, 0, -1.0, 1.0, 0, 0],
+        atol=1e-12,
     )
-    np.testing.assert_array_equal(world_twists(rec, robot, CommandFrame.WORLD, 1.0)[0], twist)
+    world = world_twists(rec, robot, ReplaySettings(CommandFrame.WORLD))
+    np.testing.assert_array_equal(world[0], twist)
 
 
 def test_base_frame_without_a_base_pose_says_so(robot):
     rec = _recording(np.ones(6))
     rec = Recording(rec.path, rec.format, 0, rec.commands, None, None, None, None, ())
+    base, tool = (ReplaySettings(f) for f in (CommandFrame.BASE, CommandFrame.TOOL))
     # named by the choices' names, or as the caller labels them (the CLI: its flags)
     with pytest.raises(
         MissingTopicError,
         match=r"command_frame base needs the base pose; .* \(choose a topic with odom_topic\)$",
     ):
-        world_twists(rec, robot, CommandFrame.BASE, 1.0)
+        world_twists(rec, robot, base)
     with pytest.raises(MissingTopicError, match="command_frame tool needs"):
-        world_twists(rec, robot, CommandFrame.TOOL, 1.0)
-    flags = dict(REPLAY_FLAGS)
+        world_twists(rec, robot, tool)
+    base, tool = (replace(s, labels=REPLAY_FLAGS) for s in (base, tool))
     with pytest.raises(
         MissingTopicError,
         match=r": --command-frame base needs .* \(choose a topic with --odom-topic\)$",
     ):
-        world_twists(rec, robot, CommandFrame.BASE, 1.0, flags)
+        world_twists(rec, robot, base)
     with pytest.raises(MissingTopicError, match=": --command-frame tool needs"):
-        world_twists(rec, robot, CommandFrame.TOOL, 1.0, flags)
+        world_twists(rec, robot, tool)
     with pytest.raises(BadConfigError, match=r"labels: 'frame'; expected one of command_frame"):
         ReplaySettings(labels=(("frame", "--frame"),))
 
@@ -160,10 +167,11 @@ def test_one_command_message_is_no_session(robot):
 
 
 @pytest.mark.parametrize(
-    ("field", "value"), [("scale", 0.0), ("scale", float("nan")), ("rate_hz", -1.0), ("seed", -1)]
+    ("field", "value"),
+    [("scale", 0.0), ("scale", float("nan")), ("rate_hz", -1.0), ("seed", -1), ("base_frame", "/")],
 )
 def test_bad_settings_are_rejected(field, value):
-    with pytest.raises(BadConfigError):
+    with pytest.raises(BadConfigError, match=f"^{field} "):
         ReplaySettings(**{field: value})
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -11,6 +12,7 @@ from coordtool.errors import BadConfigError, MissingTopicError
 from coordtool.logs import BaseFrom, ReadOptions, describe_log, read_recording
 from coordtool.logs.timing import TimeRule
 from coordtool.settings.robot import DEFAULT_ROBOT_TOML
+from tests.support.cli import run_cli
 from tests.support.robotlogs import SHAPES, simulate_session, write_log
 
 OTHER_NAMES = (
@@ -46,7 +48,10 @@ def _robot_toml(folder: Path) -> Path:
 @pytest.fixture(scope="module")
 def replayed(tmp_path_factory, logs):
     out = tmp_path_factory.mktemp("replays")
-    options = {"other-names": ReplayOptions(joint_map=OTHER_NAMES)}
+    options = {
+        "other-names": ReplayOptions(joint_map=OTHER_NAMES),
+        "named-base": ReplayOptions(base_frame="mm/base_link"),
+    }
     return {
         name: replay_to_dir(options.get(name, ReplayOptions()), path, out / name)
         for name, path in logs.items()
@@ -174,6 +179,24 @@ def test_split_joint_topics_are_found_by_their_names(logs, robot):
 def test_servo_twists_take_their_frame_from_the_header(replayed):
     assert any("in the base frame (frame_id 'base_link'" in n for n in replayed["servo-base"].notes)
     assert any("in the tool frame (frame_id 'ee_link'" in n for n in replayed["servo-tool"].notes)
+
+
+def test_twists_in_the_named_base_frame_are_base_twists(tmp_path, logs, replayed):
+    """The replay command on a log whose twists and /tf name the base mm/base_link: with
+    --base-frame the twists are in the base frame (auto) and give the plain log's world
+    twists' metrics, read in the world frame they do not."""
+    log, plain = logs["named-base"], replayed["plain"].result.metrics
+    proc = run_cli("replay", log, "--base-frame", "mm/base_link", "--out", tmp_path / "a")
+    assert proc.returncode == 0, proc.stderr
+    assert "note: commands: in the base frame (frame_id 'mm/base_link' on /servo" in proc.stdout
+    world = ("replay", log, "--base-frame", "mm/base_link", "--command-frame", "world")
+    assert run_cli(*world, "--out", tmp_path / "w", in_process=True).returncode == 0
+    (auto, as_world) = (
+        json.loads((tmp_path / d / "metrics.json").read_text())["controllers"] for d in "aw"
+    )
+    for controller, m in plain.items():
+        assert auto[controller]["pos_rms_m"] == pytest.approx(m.pos_rms_m, rel=1e-9)
+        assert as_world[controller]["pos_rms_m"] != pytest.approx(m.pos_rms_m, rel=1e-4)
 
 
 def test_tf_base_under_map(logs, robot):

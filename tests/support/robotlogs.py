@@ -81,7 +81,8 @@ class Shape:
             glitch), the others not.
         arm_copy_topic: a second topic carrying the arm joints too (or None).
         odom: whether /odom is recorded.
-        tf_parent: parent frame of base_link in /tf ("odom", "map"), or None for no /tf.
+        tf_parent: parent frame of the base in /tf ("odom", "map"), or None for no /tf.
+        base_frame: the base's frame: odometry's child frame, its child frame in /tf.
         command_topic, command_type: the operator's twists (Twist or TwistStamped).
         command_frame: "world", "base" or "tool": the frame the twists are expressed in.
         command_frame_id: header frame_id of stamped twists.
@@ -100,6 +101,7 @@ class Shape:
     arm_copy_topic: str | None = None
     odom: bool = True
     tf_parent: str | None = None
+    base_frame: str = "base_link"
     command_topic: str = "/spacenav/twist"
     command_type: str = TWIST_STAMPED
     command_frame: str = "world"
@@ -151,6 +153,18 @@ SHAPES: dict[str, Shape] = {
     ),
     "tf-odom": replace(PLAIN, odom=False, tf_parent="odom", storage="ros1"),
     "tf-map": replace(PLAIN, odom=False, tf_parent="map"),
+    # a base frame of another name, the twists in it, no odometry, wheels it does not name
+    # as the robot does (replayed with --base-frame mm/base_link)
+    "named-base": replace(
+        PLAIN,
+        odom=False,
+        tf_parent="odom",
+        base_frame="mm/base_link",
+        wheel_names=("mm/left_wheel_joint", "mm/right_wheel_joint"),
+        command_topic="/servo_node/delta_twist_cmds",
+        command_frame="base",
+        command_frame_id="mm/base_link",
+    ),
     "twist-unstamped": replace(PLAIN, command_type=TWIST, storage="ros1"),
     "joy-ros1": replace(PLAIN, command_topic="/spacenav/joy", command_type=JOY, storage="ros1"),
     "joy-ros2": replace(PLAIN, command_topic="/spacenav/joy", command_type=JOY, storage="ros2"),
@@ -294,7 +308,7 @@ def messages(
                     ODOM,
                     T[ODOM](
                         header=header("/odom", stamp, "odom"),
-                        child_frame_id="base_link",
+                        child_frame_id=shape.base_frame,
                         pose=T["geometry_msgs/msg/PoseWithCovariance"](
                             pose=pose, covariance=zero_cov
                         ),
@@ -313,7 +327,7 @@ def messages(
             qx, qy, qz, qw = _quat(float(th))
             base_tf = T["geometry_msgs/msg/TransformStamped"](
                 header=header("/tf", stamp, shape.tf_parent),
-                child_frame_id="base_link",
+                child_frame_id=shape.base_frame,
                 transform=T["geometry_msgs/msg/Transform"](
                     translation=V(x=x, y=y, z=0.0), rotation=Q(x=qx, y=qy, z=qz, w=qw)
                 ),
@@ -322,7 +336,7 @@ def messages(
             ee = robot.fk(tr.base[k], tr.q[k])
             ex, ey, ez, ew = _quat_of(ee[:3, :3])
             arm_tf = T["geometry_msgs/msg/TransformStamped"](
-                header=header("/tf", stamp, "base_link"),
+                header=header("/tf", stamp, shape.base_frame),
                 child_frame_id="arm_link_1",
                 transform=T["geometry_msgs/msg/Transform"](
                     translation=V(x=0.2, y=0.0, z=0.6), rotation=Q(x=ex, y=ey, z=ez, w=ew)
