@@ -174,10 +174,11 @@ def _base_rotations(
     rec: Recording, robot: MobileManipulator, t_s: np.ndarray, settings: ReplaySettings
 ) -> np.ndarray:
     if rec.base is None:
-        frame, odom = map(settings.label, ("command_frame", "odom_topic"))
+        frame, odom, base = map(settings.label, ("command_frame", "odom_topic", "base_frame"))
         raise MissingTopicError(
             f"{rec.path}: {frame} base needs the base pose; the log has no odometry "
-            f"or /tf to base_link (choose a topic with {odom})"
+            f"or /tf to {settings.base_frame} (choose a topic with {odom}, or the base's "
+            f"frame with {base})"
         )
     del robot
     return yaw_rotations(rec.base.theta_rad[hold(rec.base.t_s, t_s)])

@@ -114,18 +114,21 @@ def test_base_frame_without_a_base_pose_says_so(robot):
     rec = _recording(np.ones(6))
     rec = Recording(rec.path, rec.format, 0, rec.commands, None, None, None, None, ())
     base, tool = (ReplaySettings(f) for f in (CommandFrame.BASE, CommandFrame.TOOL))
-    # named by the choices' names, or as the caller labels them (the CLI: its flags)
+    # named by the choices' names, or as the caller labels them (the CLI: its flags); the
+    # base's frame is the one named, else base_link
     with pytest.raises(
         MissingTopicError,
-        match=r"command_frame base needs the base pose; .* \(choose a topic with odom_topic\)$",
+        match=r"command_frame base needs the base pose; the log has no odometry or /tf to "
+        r"base_link \(choose a topic with odom_topic, or the base's frame with base_frame\)$",
     ):
         world_twists(rec, robot, base)
     with pytest.raises(MissingTopicError, match="command_frame tool needs"):
         world_twists(rec, robot, tool)
-    base, tool = (replace(s, labels=REPLAY_FLAGS) for s in (base, tool))
+    base, tool = (replace(s, labels=REPLAY_FLAGS, base_frame="mm/base_link") for s in (base, tool))
     with pytest.raises(
         MissingTopicError,
-        match=r": --command-frame base needs .* \(choose a topic with --odom-topic\)$",
+        match=r": --command-frame base needs .* or /tf to mm/base_link \(choose a topic with "
+        r"--odom-topic, or the base's frame with --base-frame\)$",
     ):
         world_twists(rec, robot, base)
     with pytest.raises(MissingTopicError, match=": --command-frame tool needs"):

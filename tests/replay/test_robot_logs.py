@@ -12,7 +12,7 @@ from coordtool.errors import BadConfigError, MissingTopicError
 from coordtool.logs import BaseFrom, ReadOptions, describe_log, read_recording
 from coordtool.logs.timing import TimeRule
 from coordtool.settings.robot import DEFAULT_ROBOT_TOML
-from tests.support.cli import run_cli
+from tests.support.cli import assert_one_line_error, run_cli
 from tests.support.robotlogs import SHAPES, simulate_session, write_log
 
 OTHER_NAMES = (
@@ -184,7 +184,8 @@ def test_servo_twists_take_their_frame_from_the_header(replayed):
 def test_twists_in_the_named_base_frame_are_base_twists(tmp_path, logs, replayed):
     """The replay command on a log whose twists and /tf name the base mm/base_link: with
     --base-frame the twists are in the base frame (auto) and give the plain log's world
-    twists' metrics, read in the world frame they do not."""
+    twists' metrics, read in the world frame they do not; without it, and asked for base
+    twists, the base pose is missing: one line naming base_link and the flag."""
     log, plain = logs["named-base"], replayed["plain"].result.metrics
     proc = run_cli("replay", log, "--base-frame", "mm/base_link", "--out", tmp_path / "a")
     assert proc.returncode == 0, proc.stderr
@@ -197,6 +198,14 @@ def test_twists_in_the_named_base_frame_are_base_twists(tmp_path, logs, replayed
     for controller, m in plain.items():
         assert auto[controller]["pos_rms_m"] == pytest.approx(m.pos_rms_m, rel=1e-9)
         assert as_world[controller]["pos_rms_m"] != pytest.approx(m.pos_rms_m, rel=1e-4)
+    out = tmp_path / "none"
+    proc = run_cli("replay", log, "--command-frame", "base", "--out", out, in_process=True)
+    assert_one_line_error(
+        proc,
+        f"{log}: --command-frame base needs the base pose; the log has no odometry or /tf to "
+        "base_link (choose a topic with --odom-topic, or the base's frame with --base-frame)",
+    )
+    assert not out.exists()
 
 
 def test_tf_base_under_map(logs, robot):
