@@ -148,6 +148,8 @@ cdef class TfRecords:
     """/tf Message records of one controller's published steps, a window at a time.
 
     A record holds the base's world pose, then its link pairs', each stamped at its time.
+    The records are laid out in a buffer kept from window to window, the template copied
+    into each of its rows once (when it grows): a pack writes only the fields.
 
     Args:
         template: (W,) uint8 a record with zeros in its fields (logs.step_records).
@@ -163,7 +165,7 @@ cdef class TfRecords:
     cdef const long long[::1] sec_at, nsec_at, pose_at, steps, t_ns
     cdef LinearPoses links
     cdef double[:, ::1] scratch  # (M - 1, 7) the links' poses of one record
-    cdef object buffer  # (>= a window's messages, W) uint8 the records, reused
+    cdef object buffer  # (>= a window's messages, W) uint8 the records
 
     def __init__(self, const unsigned char[::1] template, Py_ssize_t log_at,
                  Py_ssize_t publish_at, const long long[::1] sec_at,
@@ -231,11 +233,13 @@ cdef class TfRecords:
                        "steps[i] - steps[a]")
         if self.buffer.shape[0] < k:
             self.buffer = np.empty((k, w), dtype=np.uint8)
+            out = self.buffer
+            for i in range(k):
+                memcpy(&out[i, 0], &self.template[0], w)
         out = self.buffer
         for i in range(k):
             rec = &out[i, 0]
             r = self.steps[a + i] - first
-            memcpy(rec, &self.template[0], w)
             t = self.t_ns[a + i]
             memcpy(rec + self.log_at, &t, 8)
             memcpy(rec + self.publish_at, &t, 8)
