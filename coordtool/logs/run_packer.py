@@ -170,7 +170,9 @@ class RunPacker:
     Messages per step, in order: ``joint_states`` (arm then wheel joints; wheel angles
     integrated from u_l, u_r; velocities are the commands), ``odom`` (twist from the
     measured base motion by backward differences), ``ee_pose`` and ``ee_pose_desired``
-    (left out where NaN); its transforms are logs.tf_packer's.
+    (left out where not finite); its transforms are logs.tf_packer's. A window is laid out
+    by one kernel (kernels.run_steps.pack_steps), each number as numpy computed it before
+    (tests/logs/run_oracle.py).
     """
 
     def __init__(
