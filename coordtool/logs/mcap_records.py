@@ -43,7 +43,7 @@ MESSAGE_HEADER = np.dtype(
 """A Message record's header (opcode 0x05), packed: the record's data follows it."""
 MESSAGE_HEADER_BYTES = MESSAGE_HEADER.itemsize  # 31
 _COMPRESSION = b"zstd"
-_ZSTD_LEVEL = -1  # a fast level: 4.7 % more file than 3 at 0.43x its CPU (docs/formats.md)
+_ZSTD_LEVEL = -4  # a fast level: 9 % more than level 3 at 0.33x its CPU (docs/formats.md)
 _NO_CRC = 0  # a chunk's CRC-32 field: MCAP's "not available"; zstd's checksum checks it
 
 
