@@ -146,22 +146,48 @@ def test_bad_options_are_one_line_and_nothing_written(simulated, tmp_path, args,
     assert not (tmp_path / "o").exists()
 
 
-def test_base_from_tf_of_a_controllers_frame_measures_what_odometry_does(simulated, tmp_path):
-    """coordtool's own /tf (world -> <controller>/base_link, at --tf-rate): the recorded
-    entry from it against the one from the same run's odometry (every step)."""
-    log = simulated / "log.mcap"
-    odom, tf = tmp_path / "odom", tmp_path / "tf"
-    assert run_cli("replay", log, "--out", odom, in_process=True).returncode == 0
+def _controllers(out: Path) -> dict[str, dict[str, object]]:
+    return json.loads((out / "metrics.json").read_text())["controllers"]
+
+
+def _replay_tf(log: Path, out: Path) -> dict[str, dict[str, object]]:
+    """The metrics of the log replayed with the perceptive controller's base from /tf."""
     proc = run_cli(
-        "replay", log, "--base-from", "tf", "--base-frame", "perceptive/base_link", "--out", tf,
+        "replay", log, "--base-from", "tf", "--base-frame", "perceptive/base_link", "--out", out,
         in_process=True,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     assert "note: base pose: perceptive/base_link in world from /tf" in proc.stdout
-    a, b = (json.loads((d / "metrics.json").read_text())["controllers"] for d in (odom, tf))
+    return _controllers(out)
+
+
+def test_base_from_tf_of_a_controllers_frame_measures_what_odometry_does(simulated, tmp_path):
+    """coordtool's own /tf (world -> <controller>/base_link, at --tf-rate): the recorded
+    entry from it against the one from the same run's odometry (every step). The log ends
+    at the step the perceptive run came to rest: odometry's tail_s is that run's, /tf's
+    20 Hz shows no rest before the end (null, docs/logs.md)."""
+    log = simulated / "log.mcap"
+    assert run_cli("replay", log, "--out", tmp_path / "odom", in_process=True).returncode == 0
+    a, b = _controllers(tmp_path / "odom"), _replay_tf(log, tmp_path / "tf")
     assert a["perceptive"] == b["perceptive"]  # the controllers start from the same pose
     for key in ("pos_rms_m", "pos_max_m", "yaw_max_rad", "contour_max_m", "path_completed"):
         assert b["recorded"][key] == pytest.approx(a["recorded"][key], rel=1e-2), key
+    run = _controllers(simulated)["perceptive"]["tail_s"]
+    assert a["recorded"]["tail_s"] == pytest.approx(run, rel=1e-9)
+    assert b["recorded"]["tail_s"] is None
+
+
+def test_a_tail_from_tf_at_50_hz_is_odometrys(tmp_path):
+    """The run of `simulated` logged with /tf at 50 Hz: the recorded entry from /tf sees
+    the rest at the log's last step, as odometry does: the run's own tail_s."""
+    out = tmp_path / "A"
+    proc = run_cli(
+        "simulate", "--scenario", "straight-line", "--duration", "2", *SETTINGS, "--tf-rate",
+        "50", "--out", out, in_process=True,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    tail = _replay_tf(out / "log.mcap", tmp_path / "tf")["recorded"]["tail_s"]
+    assert tail == pytest.approx(_controllers(out)["perceptive"]["tail_s"], rel=1e-9)
 
 
 def test_a_third_party_tf_gives_the_base_of_the_frame_named(tmp_path):
