@@ -195,8 +195,8 @@ cdef class TfRecords:
 
     def pack(self, Py_ssize_t a, Py_ssize_t b, const double[:, :] base,
              const double[:, :] q=None, const double[:, :, ::1] poses=None):
-        """(b - a, W) uint8 the records of messages a..b (0 <= a < b <= P), valid until the
-        next pack (they are laid out in one buffer, window after window).
+        """(b - a, W) uint8 the records of messages a..b (0 <= a < b <= P), read-only, valid
+        until the next pack (they are laid out in one buffer, window after window).
 
         Args:
             base: (R, 3) base x [m], y [m], theta [rad] of steps steps[a] on.
@@ -261,4 +261,6 @@ cdef class TfRecords:
                 links = &poses[i, 0, 0]
             for l in range(m - 1):
                 memcpy(rec + self.pose_at[1 + l], links + 7 * l, 56)
-        return self.buffer[:k]
+        records = self.buffer[:k]
+        records.flags.writeable = False  # the rows keep the template's bytes for the next pack
+        return records

@@ -132,7 +132,8 @@ def test_pack_is_numpys_bytes(robot, seed: int, t0_ns: int) -> None:
     for a, b in _windows(rng, packer.steps):
         expected = tf_oracle.pack(packer, a, b)
         _same(packer.pack(a, b), expected)
-    assert packer.pack(0, 1).blob.size == packer.layout.template.size  # a window of one
+    one = packer.pack(0, 1)  # a window of one, read-only: the buffer keeps the template
+    assert one.blob.size == packer.layout.template.size and not one.blob.flags.writeable
 
 
 def test_pack_of_an_arm_of_other_joints_is_numpys_bytes(kinova) -> None:
