@@ -158,11 +158,13 @@ def main(argv: list[str] | None = None) -> None:
 
         say(f"writing's share of a {short:.0f} s run, replays of both logs ...")
         share = writing_share_process(short, Path(tmp) / "share")
-        # of the whole command: its CPU, startup included (the simulate process above)
+        # of the whole command: its CPU, startup included, the least of two runs as the
+        # share's parts are the least of two rounds (one run's noise only inflates it)
+        command_cpu_s = min(a.cpu_s, simulate_process(short, Path(tmp) / "again").cpu_s)
         results["writing_share"] = {
             **asdict(share),
-            "of_command": (share.with_files_s - share.metrics_only_s) / a.cpu_s,
-            "command_cpu_s": a.cpu_s,
+            "of_command": (share.with_files_s - share.metrics_only_s) / command_cpu_s,
+            "command_cpu_s": command_cpu_s,
         }
         results["replay"] = replay_pair(Path(tmp), short, long)
 
