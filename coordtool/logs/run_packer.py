@@ -28,24 +28,10 @@ __all__ = [
     "RunSteps",
     "RunWindows",
     "log_times",
-    "planar_poses",
 ]
 
 WORLD_FRAME = "world"
 NS = 1_000_000_000
-
-
-def planar_poses(base: np.ndarray) -> np.ndarray:
-    """(K, 7) x y z [m] and quaternion x y z w of planar base poses (K, 3) x y [m], theta [rad].
-
-    z and the quaternion's x, y are 0: a turn about z by theta, w = cos(theta / 2) (not
-    sign-normalised).
-    """
-    out = np.zeros((base.shape[0], 7))
-    out[:, :2] = base[:, :2]
-    half = base[:, 2] / 2
-    out[:, 5], out[:, 6] = np.sin(half), np.cos(half)
-    return out
 
 
 def _field_offsets(layout: StepLayout) -> np.ndarray:

@@ -9,9 +9,22 @@ from __future__ import annotations
 import numpy as np
 
 from coordtool.errors import BadResultError
-from coordtool.logs.run_packer import NS, RunPacker, planar_poses
+from coordtool.logs.run_packer import NS, RunPacker
 from coordtool.logs.step_records import StepRecords, steps_records
 from coordtool.logs.unwrap import unwrap_continued
+
+
+def planar_poses(base: np.ndarray) -> np.ndarray:
+    """(K, 7) x y z [m] and quaternion x y z w of planar base poses (K, 3) x y [m], theta [rad].
+
+    z and the quaternion's x, y are 0: a turn about z by theta, w = cos(theta / 2) (not
+    sign-normalised).
+    """
+    out = np.zeros((base.shape[0], 7))
+    out[:, :2] = base[:, :2]
+    half = base[:, 2] / 2
+    out[:, 5], out[:, 6] = np.sin(half), np.cos(half)
+    return out
 
 
 def quaternions_from_rpy(rpy: np.ndarray) -> np.ndarray:

@@ -12,8 +12,9 @@ from coordtool.logs.link_poses import LinkPoses
 from coordtool.logs.run_packer import NS
 from coordtool.logs.step_records import StepRecords, steps_records
 from coordtool.logs.tf_packer import TfPacker
+from tests.logs.run_oracle import planar_poses
 
-__all__ = ["link_vectors", "pack", "planar_poses", "shepperd_signed"]
+__all__ = ["link_vectors", "pack", "shepperd_signed"]
 
 
 def shepperd_signed(q: np.ndarray) -> np.ndarray:
@@ -33,15 +34,6 @@ def _shepperd_signs(q: np.ndarray) -> np.ndarray:
     largest = np.where((xx >= yy) & (xx >= zz), x, np.where(yy >= zz, y, z))  # argmax's first
     key = np.where(3.0 * (w * w) > xx + yy + zz, w, largest)
     return np.where(key < 0, -1.0, 1.0)[..., None]
-
-
-def planar_poses(base: np.ndarray) -> np.ndarray:
-    """(K, 7) x y z [m], quaternion x y z w of planar poses (K, 3) x y [m], theta [rad]."""
-    out = np.zeros((base.shape[0], 7))
-    out[:, :2] = base[:, :2]
-    half = base[:, 2] / 2
-    out[:, 5], out[:, 6] = np.sin(half), np.cos(half)
-    return out
 
 
 def link_vectors(poses: LinkPoses, q: np.ndarray) -> np.ndarray:
