@@ -42,19 +42,6 @@ class StepLayout:
     channel_ids: np.ndarray
     sizes: np.ndarray
 
-    def empty(self, k: int, t_ns: np.ndarray, buffer: np.ndarray | None = None) -> np.ndarray:
-        """(k,) steps: the template (every other field 0), with every record's times t_ns [ns].
-
-        Args:
-            buffer: (>= k,) of dtype to lay them out in (its first k), None for a new array.
-        """
-        out = np.empty(k, dtype=self.dtype) if buffer is None else buffer[:k]
-        out.view(np.uint8).reshape(k, self.dtype.itemsize)[:] = self.template
-        for i in range(self.channel_ids.size):
-            out[f"{i}.log"] = t_ns
-            out[f"{i}.publish"] = t_ns
-        return out
-
     def bytes_of(self, steps: np.ndarray) -> np.ndarray:
         """(k, itemsize) uint8 view of steps (k,)."""
         return steps.view(np.uint8).reshape(steps.size, self.dtype.itemsize)

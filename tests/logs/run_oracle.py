@@ -10,8 +10,18 @@ import numpy as np
 
 from coordtool.errors import BadResultError
 from coordtool.logs.run_packer import NS, RunPacker
-from coordtool.logs.step_records import StepRecords, steps_records
+from coordtool.logs.step_records import StepLayout, StepRecords, steps_records
 from coordtool.logs.unwrap import unwrap_continued
+
+
+def laid_out(layout: StepLayout, t_ns: np.ndarray) -> np.ndarray:
+    """(K,) steps of layout: its template (every other field 0), every record's times t_ns
+    (K,) [ns]."""
+    out = np.empty(t_ns.size, dtype=layout.dtype)
+    layout.bytes_of(out)[:] = layout.template
+    for i in range(layout.channel_ids.size):
+        out[f"{i}.log"] = out[f"{i}.publish"] = t_ns
+    return out
 
 
 def planar_poses(base: np.ndarray) -> np.ndarray:
@@ -60,9 +70,7 @@ class NumpyRunPacker(RunPacker):
         w = self.run.window(lo, hi)
         win = slice(a - lo, b - lo)
         t_win = t[win]
-        if self._buffer.size < b - a:
-            self._buffer = np.empty(b - a, dtype=self.layout.dtype)
-        out = self.layout.empty(b - a, t_win, self._buffer)
+        out = laid_out(self.layout, t_win)
         sec, nsec = t_win // NS, t_win % NS
         for i in range(4):
             out[f"{i}.stamp_sec"], out[f"{i}.stamp_nsec"] = sec, nsec

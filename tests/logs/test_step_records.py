@@ -7,6 +7,7 @@ import numpy as np
 from coordtool.logs.mcap_records import message_records
 from coordtool.logs.run_layouts import joint_state_layout, pose_stamped_layout, tf_layout
 from coordtool.logs.step_records import step_layout, step_records, steps_records
+from tests.logs.run_oracle import laid_out
 
 
 def _columns(layout, k: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
@@ -30,7 +31,7 @@ def test_a_step_is_its_messages_records_back_to_back() -> None:
     k = 9
     t = rng.integers(0, 2**62, size=k)
     step = step_layout(list(zip(channels, layouts, strict=True)))
-    out = step.empty(k, t)
+    out = laid_out(step, t)
     expected = []
     for i, (ch, layout) in enumerate(zip(channels, layouts, strict=True)):
         cols = _columns(layout, k, rng)

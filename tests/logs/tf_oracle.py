@@ -12,7 +12,7 @@ from coordtool.logs.link_poses import LinkPoses
 from coordtool.logs.run_packer import NS
 from coordtool.logs.step_records import StepRecords, steps_records
 from coordtool.logs.tf_packer import TfPacker
-from tests.logs.run_oracle import planar_poses
+from tests.logs.run_oracle import laid_out, planar_poses
 
 __all__ = ["link_vectors", "pack", "shepperd_signed"]
 
@@ -63,7 +63,7 @@ def pack(packer: TfPacker, a: int, b: int) -> StepRecords:
     base = w.base[rows]
     t = packer._t[a:b]
     lay = packer.layout
-    out = lay.empty(b - a, t)
+    out = laid_out(lay, t)
     sec, nsec = t // NS, t % NS
     world = planar_poses(base)  # the base's pose, as in odom, signed as Shepperd's
     world[:, 3:] = shepperd_signed(world[:, 3:])
