@@ -4,15 +4,16 @@
 Every value is the one RunPacker's numpy computed before (docs/formats.md, run log), so
 log.mcap keeps its bytes: each expression in numpy's order and rounding (built without
 FMA contraction, pyproject.toml), sin and cos libm's (numpy's float64 ones are libm's),
-sums in cumsum's order, angles unwrapped as np.unwrap, stamps by int64 floor division.
+sums in cumsum's order, angles unwrapped as np.unwrap, stamps by int64 floor division
+(stamps.pxd).
 """
 
 from libc.math cimport INFINITY, M_PI, cos, fabs, fmod, isfinite, sin
 from libc.string cimport memcpy
 
 from coordtool.kernels.checks cimport need_index, need_shape, need_size
+from coordtool.kernels.stamps cimport split_stamp
 
-cdef long long _NS = 1000000000
 cdef double _NS_F = 1e9
 
 # the fields of a step, indices into pack_steps' `at`
@@ -117,13 +118,13 @@ def pack_steps(const long long[::1] t_ns, Py_ssize_t first, const double[:, :] q
     """
     cdef Py_ssize_t m = t_ns.shape[0], k = out.shape[0], width = out.shape[1]
     cdef Py_ssize_t n = q.shape[1], j, r, s, i
-    cdef long long tt, sec, nsec
+    cdef long long tt
     cdef long long sizes[FIELDS]
     cdef double p[6]
     cdef double wl, wr, dt, th, th_prev, total, v, w
     cdef unsigned char* row
-    cdef int absent = 0, sec32
-    cdef unsigned int nsec32
+    cdef int absent = 0
+    cdef unsigned int sec32, nsec32
     need_index(first, 0, 2, "pack_steps", "first")
     need_index(k, 1, m - first + 1, "pack_steps", "steps")
     need_shape(q.shape[0], n, m, n, "pack_steps", "q")
@@ -150,11 +151,7 @@ def pack_steps(const long long[::1] t_ns, Py_ssize_t first, const double[:, :] q
         s = first + j
         row = &out[j, 0]
         tt = t_ns[s]
-        sec, nsec = tt / _NS, tt % _NS
-        if nsec < 0:  # floor division, as numpy's
-            nsec += _NS
-            sec -= 1
-        sec32, nsec32 = <int>sec, <unsigned int>nsec
+        split_stamp(tt, &sec32, &nsec32)
         for i in range(4):
             memcpy(row + at[4 * i + _LOG], &tt, 8)
             memcpy(row + at[4 * i + _PUBLISH], &tt, 8)

@@ -13,8 +13,7 @@ from libc.math cimport cos, sin
 from libc.string cimport memcpy
 
 from coordtool.kernels.checks cimport need_index, need_shape, need_size
-
-cdef long long _NS = 1000000000
+from coordtool.kernels.stamps cimport split_stamp
 
 
 cdef inline void _shepperd_signed(double* q) noexcept nogil:
@@ -205,7 +204,7 @@ cdef class TfRecords:
         """
         cdef Py_ssize_t k = b - a, w = self.template.shape[0], m = self.transforms
         cdef Py_ssize_t i, r, l, first
-        cdef long long t, sec, nsec
+        cdef long long t
         cdef unsigned int sec32, nsec32
         cdef unsigned char* rec
         cdef double pose[7]
@@ -243,10 +242,7 @@ cdef class TfRecords:
             t = self.t_ns[a + i]
             memcpy(rec + self.log_at, &t, 8)
             memcpy(rec + self.publish_at, &t, 8)
-            sec, nsec = t // _NS, t % _NS  # C's, truncated: floored below, as numpy's
-            if nsec < 0:
-                sec, nsec = sec - 1, nsec + _NS
-            sec32, nsec32 = <unsigned int>sec, <unsigned int>nsec  # int32's bits, wrapped
+            split_stamp(t, &sec32, &nsec32)
             for l in range(m):
                 memcpy(rec + self.sec_at[l], &sec32, 4)
                 memcpy(rec + self.nsec_at[l], &nsec32, 4)
