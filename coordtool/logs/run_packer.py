@@ -110,12 +110,41 @@ class RunRows:
     q: np.ndarray
 
 
-def _rows(r: RunSteps, rows: slice) -> RunRows:
-    """Views of rows of r."""
-    return RunRows(
-        r.controller, r.t_s[rows], r.pose[rows], r.pose_ref[rows], r.u[rows], r.base[rows],
-        r.q[rows],
-    )  # fmt: skip
+class _Rows:
+    """Rows of a RunSteps as a RunSteps: each array's view made as it is read.
+
+    A window's reader reads some of its arrays (the /tf source its base and joints), not
+    always all six: a view of each, every window, would be made for nothing.
+    """
+
+    __slots__ = ("_rows", "_run", "controller")
+
+    def __init__(self, run: RunSteps, rows: slice) -> None:
+        self._run, self._rows, self.controller = run, rows, run.controller
+
+    @property
+    def t_s(self) -> np.ndarray:
+        return self._run.t_s[self._rows]
+
+    @property
+    def pose(self) -> np.ndarray:
+        return self._run.pose[self._rows]
+
+    @property
+    def pose_ref(self) -> np.ndarray:
+        return self._run.pose_ref[self._rows]
+
+    @property
+    def u(self) -> np.ndarray:
+        return self._run.u[self._rows]
+
+    @property
+    def base(self) -> np.ndarray:
+        return self._run.base[self._rows]
+
+    @property
+    def q(self) -> np.ndarray:
+        return self._run.q[self._rows]
 
 
 class _Whole:
@@ -126,7 +155,7 @@ class _Whole:
         self.controller, self.t_s = run.controller, run.t_s
 
     def window(self, lo: int, hi: int) -> RunSteps:
-        return _rows(self.run, slice(lo, hi))
+        return _Rows(self.run, slice(lo, hi))
 
 
 class _Recent:
@@ -146,8 +175,8 @@ class _Recent:
         a, b = self._span
         if self._last is None or not a <= lo < hi <= b:
             self._last, self._span = self._run.window(lo, hi), (lo, hi)
-            a = lo
-        return _rows(self._last, slice(lo - a, hi - a))
+            return self._last
+        return _Rows(self._last, slice(lo - a, hi - a))
 
 
 class RunPacker:
