@@ -38,8 +38,7 @@ def _field_offsets(layout: StepLayout) -> np.ndarray:
     """(22,) int64 the byte offsets in a step of the fields kernels.run_steps.pack_steps writes."""
     names = [f"{i}.{f}" for i in range(4) for f in ("log", "publish", "stamp_sec", "stamp_nsec")]
     names += ["0.position", "0.velocity", "1.pose", "1.twist", "2.pose", "3.pose"]
-    fields = dict(layout.dtype.fields or {})
-    return np.array([fields[name][1] for name in names], dtype=np.int64)
+    return layout.offsets(names)
 
 
 def log_times(t_s: np.ndarray, t0_ns: int) -> np.ndarray:

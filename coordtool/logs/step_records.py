@@ -42,6 +42,11 @@ class StepLayout:
     channel_ids: np.ndarray
     sizes: np.ndarray
 
+    def offsets(self, names: Sequence[str]) -> np.ndarray:
+        """(N,) int64 the byte offsets in a step of the fields names (N)."""
+        fields = dict(self.dtype.fields or {})
+        return np.array([fields[name][1] for name in names], dtype=np.int64)
+
     def bytes_of(self, steps: np.ndarray) -> np.ndarray:
         """(k, itemsize) uint8 view of steps (k,)."""
         return steps.view(np.uint8).reshape(steps.size, self.dtype.itemsize)

@@ -162,13 +162,13 @@ def _records(
 ) -> TfRecords:
     """The compiled packer of /tf messages of transforms (the base's first) in layout, at
     steps (P,) and times t_ns (P,) [ns]; links: the moving pairs."""
-    at = {name: field[1] for name, field in dict(layout.dtype.fields or {}).items()}
+    log_at, publish_at = layout.offsets(["0.log", "0.publish"]).tolist()
 
     def offsets(name: str) -> np.ndarray:
-        return np.array([at[name.format(i)] for i in range(transforms)], np.int64)
+        return layout.offsets([name.format(i) for i in range(transforms)])
 
     return TfRecords(
-        layout.template, at["0.log"], at["0.publish"],
+        layout.template, log_at, publish_at,
         offsets("0.s{}_sec"), offsets("0.s{}_nsec"), offsets("0.T{}"), steps, t_ns,
         links.linear,
     )  # fmt: skip

@@ -61,3 +61,15 @@ def test_every_message_present_is_all_true_masks() -> None:
         g, w = getattr(got, field), getattr(want, field)
         assert g.dtype == w.dtype and g.shape == w.shape, field
         np.testing.assert_array_equal(g, w)
+
+
+def test_offsets_are_where_each_field_is_written() -> None:
+    layouts = [joint_state_layout(["a", "bb"]), tf_layout([("world", "x/base")])]
+    step = step_layout(list(zip([1, 2], layouts, strict=True)))
+    names = list(step.dtype.names or ())
+    for name, at in zip(names, step.offsets(names), strict=True):
+        out = np.zeros(1, dtype=step.dtype)
+        out[name] = 7
+        written = np.flatnonzero(step.bytes_of(out)[0])
+        size = step.dtype.fields[name][0].itemsize
+        assert written.size and at <= written.min() and written.max() < at + size, name
