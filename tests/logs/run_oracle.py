@@ -1,7 +1,8 @@
 """RunPacker's fields as numpy computed them, array by array: the compiled packing's oracle.
 
 The package lays a window out in one kernel (kernels.run_steps through logs.run_packer);
-this is the numpy it replaced, kept to test it byte for byte.
+this is the numpy it replaced, kept to test it byte for byte, with what the /tf oracle
+(tests/logs/tf_oracle.py) and tests/logs/test_step_records.py share of it.
 """
 
 from __future__ import annotations
