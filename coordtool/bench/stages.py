@@ -19,6 +19,7 @@ import builtins
 import functools
 import json
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -188,13 +189,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--child", type=Path)
     parser.add_argument("--session", type=float, default=600.0)
     parser.add_argument("--rounds", type=int, default=3)
-    parser.add_argument("--out", type=Path, default=Path("stages-run"))
+    parser.add_argument("--out", type=Path, help="the commands' results (default: a temp dir)")
     parser.add_argument("args", nargs="*")
     ns = parser.parse_args(argv)
     if ns.child is not None:
         _child(ns.child, ns.args)
         return
-    split = stage_split(ns.session, ns.out, ns.rounds)
+    with tempfile.TemporaryDirectory(prefix="coordtool-stages-") as tmp:
+        split = stage_split(ns.session, ns.out or Path(tmp) / "run", ns.rounds)
     for stage in STAGES:
         print(f"{stage:>15} {split.seconds[stage]:7.3f} s {100 * split.share[stage]:5.1f} %")
     print(f"{'total':>15} {split.total_s:7.3f} s")

@@ -65,3 +65,18 @@ def test_the_child_is_set_up_as_the_cli_before_it_imports_pyarrow(tmp_path: Path
     )  # fmt: skip
     assert done.stdout.splitlines()[-1] == "pool system"
     assert (tmp_path / "split.json").exists()
+
+
+def test_the_split_from_the_command_line_leaves_no_files(tmp_path: Path) -> None:
+    """`python -m coordtool.bench.stages` run from a folder writes its commands' results
+    in a temp dir, not in that folder."""
+    done = subprocess.run(
+        [sys.executable, "-m", "coordtool.bench.stages", "--session", "2", "--rounds", "1"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "total" in done.stdout
+    assert list(tmp_path.iterdir()) == []
