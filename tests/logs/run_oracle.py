@@ -3,9 +3,16 @@
 The package lays a window out in one kernel (kernels.run_steps through logs.run_packer);
 this is the numpy it replaced, kept to test it byte for byte, with what the /tf oracle
 (tests/logs/tf_oracle.py) and tests/logs/test_step_records.py share of it.
+
+Its sines and cosines are libm's, element by element, as the kernels call them: numpy's
+own np.sin and np.cos equal them here (numpy 2.4 on x86-64, glibc), so the kernels' files
+are the numpy writer's byte for byte, but a numpy built with its own vectorised sin/cos
+may differ from libm in the last bit; against libm the tests hold anywhere.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -13,6 +20,17 @@ from coordtool.errors import BadResultError
 from coordtool.logs.run_packer import NS, RunPacker
 from coordtool.logs.step_records import StepLayout, StepRecords, steps_records
 from coordtool.logs.unwrap import unwrap_continued
+
+
+def _libm(f):
+    """f (math.sin or math.cos) on every element of a float array; x - x where x is not
+    finite, as glibc's sin and cos return there (a NaN as it came, the default NaN for an
+    infinity), where math's raise on an infinity."""
+    each = np.frompyfunc(lambda v: f(v) if math.isfinite(v) else v - v, 1, 1)
+    return lambda x: np.asarray(each(np.asarray(x, dtype=np.float64)), dtype=np.float64)
+
+
+sin, cos = _libm(math.sin), _libm(math.cos)
 
 
 def laid_out(layout: StepLayout, t_ns: np.ndarray) -> np.ndarray:
@@ -34,15 +52,15 @@ def planar_poses(base: np.ndarray) -> np.ndarray:
     out = np.zeros((base.shape[0], 7))
     out[:, :2] = base[:, :2]
     half = base[:, 2] / 2
-    out[:, 5], out[:, 6] = np.sin(half), np.cos(half)
+    out[:, 5], out[:, 6] = sin(half), cos(half)
     return out
 
 
 def quaternions_from_rpy(rpy: np.ndarray) -> np.ndarray:
     """(K, 4) x, y, z, w of R = Rz(yaw) Ry(pitch) Rx(roll), from (K, 3) roll, pitch, yaw [rad]."""
     half = rpy / 2
-    cr, cp, cy = np.cos(half).T
-    sr, sp, sy = np.sin(half).T
+    cr, cp, cy = cos(half).T
+    sr, sp, sy = sin(half).T
     return np.column_stack([
         sr * cp * cy - cr * sp * sy,
         cr * sp * cy + sr * cp * sy,
@@ -114,7 +132,7 @@ class NumpyRunPacker(RunPacker):
         dt[dt <= 0] = np.inf
         dx, dy = np.diff(base[:, 0]), np.diff(base[:, 1])
         th = base[:-1, 2]
-        rows = np.column_stack([(dx * np.cos(th) + dy * np.sin(th)) / dt, np.diff(theta) / dt])
+        rows = np.column_stack([(dx * cos(th) + dy * sin(th)) / dt, np.diff(theta) / dt])
         if a > 0:
             return rows[: b - a]
         if not rows.shape[0]:

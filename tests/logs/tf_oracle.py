@@ -12,7 +12,7 @@ from coordtool.logs.link_poses import LinkPoses
 from coordtool.logs.run_packer import NS
 from coordtool.logs.step_records import StepRecords, steps_records
 from coordtool.logs.tf_packer import TfPacker
-from tests.logs.run_oracle import laid_out, planar_poses
+from tests.logs.run_oracle import cos, laid_out, planar_poses, sin
 
 __all__ = ["link_vectors", "pack", "shepperd_signed"]
 
@@ -41,7 +41,7 @@ def link_vectors(poses: LinkPoses, q: np.ndarray) -> np.ndarray:
     lin = poses.linear
     assert lin is not None
     half = q[:, np.maximum(lin.joint, 0)] * np.where(lin.joint >= 0, 0.5, 0.0)  # (K, L)
-    ch, sh = np.cos(half)[..., None], np.sin(half)[..., None]
+    ch, sh = cos(half)[..., None], sin(half)[..., None]
     out = np.empty((q.shape[0], lin.joint.size, 7))
     pos, quat = out[..., :3], out[..., 3:]
     # cos(theta) = 1 - 2 sin^2(theta / 2), sin(theta) = 2 sin(theta / 2) cos(theta / 2)
