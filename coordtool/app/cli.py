@@ -40,7 +40,7 @@ from coordtool.app.options import (
     with_progress,
 )
 from coordtool.app.outputs import OutKind, check_not_input, check_out, made_parents
-from coordtool.app.process import return_freed_memory
+from coordtool.app.process import command_process
 from coordtool.app.robot_cli import robot_app
 from coordtool.errors import CoordtoolError
 from coordtool.logs.run_topics import DEFAULT_TF_RATE_HZ
@@ -85,7 +85,7 @@ def main() -> None:
     Usage errors (an unknown option, ``--seed abc``) are one line too, with a ``--help``
     hint, exit 1; Ctrl-C exits 130.
     """
-    return_freed_memory()
+    command_process()
     try:
         status = app(standalone_mode=False, prog_name="coordtool")
     except CoordtoolError as err:

@@ -133,15 +133,15 @@ def writing_share(
 
 def writing_share_process(session_s: float, out_dir: Path) -> WritingShare:
     """writing_share of the shipped robot, measured in a process of its own set up as the CLI
-    sets up a command (app.process.return_freed_memory before anything imports pyarrow), so
+    sets up a command (app.process.command_process before anything imports pyarrow), so
     writing costs there what it costs in the command it is compared with.
 
     Raises:
         RuntimeError: the child failed (its stderr in the message).
     """
     code = (
-        "import sys; from coordtool.app.process import return_freed_memory; "
-        "return_freed_memory(); from coordtool.bench.memory import _print_writing_share; "
+        "import sys; from coordtool.app.process import command_process; "
+        "command_process(); from coordtool.bench.memory import _print_writing_share; "
         "_print_writing_share(float(sys.argv[1]), sys.argv[2])"
     )
     cmd = [sys.executable, "-c", code, str(session_s), str(out_dir)]

@@ -114,9 +114,9 @@ def _child(out_json: Path, args: list[str]) -> None:
     startup = time.process_time()
     clock = StageClock()
     clock.enter("imports")
-    from coordtool.app.process import return_freed_memory
+    from coordtool.app.process import command_process
 
-    return_freed_memory()  # main() calls it again, too late here: _instrument imports pyarrow
+    command_process()  # main() calls it again, too late here: _instrument imports pyarrow
     _instrument(clock)
     from coordtool.app.cli import main
 

@@ -60,3 +60,33 @@ def test_the_cli_module_imports_no_command_machinery() -> None:
     assert "coordtool.app.cli" in loaded
     heavy = ("dask", "distributed", "pandas", "pyarrow", "rosbags", "coordtool.sweep.runner")
     assert sorted(m for m in loaded if m.split(".")[0] in heavy or m in heavy) == []
+
+
+def test_a_command_loads_no_cloud_filesystem_of_pyarrow(tmp_path) -> None:
+    """`coordtool simulate` writes timeseries.parquet without pyarrow's S3, GCS, Azure or
+    HDFS libraries mapped (app.process.without_cloud_filesystems); a plain import of
+    pyarrow.parquet maps them, so the check can fail."""
+    maps = "print(open('/proc/self/maps').read())\n"
+    plain = subprocess.run(
+        [sys.executable, "-c", "import pyarrow.parquet\n" + maps],
+        capture_output=True, text=True, timeout=120, check=True,
+    )  # fmt: skip
+    assert "libarrow_s3" in plain.stdout
+    out = tmp_path / "run"
+    code = (
+        "import sys\n"
+        "from coordtool.app.cli import main\n"
+        f"sys.argv = ['coordtool', 'simulate', '--duration', '1', '--out', {str(out)!r}]\n"
+        "try:\n"
+        "    main()\n"
+        "except SystemExit as err:\n"
+        "    assert not err.code, err.code\n" + maps
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert (out / "timeseries.parquet").is_file()
+    assert "libparquet" in proc.stdout
+    mapped = [lib for lib in ("s3", "gcs", "azure", "hdfs") if f"libarrow_{lib}" in proc.stdout]
+    assert mapped == []
