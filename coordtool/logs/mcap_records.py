@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import struct
 import zlib
-from concurrent.futures import Future, ThreadPoolExecutor
-from dataclasses import dataclass
 from typing import IO
 
 import numpy as np
@@ -68,22 +66,6 @@ def message_records(channel_id: int, log_time_ns: np.ndarray, data: np.ndarray) 
     return out.view(np.uint8).reshape(k, MESSAGE_HEADER_BYTES + size)
 
 
-def _compress(zstd: zstandard.ZstdCompressor, data: memoryview) -> bytes:
-    """The zstd frame of a chunk's records, with its content checksum (releases the GIL)."""
-    return zstd.compress(data)
-
-
-@dataclass(frozen=True, slots=True)
-class _Chunk:
-    """A chunk being compressed: its job and what its indexes need."""
-
-    job: Future[bytes]
-    size: int
-    channel_ids: np.ndarray
-    log_times: np.ndarray
-    offsets: np.ndarray
-
-
 class BulkMcapWriter:
     """Writes an indexed, checksummed MCAP whose chunks the caller lays out.
 
@@ -95,8 +77,8 @@ class BulkMcapWriter:
     which every zstd decoder verifies as it decompresses, in place of the chunk's optional
     CRC-32 (0: none), which readers check only when asked to (mcap's reader by default
     does not): as cheap to write as no check (a CRC-32 of the records cost ~0.03 s of a
-    600 s run's 196 MB), and always checked (docs/formats.md). Use it as a context
-    manager (its exit stops the compression thread), calling finish() to complete the file.
+    600 s run's 196 MB), and always checked (docs/formats.md). Each chunk is compressed
+    and written as it comes; finish() completes the file.
     """
 
     def __init__(self, out: IO[bytes], profile: str, library: str) -> None:
@@ -113,8 +95,6 @@ class BulkMcapWriter:
         self._times = (0, 0)
         self._messages = 0
         self._zstd = zstandard.ZstdCompressor(level=_ZSTD_LEVEL, write_checksum=True)
-        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="mcap-zstd")
-        self._inflight: _Chunk | None = None
         self._write(MAGIC)
         Header(profile, library).write(self._builder)
         self._write(self._builder.end())
@@ -159,12 +139,13 @@ class BulkMcapWriter:
     ) -> None:
         """Write one chunk of message records and its message indexes.
 
-        The chunk is compressed on a worker thread while the caller lays out the next one;
-        it is written (in order) when the next chunk comes, or at finish.
+        The chunk is compressed here, on the caller's thread, where its records are still
+        in the core's cache: on a thread of its own, beside the caller laying out the next
+        chunk, zstd took 0.14-0.21 s of CPU for what costs 0.11-0.12 s here
+        (docs/bench.md).
 
         Args:
-            payload: the Message records, back to back, in log-time order (not changed
-                until the next write_chunk or finish).
+            payload: the Message records, back to back, in log-time order.
             channel_ids: (M,) channel of each message.
             log_times: (M,) log time of each message [ns].
             offsets: (M,) byte offset of each message record in payload, in any order
@@ -177,24 +158,15 @@ class BulkMcapWriter:
             offsets = offsets + len(self._pending)
             data = memoryview(self._pending + data)
             self._pending = b""
-        job = self._pool.submit(_compress, self._zstd, data)
-        self._drain()
-        self._inflight = _Chunk(job, data.nbytes, channel_ids, log_times, offsets)
-
-    def _drain(self) -> None:
-        """Write the chunk being compressed, if any, and its indexes."""
-        if self._inflight is None:
-            return
-        c, self._inflight = self._inflight, None
-        compressed = c.job.result()
-        start, end = int(c.log_times.min()), int(c.log_times.max())
+        compressed = self._zstd.compress(data)
+        start, end = int(log_times.min()), int(log_times.max())
         head = struct.pack(
             "<BQQQQII",
             Opcode.CHUNK,
             8 + 8 + 8 + 4 + 4 + len(_COMPRESSION) + 8 + len(compressed),
             start,
             end,
-            c.size,
+            data.nbytes,
             _NO_CRC,
             len(_COMPRESSION),
         )
@@ -202,9 +174,7 @@ class BulkMcapWriter:
         chunk_offset = self._pos
         self._write(head)
         self._write(compressed)
-        index_offsets, index_bytes = self._write_message_indexes(
-            c.channel_ids, c.log_times, c.offsets
-        )
+        index_offsets, index_bytes = self._write_message_indexes(channel_ids, log_times, offsets)
         self._chunk_indexes.append(
             ChunkIndex(
                 message_start_time=start,
@@ -215,14 +185,14 @@ class BulkMcapWriter:
                 message_index_length=index_bytes,
                 compression=_COMPRESSION.decode(),
                 compressed_size=len(compressed),
-                uncompressed_size=c.size,
+                uncompressed_size=data.nbytes,
             )
         )
         first = self._messages == 0
         self._times = (
             (start, end) if first else (min(self._times[0], start), max(self._times[1], end))
         )
-        self._messages += len(c.offsets)
+        self._messages += len(offsets)
 
     def _write_message_indexes(
         self, channel_ids: np.ndarray, log_times: np.ndarray, offsets: np.ndarray
@@ -240,19 +210,8 @@ class BulkMcapWriter:
         self._write(records.data)
         return index_offsets, self._pos - begin
 
-    def __enter__(self) -> BulkMcapWriter:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-    def close(self) -> None:
-        """Stop the compression thread (after finish, or to give up on the file)."""
-        self._pool.shutdown(wait=True, cancel_futures=True)
-
     def finish(self) -> None:
         """Write the data end, the summary and the footer (the stream is left open)."""
-        self._drain()
         if self._pending:
             raise ValueError("MCAP: schemas or channels registered but no chunk written")
         indexes: list[MetadataIndex] = []

@@ -68,28 +68,22 @@ class _CommandPacker:
         return step_records(t, [self.channel], [message_records(self.channel, t, data)], [None])
 
 
-class _Payloads:
-    """Two chunk payload buffers, used in turn, grown as needed.
-
-    A chunk is laid out in one while the chunk before, in the other, is compressed
-    (BulkMcapWriter reads a payload until the next write_chunk). A new buffer for every
-    chunk (~1.7 MB) would be new pages of memory to fault in, chunk after chunk.
-    """
+class _Payload:
+    """A chunk payload buffer, kept and grown as needed: a new buffer for every chunk
+    (~3 MB) would be new pages of memory to fault in, chunk after chunk."""
 
     def __init__(self) -> None:
-        self._buffers = [np.empty(0, dtype=np.uint8), np.empty(0, dtype=np.uint8)]
-        self._turn = 0
+        self._buffer = np.empty(0, dtype=np.uint8)
 
     def take(self, n: int) -> np.ndarray:
-        """(n,) uint8 the next buffer's first n bytes."""
-        i, self._turn = self._turn, 1 - self._turn
-        if self._buffers[i].size < n:
-            self._buffers[i] = np.empty(n + n // 4, dtype=np.uint8)  # room for longer chunks
-        return self._buffers[i][:n]
+        """(n,) uint8 the buffer's first n bytes (what they held before is given up)."""
+        if self._buffer.size < n:
+            self._buffer = np.empty(n + n // 4, dtype=np.uint8)  # room for longer chunks
+        return self._buffer[:n]
 
 
 def _merge(
-    parts: Sequence[tuple[int, StepRecords]], payloads: _Payloads
+    parts: Sequence[tuple[int, StepRecords]], buffer: _Payload
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """One chunk's payload: the steps of every part by log time (ties: lower source first).
 
@@ -102,7 +96,7 @@ def _merge(
         parts: (source, records), sources increasing.
 
     Returns:
-        payload (a buffer of payloads), and (M,) channel ids, log times [ns] and payload
+        payload (buffer's first bytes), and (M,) channel ids, log times [ns] and payload
         offsets of its messages, in payload order.
     """
     records = [p for _, p in parts]
@@ -113,7 +107,7 @@ def _merge(
     order = np.concatenate(
         [np.argsort(t[:head], kind="stable"), head + np.argsort(t[head:], kind="stable")]
     )
-    payload = payloads.take(sum(p.blob.size for p in records))
+    payload = buffer.take(sum(p.blob.size for p in records))
     ids, times, offsets = merge_parts(
         order,
         [p.blob for p in records],
@@ -192,44 +186,44 @@ def _write(
 ) -> None:
     topics = run_topics(tuple(r.controller for r in runs), joy=extras.joy is not None)
     used = {msgtype for _, msgtype in topics}
-    with BulkMcapWriter(f, profile="ros2", library=_LIBRARY) as writer:
-        schemas = {
-            t: writer.add_schema(t, "ros2msg", text.encode())
-            for t, text in MESSAGE_DEFINITIONS.items()
-            if t in used
-        }
-        channels = {
-            topic: writer.add_channel(topic, "cdr", schemas[msgtype]) for topic, msgtype in topics
-        }
-        sources: list[_Source] = [_CommandPacker(commands, channels[TWIST_TOPIC], t0_ns)]
-        tf: list[TfPacker] = []
-        for r in runs:  # at one time: a controller's step, then its /tf
-            packer = RunPacker(robot, r, channels, t0_ns)
-            tf.append(TfPacker(robot, packer.run, channels[TF_TOPIC], t0_ns, tf_rate_hz))
-            sources += [packer, tf[-1]]
-        first = np.array([min([_time_at(s, 0) for s in sources[1:] if s.steps] + [t0_ns])])
-        if extras.joy is not None:
-            sources.append(JoyPacker(extras.joy, channels[JOY_TOPIC]))
-        urdf = np.frombuffer(string_message(robot.urdf_text), dtype=np.uint8)
-        once = [
-            (channels[ROBOT_DESCRIPTION_TOPIC], urdf),
-            (channels[TF_STATIC_TOPIC], static_message(tf, int(first[0]))),
-        ]
-        records = [message_records(ch, first, data[None]) for ch, data in once]
-        parts = [(0, step_records(first, [ch for ch, _ in once], records, [None, None]))]
-        cursors = [0] * len(sources)
-        payloads = _Payloads()
-        while any(c < s.steps for s, c in zip(sources, cursors, strict=True)):
-            ends = _window_ends(sources, cursors, window_steps)
-            for i, (s, a, b) in enumerate(zip(sources, cursors, ends, strict=True)):
-                if b > a:
-                    parts.append((i + 1, s.pack(a, b)))
-            chunk = _merge(parts, payloads)
-            parts, cursors = [], ends  # the parts' records are in chunk: not held twice
-            writer.write_chunk(*chunk)
-        for name, values in extras.metadata.items():
-            writer.add_metadata(name, {str(k): str(v) for k, v in values.items()})
-        writer.finish()
+    writer = BulkMcapWriter(f, profile="ros2", library=_LIBRARY)
+    schemas = {
+        t: writer.add_schema(t, "ros2msg", text.encode())
+        for t, text in MESSAGE_DEFINITIONS.items()
+        if t in used
+    }
+    channels = {
+        topic: writer.add_channel(topic, "cdr", schemas[msgtype]) for topic, msgtype in topics
+    }
+    sources: list[_Source] = [_CommandPacker(commands, channels[TWIST_TOPIC], t0_ns)]
+    tf: list[TfPacker] = []
+    for r in runs:  # at one time: a controller's step, then its /tf
+        packer = RunPacker(robot, r, channels, t0_ns)
+        tf.append(TfPacker(robot, packer.run, channels[TF_TOPIC], t0_ns, tf_rate_hz))
+        sources += [packer, tf[-1]]
+    first = np.array([min([_time_at(s, 0) for s in sources[1:] if s.steps] + [t0_ns])])
+    if extras.joy is not None:
+        sources.append(JoyPacker(extras.joy, channels[JOY_TOPIC]))
+    urdf = np.frombuffer(string_message(robot.urdf_text), dtype=np.uint8)
+    once = [
+        (channels[ROBOT_DESCRIPTION_TOPIC], urdf),
+        (channels[TF_STATIC_TOPIC], static_message(tf, int(first[0]))),
+    ]
+    records = [message_records(ch, first, data[None]) for ch, data in once]
+    parts = [(0, step_records(first, [ch for ch, _ in once], records, [None, None]))]
+    cursors = [0] * len(sources)
+    buffer = _Payload()
+    while any(c < s.steps for s, c in zip(sources, cursors, strict=True)):
+        ends = _window_ends(sources, cursors, window_steps)
+        for i, (s, a, b) in enumerate(zip(sources, cursors, ends, strict=True)):
+            if b > a:
+                parts.append((i + 1, s.pack(a, b)))
+        chunk = _merge(parts, buffer)
+        parts, cursors = [], ends  # the parts' records are in chunk: not held twice
+        writer.write_chunk(*chunk)
+    for name, values in extras.metadata.items():
+        writer.add_metadata(name, {str(k): str(v) for k, v in values.items()})
+    writer.finish()
 
 
 def write_trace_log(

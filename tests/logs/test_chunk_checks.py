@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from coordtool.logs.mcap_records import BulkMcapWriter
-from coordtool.logs.mcap_writer import _merge, _Payloads
+from coordtool.logs.mcap_writer import _merge, _Payload
 from coordtool.logs.step_records import StepRecords, step_records
 
 
@@ -54,12 +54,12 @@ CASES = {
 def test_merge_refuses_a_wrong_part(case: str) -> None:
     part, message = CASES[case]
     with pytest.raises(ValueError, match=message):
-        _merge([(1, _part()), (2, part)], _Payloads())
+        _merge([(1, _part()), (2, part)], _Payload())
 
 
 def test_a_good_part_is_merged() -> None:
     """The cases' good part beside itself: every message, each step's bytes once."""
-    payload, ids, times, offsets = _merge([(1, _part()), (2, _part())], _Payloads())
+    payload, ids, times, offsets = _merge([(1, _part()), (2, _part())], _Payload())
     assert payload.size == 2 * 38
     # in payload order: at each time the first part's step, then the second's
     assert ids.tolist() == [3, 4, 3, 4, 3, 3, 3, 4, 3, 4, 3, 3]
@@ -75,12 +75,9 @@ def test_a_good_part_is_merged() -> None:
     ],
 )
 def test_the_message_indexes_refuse_wrong_messages(ids, times, message) -> None:
-    """The chunk's index kernel behind BulkMcapWriter (its records written at finish)."""
-    with (
-        BulkMcapWriter(io.BytesIO(), profile="ros2", library="test") as writer,
-        pytest.raises(ValueError, match=message),
-    ):
+    """The chunk's index kernel behind BulkMcapWriter (its records written with the chunk)."""
+    writer = BulkMcapWriter(io.BytesIO(), profile="ros2", library="test")
+    with pytest.raises(ValueError, match=message):
         writer.write_chunk(
             np.zeros(30, np.uint8), np.array(ids), np.array(times), np.array([0, 10, 20])
         )
-        writer.finish()

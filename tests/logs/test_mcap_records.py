@@ -34,7 +34,8 @@ def _chunk(
 @pytest.fixture
 def written(tmp_path: Path) -> Path:
     path = tmp_path / "bulk.mcap"
-    with path.open("wb") as f, BulkMcapWriter(f, profile="ros2", library="test") as writer:
+    with path.open("wb") as f:
+        writer = BulkMcapWriter(f, profile="ros2", library="test")
         schema = writer.add_schema("std_msgs/msg/String", "ros2msg", b"string data")
         a = writer.add_channel("/a", "cdr", schema)
         b = writer.add_channel("/b", "cdr", schema)

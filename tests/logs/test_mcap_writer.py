@@ -7,7 +7,7 @@ import bisect
 import numpy as np
 import pytest
 
-from coordtool.logs.mcap_writer import _first_at, _merge, _Payloads
+from coordtool.logs.mcap_writer import _first_at, _merge, _Payload
 from coordtool.logs.step_records import step_records
 
 
@@ -23,7 +23,7 @@ def test_merge_lays_out_every_step_by_time_then_source(seed: int) -> None:
         records = [rng.integers(0, 256, (k, int(w)), dtype=np.uint8) for w in widths]
         present = [None, rng.random(k) < 0.6] if seed % 2 else [None, None]
         parts.append((source, step_records(t, [10 + source, 20 + source], records, present)))
-    payloads = _Payloads()
+    payloads = _Payload()
     payloads.take(3)  # a buffer too short, grown
     payload, ids, times, offsets = _merge(parts, payloads)
     steps = []  # (source > 0, time, source, index): the order; the step's messages
