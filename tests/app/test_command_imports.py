@@ -24,9 +24,9 @@ definitions of logs.msgdefs), replay, the report, the Robotics
 Toolbox (the bench's comparison, bench/rtb.py)."""
 
 
-def test_simulate_does_not_import_dask_pandas_or_the_log_readers(tmp_path) -> None:
-    """Through the real entry point, as `coordtool simulate` runs; the modules it loaded."""
-    out = tmp_path / "run"
+def _simulate(out, then: str) -> str:
+    """Run `coordtool simulate` (1 s, into out) through the real entry point in a process of
+    its own, then the code then there; its stdout."""
     code = (
         "import sys\n"
         "from coordtool.app.cli import main\n"
@@ -34,14 +34,20 @@ def test_simulate_does_not_import_dask_pandas_or_the_log_readers(tmp_path) -> No
         "try:\n"
         "    main()\n"
         "except SystemExit as err:\n"
-        "    assert not err.code, err.code\n"
-        "print(' '.join(sorted(sys.modules)))\n"
+        "    assert not err.code, err.code\n" + then
     )
     proc = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False
     )
     assert proc.returncode == 0, proc.stderr
-    loaded = set(proc.stdout.splitlines()[-1].split())
+    return proc.stdout
+
+
+def test_simulate_does_not_import_dask_pandas_or_the_log_readers(tmp_path) -> None:
+    """Through the real entry point, as `coordtool simulate` runs; the modules it loaded."""
+    out = tmp_path / "run"
+    stdout = _simulate(out, "print(' '.join(sorted(sys.modules)))\n")
+    loaded = set(stdout.splitlines()[-1].split())
     assert "coordtool.logs.mcap_writer" in loaded  # the check sees what the run imported
     assert (out / "log.mcap").is_file()
     imported = sorted(
@@ -73,20 +79,8 @@ def test_a_command_loads_no_cloud_filesystem_of_pyarrow(tmp_path) -> None:
     )  # fmt: skip
     assert "libarrow_s3" in plain.stdout
     out = tmp_path / "run"
-    code = (
-        "import sys\n"
-        "from coordtool.app.cli import main\n"
-        f"sys.argv = ['coordtool', 'simulate', '--duration', '1', '--out', {str(out)!r}]\n"
-        "try:\n"
-        "    main()\n"
-        "except SystemExit as err:\n"
-        "    assert not err.code, err.code\n" + maps
-    )
-    proc = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False
-    )
-    assert proc.returncode == 0, proc.stderr
+    stdout = _simulate(out, maps)
     assert (out / "timeseries.parquet").is_file()
-    assert "libparquet" in proc.stdout
-    mapped = [lib for lib in ("s3", "gcs", "azure", "hdfs") if f"libarrow_{lib}" in proc.stdout]
+    assert "libparquet" in stdout
+    mapped = [lib for lib in ("s3", "gcs", "azure", "hdfs") if f"libarrow_{lib}" in stdout]
     assert mapped == []
