@@ -141,8 +141,8 @@ class BulkMcapWriter:
 
         The chunk is compressed here, on the caller's thread, where its records are still
         in the core's cache: on a thread of its own, beside the caller laying out the next
-        chunk, zstd took 0.14-0.21 s of CPU for what costs 0.11-0.12 s here
-        (docs/bench.md).
+        chunk, zstd took 0.195-0.209 s of CPU for a 600 s run's chunks, here 0.141 s (2
+        rounds each, side by side; docs/bench.md).
 
         Args:
             payload: the Message records, back to back, in log-time order.
