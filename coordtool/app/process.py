@@ -1,4 +1,4 @@
-"""Process-wide settings of a coordtool command: memory given back as freed, no cloud I/O."""
+"""Process-wide settings of a command: one BLAS thread, freed memory given back, no cloud I/O."""
 
 from __future__ import annotations
 
@@ -6,19 +6,48 @@ import ctypes
 import os
 import sys
 
-__all__ = ["command_process", "return_freed_memory", "without_cloud_filesystems"]
+__all__ = [
+    "MMAP_THRESHOLD_BYTES",
+    "TRIM_THRESHOLD_BYTES",
+    "command_process",
+    "return_freed_memory",
+    "single_threaded_blas",
+    "without_cloud_filesystems",
+]
 
-_M_MMAP_THRESHOLD = -3  # mallopt's parameter (malloc.h)
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # mallopt's parameters (malloc.h)
+
+MMAP_THRESHOLD_BYTES = 4 * 1024 * 1024
+"""Blocks of this size or more a command maps from the system, and unmaps once freed."""
+
+TRIM_THRESHOLD_BYTES = 2 * MMAP_THRESHOLD_BYTES
+"""The free memory at the heap's top a command keeps (glibc's own rule: twice the mmap
+threshold), so a freed block below the threshold is not given back only to be taken again."""
 
 CLOUD_FILESYSTEMS = ("pyarrow._azurefs", "pyarrow._gcsfs", "pyarrow._hdfs", "pyarrow._s3fs")
 """pyarrow's modules of remote filesystems, which pyarrow.fs imports if it can."""
 
 
 def command_process() -> None:
-    """Set this process up as a coordtool command's: return_freed_memory and
-    without_cloud_filesystems (before anything imports pyarrow)."""
+    """Set this process up as a coordtool command's: single_threaded_blas (before anything
+    imports numpy), return_freed_memory and without_cloud_filesystems (before anything
+    imports pyarrow)."""
+    single_threaded_blas()
     return_freed_memory()
     without_cloud_filesystems()
+
+
+def single_threaded_blas() -> None:
+    """Have numpy's OpenBLAS run on this thread only, in this process and those it starts.
+
+    coordtool's matrices are 6x9 and smaller; no BLAS call of a command is worth a thread.
+    OpenBLAS starts a thread per core as numpy loads, and each spins, waiting for work,
+    before it sleeps: importing numpy took 0.14-0.15 s of CPU, against 0.08 s with one
+    thread (5 rounds each). OpenBLAS reads OPENBLAS_NUM_THREADS once, as it loads, so call
+    this before numpy is imported; a value already set (by the user) is kept. The processes
+    the command starts (sweep workers) inherit it.
+    """
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 def without_cloud_filesystems() -> None:
@@ -40,13 +69,17 @@ def return_freed_memory() -> None:
 
     Call it before pyarrow is imported. Arrow's default pool (mimalloc) keeps what one
     Parquet write took, about 50 MB more than the system allocator (read by pyarrow when
-    it is imported). glibc raises its mmap threshold as large blocks are freed, after
-    which the plan's freed node blocks stay in the heap; a fixed threshold keeps them
-    mapped, and unmapped once freed.
+    it is imported). glibc raises its mmap threshold as large blocks are freed (up to 32
+    MiB), after which the plan's freed node blocks stay in the heap; a fixed threshold keeps
+    them mapped, and unmapped once freed. It is MMAP_THRESHOLD_BYTES, with the heap's top
+    trimmed past TRIM_THRESHOLD_BYTES: below it, a run's buffers that come and go (a block's
+    fields, the spill's reads, each zstd chunk's output) reuse heap pages, where above a
+    threshold each would be fresh pages from the system, faulted in and unmapped again.
     """
     os.environ.setdefault("ARROW_DEFAULT_MEMORY_POOL", "system")
     try:
         libc = ctypes.CDLL("libc.so.6")
     except OSError:  # not glibc: nothing to tune
         return
-    libc.mallopt(_M_MMAP_THRESHOLD, 128 * 1024)
+    libc.mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD_BYTES)
+    libc.mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES)

@@ -64,7 +64,7 @@ def cli_process(*args: str) -> ProcessRun:
     Raises:
         RuntimeError: the command failed (its stderr in the message).
     """
-    cmd = [sys.executable, "-c", "from coordtool.app.cli import main; main()", *args]
+    cmd = [sys.executable, "-c", "from coordtool.app.entry import main; main()", *args]
     return child_process(cmd, f"coordtool {' '.join(args)}")
 
 

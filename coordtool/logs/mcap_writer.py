@@ -69,8 +69,8 @@ class _CommandPacker:
 
 
 class _Payload:
-    """A chunk payload buffer, kept and grown as needed: a new buffer for every chunk
-    (~3 MB) would be new pages of memory to fault in, chunk after chunk."""
+    """A chunk payload buffer, kept and grown as needed, not a new one (~3 MB) for every
+    chunk (fresh pages to fault in, chunk after chunk, where blocks that large are mapped)."""
 
     def __init__(self) -> None:
         self._buffer = np.empty(0, dtype=np.uint8)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -29,7 +30,7 @@ def _simulate(out, then: str) -> str:
     its own, then the code then there; its stdout."""
     code = (
         "import sys\n"
-        "from coordtool.app.cli import main\n"
+        "from coordtool.app.entry import main\n"
         f"sys.argv = ['coordtool', 'simulate', '--duration', '1', '--out', {str(out)!r}]\n"
         "try:\n"
         "    main()\n"
@@ -37,10 +38,16 @@ def _simulate(out, then: str) -> str:
         "    assert not err.code, err.code\n" + then
     )
     proc = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False
-    )
+        [sys.executable, "-c", code],
+        capture_output=True, text=True, timeout=120, check=False, env=_unset_blas_threads(),
+    )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     return proc.stdout
+
+
+def _unset_blas_threads() -> dict[str, str]:
+    """This process's environment without OPENBLAS_NUM_THREADS: a command sets it itself."""
+    return {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
 
 
 def test_simulate_does_not_import_dask_pandas_or_the_log_readers(tmp_path) -> None:
@@ -84,3 +91,29 @@ def test_a_command_loads_no_cloud_filesystem_of_pyarrow(tmp_path) -> None:
     assert "libparquet" in stdout
     mapped = [lib for lib in ("s3", "gcs", "azure", "hdfs") if f"libarrow_{lib}" in stdout]
     assert mapped == []
+
+
+_THREADS = (
+    "import os\n"
+    "names = [open(f'/proc/self/task/{t}/comm').read().strip()"
+    " for t in os.listdir('/proc/self/task')]\n"
+    "print(names.count('python'))\n"
+)
+"""Code that prints how many of the process's threads are the interpreter's or BLAS's (those
+of libraries that name theirs, jemalloc's, are not counted)."""
+
+
+def test_a_command_runs_blas_on_its_own_thread(tmp_path) -> None:
+    """`coordtool simulate` loads numpy with one BLAS thread (app.process.single_threaded_blas):
+    a plain import of numpy starts OpenBLAS's threads on this multi-core machine, so the
+    check can fail."""
+    assert (os.cpu_count() or 1) > 1
+    plain = subprocess.run(
+        [sys.executable, "-c", "import numpy\n" + _THREADS],
+        capture_output=True, text=True, timeout=120, check=True, env=_unset_blas_threads(),
+    )  # fmt: skip
+    assert int(plain.stdout) > 1
+    out = tmp_path / "run"
+    stdout = _simulate(out, _THREADS)
+    assert (out / "log.mcap").is_file()
+    assert int(stdout.splitlines()[-1]) == 1

@@ -109,7 +109,7 @@ def test_cli_writes_the_page_without_pyplot(sim_dirs, tmp_path):
     page = tmp_path / "out.html"
     code = (
         "import sys\n"
-        "from coordtool.app.cli import main\n"
+        "from coordtool.app.entry import main\n"
         f"sys.argv = ['coordtool', 'report', {str(sim_dirs[0])!r}, '--html', {str(page)!r}]\n"
         "try:\n    main()\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
         "assert 'matplotlib.pyplot' not in sys.modules, 'pyplot was imported'\n"
