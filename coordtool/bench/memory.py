@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -106,7 +107,13 @@ class WritingShare:
 def writing_share(
     robot: MobileManipulator, session_s: float, out_dir: Path, rounds: int = 2
 ) -> WritingShare:
-    """Writing's share of a streamed spaceball run, the two runs side by side in this process."""
+    """Writing's share of a streamed spaceball run, the two runs side by side in this process.
+
+    Each round's files go to a new out_dir, as a command writes its own: the previous
+    round's folder is removed before the clock starts: replacing it would add the removal
+    of its 97 MB of files to writing (a 600 s run with its files took 0.771-0.781 s of CPU
+    replacing a folder, 0.762-0.771 s writing a new one; 5 rounds alternated).
+    """
     scenario = load_scenario("spaceball")
     inputs = build_inputs(scenario, robot, duration_s=session_s)
     plant, control = scenario.plant, scenario.controller
@@ -120,6 +127,7 @@ def writing_share(
             run = stream_controller(name, robot, plant, control, inputs, _MetricsOnly(acc))
             acc.result(run.tail_s)
         bare = min(bare, time.process_time() - start)
+        shutil.rmtree(out_dir, ignore_errors=True)  # a new folder, as a command writes
         start = time.process_time()
         summary = run_to_dir(robot, plant, control, inputs, out_dir)
         full = min(full, time.process_time() - start)

@@ -17,7 +17,11 @@ from coordtool.results.schema import LOG_FILE
 
 
 def test_writing_share_of_a_short_run(tmp_path: Path, robot) -> None:
+    """Each round writes a new folder: what was there before is gone."""
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "before.txt").write_text("a file of the folder before")
     share = writing_share(robot, 3.0, tmp_path / "out")
+    assert not (tmp_path / "out" / "before.txt").exists()
     writing = share.with_files_s - share.metrics_only_s
     assert share.share == pytest.approx(writing / share.with_files_s)
     assert share.steps >= 2 * 300  # both controllers, 100 Hz, 3 s and their tails
