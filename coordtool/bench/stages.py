@@ -195,8 +195,11 @@ def main(argv: list[str] | None = None) -> None:
     if ns.child is not None:
         _child(ns.child, ns.args)
         return
-    with tempfile.TemporaryDirectory(prefix="coordtool-stages-") as tmp:
-        split = stage_split(ns.session, ns.out or Path(tmp) / "run", ns.rounds)
+    if ns.out is not None:
+        split = stage_split(ns.session, ns.out, ns.rounds)
+    else:
+        with tempfile.TemporaryDirectory(prefix="coordtool-stages-") as tmp:
+            split = stage_split(ns.session, Path(tmp) / "run", ns.rounds)
     for stage in STAGES:
         print(f"{stage:>15} {split.seconds[stage]:7.3f} s {100 * split.share[stage]:5.1f} %")
     print(f"{'total':>15} {split.total_s:7.3f} s")

@@ -80,3 +80,17 @@ def test_the_split_from_the_command_line_leaves_no_files(tmp_path: Path) -> None
     assert done.returncode == 0, done.stderr
     assert "total" in done.stdout
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_split_into_a_given_folder_makes_no_temp_dir(tmp_path: Path) -> None:
+    """With --out, the results go there and no temp dir is made (TMPDIR stays empty)."""
+    temp, out = tmp_path / "temp", tmp_path / "out"
+    temp.mkdir()
+    done = subprocess.run(
+        [sys.executable, "-m", "coordtool.bench.stages", "--session", "2", "--rounds", "1",
+         "--out", str(out)],
+        capture_output=True, text=True, check=False, env={**os.environ, "TMPDIR": str(temp)},
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert (out / "log.mcap").is_file()
+    assert list(temp.iterdir()) == []
