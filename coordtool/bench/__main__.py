@@ -146,8 +146,9 @@ def main(argv: list[str] | None = None) -> None:
 
     with tempfile.TemporaryDirectory(prefix="coordtool-bench-") as tmp:
         say(f"coordtool simulate, {short:.0f} s and {long:.0f} s sessions ...")
-        a = simulate_process(short, Path(tmp) / "short")
+        # the long one first: the short one's CPU divides writing's, measured next
         b = simulate_process(long, Path(tmp) / "long")
+        a = simulate_process(short, Path(tmp) / "short")
         results["simulate"] = {
             "short": {"session_s": short, **asdict(a)},
             "long": {"session_s": long, **asdict(b)},
@@ -158,8 +159,9 @@ def main(argv: list[str] | None = None) -> None:
 
         say(f"writing's share of a {short:.0f} s run, replays of both logs ...")
         share = writing_share_process(short, Path(tmp) / "share")
-        # of the whole command: its CPU, startup included, the least of two runs as the
-        # share's parts are the least of two rounds (one run's noise only inflates it)
+        # of the whole command: its CPU, startup included, the least of the runs just before
+        # and just after (the machine's speed drifts), as the share's parts are the least
+        # of two rounds (one run's noise only inflates it)
         command_cpu_s = min(a.cpu_s, simulate_process(short, Path(tmp) / "again").cpu_s)
         results["writing_share"] = {
             **asdict(share),
