@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import struct
-import zlib
 from typing import IO
 
 import numpy as np
 import zstandard
+from isal.isal_zlib import crc32
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
 from mcap.records import (
@@ -101,7 +101,7 @@ class BulkMcapWriter:
 
     def _write(self, data: bytes | memoryview) -> None:
         self._out.write(data)
-        self._crc = zlib.crc32(data, self._crc)
+        self._crc = crc32(data, self._crc)  # zlib's CRC-32, by ISA-L: 4-5x as fast
         self._pos += memoryview(data).nbytes
 
     def add_schema(self, name: str, encoding: str, data: bytes) -> int:
@@ -242,8 +242,8 @@ class BulkMcapWriter:
             summary += data
         offsets_start = summary_start + len(summary)
         summary += self._builder.end()
-        crc = zlib.crc32(summary)
-        crc = zlib.crc32(struct.pack("<BQQQ", Opcode.FOOTER, 20, summary_start, offsets_start), crc)
+        crc = crc32(summary)
+        crc = crc32(struct.pack("<BQQQ", Opcode.FOOTER, 20, summary_start, offsets_start), crc)
         Footer(summary_start, offsets_start, crc).write(self._builder)
         self._out.write(summary + self._builder.end() + MAGIC)
 
