@@ -158,11 +158,14 @@ def main(argv: list[str] | None = None) -> None:
         from coordtool.bench.memory import replay_pair, writing_share_process
 
         say(f"writing's share of a {short:.0f} s run, replays of both logs ...")
-        share = writing_share_process(short, Path(tmp) / "share")
-        # of the whole command: its CPU, startup included, the least of the runs just before
-        # and just after (the machine's speed drifts), as the share's parts are the least
-        # of two rounds (one run's noise only inflates it)
-        command_cpu_s = min(a.cpu_s, simulate_process(short, Path(tmp) / "again").cpu_s)
+        # 4 rounds: this machine's speed drifts by 2x within seconds, and the least of each
+        # part is its speed when it was fastest
+        share = writing_share_process(short, Path(tmp) / "share", rounds=4)
+        # of the whole command: its CPU, startup included, the least of the run just before
+        # and two just after, as the share's parts are the least of their rounds (one run's
+        # noise only inflates it)
+        after = [simulate_process(short, Path(tmp) / f"again{i}").cpu_s for i in range(2)]
+        command_cpu_s = min(a.cpu_s, *after)
         results["writing_share"] = {
             **asdict(share),
             "of_command": (share.with_files_s - share.metrics_only_s) / command_cpu_s,

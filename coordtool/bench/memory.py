@@ -139,7 +139,7 @@ def writing_share(
     )
 
 
-def writing_share_process(session_s: float, out_dir: Path) -> WritingShare:
+def writing_share_process(session_s: float, out_dir: Path, rounds: int = 2) -> WritingShare:
     """writing_share of the shipped robot, measured in a process of its own set up as the CLI
     sets up a command (app.process.command_process before anything imports pyarrow), so
     writing costs there what it costs in the command it is compared with.
@@ -150,20 +150,20 @@ def writing_share_process(session_s: float, out_dir: Path) -> WritingShare:
     code = (
         "import sys; from coordtool.app.process import command_process; "
         "command_process(); from coordtool.bench.memory import _print_writing_share; "
-        "_print_writing_share(float(sys.argv[1]), sys.argv[2])"
+        "_print_writing_share(float(sys.argv[1]), sys.argv[2], int(sys.argv[3]))"
     )
-    cmd = [sys.executable, "-c", code, str(session_s), str(out_dir)]
+    cmd = [sys.executable, "-c", code, str(session_s), str(out_dir), str(rounds)]
     done = subprocess.run(cmd, capture_output=True, text=True, check=False)
     if done.returncode != 0:
         raise RuntimeError(f"writing share of a {session_s} s run failed: {done.stderr!r}")
     return WritingShare(**json.loads(done.stdout))
 
 
-def _print_writing_share(session_s: float, out_dir: str) -> None:
+def _print_writing_share(session_s: float, out_dir: str, rounds: int) -> None:
     """The child of writing_share_process: its figures as JSON on stdout."""
     from coordtool.settings.robot import load_robot
 
-    share = writing_share(load_robot(), session_s, Path(out_dir))
+    share = writing_share(load_robot(), session_s, Path(out_dir), rounds)
     print(json.dumps(asdict(share)))
 
 

@@ -30,7 +30,7 @@ def test_writing_share_of_a_short_run(tmp_path: Path, robot) -> None:
 
 
 def test_writing_share_in_a_process_set_up_as_the_cli(tmp_path: Path) -> None:
-    share = writing_share_process(2.0, tmp_path / "out")
+    share = writing_share_process(2.0, tmp_path / "out", rounds=1)
     assert share.session_s == 2.0 and share.steps >= 2 * 200
     assert share.with_files_s > share.metrics_only_s > 0
     assert share.log_bytes == (tmp_path / "out" / LOG_FILE).stat().st_size > 0
