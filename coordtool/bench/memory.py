@@ -109,8 +109,8 @@ def writing_share(
 ) -> WritingShare:
     """Writing's share of a streamed spaceball run, the two runs side by side in this process.
 
-    Each round's files go to a new out_dir, as a command writes its own: the previous
-    round's folder is removed before the clock starts: replacing it would add the removal
+    Each round's files go to a new out_dir, as a command writes its own; the previous
+    round's folder is removed before the clock starts. Replacing it would add the removal
     of its 97 MB of files to writing (a 600 s run with its files took 0.771-0.781 s of CPU
     replacing a folder, 0.762-0.771 s writing a new one; 5 rounds alternated).
     """

@@ -216,9 +216,9 @@ class RunPacker:
         self._next = 0  # first step of the next window
         # at step _next - 1: wheel angles [rad], np.unwrap's correction of theta [rad]
         self._state = np.zeros(3)
-        # Every window is laid out here, not in a new array of each (~0.7 MB) window after
-        # window; and the template's constant bytes
-        # (names, covariances: most of a step) are copied in once, not every window.
+        # Every window is laid out here, not in a new array (~0.7 MB) each window, and the
+        # template's constant bytes (names, covariances: most of a step) are copied in
+        # once, not every window.
         self._buffer = np.empty(0, dtype=self.layout.dtype)
         self._ok = np.empty(0, dtype=bool)  # (2, K) each step's pose, pose_ref finite
 
