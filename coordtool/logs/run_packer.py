@@ -109,6 +109,16 @@ class RunRows:
     q: np.ndarray
 
 
+class _View:
+    """A field of _Rows: the view of its run's array at the rows, made as it is read."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, rows: _Rows, owner: type | None = None) -> np.ndarray:
+        return getattr(rows._run, self.name)[rows._rows]
+
+
 class _Rows:
     """Rows of a RunSteps as a RunSteps: each array's view made as it is read.
 
@@ -117,33 +127,10 @@ class _Rows:
     """
 
     __slots__ = ("_rows", "_run", "controller")
+    t_s, pose, pose_ref, u, base, q = _View(), _View(), _View(), _View(), _View(), _View()
 
     def __init__(self, run: RunSteps, rows: slice) -> None:
         self._run, self._rows, self.controller = run, rows, run.controller
-
-    @property
-    def t_s(self) -> np.ndarray:
-        return self._run.t_s[self._rows]
-
-    @property
-    def pose(self) -> np.ndarray:
-        return self._run.pose[self._rows]
-
-    @property
-    def pose_ref(self) -> np.ndarray:
-        return self._run.pose_ref[self._rows]
-
-    @property
-    def u(self) -> np.ndarray:
-        return self._run.u[self._rows]
-
-    @property
-    def base(self) -> np.ndarray:
-        return self._run.base[self._rows]
-
-    @property
-    def q(self) -> np.ndarray:
-        return self._run.q[self._rows]
 
 
 class _Whole:

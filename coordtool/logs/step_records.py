@@ -109,22 +109,21 @@ def steps_records(
         present: C masks (K,), None for all present: the absent records are dropped.
     """
     k, c = t_ns.size, widths.size
-    if all(p is None for p in present):  # the usual window: no mask to build, test or apply
+    # the usual window has no mask: none is built or applied
+    mask = None
+    if any(p is not None for p in present):
+        mask = np.column_stack([np.ones(k, bool) if p is None else p for p in present])
+    if mask is None or mask.all():
         offsets = np.empty((k, c), dtype=np.int64)
         offsets[:] = np.cumsum(widths) - widths
         step_bytes = np.full(k, full.shape[1])
         return StepRecords(
             full.reshape(-1), step_bytes, t_ns, channel_ids, np.ones((k, c), bool), offsets
         )
-    mask = np.column_stack([np.ones(k, bool) if p is None else p for p in present])
-    if mask.all():
-        blob, step_bytes = full.reshape(-1), np.full(k, full.shape[1])
-    else:
-        blob = full[np.repeat(mask, widths, axis=1)]
-        step_bytes = mask @ widths
     sizes = mask * widths
     offsets = np.cumsum(sizes, axis=1) - sizes
-    return StepRecords(blob, step_bytes, t_ns, channel_ids, mask, offsets)
+    blob = full[np.repeat(mask, widths, axis=1)]
+    return StepRecords(blob, mask @ widths, t_ns, channel_ids, mask, offsets)
 
 
 def step_layout(messages: Sequence[tuple[int, CdrLayout]]) -> StepLayout:
